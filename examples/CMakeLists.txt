@@ -1,0 +1,10 @@
+# The reference stack: minimal example (library only), then the Bullet G1 simulation, the trainer
+# and the evaluator. Each part has its own CMakeLists.txt.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/minimal/CMakeLists.txt)
+  add_subdirectory(minimal)
+endif()
+foreach(sub IN LISTS UNIRELO_EXAMPLE_PARTS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
