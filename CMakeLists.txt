@@ -13,7 +13,7 @@ option(UNIRELO_BUILD_TESTS "Build unirelo's tests" ${UNIRELO_TOP_LEVEL})
 option(UNIRELO_BUILD_EXAMPLES "Build the Bullet G1 simulation, trainer and evaluator" ${UNIRELO_TOP_LEVEL})
 option(UNIRELO_BUILD_BENCHMARKS "Build the Google Benchmark suites" ${UNIRELO_TOP_LEVEL})
 option(UNIRELO_INSTALL "Generate the install target" ${UNIRELO_TOP_LEVEL})
-set(UNIRELO_EXAMPLE_PARTS "sim;trainer;eval" CACHE STRING "Which example parts to configure")
+set(UNIRELO_EXAMPLE_PARTS "motion;sim;trainer;eval" CACHE STRING "Which example parts to configure")
 option(UNIRELO_WERROR "Treat warnings in our own code as errors" OFF)
 option(UNIRELO_SANITIZE "Build tests with AddressSanitizer + UBSan" OFF)
 
