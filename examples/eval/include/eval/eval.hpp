@@ -1,0 +1,98 @@
+// eval/eval.hpp — the evaluator of the paper's two simulation protocols (Sec. IV-A zero-command
+// get-up-to-stand → Table II; Sec. IV-C continuous-command recovery-to-tracking → Table III, Eq. 15)
+// and the CSV dumps behind Figs. 3, 5, 6, 7 and 9 (plotted by scripts/plot_eval.py).
+//
+// Entry points: `run_eval(options)` (used by the standalone `unirelo_eval` and by `unirelo eval`),
+// `add_eval_cli_options(app, options)` to expose every field as a command-line flag.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace unirelo::eval {
+
+/// One evaluated policy = one row of the output tables.
+struct PolicySpec {
+  /// Row label (method or ablation variant, e.g. "Full UniReLo", "Hard-gated Routing").
+  std::string label;
+  /// "zero" (zero action: every joint tracks its default angle by PD), "untrained" (a freshly
+  /// initialised random MLP, fixed seed), or the path of a TorchScript file exported by
+  /// `unirelo export` (sidecar JSON: `<path>.json`, else the path with its extension replaced
+  /// by `.json`; a policy with fewer joints names them in the sidecar's "joint_names").
+  std::string source;
+};
+
+/// Parse "LABEL=SOURCE" or just "SOURCE" (label = SOURCE's file stem).
+/// @throws std::invalid_argument on an empty label or source.
+[[nodiscard]] PolicySpec parse_policy_spec(const std::string& text);
+
+/// Which protocols to run.
+enum class Protocol { kZeroCommand, kContinuousCommand, kBoth };
+
+/// Stable-upright condition (the paper leaves it open; defaults documented in docs/evaluation.md).
+/// Upright at a control step ⇔ o ≥ o_min and h ≥ h_min; "stable upright" is established once the
+/// upright predicate has held for hold_s consecutive seconds (the first stable-upright instant is
+/// the *start* of that run, so TTS does not include the hold time). A secondary fall after stable
+/// upright ⇔ o < fall_o or h < fall_h.
+struct UprightOptions {
+  double o_min = 0.8;     ///< uprightness threshold n_Wᵀ z_B (≈ 37° tilt).
+  double h_min = 0.55;    ///< terrain-relative base height [m] (standing G1 ≈ 0.75-0.79).
+  double hold_s = 1.0;    ///< the upright predicate must hold this long [s].
+  double fall_o = 0.5;    ///< after standing: fallen if o < fall_o ...
+  double fall_h = 0.35;   ///< ... or h < fall_h [m].
+};
+
+struct EvalOptions {
+  // --- what to evaluate ------------------------------------------------------------------------
+  std::vector<PolicySpec> policies;          ///< empty → {"zero", "untrained"}.
+  Protocol protocol = Protocol::kBoth;
+  std::vector<std::string> terrains = {"flat", "gravel", "slope10", "slope15"};
+  std::vector<std::string> postures = {"prone", "supine", "side"};  ///< "standing" also accepted.
+
+  // --- sample size (paper: 5 seeds × 200 trials per posture-terrain combination) -----------------
+  int seeds = 2;
+  int trials = 8;                            ///< per posture × terrain × seed.
+  std::uint64_t base_seed = 1;               ///< seed s uses base_seed + s; same → same numbers.
+  int threads = 0;                           ///< TBB threads for the VecEnv (0 = all cores).
+  int batch_envs = 64;                       ///< max envs stepped together per VecEnv.
+  bool domain_randomization = true;          ///< sim DR (mass, friction, gravel, noise, delay).
+  bool pushes = false;                       ///< random pushes (off: TTF measures the policy alone).
+  std::string templates_path;                ///< fallen-pose templates; empty = g1sim default.
+  std::string model_path;                    ///< G1 URDF; empty = g1sim default.
+
+  // --- protocol parameters -----------------------------------------------------------------------
+  double horizon_s = 10.0;                   ///< episode horizon [s].
+  UprightOptions upright;
+  double forward_cmd = 0.25;                 ///< Protocol B forward command [m/s] (Sec. IV-C).
+  double v_ref = 0.25;                       ///< Eq. (15) linear-velocity normaliser [m/s].
+  double omega_ref = 0.5;                    ///< Eq. (15) yaw-rate normaliser [rad/s].
+  double track_delay_s = 1.0;                ///< 𝒯_c starts this long after the first upright [s].
+  double rtsr_cte_max = 1.0;                 ///< RTSR also requires mean CTE over 𝒯_c ≤ this.
+
+  // --- output ------------------------------------------------------------------------------------
+  std::string out_dir = "eval_out";          ///< tables (.md/.csv) and figure CSVs go here.
+  bool figures = true;                       ///< write the figure CSVs (fig3/5/6/7/9_*.csv).
+  int fig9_policy_a = 0;                     ///< Fig. 9: indices into `policies` (b = a if only one).
+  int fig9_policy_b = 1;
+  std::string fig9_terrain = "slope10";
+  std::string fig9_posture = "prone";
+  bool verbose = false;
+};
+
+/// Run the configured protocols, print the Markdown tables to stdout and write
+///   out_dir/table2.{md,csv}, out_dir/table3.{md,csv}, out_dir/trials.csv (one row per trial)
+/// and, if `figures`, out_dir/fig*.csv. Returns 0 on success, non-zero (with a message on
+/// stderr) on bad options or an unloadable policy file.
+int run_eval(const EvalOptions& options);
+
+/// Register every EvalOptions field as a flag on `app` (--policy LABEL=SOURCE (repeatable),
+/// --protocol zero|command|both, --terrains, --postures, --seeds, --trials, --seed, --threads,
+/// --horizon, --out, ...). The caller then calls run_eval(options) after app parsing.
+void add_eval_cli_options(CLI::App& app, EvalOptions& options);
+
+}  // namespace unirelo::eval
