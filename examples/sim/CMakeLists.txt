@@ -1,0 +1,37 @@
+# g1sim: the Unitree G1 29-DoF on Bullet (double-precision build, pkg-config bullet-float64).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(G1SIM_BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(G1SIM_URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+find_package(TBB REQUIRED)
+
+file(GLOB G1SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(g1sim STATIC ${G1SIM_SOURCES})
+target_include_directories(g1sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(g1sim PUBLIC cxx_std_17)
+# BT_USE_DOUBLE_PRECISION comes with the pkg-config cflags; it must reach every TU that includes Bullet.
+target_link_libraries(g1sim PUBLIC unirelo::unirelo
+                            PRIVATE PkgConfig::G1SIM_BULLET PkgConfig::G1SIM_URDFDOM TBB::tbb
+                                    unirelo_warnings_relaxed)
+set(G1SIM_MODEL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../models/g1)
+set(G1SIM_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../data/templates)
+target_compile_definitions(g1sim PRIVATE G1SIM_MODEL_DIR="${G1SIM_MODEL_DIR}"
+                                         G1SIM_DATA_DIR="${G1SIM_DATA_DIR}")
+set_target_properties(g1sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(g1sim::g1sim ALIAS g1sim)
+
+# Fallen-pose template generator.
+add_executable(g1_make_templates ${CMAKE_CURRENT_SOURCE_DIR}/../tools/g1_make_templates.cpp)
+target_link_libraries(g1_make_templates PRIVATE g1sim unirelo_warnings_relaxed)
+
+if(UNIRELO_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  file(GLOB G1SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
+  foreach(src IN LISTS G1SIM_TESTS)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(g1sim_${name} ${src})
+    target_link_libraries(g1sim_${name} PRIVATE g1sim GTest::gtest_main unirelo_warnings_relaxed)
+    add_test(NAME g1sim_${name} COMMAND g1sim_${name})
+    set_tests_properties(g1sim_${name} PROPERTIES LABELS "sim" TIMEOUT 300)
+  endforeach()
+endif()

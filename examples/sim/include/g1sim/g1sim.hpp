@@ -1,0 +1,292 @@
+// g1sim/g1sim.hpp — the Unitree G1 29-DoF on Bullet (float64 build): batched, thread-parallel
+// environments on the four terrains of Sec. III-A, PD control at 200 Hz under a 50 Hz policy,
+// the privileged signals s_t (unirelo::StepSignals) and the 5-frame proprioceptive observation o_t.
+//
+// Frames and units follow docs/conventions.md: world W is z-up, gravity (0, 0, -9.81), SI units.
+// Joint order everywhere is the Unitree motor order 0-28 (knees are joints 3 and 9).
+//
+// Thread model: every environment owns its own btMultiBodyDynamicsWorld and its own RNG seeded from
+// (SimConfig::seed, env index, reset count). VecEnv::step runs a tbb::parallel_for over envs, so for a
+// given seed, N and call sequence the trajectories are bitwise identical whatever the thread count.
+// VecEnv itself is not thread-safe: call its members from one thread at a time.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "unirelo/core.hpp"
+#include "unirelo/state.hpp"
+
+namespace g1sim {
+
+inline constexpr int kNumJoints = 29;   ///< Unitree motor order 0-28.
+inline constexpr int kHistory = 5;      ///< proprioceptive history frames in o_t.
+/// One observation frame: [q - q_default (29), q̇ (29), g_b (3), ω_b (3), a_{t-1} (29), u_t (3)].
+inline constexpr int kFrameDim = 29 + 29 + 3 + 3 + 29 + 3;  // = 96
+inline constexpr int kObsDim = kHistory * kFrameDim;        // = 480
+
+/// Offsets of the blocks inside one observation frame.
+inline constexpr int kObsQ = 0, kObsQd = 29, kObsGb = 58, kObsWb = 61, kObsPrevAction = 64, kObsCommand = 93;
+
+using JointArray = std::array<double, kNumJoints>;
+
+/// Unitree joint names in motor order ("left_hip_pitch_joint", ...).
+[[nodiscard]] const std::array<const char*, kNumJoints>& joint_names();
+
+/// The default (standing) pose from the figures (unitree_rl_gym): hip_pitch -0.1, knee 0.3,
+/// ankle_pitch -0.2, everything else 0.
+[[nodiscard]] JointArray default_pose();
+
+/// Per-joint PD gains [N m/rad], [N m s/rad]. Defaults from the figures: legs from unitree_rl_gym
+/// (hip 100/2, knee 150/4, ankle 40/2), waist and arms from deploy_real/configs/g1.yaml
+/// (waist 300/3; shoulder pitch/roll 100/2, shoulder yaw and elbow 50/2, wrists 20/1).
+struct Gains {
+  JointArray kp;
+  JointArray kd;
+  Gains();  ///< fills the defaults above.
+};
+
+/// Support sites (the set of load-bearing candidates 𝒮 of the library). Sites 0/1 are the feet as
+/// StepSignals requires. The contact force of a site is the total contact force on the bodies of its
+/// group (see docs/simulation.md), its position is a fixed point on the body (the `site_*` frames of
+/// the URDF).
+enum class Site : int {
+  kLeftFoot = 0, kRightFoot, kLeftKnee, kRightKnee, kLeftHand, kRightHand,
+  kLeftElbow, kRightElbow, kPelvis, kTorso, kHead, kCount
+};
+inline constexpr int kNumSites = static_cast<int>(Site::kCount);  // = 11
+[[nodiscard]] const char* site_name(Site s) noexcept;
+
+/// Key bodies whose world positions are reported (reference frame origins of the Bullet links, with
+/// the head point = the head_link centre of mass, fixed in the torso frame).
+enum class KeyBody : int {
+  kLeftFoot = 0, kRightFoot, kLeftHand, kRightHand, kLeftKnee, kRightKnee,
+  kLeftElbow, kRightElbow, kPelvis, kTorso, kHead, kCount
+};
+inline constexpr int kNumKeyBodies = static_cast<int>(KeyBody::kCount);
+
+/// Fallen posture classes (from the torso axis relative to the terrain normal, see templates).
+enum class Posture : std::uint8_t { kProne = 0, kSupine = 1, kSide = 2 };
+[[nodiscard]] const char* posture_name(Posture p) noexcept;
+
+/// Domain randomization (Sec. IV). Every item has an on/off switch; ranges are uniform unless stated.
+/// Sampled once per reset (per env) except noise (per control step) and pushes (per event).
+struct DomainRandomization {
+  bool enabled = true;                ///< master switch; false = nominal model everywhere.
+
+  bool randomize_mass = true;         ///< each link mass (and inertia) scaled by U(mass_scale).
+  std::array<double, 2> mass_scale{0.9, 1.1};
+  bool randomize_base_mass = true;    ///< extra payload on the pelvis [kg] (unitree_rl_gym: -1..3).
+  std::array<double, 2> added_base_mass{-1.0, 3.0};
+
+  bool randomize_damping = true;      ///< viscous joint damping [N m s/rad] applied as torque -d q̇.
+  std::array<double, 2> joint_damping{0.0, 0.3};
+
+  bool randomize_friction = true;     ///< terrain/robot friction coefficient on flat and slopes.
+  std::array<double, 2> friction{0.5, 1.25};
+  std::array<double, 2> gravel_friction{0.3, 0.6};  ///< paper: U(0.3, 0.6) on gravel (used even if
+                                                    ///< randomize_friction is false: midpoint then).
+
+  bool randomize_gravel = true;       ///< new gravel heightfield per reset, heights in ±gravel_amplitude.
+  double gravel_amplitude = 0.02;     ///< paper: ±0.02 m.
+
+  bool observation_noise = true;      ///< additive U(-s, s) noise on the observation blocks.
+  double noise_q = 0.01, noise_qd = 1.5, noise_gb = 0.05, noise_wb = 0.2;
+
+  bool delay = true;                  ///< communication delay: the observation is d control steps old,
+  int max_delay_steps = 1;            ///< d ~ U{0..max_delay_steps} per reset (1 step = 20 ms).
+
+  bool pushes = true;                 ///< random base velocity kicks.
+  double push_interval_s = 5.0;       ///< mean time between pushes (exponential inter-arrival).
+  double push_max_vxy = 0.5;          ///< added base velocity, |Δv_x|, |Δv_y| ≤ this [m/s].
+};
+
+/// Simulator configuration. Defaults are the unitree_rl_gym G1 settings.
+struct SimConfig {
+  int num_envs = 16;
+  int num_threads = 0;          ///< 0 = TBB default (all cores); otherwise a tbb::task_arena of this size.
+  std::uint64_t seed = 1;
+  std::string model_path;       ///< URDF; empty = the g1_29dof.urdf found next to the build (G1SIM_MODEL_DIR).
+  std::string templates_path;   ///< fallen-pose templates; empty = none loaded (reset with index -1 only).
+  double dt = 0.005;            ///< physics step [s] (200 Hz PD).
+  int decimation = 4;           ///< physics steps per control step (50 Hz policy).
+  double action_scale = 0.25;   ///< q* = q_default + action_scale · a.
+  Gains gains;
+  DomainRandomization dr;
+  double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
+  int solver_iterations = 10;   ///< Bullet sequential-impulse iterations.
+  double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
+  bool log_blowups = true;      ///< print one line per blow-up to stderr.
+};
+
+/// One fallen-pose template ψ_j = [q, g_b, θ_rel, v0, ω0] (Sec. III-D) plus what is needed to place it.
+struct FallenTemplate {
+  JointArray q{};                                  ///< joint positions [rad].
+  Eigen::Vector3d g_b = Eigen::Vector3d(0, 0, -1);  ///< unit gravity direction in the base frame.
+  double theta_rel = 0;                            ///< angle between base z axis and terrain normal [rad].
+  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();    ///< base linear velocity at capture (world) [m/s].
+  Eigen::Vector3d w0 = Eigen::Vector3d::Zero();    ///< base angular velocity at capture (world) [rad/s].
+  /// Base orientation relative to the terrain frame T of made_on (for flat/gravel T = W; for slopes T is
+  /// W rotated about y so z_T = n_W). Reset re-expresses it on the target terrain's frame.
+  Eigen::Quaterniond quat_WB = Eigen::Quaterniond::Identity();
+  Posture posture = Posture::kProne;
+  unirelo::Terrain made_on = unirelo::Terrain::kFlat;
+};
+
+/// A versioned set of templates. File format (text, '#' comments): first non-comment line
+/// `g1_fallen_templates v1 <count>`, then one template per line:
+/// `posture terrain q0..q28 gbx gby gbz theta_rel v0x v0y v0z w0x w0y w0z qw qx qy qz`
+/// with posture ∈ {prone, supine, side} and terrain ∈ {flat, gravel, slope10, slope15}.
+class TemplateSet {
+ public:
+  TemplateSet() = default;
+  /// @throws std::runtime_error naming the file and line on any parse error.
+  static TemplateSet load(const std::string& path);
+  void save(const std::string& path, const std::string& header_comment = "") const;
+  [[nodiscard]] int size() const noexcept { return static_cast<int>(items.size()); }
+  [[nodiscard]] const FallenTemplate& operator[](int i) const { return items.at(static_cast<std::size_t>(i)); }
+  std::vector<FallenTemplate> items;
+};
+
+/// How to reset one environment.
+struct ResetSpec {
+  unirelo::Terrain terrain = unirelo::Terrain::kFlat;
+  int template_index = -1;   ///< -1: standing default pose (feet on the surface); else a template.
+  Eigen::Vector3d command = Eigen::Vector3d::Zero();  ///< u = [v_x, v_y, ω_z] in the heading frame H.
+  std::uint64_t seed = 0;    ///< mixed with (SimConfig::seed, env) for this episode's randomization.
+  double yaw = 0;            ///< heading of the base about n_W at reset [rad].
+};
+
+/// Privileged per-env signals, world frame, SI units, refreshed after every control step (and reset).
+struct EnvSignals {
+  // joint space (motor order)
+  JointArray q{}, qd{}, tau{};           ///< positions, velocities, applied torque (PD+damping, last substep).
+  JointArray action{}, prev_action{};    ///< a_t and a_{t-1} (raw policy output, unscaled).
+  JointArray q_target{};                 ///< PD target q* of the last control step.
+  JointArray q_lower{}, q_upper{};       ///< soft limits (0.9 of the URDF range about its centre).
+
+  // base, CoM
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();   ///< pelvis origin.
+  Eigen::Quaterniond quat_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_WR = Eigen::Vector3d::Zero();   ///< pelvis origin velocity.
+  Eigen::Vector3d w_WR = Eigen::Vector3d::Zero();   ///< pelvis angular velocity (world).
+  Eigen::Vector3d w_b = Eigen::Vector3d::Zero();    ///< pelvis angular velocity in the base frame.
+  Eigen::Vector3d g_b = Eigen::Vector3d(0, 0, -1);  ///< unit gravity direction in the base frame.
+  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();   ///< whole-body CoM.
+  Eigen::Vector3d v_WC = Eigen::Vector3d::Zero();   ///< whole-body CoM velocity.
+  double mass = 0;                                  ///< total (randomized) mass [kg].
+
+  // terrain
+  unirelo::Terrain terrain = unirelo::Terrain::kFlat;
+  Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();   ///< local normal under the robot (gravel: LS plane fit).
+  double terrain_height_under_base = 0;             ///< surface height z below the pelvis origin.
+  double h = 0;                                     ///< terrain-relative base height along n_W.
+  double o = 1;                                     ///< uprightness n_Wᵀ z_B.
+  double friction = 1;                              ///< terrain friction of this episode.
+
+  // feet / support
+  std::array<Eigen::Vector3d, 8> p_WFc{};           ///< sole corners: left 4 then right 4 (heel L, heel R, toe L, toe R of each foot... see site order in docs).
+  std::array<bool, 8> corner_active{};              ///< corner within contact distance of the terrain.
+  std::array<Eigen::Vector3d, 2> v_WF{};            ///< left/right foot (ankle_roll origin) velocity.
+  std::array<double, 2> knee{};                     ///< left/right knee angle q[3], q[9].
+  std::array<Eigen::Vector3d, kNumSites> p_WS{};    ///< support-site positions.
+  std::array<Eigen::Vector3d, kNumSites> f_WS{};    ///< world contact force on each site group [N].
+  std::array<bool, kNumSites> site_contact{};       ///< any terrain contact in the site's group.
+  std::array<Eigen::Vector3d, kNumKeyBodies> p_WK{};  ///< key-body positions.
+  /// Terrain contacts of bodies that are neither feet nor hands (hips, knees, torso, ...) this step.
+  int num_undesired_contacts = 0;
+  std::uint32_t undesired_contact_mask = 0;         ///< bit i = Bullet link i (0 = pelvis/base).
+
+  // bookkeeping
+  Eigen::Vector3d command = Eigen::Vector3d::Zero();
+  double t = 0;              ///< time since reset [s].
+  int step = 0;              ///< control steps since reset.
+  bool fallen = false;       ///< o < 0.5 or h < 0.3 (a quick heuristic; the library has its own tests).
+  bool timed_out = false;    ///< t ≥ episode_seconds.
+  bool blew_up = false;      ///< this env was reset after a blow-up during the last step.
+  int template_index = -1;   ///< what it was reset from.
+  int delay_steps = 0;       ///< sampled communication delay of this episode.
+
+  /// The library's view. num_joints = 29 and its joint pointers point into this struct (so copy-
+  /// constructing an EnvSignals would leave them dangling: use VecEnv::signals by reference).
+  unirelo::StepSignals<double> lib;
+
+  EnvSignals() = default;
+  EnvSignals(const EnvSignals&) = delete;
+  EnvSignals& operator=(const EnvSignals&) = delete;
+};
+
+class VecEnv {
+ public:
+  /// Loads the model and templates, builds num_envs worlds (flat, standing pose) and resets them.
+  /// @throws std::runtime_error for a bad model/template file (message names the element and line),
+  /// std::invalid_argument for bad config values.
+  explicit VecEnv(const SimConfig& config);
+  ~VecEnv();
+  VecEnv(const VecEnv&) = delete;
+  VecEnv& operator=(const VecEnv&) = delete;
+
+  [[nodiscard]] int num_envs() const noexcept;
+  [[nodiscard]] const SimConfig& config() const noexcept;
+
+  /// Rebuilds env's terrain if needed, randomizes (DR), poses the robot (standing default pose or the
+  /// template, placed so the lowest collision point touches the surface), refreshes signals and fills
+  /// the whole observation history with the reset frame.
+  /// @throws std::invalid_argument if env or template_index is out of range.
+  void reset(int env, const ResetSpec& spec);
+
+  /// Resets every env with the same spec (seed offset by env index).
+  void reset_all(const ResetSpec& spec);
+
+  /// One control step for all envs: actions is kNumJoints × num_envs, column-major (one column per
+  /// env, contiguous). Runs `decimation` PD+physics substeps per env in parallel (TBB). A non-finite
+  /// action or state, or a runaway velocity, resets that env to the standing pose (blow-up).
+  void step(const float* actions);
+  /// Same with double actions.
+  void step(const double* actions);
+
+  [[nodiscard]] const EnvSignals& signals(int env) const;
+  /// kObsDim × num_envs, column-major float. Within a column the newest frame comes FIRST
+  /// (rows 0..95 = frame t, 96..191 = frame t-1, ...).
+  [[nodiscard]] const float* observations() const noexcept;
+
+  [[nodiscard]] const TemplateSet& templates() const noexcept;
+  /// Total blow-ups since construction, and whether env blew up in the last step.
+  [[nodiscard]] int blowups() const noexcept;
+  [[nodiscard]] bool blew_up(int env) const;
+
+  /// Surface height z(x, y) of env's terrain (world), e.g. for heat maps / σ_h.
+  [[nodiscard]] double terrain_height(int env, double x, double y) const;
+  /// Surface normal of env's terrain at (x, y) (gravel: per-cell heightfield normal).
+  [[nodiscard]] Eigen::Vector3d terrain_normal(int env, double x, double y) const;
+
+  /// Nominal total mass of the model [kg] (no randomization).
+  [[nodiscard]] double model_mass() const noexcept;
+
+  /// Cumulative seconds spent in physics (stepSimulation) and in signal extraction over all steps
+  /// and envs (summed thread time; for benchmarks).
+  [[nodiscard]] double physics_seconds() const noexcept;
+  [[nodiscard]] double signals_seconds() const noexcept;
+  void set_timing(bool on);  ///< timing is off by default (it costs two clock reads per env step).
+
+  /// Test hook: overwrite env's joint velocity j (e.g. with NaN) to provoke a blow-up.
+  void debug_poke_joint_velocity(int env, int joint, double value);
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Default model path compiled into the library (the repo's examples/models/g1/g1_29dof.urdf).
+[[nodiscard]] std::string default_model_path();
+/// Default templates path (examples/data/templates/g1_fallen.txt).
+[[nodiscard]] std::string default_templates_path();
+
+}  // namespace g1sim

@@ -1,0 +1,2 @@
+// g1_make_templates — placeholder (implementation follows).
+int main() { return 0; }
