@@ -17,3 +17,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/link/tu_a.cpp)
   add_test(NAME two_tu_link_test COMMAND two_tu_link_test)
   set_tests_properties(two_tu_link_test PROPERTIES LABELS "lib")
 endif()
+
+# Packaging: install into a temporary prefix and build consumers (find_package and add_subdirectory).
+add_test(NAME consumer_packaging COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh)
+set_tests_properties(consumer_packaging PROPERTIES LABELS "consumer" TIMEOUT 600)

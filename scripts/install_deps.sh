@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package unirelo needs (run as root on a fresh machine). Idempotent.
+set -euo pipefail
+PKGS=(build-essential cmake ninja-build pkg-config git
+      libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
+      libbullet-dev libbullet-extras-dev liburdfdom-dev
+      libtorch-dev libopenblas0-pthread libtbb-dev
+      libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+      libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  echo "installing: ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
