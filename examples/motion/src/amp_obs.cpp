@@ -1,0 +1,89 @@
+// The AMP observation z and the terrain-relative heading frame.
+#include "motion/amp_obs.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace motion {
+
+std::array<KeyBody, kNumKeyBodies> default_key_bodies(const Kinematics& kin) {
+  std::array<KeyBody, kNumKeyBodies> k;
+  const char* side[2] = {"left", "right"};
+  for (int s = 0; s < 2; ++s) {
+    const std::string hand = std::string(side[s]) + "_rubber_hand";
+    if (kin.link_index(hand) >= 0) {
+      k[static_cast<size_t>(s)] = {hand, Eigen::Vector3d::Zero()};
+    } else {
+      k[static_cast<size_t>(s)] = {std::string(side[s]) + "_wrist_yaw_link",
+                                   Eigen::Vector3d(0.0415, s == 0 ? 0.003 : -0.003, 0.0)};
+    }
+    k[static_cast<size_t>(2 + s)] = {std::string(side[s]) + "_ankle_roll_link", Eigen::Vector3d::Zero()};
+  }
+  const int head = kin.link_index("head_link");
+  if (head >= 0 && kin.link_mass(head) > 0) {
+    k[4] = {"head_link", kin.link_com_L(head)};
+  } else {
+    k[4] = {"torso_link", Eigen::Vector3d(0.0, 0.0, 0.45)};
+  }
+  return k;
+}
+
+Eigen::Matrix3d heading_frame(const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& n_W_in) {
+  Eigen::Vector3d n = n_W_in;
+  const double nn = n.squaredNorm();
+  if (!(nn > 1e-18) || !std::isfinite(nn)) {
+    n = Eigen::Vector3d::UnitZ();
+  } else {
+    n /= std::sqrt(nn);
+  }
+  const auto project = [&](const Eigen::Vector3d& v) -> Eigen::Vector3d { return v - n.dot(v) * n; };
+  Eigen::Vector3d x = project(R_WB.col(0));
+  if (!(x.squaredNorm() > 1e-12)) x = project(Eigen::Vector3d::UnitX());
+  if (!(x.squaredNorm() > 1e-12)) x = project(Eigen::Vector3d::UnitY());
+  x.normalize();
+  Eigen::Matrix3d R_WH;
+  R_WH.col(0) = x;
+  R_WH.col(1) = n.cross(x);
+  R_WH.col(2) = n;
+  return R_WH;
+}
+
+AmpObservation::AmpObservation(const Kinematics& kin) : AmpObservation(kin, default_key_bodies(kin)) {}
+
+AmpObservation::AmpObservation(const Kinematics& kin, const std::array<KeyBody, kNumKeyBodies>& key_bodies)
+    : kin_(&kin), key_(key_bodies) {
+  for (size_t i = 0; i < key_.size(); ++i) key_link_[i] = kin.require_link(key_[i].link);
+}
+
+template <typename Scalar>
+void AmpObservation::compute(const AmpFrame& f, FkResult& ws, Scalar* z) const {
+  using L = AmpObsLayout;
+  const Eigen::Quaterniond q_WR = f.q_WR.normalized();
+  const Eigen::Matrix3d R_WB = q_WR.toRotationMatrix();
+  kin_->forward(f.p_WR, q_WR, f.q, ws);
+  for (int j = 0; j < kNumJoints; ++j) {
+    z[L::kJointPos + j] = static_cast<Scalar>(f.q[j]);
+    z[L::kJointVel + j] = static_cast<Scalar>(f.qd[j]);
+  }
+  const Eigen::Matrix3d R_WH = heading_frame(R_WB, f.n_W);
+  const Eigen::Vector3d n = R_WH.col(2);
+  z[L::kHeight] = static_cast<Scalar>(n.z() * (f.p_WR.z() - f.terrain_height));
+  const Eigen::Vector3d v_H = R_WH.transpose() * f.v_WR;
+  const Eigen::Vector3d w_H = R_WH.transpose() * f.w_WR;
+  const Eigen::Vector3d g_B = R_WB.transpose() * Eigen::Vector3d(0.0, 0.0, -1.0);
+  for (int a = 0; a < 3; ++a) {
+    z[L::kLinVelH + a] = static_cast<Scalar>(v_H[a]);
+    z[L::kAngVelH + a] = static_cast<Scalar>(w_H[a]);
+    z[L::kGravityB + a] = static_cast<Scalar>(g_B[a]);
+  }
+  for (int k = 0; k < kNumKeyBodies; ++k) {
+    const Eigen::Vector3d p_WK = Kinematics::point_W(ws, key_link_[static_cast<size_t>(k)], key_[static_cast<size_t>(k)].p_L);
+    const Eigen::Vector3d p_H = R_WH.transpose() * (p_WK - f.p_WR);
+    for (int a = 0; a < 3; ++a) z[L::kKeyBodies + 3 * k + a] = static_cast<Scalar>(p_H[a]);
+  }
+}
+
+template void AmpObservation::compute<float>(const AmpFrame&, FkResult&, float*) const;
+template void AmpObservation::compute<double>(const AmpFrame&, FkResult&, double*) const;
+
+}  // namespace motion
