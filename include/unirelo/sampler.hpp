@@ -220,9 +220,10 @@ inline void tpp_expect(std::istream& is, const char* key) {
   if (tok != key) tpp_load_error(std::string("expected field '") + key + "', got '" + tok + "'");
 }
 
-inline std::uint64_t tpp_parse_hex(const std::string& tok, std::size_t max_digits, const char* field) {
-  if (tok.empty() || tok.size() > max_digits) {
-    tpp_load_error(std::string("field '") + field + "': expected at most " + std::to_string(max_digits) +
+// Exactly `digits` hex digits (save() always writes fixed width, so a short token is corruption).
+inline std::uint64_t tpp_parse_hex(const std::string& tok, std::size_t digits, const char* field) {
+  if (tok.size() != digits) {
+    tpp_load_error(std::string("field '") + field + "': expected " + std::to_string(digits) +
                    " hex digits, got '" + tok + "'");
   }
   std::uint64_t v = 0;

@@ -1,0 +1,637 @@
+// Tests for unirelo/sampler.hpp: Eq. (12) plasticity, Eq. (13) weights and draw frequencies,
+// sum-tree vs linear scan, generator reference values, determinism, exact save/load, corrupt input.
+#include "unirelo/sampler.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using unirelo::ReturnNormalization;
+using unirelo::SamplerMode;
+using unirelo::TppCell;
+using unirelo::TppParams;
+using unirelo::TppSampler;
+using unirelo::Xoshiro256ss;
+
+template <typename T>
+class SamplerTest : public ::testing::Test {};
+using SamplerScalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(SamplerTest, SamplerScalars);
+
+// Independent reference of Eq. (12): population variance in double, one pass over squares.
+template <typename S>
+double sampler_ref_variance(const TppSampler<S>& s, int j) {
+  double sum = 0, sum_sq = 0;
+  for (int xi = 0; xi < s.num_terrains(); ++xi) {
+    const double p = s.success_probability(j, xi);
+    sum += p;
+    sum_sq += p * p;
+  }
+  const double k = s.num_terrains();
+  return sum_sq / k - (sum / k) * (sum / k);
+}
+
+// Independent reference of Eq. (13) from the sampler's raw statistics (N, R̄, range), double.
+template <typename S>
+double sampler_ref_weight(const TppSampler<S>& s, int j, int xi) {
+  const auto& p = s.params();
+  if (p.mode == SamplerMode::kUniform) return 1.0;
+  double v;
+  if (s.visits(j, xi) == 0) {
+    v = p.value_unvisited;
+  } else {
+    const double lo = p.normalization == ReturnNormalization::kFixed ? p.return_min : s.return_range_min();
+    const double hi = p.normalization == ReturnNormalization::kFixed ? p.return_max : s.return_range_max();
+    v = hi > lo ? (s.mean_return(j, xi) - lo) / (hi - lo) : 0.5;
+    v = std::min(1.0, std::max(0.0, v));
+  }
+  const double raw = p.lambda_v * (1.0 - v) + p.lambda_i * sampler_ref_variance(s, j) +
+                          p.lambda_u / std::sqrt(static_cast<double>(s.visits(j, xi)) + 1.0);
+  return std::max(raw, static_cast<double>(p.floor_weight));
+}
+
+// Fills a sampler with varied statistics: template-dependent success rates per terrain.
+template <typename S>
+void sampler_fill(TppSampler<S>& s, int episodes, std::uint64_t seed) {
+  Xoshiro256ss rng(seed);
+  for (int e = 0; e < episodes; ++e) {
+    const TppCell c = s.sample();
+    const double rate = std::fmod(0.13 * c.template_index + 0.31 * c.terrain_index * c.terrain_index, 1.0);
+    const bool success = rng.uniform01<double>() < rate;
+    const S ret = static_cast<S>(50.0 * rate + 10.0 * rng.uniform01<double>());
+    s.update(c, success, ret);
+  }
+}
+
+// Upper-tail chi-square quantile by the Wilson–Hilferty approximation (accurate to <1% for df ≈ 400).
+double sampler_chi2_quantile(int df, double z) {
+  const double k = df;
+  const double a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+template <typename S>
+std::vector<double> sampler_ref_probabilities(const TppSampler<S>& s) {
+  std::vector<double> w;
+  double total = 0;
+  for (int j = 0; j < s.num_templates(); ++j)
+    for (int xi = 0; xi < s.num_terrains(); ++xi) {
+      w.push_back(sampler_ref_weight(s, j, xi));
+      total += w.back();
+    }
+  for (auto& x : w) x /= total;
+  return w;
+}
+
+double sampler_chi2(const std::vector<long>& counts, const std::vector<double>& prob, long n) {
+  double chi2 = 0;
+  for (std::size_t c = 0; c < counts.size(); ++c) {
+    const double e = static_cast<double>(prob[c]) * static_cast<double>(n);
+    const double d = static_cast<double>(counts[c]) - e;
+    chi2 += d * d / e;
+  }
+  return chi2;
+}
+
+// ------------------------------------------------------------------------------------------------
+
+TEST(SamplerRng, SplitMixAndXoshiroReferenceValues) {
+  // SplitMix64(0) first output; xoshiro256** from state {1,2,3,4} (first two outputs are derivable
+  // by hand: rotl(2·5, 7)·9 = 11520, then s1 becomes 0), values cross-checked with a Python model.
+  unirelo::SplitMix64 sm(0);
+  EXPECT_EQ(sm.next(), 0xE220A8397B1DCDAFull);
+  EXPECT_EQ(sm.next(), 0x6E789E6AA1B965F4ull);
+  Xoshiro256ss x(0);
+  x.set_state({1, 2, 3, 4});
+  EXPECT_EQ(x.next(), 11520ull);
+  EXPECT_EQ(x.next(), 0ull);
+  EXPECT_EQ(x.next(), 1509978240ull);
+  EXPECT_EQ(x.next(), 1215971899390074240ull);
+  Xoshiro256ss y(42);
+  EXPECT_EQ(y.next(), 0x15780B2E0C2EC716ull);
+  EXPECT_EQ(y.next(), 0x6104D9866D113A7Eull);
+  EXPECT_EQ(y.next(), 0xAE17533239E499A1ull);
+  EXPECT_THROW(x.set_state({0, 0, 0, 0}), std::invalid_argument);
+}
+
+TYPED_TEST(SamplerTest, UniformVariateRangeAndGrid) {
+  using S = TypeParam;
+  Xoshiro256ss r(3);
+  const S grid = static_cast<S>(std::ldexp(1.0, std::numeric_limits<S>::digits));
+  for (int i = 0; i < 100000; ++i) {
+    const S u = r.uniform01<S>();
+    ASSERT_GE(u, S(0));
+    ASSERT_LT(u, S(1));
+    ASSERT_EQ(std::floor(u * grid), u * grid);  // exactly k · 2^-digits
+  }
+}
+
+TYPED_TEST(SamplerTest, ConstructorRejectsBadSizesAndParams) {
+  using S = TypeParam;
+  EXPECT_THROW(TppSampler<S>(0, 4), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 0), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(-3, 4), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(1 << 23, 4), std::invalid_argument);
+  auto bad = [](auto mutate) {
+    TppParams<S> p;
+    mutate(p);
+    return p;
+  };
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.lambda_v = S(-1); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.lambda_i = S(-0.1); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.lambda_u = S(-2); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.lambda_u = std::numeric_limits<S>::quiet_NaN(); })),
+               std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.ema_rate = S(0); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.ema_rate = S(1.5); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.floor_weight = S(0); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) { p.p_prior = S(2); })), std::invalid_argument);
+  EXPECT_THROW(TppSampler<S>(10, 4, bad([](auto& p) {
+                 p.normalization = ReturnNormalization::kFixed;
+                 p.return_min = S(5);
+                 p.return_max = S(5);
+               })),
+               std::invalid_argument);
+  try {
+    TppSampler<S>(10, 4, bad([](auto& p) { p.lambda_v = S(-1); }));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lambda_v"), std::string::npos) << e.what();
+  }
+  TppSampler<S> ok(3, 4);
+  EXPECT_THROW(ok.update({3, 0}, true, S(1)), std::invalid_argument);
+  EXPECT_THROW(ok.update({0, 4}, true, S(1)), std::invalid_argument);
+  EXPECT_THROW(ok.update({0, 0}, true, std::numeric_limits<S>::quiet_NaN()), std::invalid_argument);
+  EXPECT_THROW(ok.update({0, 0}, true, std::numeric_limits<S>::infinity()), std::invalid_argument);
+  EXPECT_THROW((void)ok.weight(-1, 0), std::invalid_argument);
+  EXPECT_THROW((void)ok.plasticity(3), std::invalid_argument);
+}
+
+TYPED_TEST(SamplerTest, InitialStateIsUniformWithDocumentedValues) {
+  using S = TypeParam;
+  TppSampler<S> s(7, 4);
+  // Unvisited: V̂ = 0, I = 0 (all p̂ = prior), N = 0 → w = λ_v + λ_u = 2.
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_EQ(s.plasticity(j), S(0));
+    for (int xi = 0; xi < 4; ++xi) {
+      EXPECT_EQ(s.weight(j, xi), S(2));
+      EXPECT_EQ(s.success_probability(j, xi), S(0.5));
+      EXPECT_EQ(s.visits(j, xi), 0);
+      EXPECT_NEAR(s.probability(j, xi), S(1) / S(28), S(1e-6));
+    }
+  }
+  EXPECT_EQ(s.total_weight(), S(56));
+}
+
+TYPED_TEST(SamplerTest, EmaUpdateMatchesHandComputation) {
+  using S = TypeParam;
+  TppParams<S> p;
+  p.ema_rate = S(0.5);
+  TppSampler<S> s(2, 4, p);
+  // rate = max(β, 1/N): N=1 → 1, N=2 → 1/2, N=3 → 1/2.
+  s.update({1, 2}, true, S(10));
+  EXPECT_EQ(s.success_probability(1, 2), S(1));
+  EXPECT_EQ(s.mean_return(1, 2), S(10));
+  s.update({1, 2}, false, S(20));
+  EXPECT_EQ(s.success_probability(1, 2), S(0.5));
+  EXPECT_EQ(s.mean_return(1, 2), S(15));
+  s.update({1, 2}, false, S(5));
+  EXPECT_EQ(s.success_probability(1, 2), S(0.25));
+  EXPECT_EQ(s.mean_return(1, 2), S(10));
+  EXPECT_EQ(s.visits(1, 2), 3);
+  // With the default β = 0.05 the first 20 visits give the exact sample mean.
+  TppSampler<S> t(1, 4);
+  int succ = 0;
+  for (int n = 1; n <= 20; ++n) {
+    const bool ok = (n % 3) != 0;
+    succ += ok ? 1 : 0;
+    t.update({0, 0}, ok, S(n));
+    EXPECT_NEAR(t.success_probability(0, 0), S(succ) / S(n), S(1e-5));
+    EXPECT_NEAR(t.mean_return(0, 0), S(n + 1) / S(2), S(1e-4));
+  }
+  // Visit 21 uses β: p ← p + 0.05 (1 − p).
+  const S before = t.success_probability(0, 0);
+  t.update({0, 0}, true, S(0));
+  EXPECT_NEAR(t.success_probability(0, 0), before + S(0.05) * (S(1) - before), S(1e-6));
+}
+
+TYPED_TEST(SamplerTest, NormalizedValueRunningAndFixed) {
+  using S = TypeParam;
+  TppSampler<S> s(2, 4);
+  s.update({0, 0}, true, S(10));
+  EXPECT_EQ(s.normalized_value(0, 0), S(0.5));  // degenerate range
+  EXPECT_EQ(s.normalized_value(0, 1), S(0));    // unvisited → value_unvisited
+  s.update({0, 1}, true, S(20));
+  EXPECT_EQ(s.normalized_value(0, 0), S(0));
+  EXPECT_EQ(s.normalized_value(0, 1), S(1));
+  s.update({1, 3}, true, S(12.5));
+  EXPECT_NEAR(s.normalized_value(1, 3), S(0.25), S(1e-6));
+  EXPECT_EQ(s.return_range_min(), S(10));
+  EXPECT_EQ(s.return_range_max(), S(20));
+
+  TppParams<S> p;
+  p.normalization = ReturnNormalization::kFixed;
+  p.return_min = S(-10);
+  p.return_max = S(30);
+  TppSampler<S> f(1, 4, p);
+  f.update({0, 0}, true, S(0));
+  EXPECT_NEAR(f.normalized_value(0, 0), S(0.25), S(1e-6));
+  f.update({0, 1}, true, S(100));
+  EXPECT_EQ(f.normalized_value(0, 1), S(1));  // clamped
+  f.update({0, 2}, true, S(-50));
+  EXPECT_EQ(f.normalized_value(0, 2), S(0));  // clamped
+}
+
+TYPED_TEST(SamplerTest, PlasticityEqualsBruteForcePopulationVariance) {
+  using S = TypeParam;
+  TppSampler<S> s(100, 4, {}, 11);
+  sampler_fill(s, 20000, 5);
+  int nonzero = 0;
+  for (int j = 0; j < 100; ++j) {
+    const double ref = sampler_ref_variance(s, j);
+    EXPECT_NEAR(static_cast<double>(s.plasticity(j)), ref, 1e-5) << "template " << j;
+    EXPECT_GE(s.plasticity(j), S(0));
+    EXPECT_LE(s.plasticity(j), S(0.25));
+    nonzero += ref > 1e-3 ? 1 : 0;
+  }
+  EXPECT_GT(nonzero, 50);  // the fill makes most templates terrain-sensitive
+  // Hand case: p̂ = {1, 0, 0, 0} → mean 1/4, var = (9/16 + 3/16)/4 = 3/16.
+  TppSampler<S> h(1, 4);
+  h.update({0, 0}, true, S(1));
+  h.update({0, 1}, false, S(1));
+  h.update({0, 2}, false, S(1));
+  h.update({0, 3}, false, S(1));
+  EXPECT_NEAR(h.plasticity(0), S(3) / S(16), S(1e-7));
+}
+
+TYPED_TEST(SamplerTest, WeightsMatchEquation13) {
+  using S = TypeParam;
+  for (SamplerMode mode : {SamplerMode::kTpp, SamplerMode::kUniform}) {
+    TppParams<S> p;
+    p.mode = mode;
+    p.lambda_v = S(0.7);
+    p.lambda_i = S(3);
+    p.lambda_u = S(1.3);
+    TppSampler<S> s(50, 4, p, 2);
+    sampler_fill(s, 5000, 9);
+    double total = 0;
+    for (int j = 0; j < 50; ++j)
+      for (int xi = 0; xi < 4; ++xi) {
+        const double ref = sampler_ref_weight(s, j, xi);
+        total += ref;
+        EXPECT_NEAR(static_cast<double>(s.weight(j, xi)), ref, 1e-5 * ref) << j << "," << xi;
+      }
+    EXPECT_NEAR(static_cast<double>(s.total_weight()), total, 1e-5 * total);
+  }
+}
+
+TYPED_TEST(SamplerTest, FloorKeepsEveryCellAlive) {
+  using S = TypeParam;
+  TppParams<S> p;
+  p.lambda_v = S(0);
+  p.lambda_i = S(0);
+  p.lambda_u = S(0);
+  p.floor_weight = S(0.25);
+  TppSampler<S> s(5, 4, p);
+  sampler_fill(s, 200, 1);
+  for (int j = 0; j < 5; ++j)
+    for (int xi = 0; xi < 4; ++xi) EXPECT_EQ(s.weight(j, xi), S(0.25));
+  // A solved, non-plastic, well-visited cell with λ_u = 0 would have weight 0 without the floor.
+  TppParams<S> q;
+  q.lambda_u = S(0);
+  q.lambda_i = S(0);
+  TppSampler<S> t(1, 4, q);
+  t.update({0, 0}, true, S(0));
+  t.update({0, 1}, true, S(10));  // V̂(0,1) = 1 → raw weight 0
+  EXPECT_EQ(t.weight(0, 1), q.floor_weight);
+  EXPECT_GT(t.probability(0, 1), S(0));
+}
+
+TYPED_TEST(SamplerTest, UpdateChangesExactlyTheTemplatesWeights) {
+  using S = TypeParam;
+  TppParams<S> p;
+  p.normalization = ReturnNormalization::kFixed;
+  p.return_min = S(0);
+  p.return_max = S(100);
+  TppSampler<S> s(30, 4, p, 4);
+  sampler_fill(s, 3000, 8);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<S> before;
+    for (int j = 0; j < 30; ++j)
+      for (int xi = 0; xi < 4; ++xi) before.push_back(s.weight(j, xi));
+    const TppCell c{(trial * 7) % 30, trial % 4};
+    const auto n0 = s.visits(c.template_index, c.terrain_index);
+    s.update(c, trial % 2 == 0, S(trial * 3));
+    EXPECT_EQ(s.visits(c.template_index, c.terrain_index), n0 + 1);
+    int changed_other = 0, changed_own = 0;
+    for (int j = 0; j < 30; ++j)
+      for (int xi = 0; xi < 4; ++xi) {
+        const S w = s.weight(j, xi);
+        const S w0 = before[static_cast<std::size_t>(j * 4 + xi)];
+        if (j != c.template_index) {
+          changed_other += (w != w0) ? 1 : 0;
+        } else {
+          changed_own += (w != w0) ? 1 : 0;
+          EXPECT_NEAR(static_cast<double>(w), sampler_ref_weight(s, j, xi), 1e-5);
+        }
+      }
+    EXPECT_EQ(changed_other, 0);
+    EXPECT_GE(changed_own, 1);  // at least the visited cell (N changed)
+  }
+  // Running normalization: widening the range rescales every visited cell.
+  TppSampler<S> r(10, 4, {}, 4);
+  sampler_fill(r, 500, 8);
+  const S w_other = r.weight(9, 3);
+  ASSERT_GT(r.visits(9, 3), 0);
+  r.update({0, 0}, true, S(1e4));
+  EXPECT_NE(r.weight(9, 3), w_other);
+  EXPECT_NEAR(static_cast<double>(r.weight(9, 3)), sampler_ref_weight(r, 9, 3), 1e-5);
+}
+
+// Weights 1/sqrt(N+1) with N+1 ∈ {1, 4, 16, 64} are dyadic, so every partial sum is exact in float and
+// double: the sum tree and a linear cumulative scan must agree on every variate, bit for bit.
+TYPED_TEST(SamplerTest, SumTreeMatchesLinearScanExactly) {
+  using S = TypeParam;
+  TppParams<S> p;
+  p.lambda_v = S(0);
+  p.lambda_i = S(0);
+  p.lambda_u = S(1);
+  p.floor_weight = S(1e-3);
+  for (int J : {1, 3, 100, 129}) {
+    TppSampler<S> s(J, 4, p, 1);
+    const int visits[4] = {0, 3, 15, 63};
+    for (int j = 0; j < J; ++j)
+      for (int xi = 0; xi < 4; ++xi)
+        for (int n = 0; n < visits[(j * 5 + xi * 3) % 4]; ++n) s.update({j, xi}, n % 2 == 0, S(1));
+    std::vector<S> w;
+    for (int j = 0; j < J; ++j)
+      for (int xi = 0; xi < 4; ++xi) w.push_back(s.weight(j, xi));
+    auto linear = [&](S u) {
+      const S target = u * s.total_weight();
+      S cum = 0;
+      for (std::size_t c = 0; c < w.size(); ++c) {
+        cum += w[c];
+        if (target < cum) return static_cast<int>(c);
+      }
+      return static_cast<int>(w.size()) - 1;
+    };
+    Xoshiro256ss rng(77);
+    std::vector<S> us{S(0), S(1) - std::numeric_limits<S>::epsilon() / 2};
+    for (int i = 0; i < 20000; ++i) us.push_back(rng.uniform01<S>());
+    // Variates landing exactly on cumulative boundaries.
+    S cum = 0;
+    for (S x : w) {
+      cum += x;
+      us.push_back(cum / s.total_weight());
+    }
+    for (S u : us) {
+      if (!(u < S(1))) continue;
+      const TppCell c = s.sample_at(u);
+      ASSERT_EQ(c.template_index * 4 + c.terrain_index, linear(u)) << "J=" << J << " u=" << u;
+    }
+    // Out-of-range variates are clamped, never leave the cell range.
+    for (S u : {S(-1), S(1), S(2), std::numeric_limits<S>::quiet_NaN()}) {
+      const TppCell c = s.sample_at(u);
+      EXPECT_GE(c.template_index, 0);
+      EXPECT_LT(c.template_index, J);
+    }
+    EXPECT_EQ(s.sample_at(S(1)).template_index, J - 1);
+    EXPECT_EQ(s.sample_at(S(0)), (TppCell{0, 0}));
+  }
+}
+
+// With general (non-dyadic) weights, the chosen cell must bracket the target up to rounding.
+TYPED_TEST(SamplerTest, SumTreeBracketsTargetForGeneralWeights) {
+  using S = TypeParam;
+  TppSampler<S> s(100, 4, {}, 21);
+  sampler_fill(s, 10000, 3);
+  std::vector<double> cum{0};
+  for (int j = 0; j < 100; ++j)
+    for (int xi = 0; xi < 4; ++xi) cum.push_back(cum.back() + s.weight(j, xi));
+  const double tol = 1e-5 * cum.back();
+  Xoshiro256ss rng(5);
+  int mismatches = 0;
+  for (int i = 0; i < 50000; ++i) {
+    const S u = rng.uniform01<S>();
+    const TppCell c = s.sample_at(u);
+    const auto k = static_cast<std::size_t>(c.template_index * 4 + c.terrain_index);
+    const double target = static_cast<double>(u) * cum.back();
+    ASSERT_LE(cum[k] - tol, target);
+    ASSERT_LT(target, cum[k + 1] + tol);
+    mismatches += (cum[k] <= target && target < cum[k + 1]) ? 0 : 1;
+  }
+  EXPECT_LT(mismatches, 50);
+}
+
+TYPED_TEST(SamplerTest, DrawFrequenciesMatchEquation13ChiSquare) {
+  using S = TypeParam;
+  TppSampler<S> s(100, 4, {}, 1234);
+  sampler_fill(s, 30000, 99);
+  const auto prob = sampler_ref_probabilities(s);
+  // The fill must have produced a clearly non-uniform distribution for the test to mean anything.
+  const auto [mn, mx] = std::minmax_element(prob.begin(), prob.end());
+  ASSERT_GT(*mx / *mn, 1.5);
+  const long n = 200000;
+  std::vector<long> counts(prob.size(), 0);
+  for (long i = 0; i < n; ++i) {
+    const TppCell c = s.sample();
+    ++counts[static_cast<std::size_t>(c.template_index * 4 + c.terrain_index)];
+  }
+  const int df = static_cast<int>(prob.size()) - 1;
+  const double threshold = sampler_chi2_quantile(df, 4.753);  // upper-tail p ≈ 1e-6
+  const double chi2 = sampler_chi2(counts, prob, n);
+  EXPECT_LT(chi2, threshold) << "chi2 = " << chi2 << " df = " << df;
+  // Power: the same counts are rejected against deliberately wrong distributions.
+  std::vector<double> uniform(prob.size(), 1.0 / static_cast<double>(prob.size()));
+  EXPECT_GT(sampler_chi2(counts, uniform, n), threshold);
+  std::vector<double> swapped = prob;  // swap terrains 0 and 1 of every template
+  for (std::size_t j = 0; j < 100; ++j) std::swap(swapped[j * 4], swapped[j * 4 + 1]);
+  EXPECT_GT(sampler_chi2(counts, swapped, n), threshold);
+  std::vector<double> tilted = prob;  // 10 % too much mass on the first half of the cells
+  double tot = 0;
+  for (std::size_t c = 0; c < tilted.size(); ++c) tot += (tilted[c] *= (c < 200 ? 1.1 : 1.0));
+  for (auto& x : tilted) x /= tot;
+  EXPECT_GT(sampler_chi2(counts, tilted, n), threshold);
+}
+
+TYPED_TEST(SamplerTest, UniformModeIsUniform) {
+  using S = TypeParam;
+  TppParams<S> p;
+  p.mode = SamplerMode::kUniform;
+  TppSampler<S> s(100, 4, p, 8);
+  sampler_fill(s, 5000, 6);
+  for (int j = 0; j < 100; ++j)
+    for (int xi = 0; xi < 4; ++xi) {
+      ASSERT_EQ(s.weight(j, xi), S(1));
+      ASSERT_NEAR(s.probability(j, xi), S(1) / S(400), S(1e-7));
+    }
+  EXPECT_GT(s.plasticity(0) + s.plasticity(1) + s.plasticity(2), S(0));  // statistics still tracked
+  const long n = 200000;
+  std::vector<long> counts(400, 0), terrain(4, 0);
+  for (long i = 0; i < n; ++i) {
+    const TppCell c = s.sample();
+    ++counts[static_cast<std::size_t>(c.template_index * 4 + c.terrain_index)];
+    ++terrain[static_cast<std::size_t>(c.terrain_index)];
+  }
+  std::vector<double> uni(400, 1.0 / 400);
+  const double threshold = sampler_chi2_quantile(399, 4.753);
+  EXPECT_LT(sampler_chi2(counts, uni, n), threshold);
+  for (long t : terrain) EXPECT_NEAR(static_cast<double>(t) / n, 0.25, 0.01);
+}
+
+TYPED_TEST(SamplerTest, SameSeedSameSequenceDifferentSeedDifferent) {
+  using S = TypeParam;
+  TppSampler<S> a(100, 4, {}, 42), b(100, 4, {}, 42), c(100, 4, {}, 43);
+  int differ = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const TppCell x = a.sample(), y = b.sample(), z = c.sample();
+    ASSERT_EQ(x, y) << i;
+    differ += (x != z) ? 1 : 0;
+    a.update(x, i % 3 == 0, S(i % 11));
+    b.update(y, i % 3 == 0, S(i % 11));
+    c.update(z, i % 3 == 0, S(i % 11));
+  }
+  EXPECT_GT(differ, 1900);
+  EXPECT_EQ(a.rng(), b.rng());
+  EXPECT_NE(a.rng(), c.rng());
+}
+
+template <typename S>
+std::string sampler_saved(const TppSampler<S>& s) {
+  std::ostringstream os;
+  s.save(os);
+  return os.str();
+}
+
+template <typename S>
+TppSampler<S> sampler_loaded(const std::string& text) {
+  std::istringstream is(text);
+  return TppSampler<S>::load(is);
+}
+
+TYPED_TEST(SamplerTest, SaveLoadRoundTripIsExact) {
+  using S = TypeParam;
+  for (auto norm : {ReturnNormalization::kRunningMinMax, ReturnNormalization::kFixed}) {
+    TppParams<S> p;
+    p.normalization = norm;
+    p.return_min = S(-3.3);
+    p.return_max = S(61.7);
+    p.lambda_i = S(2.9);
+    p.ema_rate = S(0.07);
+    TppSampler<S> s(100, 4, p, 314);
+    sampler_fill(s, 7000, 15);
+    const std::string text = sampler_saved(s);
+    TppSampler<S> t = sampler_loaded<S>(text);
+    EXPECT_EQ(sampler_saved(t), text);  // save ∘ load ∘ save is the identity
+    EXPECT_EQ(t.rng(), s.rng());
+    for (int j = 0; j < 100; ++j) {
+      const S ia = s.plasticity(j), ib = t.plasticity(j);
+      ASSERT_EQ(std::memcmp(&ia, &ib, sizeof ia), 0);
+      for (int xi = 0; xi < 4; ++xi) {
+        const S wa = s.weight(j, xi), wb = t.weight(j, xi);
+        ASSERT_EQ(std::memcmp(&wa, &wb, sizeof wa), 0) << j << "," << xi;
+        ASSERT_EQ(s.visits(j, xi), t.visits(j, xi));
+        const S pa = s.success_probability(j, xi), pb = t.success_probability(j, xi);
+        ASSERT_EQ(std::memcmp(&pa, &pb, sizeof pa), 0);
+      }
+    }
+    const S ta = s.total_weight(), tb = t.total_weight();
+    EXPECT_EQ(std::memcmp(&ta, &tb, sizeof ta), 0);
+    for (int i = 0; i < 3000; ++i) {
+      const TppCell x = s.sample(), y = t.sample();
+      ASSERT_EQ(x, y) << i;
+      s.update(x, i % 4 == 1, S(i % 13) * S(0.7));
+      t.update(y, i % 4 == 1, S(i % 13) * S(0.7));
+    }
+    EXPECT_EQ(sampler_saved(s), sampler_saved(t));
+  }
+  // A freshly constructed sampler (no range yet) round-trips too.
+  TppSampler<S> fresh(3, 4, {}, 5);
+  EXPECT_EQ(sampler_saved(sampler_loaded<S>(sampler_saved(fresh))), sampler_saved(fresh));
+}
+
+template <typename S>
+std::string sampler_load_error(const std::string& text) {
+  try {
+    (void)sampler_loaded<S>(text);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+std::string sampler_replace_line(const std::string& text, const std::string& key, const std::string& line) {
+  const auto pos = text.find("\n" + key + " ");
+  if (pos == std::string::npos) return text + "<missing key>";
+  const auto end = text.find('\n', pos + 1);
+  return text.substr(0, pos + 1) + line + text.substr(end);
+}
+
+TYPED_TEST(SamplerTest, CorruptInputGivesClearErrors) {
+  using S = TypeParam;
+  TppSampler<S> s(3, 4, {}, 9);
+  sampler_fill(s, 60, 2);
+  const std::string text = sampler_saved(s);
+  ASSERT_EQ(sampler_load_error<S>(text), "<no error>");
+
+  // Every truncation fails with a runtime_error.
+  for (std::size_t len = 0; len + 1 < text.size(); ++len) {
+    const std::string msg = sampler_load_error<S>(text.substr(0, len));
+    ASSERT_NE(msg, "<no error>") << "prefix of length " << len << " loaded";
+  }
+  EXPECT_NE(sampler_load_error<S>(text.substr(0, text.size() / 2)).find("TppSampler::load"), std::string::npos);
+
+  auto expect_error = [&](const std::string& bad, const std::string& needle) {
+    const std::string msg = sampler_load_error<S>(bad);
+    EXPECT_NE(msg.find(needle), std::string::npos) << "message: " << msg;
+  };
+  expect_error("", "end of input");
+  expect_error("garbage 1\n", "expected field 'unirelo_tpp_sampler', got 'garbage'");
+  {
+    std::string v2 = text;
+    v2.replace(0, std::string("unirelo_tpp_sampler 1").size(), "unirelo_tpp_sampler 2");
+    expect_error(v2, "format version: expected 1, got '2'");
+  }
+  const std::string other = std::is_same_v<S, float> ? "double" : "float";
+  expect_error(sampler_replace_line(text, "scalar", "scalar " + other), "scalar type: expected");
+  expect_error(sampler_replace_line(text, "cells", "cells 13"), "field 'cells': expected 12");
+  expect_error(sampler_replace_line(text, "templates", "templates 4"), "cell");
+  expect_error(sampler_replace_line(text, "templates", "templates -1"), "field 'templates'");
+  expect_error(sampler_replace_line(text, "terrains", "terrains x"), "field 'terrains'");
+  expect_error(sampler_replace_line(text, "rng", "rng 0000000000000000 0000000000000000 0000000000000000 0000000000000000"),
+               "all-zero");
+  expect_error(sampler_replace_line(text, "rng", "rng 12 34 56 78"), "field 'rng'");
+  expect_error(sampler_replace_line(text, "mode", "mode 7"), "field 'mode'");
+
+  const std::string nan_hex = unirelo::detail::tpp_to_hex(std::numeric_limits<S>::quiet_NaN());
+  const std::string neg_hex = unirelo::detail::tpp_to_hex(S(-1));
+  expect_error(sampler_replace_line(text, "lambda_v", "lambda_v " + neg_hex), "invalid parameters");
+  expect_error(sampler_replace_line(text, "lambda_v", "lambda_v " + neg_hex), "lambda_v");
+  expect_error(sampler_replace_line(text, "ema_rate", "ema_rate " + nan_hex), "ema_rate");
+  expect_error(sampler_replace_line(text, "lambda_i", "lambda_i zz"), "field 'lambda_i'");
+
+  // Cell rows: "j xi N p_hat mean_return".
+  const std::string one = unirelo::detail::tpp_to_hex(S(1));
+  expect_error(sampler_replace_line(text, "1 2", "1 2 5 " + nan_hex + " " + one), "cell (1,2) p_hat");
+  expect_error(sampler_replace_line(text, "1 2", "1 2 5 " + unirelo::detail::tpp_to_hex(S(1.5)) + " " + one),
+               "cell (1,2) p_hat");
+  expect_error(sampler_replace_line(text, "1 2", "1 2 5 " + one + " " + nan_hex), "cell (1,2) mean_return");
+  expect_error(sampler_replace_line(text, "1 2", "1 3 5 " + one + " " + one), "cell (1,2): expected indices 1 2");
+  expect_error(sampler_replace_line(text, "1 2", "1 2 -5 " + one + " " + one), "field 'cell.visits'");
+  {
+    std::string no_end = text.substr(0, text.rfind("end"));
+    expect_error(no_end + "fin\n", "expected field 'end', got 'fin'");
+  }
+}
+
+}  // namespace
