@@ -33,24 +33,23 @@ struct RegTerms {
 /// needs q, q_lower and q_upper). Non-finite joint values propagate. No throw, no allocation.
 template <typename Scalar>
 [[nodiscard]] inline RegTerms<Scalar> regularization(const StepSignals<Scalar>& s, const RegParams<Scalar>& p) noexcept {
+  using Vec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using CMap = Eigen::Map<const Vec>;
+  const Eigen::Index n = s.num_joints > 0 ? s.num_joints : 0;
   Scalar da = Scalar(0), qd = Scalar(0), tau = Scalar(0), lim = Scalar(0);
-  const int n = s.num_joints > 0 ? s.num_joints : 0;
-  const bool has_da = s.action != nullptr && s.prev_action != nullptr;
-  const bool has_lim = s.q != nullptr && s.q_lower != nullptr && s.q_upper != nullptr;
-  for (int j = 0; j < n; ++j) {
-    if (has_da) {
-      const Scalar d = s.action[j] - s.prev_action[j];
-      da += d * d;
-    }
-    if (s.qd != nullptr) qd += s.qd[j] * s.qd[j];
-    if (s.tau != nullptr) tau += s.tau[j] * s.tau[j];
-    if (has_lim) {
-      const Scalar up = s.q[j] - s.q_upper[j];
-      const Scalar lo = s.q_lower[j] - s.q[j];
-      if (up > Scalar(0)) lim += up;
-      if (lo > Scalar(0)) lim += lo;
-      if (up != up || lo != lo) lim += up + lo;  // NaN q propagates
-    }
+  // Eigen reductions over maps of the caller's buffers (vectorized, no allocation).
+  if (n > 0 && s.action != nullptr && s.prev_action != nullptr) {
+    da = (CMap(s.action, n) - CMap(s.prev_action, n)).squaredNorm();
+  }
+  if (n > 0 && s.qd != nullptr) qd = CMap(s.qd, n).squaredNorm();
+  if (n > 0 && s.tau != nullptr) tau = CMap(s.tau, n).squaredNorm();
+  if (n > 0 && s.q != nullptr && s.q_lower != nullptr && s.q_upper != nullptr) {
+    const CMap q(s.q, n);
+    // [x]_+ as select(x < 0, 0, x): unlike cwiseMax(0) it lets a NaN q propagate instead of
+    // reading it as "within limits".
+    const auto up = (q - CMap(s.q_upper, n)).array();
+    const auto lo = (CMap(s.q_lower, n) - q).array();
+    lim = ((up < Scalar(0)).select(Scalar(0), up) + (lo < Scalar(0)).select(Scalar(0), lo)).sum();
   }
   RegTerms<Scalar> t;
   t.action_rate = p.w_action_rate * da;
