@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "unirelo/metrics.hpp"
+
 namespace CLI {
 class App;
 }
@@ -34,19 +36,6 @@ struct PolicySpec {
 /// Which protocols to run.
 enum class Protocol { kZeroCommand, kContinuousCommand, kBoth };
 
-/// Stable-upright condition (the paper leaves it open; defaults documented in docs/evaluation.md).
-/// Upright at a control step ⇔ o ≥ o_min and h ≥ h_min; "stable upright" is established once the
-/// upright predicate has held for hold_s consecutive seconds (the first stable-upright instant is
-/// the *start* of that run, so TTS does not include the hold time). A secondary fall after stable
-/// upright ⇔ o < fall_o or h < fall_h.
-struct UprightOptions {
-  double o_min = 0.8;     ///< uprightness threshold n_Wᵀ z_B (≈ 37° tilt).
-  double h_min = 0.55;    ///< terrain-relative base height [m] (standing G1 ≈ 0.75-0.79).
-  double hold_s = 1.0;    ///< the upright predicate must hold this long [s].
-  double fall_o = 0.5;    ///< after standing: fallen if o < fall_o ...
-  double fall_h = 0.35;   ///< ... or h < fall_h [m].
-};
-
 struct EvalOptions {
   // --- what to evaluate ------------------------------------------------------------------------
   std::vector<PolicySpec> policies;          ///< empty → {"zero", "untrained"}.
@@ -67,12 +56,11 @@ struct EvalOptions {
 
   // --- protocol parameters -----------------------------------------------------------------------
   double horizon_s = 10.0;                   ///< episode horizon [s].
-  UprightOptions upright;
+  /// Stable-upright and secondary-fall condition (library defaults, see docs/parameters.md).
+  unirelo::UprightCondition<double> upright;
+  /// Eq. (15) v_ref / ω_ref, the settle delay and length of 𝒯_c, and the RTSR CTE bound.
+  unirelo::TrackingParams<double> tracking;
   double forward_cmd = 0.25;                 ///< Protocol B forward command [m/s] (Sec. IV-C).
-  double v_ref = 0.25;                       ///< Eq. (15) linear-velocity normaliser [m/s].
-  double omega_ref = 0.5;                    ///< Eq. (15) yaw-rate normaliser [rad/s].
-  double track_delay_s = 1.0;                ///< 𝒯_c starts this long after the first upright [s].
-  double rtsr_cte_max = 1.0;                 ///< RTSR also requires mean CTE over 𝒯_c ≤ this.
 
   // --- output ------------------------------------------------------------------------------------
   std::string out_dir = "eval_out";          ///< tables (.md/.csv) and figure CSVs go here.

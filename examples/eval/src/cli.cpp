@@ -1,0 +1,59 @@
+// cli.cpp — EvalOptions ↔ CLI11 flags (shared by `unirelo_eval` and `unirelo eval`).
+#include <CLI/CLI.hpp>
+
+#include <map>
+
+#include "eval/eval.hpp"
+
+namespace unirelo::eval {
+
+void add_eval_cli_options(CLI::App& app, EvalOptions& o) {
+  app.add_option_function<std::vector<std::string>>(
+         "--policy,-p",
+         [&o](const std::vector<std::string>& v) {
+           o.policies.clear();
+           for (const auto& s : v) o.policies.push_back(parse_policy_spec(s));
+         },
+         "Policy as LABEL=SOURCE (repeatable): SOURCE = zero | untrained | exported TorchScript .pt "
+         "(sidecar <pt>.json). Default: zero and untrained")
+      ->take_all();
+  const std::map<std::string, Protocol> protocols{
+      {"zero", Protocol::kZeroCommand}, {"command", Protocol::kContinuousCommand}, {"both", Protocol::kBoth}};
+  app.add_option("--protocol", o.protocol, "zero (Table II) | command (Table III) | both")
+      ->transform(CLI::CheckedTransformer(protocols, CLI::ignore_case));
+  app.add_option("--terrains", o.terrains, "Terrains (comma separated): flat,gravel,slope10,slope15")
+      ->delimiter(',')->capture_default_str();
+  app.add_option("--postures", o.postures, "Initial postures (comma separated): prone,supine,side[,standing]")
+      ->delimiter(',')->capture_default_str();
+  app.add_option("--seeds", o.seeds, "Independent seeds (paper: 5)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--trials", o.trials, "Trials per posture-terrain combination per seed (paper: 200)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--seed", o.base_seed, "Base seed (seed s uses base + s)")->capture_default_str();
+  app.add_option("--threads", o.threads, "Sim threads (0 = all cores)")->capture_default_str();
+  app.add_option("--batch-envs", o.batch_envs, "Envs stepped together")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--horizon", o.horizon_s, "Episode horizon [s]")->capture_default_str();
+  app.add_flag("!--no-dr", o.domain_randomization, "Disable domain randomization");
+  app.add_flag("--pushes", o.pushes, "Enable random pushes during evaluation");
+  app.add_option("--templates", o.templates_path, "Fallen-pose template file (default: g1sim's)");
+  app.add_option("--model", o.model_path, "G1 URDF (default: g1sim's)");
+  app.add_option("--h-min", o.upright.h_min, "Upright: min terrain-relative base height [m]")->capture_default_str();
+  app.add_option("--o-min", o.upright.o_min, "Upright: min uprightness n_W.z_B")->capture_default_str();
+  app.add_option("--hold", o.upright.t_hold, "Upright must hold this long [s]")->capture_default_str();
+  app.add_option("--h-fall", o.upright.h_fall, "Fall: base height below [m]")->capture_default_str();
+  app.add_option("--o-fall", o.upright.o_fall, "Fall: uprightness below")->capture_default_str();
+  app.add_option("--forward-cmd", o.forward_cmd, "Protocol B forward command [m/s]")->capture_default_str();
+  app.add_option("--v-ref", o.tracking.v_ref, "Eq. (15) v_ref [m/s]")->capture_default_str();
+  app.add_option("--w-ref", o.tracking.w_ref, "Eq. (15) omega_ref [rad/s]")->capture_default_str();
+  app.add_option("--settle", o.tracking.settle_delay, "T_c starts this long after TTS [s]")->capture_default_str();
+  app.add_option("--track-duration", o.tracking.eval_duration, "Length of T_c [s]")->capture_default_str();
+  app.add_option("--cte-max", o.tracking.cte_max, "RTSR: max mean CTE over T_c")->capture_default_str();
+  app.add_option("--out,-o", o.out_dir, "Output directory")->capture_default_str();
+  app.add_flag("!--no-figures", o.figures, "Do not write the figure CSVs");
+  app.add_option("--fig9-a", o.fig9_policy_a, "Fig. 9: first policy (index)")->capture_default_str();
+  app.add_option("--fig9-b", o.fig9_policy_b, "Fig. 9: second policy (index)")->capture_default_str();
+  app.add_option("--fig9-terrain", o.fig9_terrain, "Fig. 9 terrain")->capture_default_str();
+  app.add_option("--fig9-posture", o.fig9_posture, "Fig. 9 posture")->capture_default_str();
+  app.add_flag("--verbose,-v", o.verbose, "Log sim blow-ups");
+}
+
+}  // namespace unirelo::eval

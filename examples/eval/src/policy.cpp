@@ -1,0 +1,294 @@
+// policy.cpp — zero / untrained / TorchScript policies and the joint-map adapter.
+#include "policy.hpp"
+
+#include <torch/script.h>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "g1sim/g1sim.hpp"
+
+namespace unirelo::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string strip_joint_suffix(std::string s) {
+  const std::string suffix = "_joint";
+  if (s.size() > suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0)
+    s.resize(s.size() - suffix.size());
+  return s;
+}
+
+class ZeroPolicy final : public Policy {
+ public:
+  void act(const float*, int n, float* actions) override {
+    std::fill(actions, actions + static_cast<std::ptrdiff_t>(n) * kSimJoints, 0.0f);
+  }
+  [[nodiscard]] std::string describe() const override { return "zero action (default pose by PD)"; }
+};
+
+class UntrainedPolicy final : public Policy {
+ public:
+  explicit UntrainedPolicy(std::uint64_t seed) : seed_(seed) {
+    std::mt19937_64 rng(seed);
+    const int dims[4] = {g1sim::kObsDim, 256, 128, kSimJoints};
+    for (int l = 0; l < 3; ++l) {
+      const int in = dims[l], out = dims[l + 1];
+      const float bound = 1.0f / std::sqrt(static_cast<float>(in));
+      const float scale = l == 2 ? 0.01f : 1.0f;
+      std::uniform_real_distribution<float> u(-bound, bound);
+      w_[l].resize(out, in);
+      b_[l].resize(out);
+      for (int i = 0; i < out; ++i) {
+        for (int j = 0; j < in; ++j) w_[l](i, j) = scale * u(rng);
+        b_[l](i) = scale * u(rng);
+      }
+    }
+  }
+  void act(const float* obs, int n, float* actions) override {
+    Eigen::Map<const Eigen::MatrixXf> x(obs, g1sim::kObsDim, n);
+    Eigen::MatrixXf h = x;
+    for (int l = 0; l < 3; ++l) {
+      Eigen::MatrixXf z = w_[l] * h;
+      z.colwise() += b_[l];
+      if (l < 2) z = z.unaryExpr([](float v) { return v > 0.0f ? v : std::expm1(v); });
+      h.swap(z);
+    }
+    Eigen::Map<Eigen::MatrixXf>(actions, kSimJoints, n) = h;
+  }
+  [[nodiscard]] std::string describe() const override {
+    return "untrained MLP 480-256-128-29 (seed " + std::to_string(seed_) + ")";
+  }
+
+ private:
+  std::uint64_t seed_;
+  Eigen::MatrixXf w_[3];
+  Eigen::VectorXf b_[3];
+};
+
+class TorchPolicy final : public Policy {
+ public:
+  TorchPolicy(torch::jit::Module module, JointMap map, int in_dim, std::string path)
+      : module_(std::move(module)), map_(std::move(map)), in_dim_(in_dim), path_(std::move(path)) {}
+
+  void act(const float* obs, int n, float* actions) override {
+    torch::NoGradGuard no_grad;
+    torch::Tensor in;
+    if (map_.obs_rows.empty()) {
+      // The observation buffer is kObsDim × n column-major = n × kObsDim row-major.
+      in = torch::from_blob(const_cast<float*>(obs), {n, in_dim_}, torch::kFloat32);
+    } else {
+      buf_.resize(static_cast<std::size_t>(n) * map_.obs_rows.size());
+      map_.gather(obs, g1sim::kObsDim, n, buf_.data());
+      in = torch::from_blob(buf_.data(), {n, in_dim_}, torch::kFloat32);
+    }
+    torch::Tensor out = module_.forward({in}).toTensor().to(torch::kFloat32).contiguous();
+    if (out.dim() != 2 || out.size(0) != n || out.size(1) != map_.size()) {
+      std::ostringstream os;
+      os << "policy " << path_ << ": output shape " << out.sizes() << ", expected [" << n << ", "
+         << map_.size() << "]";
+      throw std::runtime_error(os.str());
+    }
+    map_.scatter(out.data_ptr<float>(), n, actions);
+  }
+  [[nodiscard]] std::string describe() const override {
+    return "TorchScript " + path_ + " (" + std::to_string(map_.size()) + " joints, input " +
+           std::to_string(in_dim_) + ")";
+  }
+
+ private:
+  torch::jit::Module module_;
+  JointMap map_;
+  int in_dim_;
+  std::string path_;
+  std::vector<float> buf_;
+};
+
+std::vector<float> json_per_joint(const nlohmann::json& j, const char* key, const std::vector<int>& joints,
+                                  float fallback_all, const std::vector<float>* fallback_vec,
+                                  const std::string& file) {
+  const std::size_t k = joints.size();
+  std::vector<float> out(k, fallback_all);
+  if (fallback_vec) out = *fallback_vec;
+  if (!j.contains(key)) return out;
+  const auto& v = j.at(key);
+  if (v.is_number()) {
+    std::fill(out.begin(), out.end(), v.get<float>());
+  } else if (v.is_array() && v.size() == k) {
+    for (std::size_t i = 0; i < k; ++i) out[i] = v[i].get<float>();
+  } else if (v.is_array() && v.size() == static_cast<std::size_t>(kSimJoints)) {
+    for (std::size_t i = 0; i < k; ++i) out[i] = v[static_cast<std::size_t>(joints[i])].get<float>();
+  } else {
+    throw std::runtime_error("sidecar " + file + ": \"" + key + "\" must be a number or an array of " +
+                             std::to_string(k) + " (policy joints) or 29 (all joints) numbers");
+  }
+  return out;
+}
+
+}  // namespace
+
+JointMap JointMap::identity() {
+  JointMap m;
+  for (int j = 0; j < kSimJoints; ++j) m.joint.push_back(j);
+  m.offset.assign(kSimJoints, 0.0f);
+  m.gain.assign(kSimJoints, 1.0f);
+  return m;
+}
+
+void JointMap::scatter(const float* a_pol, int n, float* a_sim) const {
+  const int k = size();
+  for (int e = 0; e < n; ++e) {
+    float* dst = a_sim + static_cast<std::ptrdiff_t>(e) * kSimJoints;
+    std::fill(dst, dst + kSimJoints, 0.0f);
+    const float* src = a_pol + static_cast<std::ptrdiff_t>(e) * k;
+    for (int i = 0; i < k; ++i) dst[joint[static_cast<std::size_t>(i)]] = offset[static_cast<std::size_t>(i)] +
+                                                                        gain[static_cast<std::size_t>(i)] * src[i];
+  }
+}
+
+void JointMap::gather(const float* obs, int obs_dim, int n, float* in) const {
+  const std::size_t d = obs_rows.size();
+  for (int e = 0; e < n; ++e) {
+    const float* src = obs + static_cast<std::ptrdiff_t>(e) * obs_dim;
+    float* dst = in + static_cast<std::ptrdiff_t>(e) * static_cast<std::ptrdiff_t>(d);
+    for (std::size_t i = 0; i < d; ++i) dst[i] = src[obs_rows[i]];
+  }
+}
+
+std::vector<int> joint_indices(const std::vector<std::string>& names) {
+  const auto& all = g1sim::joint_names();
+  std::vector<int> idx;
+  for (const auto& name : names) {
+    const std::string key = strip_joint_suffix(name);
+    int found = -1;
+    for (int j = 0; j < kSimJoints; ++j)
+      if (strip_joint_suffix(all[static_cast<std::size_t>(j)]) == key) found = j;
+    if (found < 0) throw std::invalid_argument("unknown G1 joint name \"" + name + "\"");
+    if (std::find(idx.begin(), idx.end(), found) != idx.end())
+      throw std::invalid_argument("joint \"" + name + "\" listed twice");
+    idx.push_back(found);
+  }
+  return idx;
+}
+
+std::vector<int> joint_subset_obs_rows(const std::vector<int>& joints) {
+  std::vector<int> rows;
+  for (int f = 0; f < g1sim::kHistory; ++f) {
+    const int base = f * g1sim::kFrameDim;
+    for (int j : joints) rows.push_back(base + g1sim::kObsQ + j);
+    for (int j : joints) rows.push_back(base + g1sim::kObsQd + j);
+    for (int i = 0; i < 3; ++i) rows.push_back(base + g1sim::kObsGb + i);
+    for (int i = 0; i < 3; ++i) rows.push_back(base + g1sim::kObsWb + i);
+    for (int j : joints) rows.push_back(base + g1sim::kObsPrevAction + j);
+    for (int i = 0; i < 3; ++i) rows.push_back(base + g1sim::kObsCommand + i);
+  }
+  return rows;
+}
+
+std::unique_ptr<Policy> make_zero_policy() { return std::make_unique<ZeroPolicy>(); }
+
+std::unique_ptr<Policy> make_untrained_policy(std::uint64_t seed) {
+  return std::make_unique<UntrainedPolicy>(seed);
+}
+
+std::string sidecar_path(const std::string& path) {
+  if (fs::exists(path + ".json")) return path + ".json";
+  fs::path p(path);
+  p.replace_extension(".json");
+  if (p.string() != path && fs::exists(p)) return p.string();
+  return "";
+}
+
+std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
+  if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
+  torch::jit::Module module;
+  try {
+    module = torch::jit::load(path);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " +
+                             e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " + e.what());
+  }
+  module.eval();
+
+  JointMap map = JointMap::identity();
+  int in_dim = g1sim::kObsDim;
+  const std::string side = sidecar_path(path);
+  if (!side.empty()) {
+    nlohmann::json j;
+    try {
+      std::ifstream f(side);
+      f >> j;
+    } catch (const std::exception& e) {
+      throw std::runtime_error("sidecar " + side + " is not valid JSON: " + e.what());
+    }
+    try {
+      if (j.contains("joint_names")) map.joint = joint_indices(j.at("joint_names").get<std::vector<std::string>>());
+      const std::size_t k = map.joint.size();
+      if (k == 0) throw std::runtime_error("sidecar " + side + ": empty \"joint_names\"");
+      const g1sim::JointArray d_sim = g1sim::default_pose();
+      const float s_sim = static_cast<float>(g1sim::SimConfig{}.action_scale);
+      std::vector<float> d_default(k);
+      for (std::size_t i = 0; i < k; ++i) d_default[i] = static_cast<float>(d_sim[static_cast<std::size_t>(map.joint[i])]);
+      const char* dkey = j.contains("default_angles") ? "default_angles" : "default_joint_angles";
+      const std::vector<float> d_pol = json_per_joint(j, dkey, map.joint, 0.0f, &d_default, side);
+      const std::vector<float> s_pol = json_per_joint(j, "action_scale", map.joint, s_sim, nullptr, side);
+      map.offset.resize(k);
+      map.gain.resize(k);
+      for (std::size_t i = 0; i < k; ++i) {
+        map.offset[i] = (d_pol[i] - d_default[i]) / s_sim;
+        map.gain[i] = s_pol[i] / s_sim;
+      }
+      if (j.contains("obs_indices")) {
+        map.obs_rows = j.at("obs_indices").get<std::vector<int>>();
+        for (int r : map.obs_rows)
+          if (r < 0 || r >= g1sim::kObsDim)
+            throw std::runtime_error("sidecar " + side + ": obs_indices entry " + std::to_string(r) +
+                                     " outside [0, " + std::to_string(g1sim::kObsDim) + ")");
+      } else if (j.contains("obs") && j.at("obs").is_string() && j.at("obs").get<std::string>() == "joint_subset") {
+        map.obs_rows = joint_subset_obs_rows(map.joint);
+      }
+      if (!map.obs_rows.empty()) in_dim = static_cast<int>(map.obs_rows.size());
+      if (j.contains("obs_dim") && j.at("obs_dim").get<int>() != in_dim)
+        throw std::runtime_error("sidecar " + side + ": obs_dim " + std::to_string(j.at("obs_dim").get<int>()) +
+                                 " but the evaluator feeds " + std::to_string(in_dim) +
+                                 " inputs (set \"obs_indices\" or \"obs\": \"joint_subset\")");
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error("sidecar " + side + ": " + e.what());
+    }
+  }
+
+  // Probe once so a shape mismatch is reported at load time, not mid-evaluation.
+  try {
+    torch::NoGradGuard no_grad;
+    torch::Tensor out = module.forward({torch::zeros({1, in_dim})}).toTensor();
+    if (out.dim() != 2 || out.size(1) != map.size()) {
+      std::ostringstream os;
+      os << "policy " << path << ": output shape " << out.sizes() << " for input [1, " << in_dim
+         << "], expected [1, " << map.size() << "]";
+      throw std::runtime_error(os.str());
+    }
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("policy " + path + " fails on an input of shape [1, " + std::to_string(in_dim) +
+                             "]: " + e.what_without_backtrace());
+  }
+  return std::make_unique<TorchPolicy>(std::move(module), std::move(map), in_dim, path);
+}
+
+std::unique_ptr<Policy> make_policy(const PolicySpec& spec) {
+  if (spec.source == "zero") return make_zero_policy();
+  if (spec.source == "untrained") return make_untrained_policy(20240613u);
+  return load_torchscript_policy(spec.source);
+}
+
+}  // namespace unirelo::eval

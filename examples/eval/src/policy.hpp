@@ -1,0 +1,67 @@
+// policy.hpp (eval-internal) — the policies the evaluator can run: TorchScript exports of the trainer,
+// the `zero` and `untrained` sanity policies, and the joint-map adapter that lets a policy with fewer
+// actuated joints drive the 29-DoF G1 (unmapped joints get action 0 → PD to their default angle).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eval/eval.hpp"
+
+namespace unirelo::eval {
+
+inline constexpr int kSimJoints = 29;
+
+/// Maps a policy's K outputs onto the 29 sim joints: a_sim[joint[k]] = offset[k] + gain[k]·a_pol[k],
+/// every other joint gets 0 (its PD target is the sim's default angle). The affine part converts a
+/// policy trained with other default angles d_p / action scale s_p to the sim's d_s / s_s:
+/// d_s + s_s·a_sim = d_p + s_p·a_pol ⇒ offset = (d_p - d_s)/s_s, gain = s_p/s_s.
+struct JointMap {
+  std::vector<int> joint;      ///< sim joint index of each policy output, size K ≤ 29, distinct.
+  std::vector<float> offset;   ///< size K.
+  std::vector<float> gain;     ///< size K.
+  /// Policy input = sim observation rows obs_rows[i] (empty → the whole kObsDim observation).
+  std::vector<int> obs_rows;
+
+  [[nodiscard]] static JointMap identity();
+  [[nodiscard]] int size() const noexcept { return static_cast<int>(joint.size()); }
+  /// Scatter n policy outputs (row-major n × K) into sim actions (29 × n column-major = n × 29 row-major).
+  void scatter(const float* a_pol, int n, float* a_sim) const;
+  /// Gather n observations (kObsDim per env, contiguous) into the policy input (n × obs_rows).
+  void gather(const float* obs, int obs_dim, int n, float* in) const;
+};
+
+/// Joint indices of a joint-name list (names as in g1sim::joint_names(), with or without "_joint").
+/// @throws std::invalid_argument naming an unknown or repeated joint.
+[[nodiscard]] std::vector<int> joint_indices(const std::vector<std::string>& names);
+
+/// The sim observation rows that describe only `joints`: per history frame, q and q̇ of those joints,
+/// g_b, ω_b, a_{t-1} of those joints, the command (the frame layout of g1sim, newest frame first).
+[[nodiscard]] std::vector<int> joint_subset_obs_rows(const std::vector<int>& joints);
+
+/// A batched policy: observations (kObsDim × n, one column per env) → sim actions (29 × n).
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual void act(const float* obs, int n, float* actions) = 0;
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+/// Zero action for every joint (each joint tracks its default angle by PD).
+[[nodiscard]] std::unique_ptr<Policy> make_zero_policy();
+/// A freshly initialised MLP (kObsDim → 256 → 128 → 29, ELU), weights from a fixed-seed RNG
+/// (uniform ±1/√fan_in like torch.nn.Linear; output layer scaled by 0.01 like a PPO actor head).
+[[nodiscard]] std::unique_ptr<Policy> make_untrained_policy(std::uint64_t seed);
+/// A TorchScript module (input float [n, D], output [n, K]) with its sidecar JSON (optional for
+/// K = 29, D = kObsDim). @throws std::runtime_error with the file name and the reason.
+[[nodiscard]] std::unique_ptr<Policy> load_torchscript_policy(const std::string& path);
+/// Dispatch on PolicySpec::source ("zero", "untrained", or a file).
+[[nodiscard]] std::unique_ptr<Policy> make_policy(const PolicySpec& spec);
+
+/// The sidecar file of a TorchScript path: `<path>.json` if it exists, else `<stem>.json`, else "".
+[[nodiscard]] std::string sidecar_path(const std::string& path);
+
+}  // namespace unirelo::eval

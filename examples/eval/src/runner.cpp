@@ -1,0 +1,232 @@
+// runner.cpp — trial batches on the G1 VecEnv.
+#include "runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <stdexcept>
+
+#include "unirelo/detail/tangent_frame.hpp"
+#include "unirelo/energy.hpp"
+#include "unirelo/feasibility.hpp"
+#include "unirelo/support.hpp"
+#include "unirelo/task.hpp"
+
+namespace unirelo::eval {
+
+std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {
+  auto step = [](std::uint64_t x) {
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+  };
+  std::uint64_t h = step(a);
+  h = step(h ^ b);
+  h = step(h ^ c);
+  h = step(h ^ d);
+  return h;
+}
+
+LibStep lib_step(const unirelo::StepSignals<double>& s) {
+  const auto frame = unirelo::make_tangent_frame<double>(s.n_W);
+  LibStep out;
+  out.margin = unirelo::support_margin(frame, s.p_WFc, s.corner_active, s.num_corners, s.p_WC).margin;
+  static const unirelo::FeasibilityParams<double> feas_params{};
+  static const unirelo::EnergyParams<double> energy_params{};
+  const auto f = unirelo::feasibility(s, frame, out.margin, feas_params);
+  const auto e = unirelo::recovery_errors(out.margin, f.knee_err, f.slip, s.h, s.o, f.down, s.terrain, energy_params);
+  out.alpha = unirelo::progress(unirelo::recovery_energy(e, energy_params), energy_params);
+  return out;
+}
+
+unirelo::TrialSample<double> trial_sample(const g1sim::EnvSignals& sig, double margin) {
+  unirelo::TrialSample<double> t;
+  t.h = sig.h;
+  t.o = sig.o;
+  t.margin = margin;
+  const Eigen::Matrix3d R_WB = sig.quat_WB.toRotationMatrix();
+  const auto H = unirelo::heading_frame<double>(sig.n_W, R_WB);
+  const Eigen::Vector3d v = unirelo::heading_velocities(H, sig.v_WR, sig.w_WR);
+  t.v_x = v.x();
+  t.v_y = v.y();
+  t.w_z = v.z();
+  t.command = sig.command;
+  return t;
+}
+
+void SeriesAccumulator::init(int num_terrains, int num_steps) {
+  steps = num_steps;
+  count.assign(static_cast<std::size_t>(num_terrains), std::vector<int>(static_cast<std::size_t>(num_steps), 0));
+  const std::vector<double> zero(static_cast<std::size_t>(num_steps), 0.0);
+  for (auto* v : {&sum_alpha, &sq_alpha, &sum_tilt, &sq_tilt, &sum_sigma, &sq_sigma})
+    v->assign(static_cast<std::size_t>(num_terrains), zero);
+}
+
+double local_height_std(const g1sim::VecEnv& env, int e, double cx, double cy, double yaw, const Roi& roi,
+                        double spacing) {
+  const int nx = std::max(2, static_cast<int>(std::lround(roi.length / spacing)) + 1);
+  const int ny = std::max(2, static_cast<int>(std::lround(roi.width / spacing)) + 1);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  double sum = 0, sq = 0;
+  for (int i = 0; i < nx; ++i) {
+    const double u = -0.5 * roi.length + roi.length * i / (nx - 1);
+    for (int j = 0; j < ny; ++j) {
+      const double w = -0.5 * roi.width + roi.width * j / (ny - 1);
+      const double z = env.terrain_height(e, cx + c * u - s * w, cy + s * u + c * w);
+      sum += z;
+      sq += z * z;
+    }
+  }
+  const double n = static_cast<double>(nx * ny);
+  const double mean = sum / n;
+  return std::sqrt(std::max(0.0, sq / n - mean * mean));
+}
+
+g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs) {
+  g1sim::SimConfig cfg;
+  cfg.num_envs = num_envs;
+  cfg.num_threads = o.threads;
+  cfg.seed = o.base_seed;
+  if (!o.model_path.empty()) cfg.model_path = o.model_path;
+  cfg.templates_path = o.templates_path.empty() ? g1sim::default_templates_path() : o.templates_path;
+  cfg.dr.enabled = o.domain_randomization;
+  cfg.dr.pushes = o.pushes;
+  cfg.episode_seconds = o.horizon_s;
+  cfg.log_blowups = o.verbose;
+  return cfg;
+}
+
+unirelo::Terrain parse_terrain(const std::string& key) {
+  for (int k = 0; k < unirelo::kNumTerrains; ++k) {
+    const auto t = static_cast<unirelo::Terrain>(k);
+    if (key == unirelo::terrain_name(t)) return t;
+  }
+  throw std::invalid_argument("unknown terrain \"" + key + "\" (flat, gravel, slope10, slope15)");
+}
+
+int parse_posture(const std::string& key) {
+  if (key == "prone") return 0;
+  if (key == "supine") return 1;
+  if (key == "side") return 2;
+  if (key == "standing") return -1;
+  throw std::invalid_argument("unknown posture \"" + key + "\" (prone, supine, side, standing)");
+}
+
+std::vector<TrialJob> make_jobs(const EvalOptions& o, const g1sim::TemplateSet& templates) {
+  std::vector<TrialJob> jobs;
+  for (std::size_t ti = 0; ti < o.terrains.size(); ++ti) {
+    const unirelo::Terrain terrain = parse_terrain(o.terrains[ti]);
+    for (std::size_t pi = 0; pi < o.postures.size(); ++pi) {
+      const int posture = parse_posture(o.postures[pi]);
+      std::vector<int> same, any;
+      if (posture >= 0) {
+        for (int k = 0; k < templates.size(); ++k) {
+          if (static_cast<int>(templates[k].posture) != posture) continue;
+          any.push_back(k);
+          if (templates[k].made_on == terrain) same.push_back(k);
+        }
+        if (any.empty())
+          throw std::invalid_argument("no fallen-pose template with posture \"" + o.postures[pi] + "\" (" +
+                                      std::to_string(templates.size()) + " templates loaded)");
+      }
+      const std::vector<int>& pool = same.empty() ? any : same;
+      for (int s = 0; s < o.seeds; ++s) {
+        for (int k = 0; k < o.trials; ++k) {
+          TrialJob j;
+          j.terrain_i = static_cast<int>(ti);
+          j.posture_i = static_cast<int>(pi);
+          j.seed_i = s;
+          j.trial = k;
+          j.terrain = terrain;
+          j.reset_seed = mix_seed(o.base_seed + static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(terrain),
+                                  static_cast<std::uint64_t>(posture + 1), static_cast<std::uint64_t>(k));
+          if (!pool.empty()) j.template_index = pool[j.reset_seed % pool.size()];
+          jobs.push_back(j);
+        }
+      }
+    }
+  }
+  return jobs;
+}
+
+std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, const std::vector<TrialJob>& jobs,
+                                     const EvalOptions& o, SeriesAccumulator* series, int* blowups) {
+  std::vector<TrialOutcome> out;
+  if (jobs.empty()) return out;
+  const int n_env = std::max(1, std::min<int>(o.batch_envs, static_cast<int>(jobs.size())));
+  g1sim::VecEnv env(sim_config(o, n_env));
+  const double dt = env.config().dt * env.config().decimation;
+  const int steps = std::max(1, static_cast<int>(std::lround(o.horizon_s / dt)));
+  if (series && series->steps != steps) series->init(static_cast<int>(o.terrains.size()), steps);
+  const Eigen::Vector3d command = command_protocol ? Eigen::Vector3d(o.forward_cmd, 0, 0) : Eigen::Vector3d::Zero();
+  const Roi roi;
+
+  std::vector<float> actions(static_cast<std::size_t>(g1sim::kNumJoints) * n_env, 0.0f);
+  std::vector<unirelo::TrialTracker<double>> trackers(static_cast<std::size_t>(n_env),
+                                                      unirelo::TrialTracker<double>(dt, o.upright, o.tracking));
+  std::vector<char> dead(static_cast<std::size_t>(n_env));
+  int total_blowups = 0;
+
+  for (std::size_t start = 0; start < jobs.size(); start += static_cast<std::size_t>(n_env)) {
+    const int count = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(n_env), jobs.size() - start));
+    for (int e = 0; e < n_env; ++e) {
+      g1sim::ResetSpec spec;
+      if (e < count) {
+        const TrialJob& j = jobs[start + static_cast<std::size_t>(e)];
+        spec.terrain = j.terrain;
+        spec.template_index = j.template_index;
+        spec.seed = j.reset_seed;
+        spec.command = command;
+      } else {
+        spec.seed = mix_seed(o.base_seed, 0xfeedu, static_cast<std::uint64_t>(e));  // idle filler env
+      }
+      env.reset(e, spec);
+      trackers[static_cast<std::size_t>(e)].reset();
+      dead[static_cast<std::size_t>(e)] = 0;
+    }
+    for (int k = 0; k < steps; ++k) {
+      policy.act(env.observations(), n_env, actions.data());
+      env.step(actions.data());
+      for (int e = 0; e < count; ++e) {
+        if (dead[static_cast<std::size_t>(e)]) continue;
+        if (env.blew_up(e)) {
+          dead[static_cast<std::size_t>(e)] = 1;
+          ++total_blowups;
+          continue;
+        }
+        const g1sim::EnvSignals& sig = env.signals(e);
+        const LibStep ls = lib_step(sig.lib);
+        trackers[static_cast<std::size_t>(e)].step(trial_sample(sig, ls.margin));
+        if (series) {
+          const auto ti = static_cast<std::size_t>(jobs[start + static_cast<std::size_t>(e)].terrain_i);
+          const auto ks = static_cast<std::size_t>(k);
+          const double tilt = sig.g_b.head<2>().norm();
+          const Eigen::Vector3d x_B = sig.quat_WB * Eigen::Vector3d::UnitX();
+          const double yaw = std::atan2(x_B.y(), x_B.x());
+          const Eigen::Vector3d mid = 0.5 * (sig.p_WK[static_cast<int>(g1sim::KeyBody::kLeftFoot)] +
+                                             sig.p_WK[static_cast<int>(g1sim::KeyBody::kRightFoot)]);
+          const double sigma = local_height_std(env, e, mid.x(), mid.y(), yaw, roi, 0.1);
+          ++series->count[ti][ks];
+          series->sum_alpha[ti][ks] += ls.alpha;
+          series->sq_alpha[ti][ks] += ls.alpha * ls.alpha;
+          series->sum_tilt[ti][ks] += tilt;
+          series->sq_tilt[ti][ks] += tilt * tilt;
+          series->sum_sigma[ti][ks] += sigma;
+          series->sq_sigma[ti][ks] += sigma * sigma;
+        }
+      }
+    }
+    for (int e = 0; e < count; ++e) {
+      TrialOutcome r;
+      r.job = jobs[start + static_cast<std::size_t>(e)];
+      r.result = trackers[static_cast<std::size_t>(e)].result();
+      r.blew_up = dead[static_cast<std::size_t>(e)] != 0;
+      out.push_back(r);
+    }
+  }
+  if (blowups) *blowups += total_blowups;
+  return out;
+}
+
+}  // namespace unirelo::eval
