@@ -63,7 +63,10 @@ template <typename Scalar, typename Derived>
   Vec3<Scalar> t = Vec3<Scalar>::UnitX() - f.n * f.n.x();
   if (t.squaredNorm() < Scalar(0.01)) t = Vec3<Scalar>::UnitY() - f.n * f.n.y();
   f.t1 = t.normalized();
-  f.t2 = f.n.cross(f.t1);
+  // t2 = n × t1, written out so this header needs Eigen/Core only (cross() lives in Eigen/Geometry).
+  const Vec3<Scalar>& a = f.n;
+  const Vec3<Scalar>& b = f.t1;
+  f.t2 = Vec3<Scalar>(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
   return f;
 }
 
