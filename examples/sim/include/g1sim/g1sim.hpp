@@ -43,6 +43,10 @@ using JointArray = std::array<double, kNumJoints>;
 /// ankle_pitch -0.2, everything else 0.
 [[nodiscard]] JointArray default_pose();
 
+/// Reflected rotor inertia (armature) per joint [kg m²] by motor type; added to the child link's
+/// inertia about the joint axis (Bullet has no armature). Keeps the explicit PD stable at dt = 5 ms.
+[[nodiscard]] JointArray default_armature();
+
 /// Per-joint PD gains [N m/rad], [N m s/rad]. Defaults from the figures: legs from unitree_rl_gym
 /// (hip 100/2, knee 150/4, ankle 40/2), waist and arms from deploy_real/configs/g1.yaml
 /// (waist 300/3; shoulder pitch/roll 100/2, shoulder yaw and elbow 50/2, wrists 20/1).
@@ -118,6 +122,7 @@ struct SimConfig {
   int decimation = 4;           ///< physics steps per control step (50 Hz policy).
   double action_scale = 0.25;   ///< q* = q_default + action_scale · a.
   Gains gains;
+  JointArray armature = default_armature();
   DomainRandomization dr;
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
   int solver_iterations = 10;   ///< Bullet sequential-impulse iterations.
@@ -132,8 +137,9 @@ struct FallenTemplate {
   double theta_rel = 0;                            ///< angle between base z axis and terrain normal [rad].
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();    ///< base linear velocity at capture (world) [m/s].
   Eigen::Vector3d w0 = Eigen::Vector3d::Zero();    ///< base angular velocity at capture (world) [rad/s].
-  /// Base orientation relative to the terrain frame T of made_on (for flat/gravel T = W; for slopes T is
-  /// W rotated about y so z_T = n_W). Reset re-expresses it on the target terrain's frame.
+  /// World orientation of the pelvis at capture on made_on. Reset re-expresses it relative to the
+  /// terrain frame T (flat/gravel: T = W; slopes: W rotated about y so z_T = n_W) of the target terrain:
+  /// R_WB' = R_WT' Rz(yaw) R_WTᵀ R_WB.
   Eigen::Quaterniond quat_WB = Eigen::Quaterniond::Identity();
   Posture posture = Posture::kProne;
   unirelo::Terrain made_on = unirelo::Terrain::kFlat;
@@ -191,8 +197,10 @@ struct EnvSignals {
   double friction = 1;                              ///< terrain friction of this episode.
 
   // feet / support
-  std::array<Eigen::Vector3d, 8> p_WFc{};           ///< sole corners: left 4 then right 4 (heel L, heel R, toe L, toe R of each foot... see site order in docs).
-  std::array<bool, 8> corner_active{};              ///< corner within contact distance of the terrain.
+  /// Sole corners (sphere bottoms): left foot then right foot, each ordered heel(+y), heel(-y),
+  /// toe(+y), toe(-y) in the foot frame.
+  std::array<Eigen::Vector3d, 8> p_WFc{};
+  std::array<bool, 8> corner_active{};              ///< corner within 4 mm of the surface (along n) and its foot touches.
   std::array<Eigen::Vector3d, 2> v_WF{};            ///< left/right foot (ankle_roll origin) velocity.
   std::array<double, 2> knee{};                     ///< left/right knee angle q[3], q[9].
   std::array<Eigen::Vector3d, kNumSites> p_WS{};    ///< support-site positions.
@@ -241,8 +249,15 @@ class VecEnv {
   /// @throws std::invalid_argument if env or template_index is out of range.
   void reset(int env, const ResetSpec& spec);
 
-  /// Resets every env with the same spec (seed offset by env index).
+  /// Resets every env with the same spec (the per-env RNG differs by env index anyway).
   void reset_all(const ResetSpec& spec);
+
+  /// Like reset() but from an arbitrary template (ignores spec.template_index), raised `lift` metres
+  /// above the touching placement (the template generator drops robots this way).
+  void reset_from_template(int env, const ResetSpec& spec, const FallenTemplate& psi, double lift = 0);
+
+  /// Changes env's command u mid-episode (it appears in the next observation frame).
+  void set_command(int env, const Eigen::Vector3d& command);
 
   /// One control step for all envs: actions is kNumJoints × num_envs, column-major (one column per
   /// env, contiguous). Runs `decimation` PD+physics substeps per env in parallel (TBB). A non-finite
@@ -283,6 +298,14 @@ class VecEnv {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+/// Joint configuration of the standing reset on terrain xi facing `yaw`: the default pose with the
+/// ankles pitched/rolled so the soles lie on a slope (flat/gravel: the default pose).
+[[nodiscard]] JointArray standing_pose(unirelo::Terrain xi, double yaw = 0);
+
+/// Slope angle of a terrain class [rad] (0 for flat/gravel). Slopes rise toward +x: z = tan(θ) x,
+/// so the downhill direction is -x and n_W = (-sin θ, 0, cos θ).
+[[nodiscard]] double slope_angle(unirelo::Terrain xi) noexcept;
 
 /// Default model path compiled into the library (the repo's examples/models/g1/g1_29dof.urdf).
 [[nodiscard]] std::string default_model_path();
