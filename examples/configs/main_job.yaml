@@ -1,0 +1,45 @@
+# The README's main job: a short CPU training on flat ground with the shipped clips and templates,
+# small networks and few envs, sized to finish in ~6-8 minutes on 2 cores (scripts/main_job.sh).
+# It demonstrates measured learning (untrained vs trained return and alpha in results/summary.json),
+# not a converged recovery policy.
+variant: full
+env:
+  backend: g1
+  num_envs: 32
+  episode_seconds: 4
+  terrains: [flat]
+  domain_randomization: false
+policy:
+  actor_hidden: [128, 64]
+  critic_hidden: [128, 64]
+  init_std: 0.5
+ppo:
+  lr: 3.0e-4
+  clip: 0.2
+  gamma: 0.99
+  lam: 0.95
+  epochs: 4
+  minibatches: 4
+  entropy_coef: 0.002
+  value_coef: 1.0
+  max_grad_norm: 1.0
+  schedule: adaptive
+  desired_kl: 0.01
+amp:
+  disc_hidden: [128, 64]
+  disc_lr: 3.0e-4
+  batch: 256
+  updates: 4
+  replay_capacity: 8192
+command:
+  vx: [0.0, 0.5]
+  vy: [0.0, 0.0]
+  wz: [0.0, 0.0]
+  zero_fraction: 0.5
+run:
+  seed: 1
+  iterations: 60
+  steps_per_env: 32
+  threads: 2
+  checkpoint_every: 20
+  eval_episodes: 1

@@ -1,0 +1,68 @@
+# unirelo_rl: the reference trainer (PPO + three gated AMP discriminators, TCG reward via the library
+# pipeline, TPP initialization) on libtorch (CPU), and the `unirelo` program (train/resume/export/
+# plot/eval). Torch is included by trainer.cpp and export.cpp only (slow TUs).
+find_package(Torch REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+find_package(nlohmann_json REQUIRED)
+
+add_library(unirelo_rl STATIC
+  src/config.cpp
+  src/checkpoint.cpp
+  src/trainer.cpp
+  src/export.cpp
+  src/fake_env.cpp
+  src/app.cpp)
+target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(unirelo_rl PUBLIC cxx_std_17)
+target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo
+                      PRIVATE ${TORCH_LIBRARIES} yaml-cpp unirelo_warnings_relaxed
+                      PUBLIC nlohmann_json::nlohmann_json)
+target_include_directories(unirelo_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(unirelo_rl INTERFACE ${TORCH_LIBRARIES} yaml-cpp)
+
+# The Bullet G1 backend (sim + motion + library reward pipeline) when those parts are configured.
+set(UNIRELO_TRAINER_HAS_G1 OFF)
+if(TARGET g1sim AND TARGET unirelo_motion AND EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/g1_backend.cpp)
+  set(UNIRELO_TRAINER_HAS_G1 ON)
+  target_sources(unirelo_rl PRIVATE src/g1_backend.cpp)
+  target_link_libraries(unirelo_rl PUBLIC g1sim unirelo_motion)
+  target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_G1=1)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/library_reward.cpp)
+  target_sources(unirelo_rl PRIVATE src/library_reward.cpp)
+  target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_PIPELINE=1)
+endif()
+set_target_properties(unirelo_rl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The program is called `unirelo`; the CMake target needs another name (unirelo is the library).
+add_executable(unirelo_cli src/main.cpp)
+set_target_properties(unirelo_cli PROPERTIES OUTPUT_NAME unirelo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(unirelo_cli PRIVATE unirelo_rl unirelo_warnings_relaxed)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(unirelo_cli PRIVATE CLI11::CLI11)
+endif()
+target_compile_definitions(unirelo_cli PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `unirelo eval` calls the evaluator (examples/eval, configured after this directory, so the target is
+# referenced by name and resolved at generate time).
+if("eval" IN_LIST UNIRELO_EXAMPLE_PARTS AND EXISTS ${PROJECT_SOURCE_DIR}/examples/eval/CMakeLists.txt
+   AND UNIRELO_TRAINER_HAS_G1)
+  target_link_libraries(unirelo_cli PRIVATE unirelo_eval)
+  target_compile_definitions(unirelo_cli PRIVATE UNIRELO_TRAINER_HAS_EVAL=1)
+endif()
+
+if(UNIRELO_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  # Torch-free unit tests (fast to compile) and the torch-linked trainer tests.
+  add_executable(trainer_core_test tests/core_test.cpp)
+  target_link_libraries(trainer_core_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
+  target_compile_definitions(trainer_core_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME trainer_core_test COMMAND trainer_core_test)
+  add_executable(trainer_train_test tests/train_test.cpp)
+  target_link_libraries(trainer_train_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
+  target_compile_definitions(trainer_train_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                        UNIRELO_PYTHON3="/usr/bin/python3")
+  add_test(NAME trainer_train_test COMMAND trainer_train_test)
+  set_tests_properties(trainer_core_test trainer_train_test PROPERTIES LABELS "trainer" TIMEOUT 600)
+endif()

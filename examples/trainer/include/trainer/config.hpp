@@ -1,0 +1,106 @@
+// trainer/config.hpp — the trainer's configuration (YAML via yaml-cpp, `--set key=value`
+// overrides). Every key is a dotted path ("ppo.lr"); an unknown key or a bad value is an error that
+// names the source (file or "--set"), the key and the value. No torch in this header.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace trainer {
+
+/// The ablation variants of Sec. IV-D plus the full method.
+enum class Variant { kFull, kNoTcg, kNoTpp, kSingleScale, kHardGated };
+[[nodiscard]] const char* variant_name(Variant v) noexcept;
+
+struct PolicyConfig {
+  std::vector<int> actor_hidden{512, 256, 128};   ///< ELU MLP (the anchors' size).
+  std::vector<int> critic_hidden{512, 256, 128};
+  double init_std = 1.0;                          ///< initial action std (state-independent log-std).
+};
+
+struct PpoConfig {
+  double lr = 3e-4;            ///< paper.
+  double clip = 0.2;           ///< paper.
+  double gamma = 0.99;         ///< paper.
+  double lam = 0.95;           ///< paper (GAE λ).
+  int epochs = 5;
+  int minibatches = 4;
+  double entropy_coef = 0.005;
+  double value_coef = 1.0;
+  double max_grad_norm = 1.0;
+  std::string schedule = "fixed";  ///< "fixed" or "adaptive" (KL-targeted lr).
+  double desired_kl = 0.01;        ///< target of the adaptive schedule.
+};
+
+struct AmpConfig {
+  std::vector<int> disc_hidden{1024, 512};  ///< same architecture for every branch.
+  double disc_lr = 1e-4;
+  double weight_decay = 0.0;
+  int batch = 512;             ///< reference and policy windows per branch per discriminator step.
+  int updates = 8;             ///< discriminator steps per iteration.
+  int replay_capacity = 16384; ///< policy windows (with their α) kept in the replay buffer.
+  double rho = -1;             ///< style weight ρ of Eq. (1); < 0 = the library's default.
+  double gp_weight = -1;       ///< gradient-penalty weight; < 0 = the library's default.
+};
+
+struct CommandConfig {
+  std::array<double, 2> vx{-0.5, 1.0};   ///< [m/s] in the heading frame H.
+  std::array<double, 2> vy{-0.3, 0.3};   ///< [m/s]
+  std::array<double, 2> wz{-0.5, 0.5};   ///< [rad/s]
+  double zero_fraction = 0.2;            ///< episodes with u = 0 (get-up-to-stand).
+};
+
+struct EnvConfig {
+  std::string backend = "g1";              ///< "g1" (Bullet G1) or "fake" (tests, benchmarks).
+  int num_envs = 64;
+  double episode_seconds = 10.0;
+  std::vector<std::string> terrains{"flat", "gravel", "slope10", "slope15"};
+  bool domain_randomization = true;
+  std::string templates_path;              ///< empty = the sim's default templates file.
+  std::string clips_path;                  ///< empty = the motion part's shipped clips.
+  int sim_threads = 0;                     ///< 0 = same as run.threads.
+};
+
+struct TppConfig {
+  double lambda_v = -1, lambda_i = -1, lambda_u = -1;  ///< < 0 = the library's defaults (Eq. 13).
+};
+
+struct RunConfig {
+  std::uint64_t seed = 1;
+  int iterations = 1000;
+  int steps_per_env = 24;       ///< rollout length per iteration.
+  int threads = 2;              ///< torch::set_num_threads and sim threads.
+  int checkpoint_every = 100;   ///< iterations; the last iteration always writes one.
+  int eval_episodes = 0;        ///< per-env deterministic episodes before/after training (summary).
+  bool progress = true;         ///< progress bar on stderr.
+};
+
+struct TrainConfig {
+  Variant variant = Variant::kFull;
+  PolicyConfig policy;
+  PpoConfig ppo;
+  AmpConfig amp;
+  CommandConfig command;
+  EnvConfig env;
+  TppConfig tpp;
+  RunConfig run;
+};
+
+/// Loads a YAML file over the defaults. Nested maps become dotted keys.
+/// @throws std::runtime_error "<file>: key '<k>': <reason> (value '<v>')" on unknown keys/bad values.
+[[nodiscard]] TrainConfig load_config(const std::string& path);
+/// Parses a YAML document held in memory (source names it in errors).
+[[nodiscard]] TrainConfig parse_config(const std::string& yaml_text, const std::string& source,
+                                       TrainConfig base = TrainConfig{});
+/// Applies one "key=value" override (value in YAML flow syntax, e.g. `[256, 128]`).
+void apply_override(TrainConfig& cfg, const std::string& assignment);
+/// The effective configuration as YAML (every key, round-trips through parse_config).
+[[nodiscard]] std::string to_yaml(const TrainConfig& cfg);
+/// Cross-field checks (positive sizes, ranges ordered, ...). @throws std::runtime_error.
+void validate(const TrainConfig& cfg, const std::string& source);
+/// All known keys (for `unirelo train --help-keys` and tests).
+[[nodiscard]] std::vector<std::string> config_keys();
+
+}  // namespace trainer

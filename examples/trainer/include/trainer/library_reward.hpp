@@ -1,0 +1,15 @@
+// trainer/library_reward.hpp — RewardStage backed by the library's reward pipeline
+// (unirelo/pipeline.hpp): every term of Eq. (1) from the simulator's StepSignals, style applied
+// from the discriminators' Φ. Variants map to PipelineParams (gate_mode, use_tcg).
+#pragma once
+
+#include <memory>
+
+#include "trainer/config.hpp"
+#include "trainer/env.hpp"
+
+namespace trainer {
+
+[[nodiscard]] std::unique_ptr<RewardStage> make_library_reward(int num_envs, const TrainConfig& cfg);
+
+}  // namespace trainer

@@ -1,0 +1,85 @@
+// trainer/trainer.hpp — the PPO + three gated AMP discriminators learner (Sec. III-B, Eq. (1)-(5)),
+// with TPP episode initialization (Sec. III-D). Torch lives behind a pimpl: this header is torch-free.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "trainer/config.hpp"
+#include "trainer/env.hpp"
+
+namespace trainer {
+
+/// Deterministic-policy evaluation (mean action, no learning, no normalizer update).
+struct EvalSummary {
+  int episodes = 0;
+  double mean_return = 0;       ///< mean undiscounted episode return.
+  double mean_step_reward = 0;  ///< mean per-step reward.
+  double mean_alpha = 0;        ///< mean recovery progress α over all steps.
+  double success_rate = 0;      ///< fraction of episodes reaching the stable-upright condition.
+};
+
+class Trainer {
+ public:
+  /// Takes ownership of the three collaborators. @throws std::invalid_argument on dimension
+  /// mismatches (env vs reference AMP dimension, ...).
+  Trainer(const TrainConfig& config, std::unique_ptr<TrainEnv> env, std::unique_ptr<ReferenceSource> refs,
+          std::unique_ptr<RewardStage> reward);
+  ~Trainer();
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  [[nodiscard]] const TrainConfig& config() const;
+  [[nodiscard]] int iteration() const;        ///< completed iterations.
+  [[nodiscard]] std::int64_t env_steps() const;
+  [[nodiscard]] TrainEnv& env();
+
+  /// CSV header (column names) and one row per run_iteration().
+  [[nodiscard]] const std::vector<std::string>& log_columns() const;
+  /// Rollout of run.steps_per_env steps, PPO update, discriminator updates. Returns the log row.
+  std::vector<double> run_iteration();
+
+  /// Time split of the last iteration [s]: simulation, inference (actor/critic/discriminator
+  /// forward + reward pipeline), PPO update, discriminator update.
+  struct Timing { double sim = 0, inference = 0, ppo = 0, disc = 0, total = 0; };
+  [[nodiscard]] Timing last_timing() const;
+
+  /// Atomic checkpoint (temp file in the same directory, fsync, rename). A failure leaves any
+  /// previous file at `path` untouched. @throws std::runtime_error naming the file.
+  void save_checkpoint(const std::string& path) const;
+  /// Restores everything written by save_checkpoint. @throws std::runtime_error naming the file and
+  /// what is wrong (truncated, checksum, version, which dimension mismatched).
+  void load_checkpoint(const std::string& path);
+
+  /// Runs `episodes_per_env` full episodes per env with the mean action. Resets every env before
+  /// and after (training afterwards starts fresh episodes). Seeds come from `seed` only, so two
+  /// calls with the same seed evaluate the same initial states.
+  EvalSummary evaluate(int episodes_per_env, std::uint64_t seed);
+
+  /// Mean action for one raw (unnormalized) observation (what the exported module computes).
+  [[nodiscard]] std::vector<float> act_deterministic(const std::vector<float>& raw_obs) const;
+
+  /// All learnable parameters and optimizer-independent state concatenated (tests compare these).
+  [[nodiscard]] std::vector<float> flat_parameters() const;
+  /// Number of warnings issued for non-finite values (observations, rewards, losses).
+  [[nodiscard]] long nonfinite_events() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Reads the config stored in a checkpoint (for `resume`). @throws std::runtime_error.
+[[nodiscard]] TrainConfig checkpoint_config(const std::string& path);
+
+/// Writes the actor (observation normalization folded in) as TorchScript `<dir>/policy.pt` and the
+/// sidecar `<dir>/policy.json`. @throws std::runtime_error naming the file.
+void export_policy(const std::string& checkpoint_path, const std::string& out_dir);
+
+/// Runs the exported module on one observation vector (for tests and the evaluator).
+[[nodiscard]] std::vector<float> run_exported_policy(const std::string& pt_path, const std::vector<float>& obs);
+
+}  // namespace trainer

@@ -1,0 +1,150 @@
+// app.cpp — training driver: backend selection, CSV log, progress bar, checkpoints, summary.
+#include "trainer/app.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "trainer/fake_env.hpp"
+#ifdef UNIRELO_TRAINER_HAS_G1
+#include "trainer/g1_backend.hpp"
+#endif
+
+namespace trainer {
+
+std::unique_ptr<Trainer> make_trainer(const TrainConfig& cfg) {
+  if (cfg.env.backend == "fake") {
+    const int mode = cfg.variant == Variant::kHardGated ? 1 : (cfg.variant == Variant::kSingleScale ? 2 : 0);
+    return std::make_unique<Trainer>(cfg, std::make_unique<FakeEnv>(cfg.env.num_envs, 6, cfg.run.seed),
+                                     std::make_unique<FakeReference>(6),
+                                     std::make_unique<FakeReward>(cfg.env.num_envs, cfg.amp.rho >= 0 ? cfg.amp.rho : 1.0, mode));
+  }
+#ifdef UNIRELO_TRAINER_HAS_G1
+  G1Parts parts = make_g1_parts(cfg);
+  return std::make_unique<Trainer>(cfg, std::move(parts.env), std::move(parts.refs), std::move(parts.reward));
+#else
+  throw std::runtime_error("env.backend 'g1' is not available in this build (configure with "
+                           "-DUNIRELO_EXAMPLE_PARTS=\"motion;sim;trainer\" once the library pipeline exists)");
+#endif
+}
+
+namespace {
+
+std::string fmt_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--";
+  const long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  return buf;
+}
+
+void progress(int it, int total, double sps, double ret, double alpha, double elapsed) {
+  const int width = 24;
+  const double frac = total > 0 ? static_cast<double>(it) / total : 1.0;
+  const int fill = static_cast<int>(frac * width);
+  std::string bar(static_cast<std::size_t>(fill), '=');
+  if (fill < width) bar += '>';
+  bar.resize(width, ' ');
+  const double eta = it > 0 ? elapsed / it * (total - it) : NAN;
+  std::fprintf(stderr, "\r[%s] %d/%d it | %.0f env-steps/s | return %.3g | alpha %.3f | ETA %s   ", bar.c_str(), it,
+               total, sps, ret, alpha, fmt_duration(eta).c_str());
+  std::fflush(stderr);
+}
+
+nlohmann::json eval_json(const EvalSummary& e) {
+  return {{"episodes", e.episodes},          {"mean_return", e.mean_return},
+          {"mean_step_reward", e.mean_step_reward}, {"mean_alpha", e.mean_alpha},
+          {"success_rate", e.success_rate}};
+}
+
+}  // namespace
+
+int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::string& resume_checkpoint) {
+  std::filesystem::create_directories(out_dir);
+  auto tr = make_trainer(cfg);
+  const std::uint64_t eval_seed = cfg.run.seed * 7919 + 1;
+  nlohmann::json summary;
+  const std::string summary_path = out_dir + "/summary.json";
+  if (!resume_checkpoint.empty()) {
+    tr->load_checkpoint(resume_checkpoint);
+    std::ifstream sf(summary_path);
+    if (sf) summary = nlohmann::json::parse(sf, nullptr, false);
+    if (summary.is_discarded()) summary = nlohmann::json::object();
+    std::fprintf(stderr, "[unirelo] resumed %s at iteration %d\n", resume_checkpoint.c_str(), tr->iteration());
+  } else {
+    std::ofstream(out_dir + "/config.yaml") << to_yaml(cfg);
+    if (cfg.run.eval_episodes > 0) {
+      std::fprintf(stderr, "[unirelo] evaluating the untrained policy (%d episode(s) per env)...\n", cfg.run.eval_episodes);
+      summary["untrained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
+    }
+  }
+  const std::string csv_path = out_dir + "/train_log.csv";
+  const bool fresh_csv = resume_checkpoint.empty() || !std::filesystem::exists(csv_path);
+  std::ofstream csv(csv_path, fresh_csv ? std::ios::trunc : std::ios::app);
+  if (!csv) throw std::runtime_error(csv_path + ": cannot open for writing");
+  if (fresh_csv) {
+    const auto& cols = tr->log_columns();
+    for (std::size_t i = 0; i < cols.size(); ++i) csv << (i ? "," : "") << cols[i];
+    csv << "\n";
+  }
+  const std::string ckpt = out_dir + "/checkpoint.bin";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int start = tr->iteration();
+  const auto& cols = tr->log_columns();
+  auto col = [&cols](const char* name) {
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (cols[i] == name) return i;
+    return std::size_t(0);
+  };
+  const std::size_t c_sps = col("steps_per_s"), c_ret = col("mean_step_reward"), c_alpha = col("mean_alpha");
+  while (tr->iteration() < cfg.run.iterations) {
+    const auto row = tr->run_iteration();
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) csv << ",";
+      if (std::isfinite(row[i])) {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.9g", row[i]);
+        csv << buf;
+      }
+    }
+    csv << "\n";
+    csv.flush();
+    const int it = tr->iteration();
+    if (cfg.run.progress) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el);
+    }
+    if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) tr->save_checkpoint(ckpt);
+  }
+  if (cfg.run.progress) std::fprintf(stderr, "\n");
+  if (tr->iteration() == start) tr->save_checkpoint(ckpt);
+  if (cfg.run.eval_episodes > 0) {
+    std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
+    summary["trained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
+    summary["iterations"] = tr->iteration();
+    summary["env_steps"] = tr->env_steps();
+    summary["variant"] = variant_name(cfg.variant);
+    if (summary.contains("untrained")) {
+      summary["return_improvement"] =
+          summary["trained"]["mean_return"].get<double>() - summary["untrained"]["mean_return"].get<double>();
+      summary["alpha_improvement"] =
+          summary["trained"]["mean_alpha"].get<double>() - summary["untrained"]["mean_alpha"].get<double>();
+    }
+    std::ofstream(summary_path) << summary.dump(2) << "\n";
+    std::printf("untrained: mean return %.4g, mean alpha %.4f | trained: mean return %.4g, mean alpha %.4f\n",
+                summary.value("untrained", nlohmann::json::object()).value("mean_return", NAN),
+                summary.value("untrained", nlohmann::json::object()).value("mean_alpha", NAN),
+                summary["trained"]["mean_return"].get<double>(), summary["trained"]["mean_alpha"].get<double>());
+  }
+  return 0;
+}
+
+}  // namespace trainer

@@ -1,0 +1,132 @@
+// checkpoint.cpp — atomic, checksummed container of named sections.
+#include "trainer/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "trainer/rl_core.hpp"
+
+namespace trainer {
+namespace {
+
+constexpr char kMagic[8] = {'U', 'N', 'I', 'R', 'E', 'L', 'O', 'C'};
+
+[[noreturn]] void ckpt_fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error("checkpoint " + path + ": " + what);
+}
+
+void write_all(int fd, const char* p, std::size_t n, const std::string& path) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      ckpt_fail(path, std::string("write failed: ") + std::strerror(errno));
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(const char* data, std::size_t n, std::uint64_t h) {
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void write_checkpoint_file(const std::string& path, const Sections& sections) {
+  ByteWriter payload;
+  payload.pod<std::uint64_t>(sections.size());
+  for (const auto& [name, bytes] : sections) {
+    payload.str(name);
+    payload.str(bytes);
+  }
+  const std::string& body = payload.bytes();
+  ByteWriter head;
+  for (char c : kMagic) head.pod(c);
+  head.pod<std::uint32_t>(kCheckpointVersion);
+  head.pod<std::uint64_t>(body.size());
+  const std::uint64_t sum = fnv1a64(body.data(), body.size());
+
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash == 0 ? 1 : slash);
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) ckpt_fail(path, "cannot create temp file " + tmp + ": " + std::strerror(errno));
+  try {
+    write_all(fd, head.bytes().data(), head.bytes().size(), path);
+    write_all(fd, body.data(), body.size(), path);
+    write_all(fd, reinterpret_cast<const char*>(&sum), sizeof sum, path);
+    if (::fsync(fd) != 0) ckpt_fail(path, std::string("fsync failed: ") + std::strerror(errno));
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  if (::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    ckpt_fail(path, std::string("close failed: ") + std::strerror(errno));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    ckpt_fail(path, "rename from " + tmp + " failed: " + err);
+  }
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    (void)::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+Sections read_checkpoint_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ckpt_fail(path, "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string all = ss.str();
+  constexpr std::size_t kHead = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (all.size() < kHead) ckpt_fail(path, "truncated (" + std::to_string(all.size()) + " bytes, header needs " +
+                                              std::to_string(kHead) + ")");
+  if (std::memcmp(all.data(), kMagic, sizeof kMagic) != 0) ckpt_fail(path, "not a unirelo checkpoint (bad magic)");
+  std::uint32_t version;
+  std::uint64_t len;
+  std::memcpy(&version, all.data() + sizeof kMagic, sizeof version);
+  std::memcpy(&len, all.data() + sizeof kMagic + sizeof version, sizeof len);
+  if (version != kCheckpointVersion)
+    ckpt_fail(path, "format version " + std::to_string(version) + ", this build reads " +
+                        std::to_string(kCheckpointVersion));
+  if (all.size() != kHead + len + sizeof(std::uint64_t))
+    ckpt_fail(path, "truncated or padded: header announces " + std::to_string(len) + " payload bytes, file holds " +
+                        std::to_string(all.size() < kHead + 8 ? 0 : all.size() - kHead - 8));
+  std::uint64_t sum;
+  std::memcpy(&sum, all.data() + kHead + len, sizeof sum);
+  if (fnv1a64(all.data() + kHead, len) != sum) ckpt_fail(path, "corrupt (checksum mismatch)");
+  const std::string body = all.substr(kHead, len);
+  ByteReader r(body, "checkpoint " + path);
+  Sections out;
+  const auto n = r.pod<std::uint64_t>();
+  for (std::uint64_t i = 0; i < n; ++i) {
+    std::string name = r.str();
+    out[name] = r.str();
+  }
+  if (!r.done()) ckpt_fail(path, "trailing bytes after the last section");
+  return out;
+}
+
+const std::string& section(const Sections& s, const std::string& name, const std::string& path) {
+  const auto it = s.find(name);
+  if (it == s.end()) ckpt_fail(path, "missing section '" + name + "'");
+  return it->second;
+}
+
+}  // namespace trainer

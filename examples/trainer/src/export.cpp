@@ -1,0 +1,95 @@
+// export.cpp — the deployable actor as TorchScript built in C++ (no Python): parameters and the
+// observation normalization registered on a torch::jit::Module, forward() defined from source, plus
+// a JSON sidecar with the policy interface facts.
+#include <torch/script.h>
+#include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "trainer/checkpoint.hpp"
+#include "trainer/config.hpp"
+#include "trainer/rl_core.hpp"
+#include "trainer/trainer.hpp"
+
+namespace trainer {
+
+void export_policy(const std::string& checkpoint_path, const std::string& out_dir) {
+  const Sections s = read_checkpoint_file(checkpoint_path);
+  ByteReader r(section(s, "policy", checkpoint_path), "checkpoint " + checkpoint_path + " section 'policy'");
+  const int O = r.pod<int>();
+  const int A = r.pod<int>();
+  const int L = r.pod<int>();
+  if (O <= 0 || A <= 0 || L <= 0 || L > 64) r.fail("bad policy shape");
+  torch::jit::Module m("unirelo_actor");
+  std::string body = "def forward(self, obs: Tensor) -> Tensor:\n";
+  body += "    x = torch.clamp((obs - self.obs_mean) / self.obs_denom, -self.obs_clip, self.obs_clip)\n";
+  int prev = O;
+  for (int l = 0; l < L; ++l) {
+    const int out = r.pod<int>(), in = r.pod<int>();
+    auto W = r.vec<float>();
+    auto b = r.vec<float>();
+    if (in != prev || W.size() != static_cast<std::size_t>(out) * in || b.size() != static_cast<std::size_t>(out))
+      r.fail("layer " + std::to_string(l) + " shape");
+    prev = out;
+    m.register_parameter("w" + std::to_string(l), torch::from_blob(W.data(), {out, in}).clone(), false);
+    m.register_parameter("b" + std::to_string(l), torch::from_blob(b.data(), {out}).clone(), false);
+    body += "    x = torch.matmul(x, self.w" + std::to_string(l) + ".t()) + self.b" + std::to_string(l) + "\n";
+    if (l + 1 < L) body += "    x = torch.where(x > 0.0, x, torch.exp(x) - 1.0)\n";  // ELU(α = 1)
+  }
+  if (prev != A) r.fail("output size " + std::to_string(prev) + " != action dim " + std::to_string(A));
+  auto mean = r.vec<float>();
+  auto denom = r.vec<float>();
+  const double clip = r.pod<double>();
+  if (mean.size() != static_cast<std::size_t>(O) || denom.size() != mean.size()) r.fail("normalizer size");
+  m.register_buffer("obs_mean", torch::from_blob(mean.data(), {O}).clone());
+  m.register_buffer("obs_denom", torch::from_blob(denom.data(), {O}).clone());
+  m.register_attribute("obs_clip", c10::FloatType::get(), clip);
+  body += "    return x\n";
+  m.define(body);
+
+  std::filesystem::create_directories(out_dir);
+  const std::string pt = out_dir + "/policy.pt";
+  const std::string tmp = pt + ".tmp";
+  m.save(tmp);
+  std::filesystem::rename(tmp, pt);
+
+  nlohmann::json meta = nlohmann::json::parse(section(s, "metadata", checkpoint_path), nullptr, false);
+  if (meta.is_discarded() || !meta.is_object()) meta = nlohmann::json::object();
+  meta["obs_dim"] = O;
+  meta["action_dim"] = A;
+  meta["policy_file"] = "policy.pt";
+  meta["normalization"] = "folded in: x = clamp((obs - mean) / denom, -clip, clip)";
+  meta["normalization_clip"] = clip;
+  meta["checkpoint"] = checkpoint_path;
+  {
+    const TrainConfig cfg = parse_config(section(s, "config", checkpoint_path), "checkpoint config");
+    meta["variant"] = variant_name(cfg.variant);
+    meta["actor_hidden"] = cfg.policy.actor_hidden;
+    meta["activation"] = "elu";
+  }
+  const std::string js = out_dir + "/policy.json";
+  std::ofstream f(js + ".tmp");
+  f << meta.dump(2) << "\n";
+  f.close();
+  if (!f) throw std::runtime_error(js + ": write failed");
+  std::filesystem::rename(js + ".tmp", js);
+}
+
+std::vector<float> run_exported_policy(const std::string& pt_path, const std::vector<float>& obs) {
+  torch::jit::Module m;
+  try {
+    m = torch::jit::load(pt_path);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(pt_path + ": cannot load TorchScript module: " + e.what_without_backtrace());
+  }
+  std::vector<float> in = obs;
+  auto t = torch::from_blob(in.data(), {1, static_cast<std::int64_t>(in.size())}).clone();
+  auto out = m.forward({t}).toTensor().contiguous();
+  return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+}
+
+}  // namespace trainer

@@ -1,0 +1,95 @@
+// library_reward.cpp — the library pipeline as the trainer's RewardStage.
+#include "trainer/library_reward.hpp"
+
+#include <vector>
+
+#include "trainer/rl_core.hpp"
+#include "unirelo/pipeline.hpp"
+
+namespace trainer {
+namespace {
+
+using B = unirelo::RewardBreakdown<double>;
+
+struct LoggedTerm {
+  const char* name;
+  int row;
+};
+// Every term of the breakdown that is a reward component or a TCG diagnostic (α is logged apart).
+constexpr LoggedTerm kTerms[] = {
+    {"total", B::kRowTotal},          {"task", B::kRowTask},
+    {"rise", B::kRowRise},            {"cmd", B::kRowCmd},
+    {"tcg", B::kRowTcg},              {"feas", B::kRowFeas},
+    {"potential", B::kRowPotential},  {"style", B::kRowStyle},
+    {"reg_total", B::kRowRegTotal},   {"reg_action_rate", B::kRowRegActionRate},
+    {"reg_joint_vel", B::kRowRegJointVel}, {"reg_torque", B::kRowRegTorque},
+    {"reg_joint_limit", B::kRowRegJointLimit}, {"reg_collision", B::kRowRegCollision},
+    {"energy", B::kRowEnergy},        {"margin", B::kRowMargin},
+    {"num_contacts", B::kRowNumContacts}, {"zeta", B::kRowZeta},
+    {"viable", B::kRowViable}};
+constexpr int kNumTerms = static_cast<int>(sizeof kTerms / sizeof kTerms[0]);
+
+class LibraryReward final : public RewardStage {
+ public:
+  LibraryReward(int n, const TrainConfig& cfg) : n_(n), tracker_(n), out_(static_cast<std::size_t>(unirelo::kRewardRows) * n, 0.0) {
+    p_.gate_mode = cfg.variant == Variant::kHardGated
+                       ? unirelo::GateMode::kHard
+                       : (cfg.variant == Variant::kSingleScale ? unirelo::GateMode::kSingle : unirelo::GateMode::kContinuous);
+    p_.use_tcg = cfg.variant != Variant::kNoTcg;
+    if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
+    p_.tcg.gamma = cfg.ppo.gamma;
+    unirelo::validate(p_);
+  }
+  std::vector<std::string> term_names() const override {
+    std::vector<std::string> v;
+    for (const auto& t : kTerms) v.emplace_back(t.name);
+    return v;
+  }
+  void evaluate(const TrainEnv& env) override {
+    B b;
+    for (int e = 0; e < n_; ++e) {
+      unirelo::evaluate(env.signals(e), tracker_, e, p_, b);
+      b.write_column(col(e));
+    }
+  }
+  double alpha(int e) const override { return col(e)[B::kRowAlpha]; }
+  void apply_style(const float* phi) override {
+    std::vector<double> pd(static_cast<std::size_t>(3) * n_);
+    for (std::size_t i = 0; i < pd.size(); ++i) pd[i] = phi[i];
+    unirelo::apply_style_batch<double>(unirelo::PhiMatrixMap<double>(pd.data(), 3, n_), 0, n_, p_,
+                                       unirelo::RewardMatrixMap<double>(out_.data(), unirelo::kRewardRows, n_));
+  }
+  double total(int e) const override { return col(e)[B::kRowTotal]; }
+  double term(int e, int i) const override { return col(e)[kTerms[i].row]; }
+  void reset_env(int e, const TrainEnv&) override { tracker_.reset(e); }
+  std::string save_state() const override {
+    ByteWriter w;
+    std::vector<double> prev(static_cast<std::size_t>(n_));
+    for (int e = 0; e < n_; ++e) prev[static_cast<std::size_t>(e)] = tracker_.previous(e);
+    w.vec(prev);
+    return w.take();
+  }
+  void load_state(const std::string& s) override {
+    if (s.empty()) return;
+    ByteReader r(s, "reward state");
+    const auto prev = r.vec<double>();
+    if (prev.size() != static_cast<std::size_t>(n_)) r.fail("num_envs mismatch");
+    for (int e = 0; e < n_; ++e) tracker_.reset(e, prev[static_cast<std::size_t>(e)]);
+  }
+
+ private:
+  double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
+  const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
+  int n_;
+  unirelo::PipelineParams<double> p_;
+  unirelo::PotentialTracker<double> tracker_;
+  std::vector<double> out_;
+};
+
+}  // namespace
+
+std::unique_ptr<RewardStage> make_library_reward(int num_envs, const TrainConfig& cfg) {
+  return std::make_unique<LibraryReward>(num_envs, cfg);
+}
+
+}  // namespace trainer

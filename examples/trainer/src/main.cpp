@@ -1,0 +1,85 @@
+// main.cpp — `unirelo` command line: train / resume / export / plot [/ eval].
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "trainer/app.hpp"
+#include "trainer/config.hpp"
+#include "trainer/trainer.hpp"
+
+#ifdef UNIRELO_TRAINER_HAS_EVAL
+#include "eval/eval.hpp"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"unirelo: UniReLo reference trainer (PPO + gated multi-scale AMP, TCG, TPP)"};
+  app.require_subcommand(1);
+
+  std::string config_path, out_dir = "runs/latest", checkpoint, run_dir;
+  std::vector<std::string> sets;
+
+  auto* train = app.add_subcommand("train", "train a policy from a YAML config");
+  train->add_option("--config", config_path, "YAML config (examples/configs/*.yaml)")->required();
+  train->add_option("--set", sets, "override a key: --set ppo.lr=1e-4 (repeatable)");
+  train->add_option("--out", out_dir, "output directory (log, checkpoint, config)");
+
+  auto* resume = app.add_subcommand("resume", "continue training from a checkpoint");
+  resume->add_option("--checkpoint", checkpoint, "checkpoint.bin written by train")->required();
+  resume->add_option("--set", sets, "override a key (e.g. run.iterations=2000)");
+  resume->add_option("--out", out_dir, "output directory (default: the checkpoint's directory)");
+
+  std::string export_out;
+  auto* exp = app.add_subcommand("export", "export the actor as TorchScript + JSON sidecar");
+  exp->add_option("--checkpoint", checkpoint, "checkpoint.bin")->required();
+  exp->add_option("--out", export_out, "output directory")->required();
+
+  auto* plot = app.add_subcommand("plot", "plot a run's training curves (PNG) with scripts/plot_training.py");
+  plot->add_option("--run", run_dir, "run directory holding train_log.csv")->required();
+
+#ifdef UNIRELO_TRAINER_HAS_EVAL
+  auto* eval = app.add_subcommand("eval", "evaluate a policy (examples/eval)");
+  unirelo::eval::EvalOptions eval_opts;
+  unirelo::eval::add_eval_cli_options(*eval, eval_opts);
+#endif
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*train) {
+      auto cfg = trainer::load_config(config_path);
+      for (const auto& s : sets) trainer::apply_override(cfg, s);
+      return trainer::run_training(cfg, out_dir, "");
+    }
+    if (*resume) {
+      auto cfg = trainer::checkpoint_config(checkpoint);
+      for (const auto& s : sets) trainer::apply_override(cfg, s);
+      if (resume->count("--out") == 0) {
+        const auto slash = checkpoint.find_last_of('/');
+        out_dir = slash == std::string::npos ? "." : checkpoint.substr(0, slash);
+      }
+      return trainer::run_training(cfg, out_dir, checkpoint);
+    }
+    if (*exp) {
+      trainer::export_policy(checkpoint, export_out);
+      std::printf("wrote %s/policy.pt and %s/policy.json\n", export_out.c_str(), export_out.c_str());
+      return 0;
+    }
+    if (*plot) {
+      const std::string script = std::string(UNIRELO_SOURCE_DIR) + "/scripts/plot_training.py";
+      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + run_dir + "'";
+      const int rc = std::system(cmd.c_str());
+      if (rc != 0) std::fprintf(stderr, "unirelo plot: '%s' failed (%d)\n", cmd.c_str(), rc);
+      return rc == 0 ? 0 : 1;
+    }
+#ifdef UNIRELO_TRAINER_HAS_EVAL
+    if (*eval) return unirelo::eval::run_eval(eval_opts);
+#endif
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "unirelo: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

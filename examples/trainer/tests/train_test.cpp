@@ -1,0 +1,257 @@
+// train_test.cpp — the learner end to end on the fake env: bit-identical resume, variants, NaN
+// guards, checkpoint damage/mismatch errors, TorchScript export (C++ and, if present, Python), and
+// a learning signal (trained policy beats the untrained one on the fake task).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "trainer/app.hpp"
+#include "trainer/fake_env.hpp"
+#include "trainer/trainer.hpp"
+
+namespace {
+
+using namespace trainer;
+
+std::string test_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("unirelo_train_test_" + std::to_string(::getpid())) / name;
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+TrainConfig tiny(Variant v = Variant::kFull) {
+  TrainConfig c;
+  c.variant = v;
+  c.env.backend = "fake";
+  c.env.num_envs = 4;
+  c.env.episode_seconds = 0.2;  // 10 steps: several episode boundaries per test
+  c.run.steps_per_env = 8;
+  c.run.threads = 1;
+  c.run.progress = false;
+  c.policy.actor_hidden = {16, 16};
+  c.policy.critic_hidden = {16};
+  c.amp.disc_hidden = {16};
+  c.amp.replay_capacity = 64;
+  c.amp.batch = 16;
+  c.amp.updates = 2;
+  c.ppo.epochs = 2;
+  c.ppo.minibatches = 2;
+  c.ppo.schedule = "adaptive";
+  return c;
+}
+
+std::vector<double> strip_timing(std::vector<double> row, const std::vector<std::string>& cols) {
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] == "wall_s" || cols[i] == "steps_per_s" || cols[i].rfind("t_", 0) == 0) row[i] = 0;
+  return row;
+}
+
+bool same_row(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])))) return false;
+  return true;
+}
+
+TEST(TrainerResume, BitIdenticalToUninterrupted) {
+  // NOTE: this uses the fake env, whose state is serializable; the Bullet backend cannot restore
+  // physics state, so a resumed g1 run restarts episodes (documented in docs/trainer.md).
+  const std::string dir = test_dir("resume");
+  const auto cfg = tiny();
+  auto a = make_trainer(cfg);
+  std::vector<double> last_a;
+  for (int i = 0; i < 5; ++i) last_a = a->run_iteration();
+
+  auto b = make_trainer(cfg);
+  for (int i = 0; i < 2; ++i) (void)b->run_iteration();
+  b->save_checkpoint(dir + "/ck.bin");
+  const auto params_at_2 = b->flat_parameters();
+  b.reset();
+  auto c = make_trainer(cfg);
+  EXPECT_NE(c->flat_parameters(), params_at_2);
+  c->load_checkpoint(dir + "/ck.bin");
+  EXPECT_EQ(c->iteration(), 2);
+  EXPECT_EQ(c->flat_parameters(), params_at_2);
+  std::vector<double> last_c;
+  for (int i = 0; i < 3; ++i) last_c = c->run_iteration();
+  EXPECT_EQ(a->flat_parameters(), c->flat_parameters());
+  EXPECT_TRUE(same_row(strip_timing(last_a, a->log_columns()), strip_timing(last_c, c->log_columns())));
+  EXPECT_EQ(a->env_steps(), c->env_steps());
+}
+
+TEST(TrainerResume, DifferentSeedDiffers) {
+  auto cfg = tiny();
+  auto a = make_trainer(cfg);
+  cfg.run.seed = 2;
+  auto b = make_trainer(cfg);
+  (void)a->run_iteration();
+  (void)b->run_iteration();
+  EXPECT_NE(a->flat_parameters(), b->flat_parameters());
+}
+
+TEST(TrainerCheckpoint, MismatchAndDamageNameTheProblem) {
+  const std::string dir = test_dir("mismatch");
+  auto a = make_trainer(tiny());
+  (void)a->run_iteration();
+  a->save_checkpoint(dir + "/ck.bin");
+  auto expect_msg = [&](const TrainConfig& cfg, const std::string& path, std::vector<std::string> frags) {
+    auto t = make_trainer(cfg);
+    try {
+      t->load_checkpoint(path);
+      ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+      for (const auto& f : frags) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+    }
+  };
+  auto c1 = tiny();
+  c1.policy.actor_hidden = {32, 16};
+  expect_msg(c1, dir + "/ck.bin", {"ck.bin", "policy.actor_hidden", "16 16", "32 16"});
+  auto c2 = tiny();
+  c2.env.num_envs = 5;
+  expect_msg(c2, dir + "/ck.bin", {"ck.bin", "num_envs", "4", "5"});
+  auto c3 = tiny(Variant::kSingleScale);
+  expect_msg(c3, dir + "/ck.bin", {"variant"});
+  std::filesystem::copy_file(dir + "/ck.bin", dir + "/cut.bin");
+  std::filesystem::resize_file(dir + "/cut.bin", std::filesystem::file_size(dir + "/cut.bin") / 2);
+  expect_msg(tiny(), dir + "/cut.bin", {"cut.bin", "truncated"});
+  // the original checkpoint still loads after all that
+  auto ok = make_trainer(tiny());
+  EXPECT_NO_THROW(ok->load_checkpoint(dir + "/ck.bin"));
+}
+
+TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
+  for (Variant v : {Variant::kFull, Variant::kNoTcg, Variant::kNoTpp, Variant::kSingleScale, Variant::kHardGated}) {
+    auto t = make_trainer(tiny(v));
+    std::vector<double> row;
+    for (int i = 0; i < 2; ++i) row = t->run_iteration();
+    const auto& cols = t->log_columns();
+    ASSERT_EQ(row.size(), cols.size());
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      const bool unused_slot = v == Variant::kSingleScale && (cols[i].rfind("d_seq", 0) == 0 || cols[i].rfind("d_gait", 0) == 0);
+      if (cols[i] == "tpp_success_rate" || unused_slot) continue;
+      EXPECT_TRUE(std::isfinite(row[i])) << variant_name(v) << " " << cols[i];
+    }
+    auto col = [&](const std::string& n) {
+      for (std::size_t i = 0; i < cols.size(); ++i)
+        if (cols[i] == n) return row[i];
+      return std::nan("");
+    };
+    const double gsum = col("gate_frame") + col("gate_seq") + col("gate_gait");
+    EXPECT_NEAR(gsum, 1.0, 1e-9) << variant_name(v);
+    if (v == Variant::kSingleScale) {
+      EXPECT_DOUBLE_EQ(col("gate_frame"), 1.0);
+      EXPECT_TRUE(std::isnan(col("d_seq_loss")));
+    }
+  }
+}
+
+TEST(TrainerGuards, NonFiniteObservationAndBlowupAreContained) {
+  // Build with a fake env we keep a handle to.
+  auto cfg = tiny();
+  auto env = std::make_unique<FakeEnv>(cfg.env.num_envs, 6, cfg.run.seed);
+  FakeEnv* raw = env.get();
+  Trainer t(cfg, std::move(env), std::make_unique<FakeReference>(6), std::make_unique<FakeReward>(cfg.env.num_envs, 1.0, 0));
+  (void)t.run_iteration();
+  const long before = t.nonfinite_events();
+  const int resets_before = raw->reset_count();
+  raw->poison_observation(2);
+  raw->step(std::vector<float>(static_cast<std::size_t>(4 * 6), 0.f).data());  // poisoned obs now pending
+  (void)t.run_iteration();
+  EXPECT_GT(t.nonfinite_events(), before);
+  EXPECT_GT(raw->reset_count(), resets_before);
+  raw->poison_blowup(1);
+  const auto row = t.run_iteration();
+  EXPECT_GE(raw->total_blowups(), 1);
+  for (float p : t.flat_parameters()) ASSERT_TRUE(std::isfinite(p));
+  const auto& cols = t.log_columns();
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] == "blowups") EXPECT_GE(row[i], 1.0);
+}
+
+TEST(TrainerExport, TorchScriptMatchesTrainerInCppAndPython) {
+  const std::string dir = test_dir("export");
+  auto t = make_trainer(tiny());
+  for (int i = 0; i < 2; ++i) (void)t->run_iteration();
+  t->save_checkpoint(dir + "/ck.bin");
+  export_policy(dir + "/ck.bin", dir + "/out");
+  ASSERT_TRUE(std::filesystem::exists(dir + "/out/policy.pt"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/out/policy.json"));
+  std::vector<float> obs(static_cast<std::size_t>(t->env().obs_dim()));
+  for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = 0.3f * static_cast<float>(i) - 1.0f;
+  obs[1] = 1e6f;  // exercises the clip
+  const auto expect = t->act_deterministic(obs);
+  const auto got = run_exported_policy(dir + "/out/policy.pt", obs);
+  ASSERT_EQ(got.size(), expect.size());
+  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expect[i], 1e-5) << i;
+  std::ifstream js(dir + "/out/policy.json");
+  std::stringstream ss;
+  ss << js.rdbuf();
+  EXPECT_NE(ss.str().find("\"obs_dim\""), std::string::npos);
+  EXPECT_NE(ss.str().find("\"action_dim\""), std::string::npos);
+
+  // Python (Debian python3-torch): skipped when absent.
+  const std::string py = UNIRELO_PYTHON3;
+  if (std::system((py + " -c 'import torch' >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "python3 torch not installed";
+  std::ofstream script(dir + "/load.py");
+  script << "import sys, torch\nm = torch.jit.load(sys.argv[1])\nx = torch.tensor([[";
+  for (std::size_t i = 0; i < obs.size(); ++i) script << (i ? "," : "") << obs[i];
+  script << "]], dtype=torch.float32)\nprint(' '.join('%.8g' % v for v in m(x)[0].tolist()))\n";
+  script.close();
+  const std::string out = dir + "/py.txt";
+  ASSERT_EQ(std::system((py + " " + dir + "/load.py " + dir + "/out/policy.pt > " + out).c_str()), 0);
+  std::ifstream pin(out);
+  for (std::size_t i = 0; i < expect.size(); ++i) {
+    float v;
+    ASSERT_TRUE(pin >> v);
+    EXPECT_NEAR(v, expect[i], 1e-5) << i;
+  }
+}
+
+TEST(TrainerLearning, TrainedBeatsUntrainedOnFakeTask) {
+  auto cfg = tiny();
+  cfg.env.num_envs = 16;
+  cfg.env.episode_seconds = 0.5;
+  cfg.run.steps_per_env = 16;
+  cfg.policy.actor_hidden = {32, 32};
+  cfg.policy.critic_hidden = {32, 32};
+  cfg.policy.init_std = 0.5;
+  cfg.ppo.lr = 1e-3;
+  cfg.ppo.epochs = 4;
+  cfg.ppo.minibatches = 4;
+  auto t = make_trainer(cfg);
+  const auto before = t->evaluate(1, 99);
+  for (int i = 0; i < 40; ++i) (void)t->run_iteration();
+  const auto after = t->evaluate(1, 99);
+  EXPECT_GT(after.mean_return, before.mean_return + 0.5) << before.mean_return << " -> " << after.mean_return;
+  EXPECT_GT(after.mean_alpha, before.mean_alpha) << before.mean_alpha << " -> " << after.mean_alpha;
+}
+
+TEST(TrainerApp, RunTrainingWritesLogCheckpointSummaryAndResumes) {
+  const std::string dir = test_dir("app");
+  auto cfg = tiny();
+  cfg.run.iterations = 3;
+  cfg.run.checkpoint_every = 2;
+  cfg.run.eval_episodes = 1;
+  ASSERT_EQ(run_training(cfg, dir, ""), 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/checkpoint.bin"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  auto count_lines = [&] {
+    std::ifstream f(dir + "/train_log.csv");
+    int n = 0;
+    std::string line;
+    while (std::getline(f, line)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count_lines(), 4);  // header + 3
+  auto cfg2 = checkpoint_config(dir + "/checkpoint.bin");
+  cfg2.run.iterations = 5;
+  ASSERT_EQ(run_training(cfg2, dir, dir + "/checkpoint.bin"), 0);
+  EXPECT_EQ(count_lines(), 6);
+}
+
+}  // namespace
