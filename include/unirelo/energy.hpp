@@ -101,7 +101,10 @@ template <typename Scalar>
   return a < kBelowOne ? a : kBelowOne;
 }
 
-/// Potential-based energy-reduction term of Eq. (10): λ_pot (E_t - γ E_{t+1}).
+/// Potential-based energy-reduction term of Eq. (10): λ_pot (E_t - γ E_{t+1}), i.e. shaping with the
+/// potential Φ = -λ_pot E. Note λ(E_t - γE_{t+1}) = λ(E_t - E_{t+1}) + λ(1-γ)E_{t+1}: with γ < 1 a
+/// high-energy state earns a small positive bias; that is inherent to potential-based shaping and
+/// leaves the optimal policy unchanged.
 template <typename Scalar>
 [[nodiscard]] inline Scalar energy_potential(Scalar e_t, Scalar e_next, Scalar lambda_pot, Scalar gamma) noexcept {
   return lambda_pot * (e_t - gamma * e_next);
