@@ -33,6 +33,7 @@ if(UNIRELO_BUILD_TESTS)
     add_executable(motion_${name} ${src})
     target_link_libraries(motion_${name} PRIVATE unirelo_motion unirelo_warnings_relaxed
                           GTest::gtest GTest::gtest_main)
-    gtest_discover_tests(motion_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "motion")
+    gtest_discover_tests(motion_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "motion"
+                         SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
 endif()

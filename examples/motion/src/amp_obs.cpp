@@ -6,26 +6,14 @@
 
 namespace motion {
 
-std::array<KeyBody, kNumKeyBodies> default_key_bodies(const Kinematics& kin) {
-  std::array<KeyBody, kNumKeyBodies> k;
-  const char* side[2] = {"left", "right"};
-  for (int s = 0; s < 2; ++s) {
-    const std::string hand = std::string(side[s]) + "_rubber_hand";
-    if (kin.link_index(hand) >= 0) {
-      k[static_cast<size_t>(s)] = {hand, Eigen::Vector3d::Zero()};
-    } else {
-      k[static_cast<size_t>(s)] = {std::string(side[s]) + "_wrist_yaw_link",
-                                   Eigen::Vector3d(0.0415, s == 0 ? 0.003 : -0.003, 0.0)};
-    }
-    k[static_cast<size_t>(2 + s)] = {std::string(side[s]) + "_ankle_roll_link", Eigen::Vector3d::Zero()};
-  }
-  const int head = kin.link_index("head_link");
-  if (head >= 0 && kin.link_mass(head) > 0) {
-    k[4] = {"head_link", kin.link_com_L(head)};
-  } else {
-    k[4] = {"torso_link", Eigen::Vector3d(0.0, 0.0, 0.45)};
-  }
-  return k;
+std::array<KeyBody, kNumKeyBodies> default_key_bodies(const Kinematics&) {
+  // Points on always-present links (independent of fixed/merged links and sites of a particular
+  // URDF); they coincide with the site_* frames of examples/models/g1/g1_29dof.urdf.
+  return {{{"left_wrist_yaw_link", Eigen::Vector3d(0.095, 0.0, 0.0)},
+           {"right_wrist_yaw_link", Eigen::Vector3d(0.095, 0.0, 0.0)},
+           {"left_ankle_roll_link", Eigen::Vector3d(0.035, 0.0, -0.035)},
+           {"right_ankle_roll_link", Eigen::Vector3d(0.035, 0.0, -0.035)},
+           {"torso_link", Eigen::Vector3d(0.0092, 0.0003, 0.406)}}};
 }
 
 Eigen::Matrix3d heading_frame(const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& n_W_in) {

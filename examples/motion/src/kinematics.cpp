@@ -46,15 +46,16 @@ Eigen::Isometry3d motion_to_iso(const urdf::Pose& p) {
 
 }  // namespace
 
-Kinematics Kinematics::from_urdf_file(const std::string& path) {
+Kinematics Kinematics::from_urdf_file(const std::string& path, const KinematicsOptions& options) {
   std::ifstream in(path);
   if (!in) motion_model_error(path, "cannot open the URDF file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return from_urdf_string(ss.str(), path);
+  return from_urdf_string(ss.str(), path, options);
 }
 
-Kinematics Kinematics::from_urdf_string(const std::string& xml, const std::string& source) {
+Kinematics Kinematics::from_urdf_string(const std::string& xml, const std::string& source,
+                                        const KinematicsOptions& options) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) motion_model_error(source, "urdfdom could not parse the model");
   const urdf::LinkConstSharedPtr root = model->getRoot();
@@ -121,7 +122,7 @@ Kinematics Kinematics::from_urdf_string(const std::string& xml, const std::strin
         }
         case urdf::Geometry::CYLINDER: {
           const auto& cy = static_cast<const urdf::Cylinder&>(*c->geometry);
-          col.type = Collider::Type::kCylinder;
+          col.type = options.cylinders_are_capsules ? Collider::Type::kCapsule : Collider::Type::kCylinder;
           col.size = Eigen::Vector3d(cy.radius, 0.5 * cy.length, 0);
           break;
         }
@@ -227,6 +228,11 @@ double Kinematics::lowest_height(const FkResult& fk, const Eigen::Vector3d& n_W,
           s_G.x() = c.size.x() * d_G.x() / rho;
           s_G.y() = c.size.x() * d_G.y() / rho;
         }
+        break;
+      }
+      case Collider::Type::kCapsule: {
+        s_G.z() = d_G.z() >= 0 ? c.size.y() : -c.size.y();
+        s_G += c.size.x() * d_G;  // d_G is unit (n_W unit, rotation)
         break;
       }
     }

@@ -56,21 +56,22 @@ TEST(MotionAmpObs, StandingPoseByHand) {
     EXPECT_EQ(z[static_cast<size_t>(L::kJointPos + j)], 0.0);
     EXPECT_DOUBLE_EQ(z[static_cast<size_t>(L::kJointVel + j)], 0.01 * j);
   }
-  // Feet (key bodies 2, 3): ankle_roll origin = foot sphere centres of checks_q0 (x −0.05 / 0.12 heel/toe
-  // → origin x 0; y midway 0.1185; z 0.006136 + 0.03) minus the pelvis position (0, 0, 0.793).
-  EXPECT_NEAR(z[L::kKeyBodies + 6], 0.0, 2e-4);
+  // Feet (key bodies 2, 3): sole centre = ankle_roll origin + (0.035, 0, −0.035). From checks_q0's
+  // foot sphere centres (heel x −0.05 → origin x 0; y midway 0.1185; z 0.006136 + 0.03 − 0.035 =
+  // the sphere bottom 0.001136) minus the pelvis position (0, 0, 0.793).
+  EXPECT_NEAR(z[L::kKeyBodies + 6], 0.035, 2e-4);
   EXPECT_NEAR(z[L::kKeyBodies + 7], 0.1185, 2e-4);
-  EXPECT_NEAR(z[L::kKeyBodies + 8], 0.036136 - 0.793, 2e-4);
-  EXPECT_NEAR(z[L::kKeyBodies + 9], 0.0, 2e-4);
+  EXPECT_NEAR(z[L::kKeyBodies + 8], 0.001136 - 0.793, 2e-4);
+  EXPECT_NEAR(z[L::kKeyBodies + 9], 0.035, 2e-4);
   EXPECT_NEAR(z[L::kKeyBodies + 10], -0.1185, 2e-4);
-  EXPECT_NEAR(z[L::kKeyBodies + 11], 0.036136 - 0.793, 2e-4);
-  // Left hand (rubber hand origin) by hand from the figures' joint origins: waist roll, shoulder
+  EXPECT_NEAR(z[L::kKeyBodies + 11], 0.001136 - 0.793, 2e-4);
+  // Left hand (wrist_yaw + 0.095 m palm offset) by hand from the figures' joint origins: waist roll, shoulder
   // pitch (rpy ≈ (0.27931, 0, 0)), shoulder roll (rpy (−0.27925, 0, 0), cancelling it), then the
-  // straight chain yaw → elbow → wrist roll → pitch → yaw → palm (the q = 0 forearm points forward).
+  // straight chain yaw → elbow → wrist roll → pitch → yaw → palm point (the q = 0 forearm points forward).
   // Neglecting the 5e-5 / 2e-4 rad pitch/yaw of the shoulder origin costs < 1e-4 m.
   const Vector3d chain = Vector3d(0, 0.00624, -0.1032) + Vector3d(0.015783, 0, -0.080518) +
                          Vector3d(0.1, 0.00188791, -0.01) + Vector3d(0.038, 0, 0) + Vector3d(0.046, 0, 0) +
-                         Vector3d(0.0415, 0.003, 0);
+                         Vector3d(0.095, 0, 0);
   const Vector3d hand = Vector3d(-0.0039635, 0, 0.044) + Vector3d(0.0039563, 0.10022, 0.24778) +
                         Eigen::AngleAxisd(0.27931, Vector3d::UnitX()) * Vector3d(0, 0.038, -0.013831) +
                         Eigen::AngleAxisd(0.27931 - 0.27925, Vector3d::UnitX()) * chain;

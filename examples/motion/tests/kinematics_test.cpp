@@ -133,7 +133,8 @@ std::string synthetic_urdf(bool with_box) {
 }
 
 TEST(MotionKinematics, LowestPointOfPrimitivesMatchesBruteForce) {
-  const motion::Kinematics kin = motion::Kinematics::from_urdf_string(synthetic_urdf(true), "synthetic");
+  for (bool capsules : {false, true}) {
+  const motion::Kinematics kin = motion::Kinematics::from_urdf_string(synthetic_urdf(true), "synthetic", {capsules});
   ASSERT_EQ(kin.colliders().size(), 2u);
   auto fk = kin.make_result();
   std::array<double, motion::kNumJoints> q{};
@@ -155,6 +156,14 @@ TEST(MotionKinematics, LowestPointOfPrimitivesMatchesBruteForce) {
           const Vector3d v((m & 1 ? 1 : -1) * c.size.x(), (m & 2 ? 1 : -1) * c.size.y(), (m & 4 ? 1 : -1) * c.size.z());
           brute = std::min(brute, n.dot(X * v));
         }
+      } else if (c.type == motion::Collider::Type::kCapsule) {
+        // Capsule: dense samples of the two end spheres.
+        for (int k = 0; k < 200; ++k)
+          for (int l = 0; l <= 100; ++l) {
+            const double az = 2 * M_PI * k / 200.0, el = M_PI * l / 100.0;
+            const Vector3d s(std::sin(el) * std::cos(az), std::sin(el) * std::sin(az), std::cos(el));
+            for (double e : {-1.0, 1.0}) brute = std::min(brute, n.dot(X * (c.size.x() * s + Vector3d(0, 0, e * c.size.y()))));
+          }
       } else {
         for (int k = 0; k < 20000; ++k) {
           const double a = 2 * M_PI * k / 20000.0;
@@ -163,7 +172,9 @@ TEST(MotionKinematics, LowestPointOfPrimitivesMatchesBruteForce) {
         }
       }
     }
-    EXPECT_NEAR(kin.lowest_height(fk, n), brute, 1e-6) << trial;
+    EXPECT_NEAR(kin.lowest_height(fk, n), brute, capsules ? 5e-5 : 1e-6) << trial;
+    EXPECT_LE(kin.lowest_height(fk, n), brute + 1e-12);
+  }
   }
 }
 

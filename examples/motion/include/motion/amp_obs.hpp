@@ -34,8 +34,8 @@ struct KeyBody {
 };
 
 /// Default key bodies, in z order: left hand, right hand, left foot, right foot, head.
-/// Hands: origin of left/right_rubber_hand (fallback: wrist_yaw link origin + (0.0415, ±0.003, 0)).
-/// Feet: origin of the ankle_roll links. Head: head_link's CoM if it has mass, else torso_link + (0, 0, 0.45).
+/// Hands: wrist_yaw link + (0.095, 0, 0) (palm centre); feet: ankle_roll link + (0.035, 0, −0.035)
+/// (sole centre); head: torso_link + (0.0092, 0.0003, 0.406). Same points as the model's site_* frames.
 [[nodiscard]] std::array<KeyBody, kNumKeyBodies> default_key_bodies(const Kinematics& kin);
 
 /// The raw state of one frame. All vectors in world W (z-up) unless named otherwise.

@@ -25,12 +25,20 @@ extern const std::array<Eigen::Vector3d, 4> kSolePoints_A;
 /// A collision primitive rigidly attached to a link. Meshes are not represented (the model is
 /// expected to use primitives; mesh colliders are skipped and counted in Kinematics::num_skipped_meshes).
 struct Collider {
-  enum class Type { kSphere, kBox, kCylinder };
+  enum class Type { kSphere, kBox, kCylinder, kCapsule };
   Type type = Type::kSphere;
   int link = -1;                                       ///< link index.
   Eigen::Isometry3d X_LG = Eigen::Isometry3d::Identity();  ///< geometry pose in the link frame.
-  /// sphere: (r, 0, 0); box: half extents; cylinder: (r, half length, 0), axis = geometry z.
+  /// sphere: (r, 0, 0); box: half extents; cylinder / capsule: (r, half length of the straight
+  /// part, 0), axis = geometry z.
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
+};
+
+/// How to read the URDF's collision primitives.
+struct KinematicsOptions {
+  /// Treat <cylinder> as a capsule whose straight part has the cylinder's length (our G1 model's
+  /// convention, examples/models/g1: Bullet simulates them as capsules). false: a true cylinder.
+  bool cylinders_are_capsules = true;
 };
 
 /// Caller-owned FK output: the world pose of every link, indexed like Kinematics' links.
@@ -43,9 +51,10 @@ class Kinematics {
  public:
   /// Parses a URDF file. @throws std::runtime_error naming the file if it cannot be parsed, a joint
   /// of kJointNames is missing or not revolute/continuous, or an unsupported joint type is moving.
-  static Kinematics from_urdf_file(const std::string& path);
+  static Kinematics from_urdf_file(const std::string& path, const KinematicsOptions& options = {});
   /// Same from a URDF string; `source` names it in error messages.
-  static Kinematics from_urdf_string(const std::string& xml, const std::string& source = "<string>");
+  static Kinematics from_urdf_string(const std::string& xml, const std::string& source = "<string>",
+                                     const KinematicsOptions& options = {});
 
   [[nodiscard]] int num_links() const { return static_cast<int>(links_.size()); }
   /// Link index by name, or −1 if absent.
