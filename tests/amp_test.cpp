@@ -5,12 +5,34 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <deque>
 #include <limits>
 #include <random>
 #include <type_traits>
 #include <vector>
+
+
+// Counting replacement of the global scalar/array operator new (this executable only), so the
+// hot paths below can be shown to perform no heap allocation.
+namespace {
+std::atomic<long> g_amp_allocs{0};
+void* amp_counting_malloc(std::size_t n) {
+  g_amp_allocs.fetch_add(1, std::memory_order_relaxed);
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+void* operator new(std::size_t n) { return amp_counting_malloc(n); }
+void* operator new[](std::size_t n) { return amp_counting_malloc(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace unirelo {
 namespace {
@@ -286,6 +308,39 @@ TYPED_TEST(AmpTest, HistoryResetFillsWithFirstFrameAndPushAllWorks) {
   hist.reset(1, frames + 2);
   const auto w2 = hist.window(1, 5);
   for (int c = 0; c < 5; ++c) EXPECT_EQ(w2(0, c), S(5));
+}
+
+TYPED_TEST(AmpTest, HotPathsDoNotAllocate) {
+  using S = TypeParam;
+  const int n = 8, dim = 5;
+  AmpHistory<S> hist(n, dim);
+  std::vector<S> frame(dim, S(0.5)), frames(static_cast<std::size_t>(n * dim), S(0.25));
+  std::vector<S> out(static_cast<std::size_t>(n * dim * 10));
+  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> out_m(dim * 5, n);
+  const Eigen::Matrix<S, Eigen::Dynamic, 1> frame_v = Eigen::Matrix<S, Eigen::Dynamic, 1>::Constant(dim, S(2));
+  std::vector<S> phi(16, S(0.1)), w(16, S(0.5)), g(16), alpha(16, S(0.3));
+  S acc = S(0);
+  const long before = g_amp_allocs.load();
+  for (int step = 0; step < 50; ++step) {
+    hist.reset(step % n, frame.data());
+    hist.reset((step + 1) % n, frame_v);
+    hist.push(step % n, frame.data());
+    hist.push((step + 3) % n, frame_v);
+    hist.push_all(frames.data());
+    for (const int h : kBranchHorizon) acc += hist.window(step % n, h).sum();
+    hist.gather(10, out.data(), dim * 10, n);
+    hist.gather(5, out_m);
+    acc += lsq_discriminator_loss(phi.data(), 16, phi.data(), w.data(), 16, g.data(), g.data()).total;
+    acc += gradient_penalty(phi.data(), 4, 4, S(10), g.data());
+    gated_policy_weights(alpha.data(), 16, 1, GateMode::kHard, w.data());
+    acc += style_reward(gates(S(0.4)), Vec3<S>(S(1), S(0.5), S(0)));
+  }
+  EXPECT_EQ(g_amp_allocs.load(), before);
+  EXPECT_TRUE(std::isfinite(acc));
+  // The counter does see allocations (so the check above can fail).
+  AmpHistory<S>* volatile extra = new AmpHistory<S>(1, 1);
+  EXPECT_GT(g_amp_allocs.load(), before);
+  delete extra;
 }
 
 TYPED_TEST(AmpTest, HistoryThrowsOnBadSizes) {

@@ -4,10 +4,32 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <limits>
 #include <random>
 #include <vector>
+
+
+// Counting replacement of the global scalar/array operator new (this executable only), so the
+// hot paths below can be shown to perform no heap allocation.
+namespace {
+std::atomic<long> g_terms_allocs{0};
+void* terms_counting_malloc(std::size_t n) {
+  g_terms_allocs.fetch_add(1, std::memory_order_relaxed);
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+void* operator new(std::size_t n) { return terms_counting_malloc(n); }
+void* operator new[](std::size_t n) { return terms_counting_malloc(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace unirelo {
 namespace {
@@ -125,6 +147,21 @@ TYPED_TEST(TermsTest, RandomG1SizedAgainstBruteForce) {
     EXPECT_GE(r.total, S(0));
     EXPECT_NEAR(r.total, r.action_rate + r.joint_vel + r.torque + r.joint_limit + r.collision, this->tol() * (S(1) + r.total));
   }
+}
+
+TYPED_TEST(TermsTest, RegularizationDoesNotAllocate) {
+  using S = TypeParam;
+  std::vector<S> v(29, S(0.3)), lo(29, S(-0.1)), up(29, S(0.1));
+  StepSignals<S> s;
+  s.num_joints = 29;
+  s.action = s.prev_action = s.qd = s.tau = s.q = v.data();
+  s.q_lower = lo.data();
+  s.q_upper = up.data();
+  S acc = S(0);
+  const long before = g_terms_allocs.load();
+  for (int k = 0; k < 100; ++k) acc += regularization(s, RegParams<S>()).total;
+  EXPECT_EQ(g_terms_allocs.load(), before);
+  EXPECT_GT(acc, S(0));
 }
 
 TYPED_TEST(TermsTest, NanJointPropagates) {
