@@ -6,12 +6,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <limits>
 #include <type_traits>
 #include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
+
+// Counts global allocations so tests can assert that hot calls do not allocate.
+static std::size_t g_sampler_allocations = 0;
+__attribute__((noinline)) void* operator new(std::size_t n) {
+  ++g_sampler_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -632,6 +644,32 @@ TYPED_TEST(SamplerTest, CorruptInputGivesClearErrors) {
     std::string no_end = text.substr(0, text.rfind("end"));
     expect_error(no_end + "fin\n", "expected field 'end', got 'fin'");
   }
+}
+
+}  // namespace
+
+namespace {
+
+TYPED_TEST(SamplerTest, DrawsAndUpdatesDoNotAllocate) {
+  using S = TypeParam;
+  TppSampler<S> s(100, 4, {}, 3);
+  sampler_fill(s, 2000, 4);
+  s.update({0, 0}, true, S(-1e6));  // widen the range once so the loop below stays inside it
+  s.update({0, 1}, true, S(1e6));
+  const std::size_t before = g_sampler_allocations;
+  int acc = 0;
+  for (int i = 0; i < 10000; ++i) {
+    const TppCell c = s.sample();
+    acc += c.template_index;
+    s.update(c, i % 2 == 0, S(i % 100));
+  }
+  EXPECT_EQ(g_sampler_allocations, before);
+  // The counter is live: a real allocation is seen.
+  volatile std::size_t n_alloc = 64;
+  std::vector<int> probe(n_alloc);
+  EXPECT_GT(g_sampler_allocations, before);
+  EXPECT_EQ(probe.size(), std::size_t(64));
+  EXPECT_GT(acc, 0);
 }
 
 }  // namespace
