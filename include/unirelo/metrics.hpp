@@ -57,7 +57,7 @@ struct TrackingParams {
 
 /// One control step's inputs to TrialTracker. Velocities are in the terrain heading frame H
 /// (docs/conventions.md): v_x = x_Hᵀ v_WR, v_y = y_Hᵀ v_WR, w_z = n_Wᵀ w_WR; the command is
-/// u = [v_x^cmd, v_y^cmd, ω_z^cmd]. `margin` is m^sup_{ξ,t} of Eq. (4) in metres (signed, + inside).
+/// u = [v_x^cmd, v_y^cmd, ω_z^cmd]. `margin` is m^sup_{ξ,t} of Eq. (6) in metres (signed, + inside).
 template <typename Scalar>
 struct TrialSample {
   Scalar h = Scalar(0);
