@@ -17,6 +17,7 @@ set(UNIRELO_EXAMPLE_PARTS "motion;sim;trainer;eval" CACHE STRING "Which example 
 option(UNIRELO_WERROR "Treat warnings in our own code as errors" OFF)
 option(UNIRELO_SANITIZE "Build tests with AddressSanitizer + UBSan" OFF)
 
+include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
 
@@ -29,7 +30,6 @@ target_include_directories(unirelo INTERFACE
 target_link_libraries(unirelo INTERFACE Eigen3::Eigen CGAL::CGAL)
 
 if(UNIRELO_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   install(TARGETS unirelo EXPORT unireloTargets)
   install(DIRECTORY include/unirelo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
