@@ -4,6 +4,6 @@
 if(UNIRELO_BUILD_EXAMPLES AND "trainer" IN_LIST UNIRELO_EXAMPLE_PARTS)
   find_package(benchmark REQUIRED)
   add_executable(trainer_bench bench_trainer.cpp)
-  target_link_libraries(trainer_bench PRIVATE unirelo_rl benchmark::benchmark_main unirelo_warnings_relaxed)
+  target_link_libraries(trainer_bench PRIVATE unirelo_app benchmark::benchmark_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_bench PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -11,35 +11,36 @@ add_library(unirelo_rl STATIC
   src/checkpoint.cpp
   src/trainer.cpp
   src/export.cpp
-  src/fake_env.cpp
-  src/app.cpp)
+  src/fake_env.cpp)
 target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(unirelo_rl PUBLIC cxx_std_17)
-target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo
-                      PRIVATE ${TORCH_LIBRARIES} yaml-cpp unirelo_warnings_relaxed
-                      PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
+                      PRIVATE ${TORCH_LIBRARIES} yaml-cpp unirelo_warnings_relaxed)
 target_include_directories(unirelo_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(unirelo_rl INTERFACE ${TORCH_LIBRARIES} yaml-cpp)
-
-# The Bullet G1 backend (sim + motion + library reward pipeline) when those parts are configured.
-set(UNIRELO_TRAINER_HAS_G1 OFF)
-if(TARGET g1sim AND TARGET unirelo_motion AND EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp
-   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/g1_backend.cpp)
-  set(UNIRELO_TRAINER_HAS_G1 ON)
-  target_sources(unirelo_rl PRIVATE src/g1_backend.cpp)
-  target_link_libraries(unirelo_rl PUBLIC g1sim unirelo_motion)
-  target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_G1=1)
-endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/library_reward.cpp)
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
   target_sources(unirelo_rl PRIVATE src/library_reward.cpp)
   target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_PIPELINE=1)
 endif()
 set_target_properties(unirelo_rl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# unirelo_app: backend selection + training driver; with the Bullet G1 backend (sim + motion +
+# library reward pipeline) when those parts are configured. Kept apart from unirelo_rl so the
+# learner's tests never depend on the other parts' build state (they compile app.cpp fake-only).
+add_library(unirelo_app STATIC src/app.cpp)
+target_link_libraries(unirelo_app PUBLIC unirelo_rl PRIVATE unirelo_warnings_relaxed)
+set(UNIRELO_TRAINER_HAS_G1 OFF)
+if(TARGET g1sim AND TARGET unirelo_motion AND EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
+  set(UNIRELO_TRAINER_HAS_G1 ON)
+  target_sources(unirelo_app PRIVATE src/g1_backend.cpp)
+  target_link_libraries(unirelo_app PUBLIC g1sim unirelo_motion)
+  target_compile_definitions(unirelo_app PUBLIC UNIRELO_TRAINER_HAS_G1=1)
+endif()
+
 # The program is called `unirelo`; the CMake target needs another name (unirelo is the library).
 add_executable(unirelo_cli src/main.cpp)
 set_target_properties(unirelo_cli PROPERTIES OUTPUT_NAME unirelo RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(unirelo_cli PRIVATE unirelo_rl unirelo_warnings_relaxed)
+target_link_libraries(unirelo_cli PRIVATE unirelo_app unirelo_warnings_relaxed)
 if(TARGET CLI11::CLI11)
   target_link_libraries(unirelo_cli PRIVATE CLI11::CLI11)
 endif()
@@ -59,7 +60,7 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(trainer_core_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_core_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME trainer_core_test COMMAND trainer_core_test)
-  add_executable(trainer_train_test tests/train_test.cpp)
+  add_executable(trainer_train_test tests/train_test.cpp src/app.cpp)
   target_link_libraries(trainer_train_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_train_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         UNIRELO_PYTHON3="/usr/bin/python3")
