@@ -204,6 +204,7 @@ class AmpHistory {
   /// Eigen overload (a vector of size frame_dim).
   template <typename Derived>
   void push(int env, const Eigen::MatrixBase<Derived>& frame) noexcept {
+    UNIRELO_ASSERT(env >= 0 && env < num_envs_);
     UNIRELO_ASSERT(frame.size() == dim_);
     int& s = latest_[static_cast<std::size_t>(env)];
     s = (s + 1 == cap_) ? 0 : s + 1;
@@ -227,6 +228,7 @@ class AmpHistory {
   }
   template <typename Derived>
   void reset(int env, const Eigen::MatrixBase<Derived>& first_frame) noexcept {
+    UNIRELO_ASSERT(env >= 0 && env < num_envs_);
     UNIRELO_ASSERT(first_frame.size() == dim_);
     for (int s = 0; s < 2 * cap_; ++s) {
       Scalar* p = slot(env, s);
