@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <thread>
@@ -296,6 +297,136 @@ TYPED_TEST(PipelineTest, BatchedEqualsPerEnvBitwise) {
     }
     EXPECT_GT(nontrivial_alpha, 20);  // the random states reach the interesting part of α
   }
+}
+
+// Structure-of-arrays buffers built from an AoS batch (the independent path: plain loops).
+template <typename Scalar>
+struct SoaBuffers {
+  std::vector<std::uint8_t> terrain, corner_active;
+  std::vector<Scalar> n_W, g_W, R_WB, h, o, p_WC, v_WR, w_WR, p_WFc, f_WS, p_WS, v_WF, knee, command;
+  std::vector<int> num_corners, num_sites, contacts;
+  std::vector<Scalar> q, qd, tau, action, prev_action;
+  unirelo::BatchSignalsView<Scalar> view;
+
+  explicit SoaBuffers(const RandomEnvs<Scalar>& envs) {
+    const int n = static_cast<int>(envs.signals.size());
+    auto push3 = [](std::vector<Scalar>& dst, const Vec3<Scalar>& v) {
+      for (int k = 0; k < 3; ++k) dst.push_back(v[k]);
+    };
+    for (const auto& s : envs.signals) {
+      terrain.push_back(static_cast<std::uint8_t>(s.terrain));
+      push3(n_W, s.n_W);
+      push3(g_W, s.g_W);
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) R_WB.push_back(s.R_WB(r, c));
+      h.push_back(s.h);
+      o.push_back(s.o);
+      push3(p_WC, s.p_WC);
+      push3(v_WR, s.v_WR);
+      push3(w_WR, s.w_WR);
+      for (int i = 0; i < 8; ++i) {
+        push3(p_WFc, s.p_WFc[static_cast<std::size_t>(i)]);
+        corner_active.push_back(s.corner_active[static_cast<std::size_t>(i)] ? 1 : 0);
+      }
+      for (int j = 0; j < 16; ++j) {
+        push3(f_WS, s.f_WS[static_cast<std::size_t>(j)]);
+        push3(p_WS, s.p_WS[static_cast<std::size_t>(j)]);
+      }
+      push3(v_WF, s.v_WF[0]);
+      push3(v_WF, s.v_WF[1]);
+      knee.push_back(s.knee[0]);
+      knee.push_back(s.knee[1]);
+      push3(command, s.command);
+      num_corners.push_back(s.num_corners);
+      num_sites.push_back(s.num_sites);
+      contacts.push_back(s.num_undesired_contacts);
+      for (int j = 0; j < kJ; ++j) {
+        q.push_back(s.q[j]);
+        qd.push_back(s.qd[j]);
+        tau.push_back(s.tau[j]);
+        action.push_back(s.action[j]);
+        prev_action.push_back(s.prev_action[j]);
+      }
+    }
+    view.num_envs = n;
+    view.terrain = terrain.data();
+    view.n_W = n_W.data();
+    view.g_W = g_W.data();
+    view.R_WB = R_WB.data();
+    view.h = h.data();
+    view.o = o.data();
+    view.p_WC = p_WC.data();
+    view.v_WR = v_WR.data();
+    view.w_WR = w_WR.data();
+    view.p_WFc = p_WFc.data();
+    view.corner_active = corner_active.data();
+    view.f_WS = f_WS.data();
+    view.p_WS = p_WS.data();
+    view.v_WF = v_WF.data();
+    view.knee = knee.data();
+    view.command = command.data();
+    view.num_corners = num_corners.data();
+    view.num_sites = num_sites.data();
+    view.num_undesired_contacts = contacts.data();
+    view.num_joints = kJ;
+    view.q = q.data();
+    view.qd = qd.data();
+    view.tau = tau.data();
+    view.action = action.data();
+    view.prev_action = prev_action.data();
+    view.q_lower = envs.lower.data();
+    view.q_upper = envs.upper.data();
+  }
+};
+
+TYPED_TEST(PipelineTest, SoaViewAndAccessorBatchesEqualAosBitwise) {
+  using S = TypeParam;
+  constexpr int kRows = unirelo::kRewardRows;
+  std::mt19937 rng(777);
+  const int n = 130;
+  for (const bool sites : {false, true}) {
+    PipelineParams<S> p;
+    p.support.include_nonfoot_sites = sites;
+    PotentialTracker<S> t_aos(n), t_soa(n), t_by(n);
+    std::vector<S> aos(static_cast<std::size_t>(kRows) * n), soa(aos.size(), S(3)), by(aos.size(), S(4));
+    RandomEnvs<S> envs;
+    for (int step = 0; step < 2; ++step) {
+      fill_random(envs, n, rng);
+      const SoaBuffers<S> buf(envs);
+      unirelo::evaluate_batch(envs.signals.data(), 0, n, t_aos, p, unirelo::RewardMatrixMap<S>(aos.data(), kRows, n));
+      unirelo::evaluate_batch(buf.view, 0, n, t_soa, p, unirelo::RewardMatrixMap<S>(soa.data(), kRows, n));
+      // Accessor form, e.g. for StepSignals embedded in a simulator's per-env struct.
+      std::vector<const StepSignals<S>*> ptrs;
+      for (const auto& s : envs.signals) ptrs.push_back(&s);
+      unirelo::evaluate_batch_by<S>([&](int e) -> const StepSignals<S>& { return *ptrs[static_cast<std::size_t>(e)]; },
+                                    0, n, t_by, p, unirelo::RewardMatrixMap<S>(by.data(), kRows, n));
+      ASSERT_TRUE(same_bits(aos.data(), soa.data(), kRows * n)) << "step " << step << " sites " << sites;
+      ASSERT_TRUE(same_bits(aos.data(), by.data(), kRows * n)) << "step " << step << " sites " << sites;
+    }
+  }
+  // Optional fields left null take the StepSignals defaults; required ones must be present.
+  RandomEnvs<S> envs;
+  fill_random(envs, 3, rng);
+  SoaBuffers<S> buf(envs);
+  PotentialTracker<S> t(3);
+  std::vector<S> out(static_cast<std::size_t>(kRows) * 3);
+  unirelo::RewardMatrixMap<S> om(out.data(), kRows, 3);
+  auto v = buf.view;
+  v.g_W = nullptr;
+  v.num_corners = nullptr;
+  v.q = nullptr;
+  EXPECT_NO_THROW(unirelo::evaluate_batch(v, 0, 3, t, PipelineParams<S>{}, om));
+  StepSignals<S> g;
+  unirelo::gather(v, 1, g);
+  EXPECT_EQ(g.g_W, Vec3<S>(0, 0, S(-9.81)));
+  EXPECT_EQ(g.num_corners, unirelo::kMaxFootCorners);
+  EXPECT_EQ(g.q, nullptr);
+  EXPECT_EQ(g.qd, buf.qd.data() + kJ);
+  v.knee = nullptr;
+  EXPECT_THROW(unirelo::evaluate_batch(v, 0, 3, t, PipelineParams<S>{}, om), std::invalid_argument);
+  EXPECT_NO_THROW(unirelo::evaluate_batch(v, 1, 1, t, PipelineParams<S>{}, om));
+  v = buf.view;
+  EXPECT_THROW(unirelo::evaluate_batch(v, 0, 4, t, PipelineParams<S>{}, om), std::invalid_argument);
 }
 
 TYPED_TEST(PipelineTest, ColumnRoundTripAndRowLayout) {

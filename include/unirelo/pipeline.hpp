@@ -9,6 +9,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 
 #include "unirelo/amp.hpp"
 #include "unirelo/core.hpp"
@@ -295,6 +297,132 @@ void evaluate_batch(const StepSignals<Scalar>* signals, int begin, int end, Pote
   RewardBreakdown<Scalar> b;
   for (int e = begin; e < end; ++e) {
     evaluate(signals[e], tracker, e, p, b);
+    b.write_column(out.col(e).data());
+  }
+}
+
+/// Stage 1 for envs [begin, end) whose signals are not in one contiguous array (e.g. each
+/// StepSignals embedded in a simulator's per-env struct): `signals_at(e)` must return a
+/// `const StepSignals<Scalar>&` for env e. Otherwise identical to evaluate_batch (same checks,
+/// same bit-exact columns).
+template <typename Scalar, typename SignalsAt>
+void evaluate_batch_by(SignalsAt&& signals_at, int begin, int end, PotentialTracker<Scalar>& tracker,
+                       const PipelineParams<Scalar>& p, RewardMatrixMap<Scalar> out) {
+  UNIRELO_THROW_UNLESS(begin >= 0 && begin <= end && end <= out.cols() && end <= tracker.num_envs(), "begin =", begin,
+                       "end =", end, "out.cols() =", out.cols(), "tracker envs =", tracker.num_envs());
+  RewardBreakdown<Scalar> b;
+  for (int e = begin; e < end; ++e) {
+    const StepSignals<Scalar>& s = signals_at(e);
+    evaluate(s, tracker, e, p, b);
+    b.write_column(out.col(e).data());
+  }
+}
+
+/// Structure-of-arrays view of N envs' signals, for producers that keep each signal in its own
+/// batch tensor. Every pointer is the data of a column-major R × N matrix, one column per env (what
+/// `Eigen::Map<const Eigen::Matrix<Scalar, R, Eigen::Dynamic>>(ptr, R, N)` views, and the layout of
+/// a row-major torch tensor of shape [N, R]); R is given per field. Fields mirror StepSignals.
+template <typename Scalar>
+struct BatchSignalsView {
+  int num_envs = 0;
+  // --- required ------------------------------------------------------------------------------
+  const std::uint8_t* terrain = nullptr;        ///< 1 × N, Terrain values 0..3.
+  const Scalar* n_W = nullptr;                  ///< 3 × N.
+  const Scalar* R_WB = nullptr;                 ///< 9 × N, each column a column-major 3 × 3.
+  const Scalar* h = nullptr;                    ///< 1 × N.
+  const Scalar* o = nullptr;                    ///< 1 × N.
+  const Scalar* p_WC = nullptr;                 ///< 3 × N.
+  const Scalar* v_WR = nullptr;                 ///< 3 × N.
+  const Scalar* w_WR = nullptr;                 ///< 3 × N.
+  const Scalar* p_WFc = nullptr;                ///< 24 × N: 8 corners × (x, y, z).
+  const std::uint8_t* corner_active = nullptr;  ///< 8 × N, 0/1.
+  const Scalar* f_WS = nullptr;                 ///< 48 × N: 16 sites × (x, y, z).
+  const Scalar* v_WF = nullptr;                 ///< 6 × N: left, right foot.
+  const Scalar* knee = nullptr;                 ///< 2 × N: left, right.
+  const Scalar* command = nullptr;              ///< 3 × N.
+  // --- optional (nullptr → the StepSignals default) ------------------------------------------
+  const Scalar* g_W = nullptr;                  ///< 3 × N; null → (0, 0, −9.81).
+  const Scalar* p_WS = nullptr;                 ///< 48 × N; null → zeros (read only with include_nonfoot_sites).
+  const int* num_corners = nullptr;             ///< 1 × N; null → kMaxFootCorners.
+  const int* num_sites = nullptr;               ///< 1 × N; null → kMaxSupportSites.
+  const int* num_undesired_contacts = nullptr;  ///< 1 × N; null → 0.
+  int num_joints = 0;
+  const Scalar* q = nullptr;                    ///< num_joints × N (each joint array likewise).
+  const Scalar* qd = nullptr;
+  const Scalar* tau = nullptr;
+  const Scalar* action = nullptr;
+  const Scalar* prev_action = nullptr;
+  const Scalar* q_lower = nullptr;              ///< num_joints, shared by all envs.
+  const Scalar* q_upper = nullptr;              ///< num_joints, shared by all envs.
+};
+
+/// Copies env e of a BatchSignalsView into a StepSignals (joint pointers point into the view's
+/// buffers). No checks, no allocation; e must be in [0, view.num_envs).
+template <typename Scalar>
+void gather(const BatchSignalsView<Scalar>& v, int e, StepSignals<Scalar>& s) noexcept {
+  const auto col = [e](const Scalar* base, int rows) { return base + static_cast<std::ptrdiff_t>(e) * rows; };
+  const auto vec3 = [](const Scalar* c) { return Vec3<Scalar>(c[0], c[1], c[2]); };
+  s.terrain = static_cast<Terrain>(v.terrain[e]);
+  s.n_W = vec3(col(v.n_W, 3));
+  s.g_W = v.g_W != nullptr ? vec3(col(v.g_W, 3)) : Vec3<Scalar>(Scalar(0), Scalar(0), Scalar(-9.81));
+  s.R_WB = Eigen::Map<const Mat3<Scalar>>(col(v.R_WB, 9));
+  s.h = v.h[e];
+  s.o = v.o[e];
+  s.p_WC = vec3(col(v.p_WC, 3));
+  s.v_WR = vec3(col(v.v_WR, 3));
+  s.w_WR = vec3(col(v.w_WR, 3));
+  s.num_corners = v.num_corners != nullptr ? v.num_corners[e] : kMaxFootCorners;
+  const Scalar* pc = col(v.p_WFc, 3 * kMaxFootCorners);
+  const std::uint8_t* ca = v.corner_active + static_cast<std::ptrdiff_t>(e) * kMaxFootCorners;
+  for (int i = 0; i < kMaxFootCorners; ++i) {
+    s.p_WFc[static_cast<std::size_t>(i)] = vec3(pc + 3 * i);
+    s.corner_active[static_cast<std::size_t>(i)] = ca[i] != 0;
+  }
+  s.num_sites = v.num_sites != nullptr ? v.num_sites[e] : kMaxSupportSites;
+  const Scalar* fs = col(v.f_WS, 3 * kMaxSupportSites);
+  const Scalar* ps = v.p_WS != nullptr ? col(v.p_WS, 3 * kMaxSupportSites) : nullptr;
+  for (int j = 0; j < kMaxSupportSites; ++j) {
+    s.f_WS[static_cast<std::size_t>(j)] = vec3(fs + 3 * j);
+    s.p_WS[static_cast<std::size_t>(j)] = ps != nullptr ? vec3(ps + 3 * j) : Vec3<Scalar>::Zero();
+  }
+  const Scalar* vf = col(v.v_WF, 6);
+  s.v_WF[0] = vec3(vf);
+  s.v_WF[1] = vec3(vf + 3);
+  const Scalar* kn = col(v.knee, 2);
+  s.knee = {kn[0], kn[1]};
+  s.command = vec3(col(v.command, 3));
+  s.num_joints = v.num_joints;
+  const auto jcol = [&](const Scalar* base) { return base != nullptr ? col(base, v.num_joints) : nullptr; };
+  s.q = jcol(v.q);
+  s.qd = jcol(v.qd);
+  s.tau = jcol(v.tau);
+  s.action = jcol(v.action);
+  s.prev_action = jcol(v.prev_action);
+  s.q_lower = v.q_lower;
+  s.q_upper = v.q_upper;
+  s.num_undesired_contacts = v.num_undesired_contacts != nullptr ? v.num_undesired_contacts[e] : 0;
+}
+
+/// Stage 1 for envs [begin, end) of a structure-of-arrays view: gathers each env into a
+/// StepSignals on the stack and evaluates it, so column e is bit-identical to the AoS path.
+/// @throws std::invalid_argument unless 0 ≤ begin ≤ end ≤ min(view.num_envs, out.cols(),
+///         tracker.num_envs()), num_joints ≥ 0, and (for a non-empty range) every required pointer is set.
+template <typename Scalar>
+void evaluate_batch(const BatchSignalsView<Scalar>& v, int begin, int end, PotentialTracker<Scalar>& tracker,
+                    const PipelineParams<Scalar>& p, RewardMatrixMap<Scalar> out) {
+  UNIRELO_THROW_UNLESS(begin >= 0 && begin <= end && end <= v.num_envs && end <= out.cols() &&
+                           end <= tracker.num_envs(),
+                       "begin =", begin, "end =", end, "view envs =", v.num_envs, "out.cols() =", out.cols(),
+                       "tracker envs =", tracker.num_envs());
+  UNIRELO_THROW_UNLESS(v.num_joints >= 0, "num_joints =", v.num_joints);
+  const bool complete = v.terrain && v.n_W && v.R_WB && v.h && v.o && v.p_WC && v.v_WR && v.w_WR && v.p_WFc &&
+                        v.corner_active && v.f_WS && v.v_WF && v.knee && v.command;
+  UNIRELO_THROW_UNLESS(complete || begin == end, "BatchSignalsView: a required pointer is null");
+  StepSignals<Scalar> s;
+  RewardBreakdown<Scalar> b;
+  for (int e = begin; e < end; ++e) {
+    gather(v, e, s);
+    evaluate(s, tracker, e, p, b);
     b.write_column(out.col(e).data());
   }
 }
