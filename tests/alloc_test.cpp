@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <new>
@@ -158,12 +159,60 @@ TYPED_TEST(AllocTest, HotPathsDoNotAllocate) {
   unirelo::evaluate_batch(signals.data(), 0, n, tracker, p, om);
   unirelo::apply_style_batch(pm, 0, n, p, om);
 
+  // A structure-of-arrays copy of env 0..n-1 for the SoA entry point (only the required fields
+  // plus the joints; optional ones null).
+  std::vector<std::uint8_t> terrain(n), corner_active(8 * static_cast<std::size_t>(n));
+  std::vector<S> n_W, R_WB, h, o, p_WC, v_WR, w_WR, p_WFc, f_WS, v_WF, knee, command;
+  for (const auto& s : signals) {
+    auto push3 = [](std::vector<S>& d, const Vec3<S>& v) { d.insert(d.end(), {v[0], v[1], v[2]}); };
+    terrain[static_cast<std::size_t>(&s - signals.data())] = static_cast<std::uint8_t>(s.terrain);
+    push3(n_W, s.n_W);
+    for (int k = 0; k < 9; ++k) R_WB.push_back(s.R_WB.data()[k]);
+    h.push_back(s.h);
+    o.push_back(s.o);
+    push3(p_WC, s.p_WC);
+    push3(v_WR, s.v_WR);
+    push3(w_WR, s.w_WR);
+    for (int i = 0; i < 8; ++i) {
+      push3(p_WFc, s.p_WFc[static_cast<std::size_t>(i)]);
+      corner_active[static_cast<std::size_t>(&s - signals.data()) * 8 + static_cast<std::size_t>(i)] =
+          s.corner_active[static_cast<std::size_t>(i)];
+    }
+    for (const auto& f : s.f_WS) push3(f_WS, f);
+    push3(v_WF, s.v_WF[0]);
+    push3(v_WF, s.v_WF[1]);
+    knee.insert(knee.end(), {s.knee[0], s.knee[1]});
+    push3(command, s.command);
+  }
+  unirelo::BatchSignalsView<S> view;
+  view.num_envs = n;
+  view.terrain = terrain.data();
+  view.n_W = n_W.data();
+  view.R_WB = R_WB.data();
+  view.h = h.data();
+  view.o = o.data();
+  view.p_WC = p_WC.data();
+  view.v_WR = v_WR.data();
+  view.w_WR = w_WR.data();
+  view.p_WFc = p_WFc.data();
+  view.corner_active = corner_active.data();
+  view.f_WS = f_WS.data();
+  view.v_WF = v_WF.data();
+  view.knee = knee.data();
+  view.command = command.data();
+  view.num_joints = kJ;
+  view.q = joints.data();
+  view.qd = joints.data();
+  const auto at = [&](int e) -> const StepSignals<S>& { return signals[static_cast<std::size_t>(e)]; };
+
   double sink = 0;
   CountingWindow w;
   for (int rep = 0; rep < 3; ++rep) {
     unirelo::evaluate_batch(signals.data(), 0, n, tracker, p, om);
     unirelo::apply_style_batch(pm, 0, n, p, om);
     unirelo::evaluate_batch(signals.data(), 0, n, tracker, p_sites, om);
+    unirelo::evaluate_batch(view, 0, n, tracker, p, om);
+    unirelo::evaluate_batch_by<S>(at, 0, n, tracker, p, om);
     for (int e = 0; e < n; ++e) {
       unirelo::RewardBreakdown<S> b;
       unirelo::evaluate(signals[static_cast<std::size_t>(e)], tracker, e, p, b);
