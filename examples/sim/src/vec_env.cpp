@@ -119,6 +119,7 @@ struct Env {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  // index = body (nullptr if none)
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::array<bool, kNumJoints> limit_active{};  // limit constraint currently in the world
 
   unirelo::Terrain terrain = unirelo::Terrain::kFlat;
   bool has_terrain = false;
@@ -143,7 +144,8 @@ struct Env {
 
   ~Env() {
     if (world) {
-      for (auto& c : limits) world->removeMultiBodyConstraint(c.get());
+      for (std::size_t j = 0; j < limits.size(); ++j)
+        if (limit_active[j]) world->removeMultiBodyConstraint(limits[j].get());
       if (mb) world->removeMultiBody(mb.get());
       for (auto& c : colliders)
         if (c) world->removeCollisionObject(c.get());
@@ -198,6 +200,7 @@ struct VecEnv::Impl {
   template <typename T>
   bool control_step(Env& e, int index, const T* action);
   void accumulate_contacts(Env& e);
+  void update_limits(Env& e);
   void extract(Env& e);
   void make_frame(const Env& e, std::array<float, kFrameDim>& f) const;
   void push_observation(Env& e, int index, bool fill);
@@ -216,6 +219,9 @@ void VecEnv::Impl::build_env(Env& e, int index) {
                                                        e.collision_config.get());
   e.world->setGravity(btVector3(0, 0, -9.81));
   e.world->getSolverInfo().m_numIterations = cfg.solver_iterations;
+  // Without split impulse the reported velocities are the ones that move the bodies (with split
+  // impulse a body pressed into the ground can report a steady non-zero velocity while not moving).
+  e.world->getSolverInfo().m_splitImpulse = cfg.split_impulse;
   e.world->getDispatchInfo().m_deterministicOverlappingPairs = true;
 
   const auto& B = model.bodies;
@@ -261,6 +267,7 @@ void VecEnv::Impl::build_env(Env& e, int index) {
     col->setCollisionShape(compound.get());
     col->setFriction(1.0);
     col->setRestitution(0.0);
+    col->setActivationState(DISABLE_DEACTIVATION);  // otherwise Bullet's islands freeze a resting robot
     e.shapes.push_back(std::move(compound));
     e.world->addCollisionObject(col.get(), kGroupRobot, kGroupTerrain);
     if (bi == 0) e.mb->setBaseCollider(col.get());
@@ -270,7 +277,6 @@ void VecEnv::Impl::build_env(Env& e, int index) {
   for (int j = 0; j < kNumJoints; ++j) {
     auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(e.mb.get(), j, q_lower[static_cast<std::size_t>(j)],
                                                                 q_upper[static_cast<std::size_t>(j)]);
-    e.world->addMultiBodyConstraint(lim.get());
     e.limits.push_back(std::move(lim));
   }
   e.clean_frames.resize(static_cast<std::size_t>(std::max(0, cfg.dr.max_delay_steps)) + 1);
@@ -325,7 +331,8 @@ double VecEnv::Impl::height(const Env& e, double x, double y) const {
     case unirelo::Terrain::kSlope15: return std::tan(slope_angle(e.terrain)) * x;
     case unirelo::Terrain::kGravel: break;
   }
-  // Bullet's default split of each cell: triangles (i,j)-(i,j+1)-(i+1,j+1) and (i,j)-(i+1,j+1)-(i+1,j).
+  // Bullet's default split of each cell (no flip/diamond/zigzag): triangles (i,j)-(i,j+1)-(i+1,j) and
+  // (i+1,j)-(i,j+1)-(i+1,j+1), i.e. the diagonal runs from (i,j+1) to (i+1,j).
   const double half = 0.5 * (hf_n - 1);
   const double gx = std::clamp(x / hf_cell + half, 0.0, hf_n - 1.000001);
   const double gy = std::clamp(y / hf_cell + half, 0.0, hf_n - 1.000001);
@@ -333,8 +340,8 @@ double VecEnv::Impl::height(const Env& e, double x, double y) const {
   const double u = gx - i, v = gy - j;
   auto H = [&](int a, int b) { return e.heights[static_cast<std::size_t>(b * hf_n + a)]; };
   const double h00 = H(i, j), h10 = H(i + 1, j), h01 = H(i, j + 1), h11 = H(i + 1, j + 1);
-  if (v >= u) return h00 + u * (h11 - h01) + v * (h01 - h00);
-  return h00 + u * (h10 - h00) + v * (h11 - h10);
+  if (u + v <= 1) return h00 + u * (h10 - h00) + v * (h01 - h00);
+  return h11 + (1 - u) * (h01 - h11) + (1 - v) * (h10 - h11);
 }
 
 Eigen::Vector3d VecEnv::Impl::normal_at(const Env& e, double x, double y) const {
@@ -505,9 +512,27 @@ void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const Fal
   push_observation(e, index, true);
 }
 
+// A joint-limit constraint costs two solver rows (each an O(links) response computation) even far
+// from the limit, so a joint's constraint is only in the world while the joint is within
+// 0.05 rad + the distance it can travel in one substep (at 1.5x its speed) of a limit.
+void VecEnv::Impl::update_limits(Env& e) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const double q = e.mb->getJointPos(j), qd = std::abs(e.mb->getJointVel(j));
+    const double reach = 0.05 + 1.5 * qd * cfg.dt;
+    const bool need = q - q_lower[uj] < reach || q_upper[uj] - q < reach;
+    if (need != e.limit_active[uj]) {
+      if (need) e.world->addMultiBodyConstraint(e.limits[uj].get());
+      else e.world->removeMultiBodyConstraint(e.limits[uj].get());
+      e.limit_active[uj] = need;
+    }
+  }
+}
+
 void VecEnv::Impl::accumulate_contacts(Env& e) {
   const int nm = e.dispatcher->getNumManifolds();
   const double inv_dt = 1.0 / cfg.dt;
+  e.sig.num_contact_points = 0;
   for (int m = 0; m < nm; ++m) {
     const btPersistentManifold* pm = e.dispatcher->getManifoldByIndexInternal(m);
     const int np = pm->getNumContacts();
@@ -521,6 +546,7 @@ void VecEnv::Impl::accumulate_contacts(Env& e) {
     for (int k = 0; k < np; ++k) {
       const btManifoldPoint& pt = pm->getContactPoint(k);
       if (pt.getDistance() > 0.005) continue;
+      ++e.sig.num_contact_points;
       btVector3 F = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
                     pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
       Eigen::Vector3d f = eig(F) * (robot_is_a ? inv_dt : -inv_dt);
@@ -737,6 +763,7 @@ bool VecEnv::Impl::control_step(Env& e, int index, const T* action) {
   const auto& kd = cfg.gains.kd;
   for (int sub = 0; sub < cfg.decimation; ++sub) {
     e.mb->clearForcesAndTorques();
+    update_limits(e);
     for (int j = 0; j < kNumJoints; ++j) {
       const auto uj = static_cast<std::size_t>(j);
       const double q = e.mb->getJointPos(j), qd = e.mb->getJointVel(j);
@@ -810,8 +837,11 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   I.model = detail::load_model(I.cfg.model_path);
   if (!I.cfg.templates_path.empty()) I.templates = TemplateSet::load(I.cfg.templates_path);
   I.frames.resize(I.model.bodies.size());
-  for (std::size_t b = 0; b < I.model.bodies.size(); ++b)
-    I.frames[b] = principal_frame(I.model.bodies[b], b == 0 ? 0.0 : I.cfg.armature[b - 1]);
+  for (std::size_t b = 0; b < I.model.bodies.size(); ++b) {
+    const double arm = b == 0 ? 0.0
+                              : std::max(I.cfg.armature[b - 1], I.cfg.armature_floor * I.cfg.gains.kd[b - 1] * I.cfg.dt);
+    I.frames[b] = principal_frame(I.model.bodies[b], arm);
+  }
   for (int j = 0; j < kNumJoints; ++j) {
     const auto& b = I.model.bodies[static_cast<std::size_t>(j + 1)];
     const auto uj = static_cast<std::size_t>(j);

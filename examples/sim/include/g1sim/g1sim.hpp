@@ -123,9 +123,13 @@ struct SimConfig {
   double action_scale = 0.25;   ///< q* = q_default + action_scale · a.
   Gains gains;
   JointArray armature = default_armature();
+  /// The armature actually used is max(armature, armature_floor · kd · dt): with kd·dt/I ≤ 1 the
+  /// explicit PD damping step cannot ring at the Nyquist frequency (it did at the wrists).
+  double armature_floor = 1.0;
   DomainRandomization dr;
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
   int solver_iterations = 10;   ///< Bullet sequential-impulse iterations.
+  bool split_impulse = false;   ///< Bullet split-impulse penetration recovery (off: Baumgarte/ERP).
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
   bool log_blowups = true;      ///< print one line per blow-up to stderr.
 };
@@ -209,7 +213,8 @@ struct EnvSignals {
   std::array<Eigen::Vector3d, kNumKeyBodies> p_WK{};  ///< key-body positions.
   /// Terrain contacts of bodies that are neither feet nor hands (hips, knees, torso, ...) this step.
   int num_undesired_contacts = 0;
-  std::uint32_t undesired_contact_mask = 0;         ///< bit i = Bullet link i (0 = pelvis/base).
+  std::uint32_t undesired_contact_mask = 0;         ///< bit b = body b (0 = pelvis, j + 1 = child of joint j).
+  int num_contact_points = 0;                       ///< robot-terrain contact points in the last substep.
 
   // bookkeeping
   Eigen::Vector3d command = Eigen::Vector3d::Zero();

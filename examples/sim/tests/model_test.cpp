@@ -1,0 +1,190 @@
+// model_test.cpp — the authored G1 model against the figures, URDF error reporting, template files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "sim_test_util.hpp"
+
+namespace {
+
+using namespace g1sim;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// Message of the exception VecEnv throws for a model file.
+std::string load_error(const std::string& urdf_text, const std::string& name) {
+  SimConfig c = test::nominal_config();
+  c.model_path = write_temp(name, urdf_text);
+  try {
+    VecEnv env(c);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(G1Model, TotalMassMatchesFigures) {
+  VecEnv env(test::nominal_config());
+  EXPECT_NEAR(env.model_mass(), 33.341142, 1e-6);  // figures: total_mass_kg
+  EXPECT_NEAR(env.signals(0).mass, 33.341142, 1e-6);
+}
+
+TEST(G1Model, ZeroPoseKinematicsMatchFigures) {
+  // figures checks_q0: pelvis at (0, 0, 0.793), identity, q = 0: CoM in pelvis frame and foot sphere
+  // centres (the corners are the sphere bottoms, 5 mm lower).
+  VecEnv env(test::nominal_config());
+  FallenTemplate psi;
+  psi.q.fill(0);
+  env.reset_from_template(0, ResetSpec{}, psi, 0.2);
+  const auto& s = env.signals(0);
+  const Eigen::Vector3d c_B = s.quat_WB.inverse() * (s.p_WC - s.p_WB);
+  EXPECT_NEAR(c_B.x(), 0.02033, 2e-5);
+  EXPECT_NEAR(c_B.y(), 8.226e-05, 2e-6);
+  EXPECT_NEAR(c_B.z(), -0.08867, 2e-5);
+  const double left[4][2] = {{-0.05, 0.1435}, {-0.05, 0.09351}, {0.12, 0.1485}, {0.12, 0.08851}};
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p = s.p_WFc[static_cast<std::size_t>(c)] - s.p_WB;
+    const double y = c < 4 ? left[c][1] : -left[c % 4 == 0 ? 1 : c % 4 == 1 ? 0 : c % 4 == 2 ? 3 : 2][1];
+    EXPECT_NEAR(p.x(), left[c % 4][0], 1e-4) << c;
+    EXPECT_NEAR(p.y(), y, 1e-4) << c;
+    EXPECT_NEAR(p.z(), 0.006136 - 0.793 - 0.005, 1e-5) << c;
+  }
+}
+
+TEST(G1Model, JointLimitsAndSoftLimits) {
+  VecEnv env(test::nominal_config());
+  const auto& s = env.signals(0);
+  // knee (3): URDF [-0.087267, 2.8798] -> soft 0.9 about the centre.
+  const double mid = 0.5 * (-0.087267 + 2.8798), half = 0.5 * (2.8798 + 0.087267);
+  EXPECT_NEAR(s.q_lower[3], mid - 0.9 * half, 1e-9);
+  EXPECT_NEAR(s.q_upper[3], mid + 0.9 * half, 1e-9);
+  EXPECT_EQ(s.lib.q, s.q.data());
+  EXPECT_EQ(s.lib.num_joints, kNumJoints);
+}
+
+TEST(G1Model, BadUrdfNamesTheElement) {
+  const std::string good = read_file(default_model_path());
+  ASSERT_FALSE(good.empty());
+  {  // missing <limit> on the left knee
+    std::string t = good;
+    const auto j = t.find("<joint name=\"left_knee_joint\"");
+    const auto a = t.find("<limit", j), b = t.find("/>", a);
+    t.erase(a, b + 2 - a);
+    const std::string msg = load_error(t, "no_limit.urdf");
+    EXPECT_NE(msg.find("left_knee_joint"), std::string::npos) << msg;
+  }
+  {  // mesh collision on the pelvis
+    std::string t = good;
+    const auto a = t.find("<box"), b = t.find("/>", a);
+    t.replace(a, b + 2 - a, "<mesh filename=\"pelvis.stl\"/>");
+    const std::string msg = load_error(t, "mesh.urdf");
+    EXPECT_NE(msg.find("pelvis"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("mesh"), std::string::npos) << msg;
+  }
+  {  // negative mass of the left knee link
+    std::string t = good;
+    const auto l = t.find("<link name=\"left_knee_link\"");
+    const auto a = t.find("<mass value=\"", l) + 13, b = t.find("\"", a);
+    t.replace(a, b - a, "-1.0");
+    const std::string msg = load_error(t, "neg_mass.urdf");
+    EXPECT_NE(msg.find("left_knee_link"), std::string::npos) << msg;
+  }
+  {  // a motor joint renamed
+    std::string t = good;
+    const auto a = t.find("right_elbow_joint");
+    t.replace(a, 17, "right_elbow_jnt");
+    const std::string msg = load_error(t, "renamed.urdf");
+    EXPECT_NE(msg.find("right_elbow_joint"), std::string::npos) << msg;
+  }
+  {  // broken XML
+    const std::string msg = load_error(good.substr(0, good.size() / 2), "truncated.urdf");
+    EXPECT_NE(msg.find("parse"), std::string::npos) << msg;
+  }
+  {  // missing file
+    const std::string msg = load_error("", "");
+    EXPECT_FALSE(msg.empty());
+  }
+}
+
+TEST(G1Templates, RoundTripAndErrorsNameTheLine) {
+  TemplateSet set;
+  for (int k = 0; k < 3; ++k) {
+    FallenTemplate t;
+    for (int j = 0; j < kNumJoints; ++j) t.q[static_cast<std::size_t>(j)] = 0.01 * j + k;
+    t.g_b = Eigen::Vector3d(0.1 * k, 0.2, -0.97).normalized();
+    t.theta_rel = 1.2 + k;
+    t.v0 = Eigen::Vector3d(0.01, -0.02, 0.03 * k);
+    t.w0 = Eigen::Vector3d(-0.1, 0.2, 0.3);
+    t.quat_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * k + 0.1, Eigen::Vector3d(1, 2, 3).normalized()));
+    t.posture = static_cast<Posture>(k);
+    t.made_on = static_cast<unirelo::Terrain>(k + 1);
+    set.items.push_back(t);
+  }
+  const std::string path = testing::TempDir() + "/tpl.txt";
+  set.save(path, "test file");
+  const TemplateSet back = TemplateSet::load(path);
+  ASSERT_EQ(back.size(), 3);
+  for (int k = 0; k < 3; ++k) {
+    for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(back[k].q[static_cast<std::size_t>(j)], set[k].q[static_cast<std::size_t>(j)], 1e-8);
+    EXPECT_NEAR((back[k].g_b - set[k].g_b).norm(), 0, 1e-8);
+    EXPECT_NEAR(back[k].theta_rel, set[k].theta_rel, 1e-8);
+    EXPECT_NEAR(back[k].quat_WB.angularDistance(set[k].quat_WB), 0, 1e-7);
+    EXPECT_EQ(back[k].posture, set[k].posture);
+    EXPECT_EQ(back[k].made_on, set[k].made_on);
+  }
+  // Corrupt one field of the second template: the message names its line.
+  std::string text = read_file(path);
+  std::istringstream in(text);
+  std::string line, out;
+  int lineno = 0, target = 0, templates_seen = -1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.rfind("g1_fallen_templates", 0) == 0) templates_seen = 0;
+    else if (templates_seen >= 0 && !line.empty() && line[0] != '#' && ++templates_seen == 2) {
+      target = lineno;
+      line = line.substr(0, line.find(' ', line.find(' ') + 1)) + " abc";
+    }
+    out += line + "\n";
+  }
+  const std::string bad = write_temp("bad_tpl.txt", out);
+  try {
+    (void)TemplateSet::load(bad);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("line " + std::to_string(target)), std::string::npos) << e.what();
+  }
+  // Wrong count in the header.
+  std::string wrong = text;
+  wrong.replace(wrong.find("v1 3"), 4, "v1 4");
+  EXPECT_THROW((void)TemplateSet::load(write_temp("count_tpl.txt", wrong)), std::runtime_error);
+}
+
+TEST(G1Templates, ShippedFileLoadsAndIsBalanced) {
+  const TemplateSet set = TemplateSet::load(default_templates_path());
+  ASSERT_GE(set.size(), 24);
+  int posture[3] = {}, terrain[4] = {};
+  for (const auto& t : set.items) {
+    ++posture[static_cast<int>(t.posture)];
+    ++terrain[static_cast<int>(t.made_on)];
+    EXPECT_NEAR(t.g_b.norm(), 1.0, 1e-6);
+    EXPECT_GT(t.theta_rel, 1.0);  // lying: base z at least ~57° away from the normal
+  }
+  for (int p : posture) EXPECT_GE(p, set.size() / 6);
+  for (int k : terrain) EXPECT_GE(k, 1);
+}
+
+}  // namespace
