@@ -1,0 +1,112 @@
+// sim_bench.cpp — control steps per second of the Bullet G1 (4 physics substeps each): lying and
+// standing on every terrain, 1 → 2 thread scaling, and the cost of signal extraction.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "g1sim/g1sim.hpp"
+
+namespace {
+
+using g1sim::kNumJoints;
+using unirelo::Terrain;
+
+g1sim::SimConfig sim_bench_config(int envs, int threads) {
+  g1sim::SimConfig c;
+  c.num_envs = envs;
+  c.num_threads = threads;
+  c.dr.enabled = false;
+  c.log_blowups = false;
+  c.templates_path = g1sim::default_templates_path();
+  return c;
+}
+
+// Holds every env in a prone template pose (index of the first prone template made on flat).
+int sim_bench_lying_template(const g1sim::VecEnv& env) {
+  for (int i = 0; i < env.templates().size(); ++i)
+    if (env.templates()[i].posture == g1sim::Posture::kProne) return i;
+  return 0;
+}
+
+void sim_bench_hold(const g1sim::VecEnv& env, std::vector<float>& a) {
+  const g1sim::JointArray qd = g1sim::default_pose();
+  for (int i = 0; i < env.num_envs(); ++i) {
+    const int t = env.signals(i).template_index;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double target = t >= 0 ? env.templates()[t].q[static_cast<std::size_t>(j)] : qd[static_cast<std::size_t>(j)];
+      a[static_cast<std::size_t>(i * kNumJoints + j)] = static_cast<float>((target - qd[static_cast<std::size_t>(j)]) / 0.25);
+    }
+  }
+}
+
+// Ankle-strategy standing controller (as in the tests) so the standing G1 stays standing.
+void sim_bench_balance(const g1sim::VecEnv& env, Terrain xi, std::vector<float>& a) {
+  const g1sim::JointArray q = g1sim::standing_pose(xi, 0), qd = g1sim::default_pose();
+  for (int i = 0; i < env.num_envs(); ++i) {
+    const auto& s = env.signals(i);
+    Eigen::Vector3d sole = Eigen::Vector3d::Zero();
+    for (const auto& c : s.p_WFc) sole += c / 8.0;
+    float* ai = a.data() + static_cast<std::size_t>(i) * kNumJoints;
+    for (int j = 0; j < kNumJoints; ++j) ai[j] = static_cast<float>((q[static_cast<std::size_t>(j)] - qd[static_cast<std::size_t>(j)]) / 0.25);
+    for (int j : {4, 10}) ai[j] += static_cast<float>((15 * (s.p_WC.x() - sole.x()) + 4.5 * s.v_WC.x()) / 0.25);
+    for (int j : {5, 11}) ai[j] += static_cast<float>((-15 * (s.p_WC.y() - sole.y()) - 4.5 * s.v_WC.y()) / 0.25);
+  }
+}
+
+void sim_bench_reset(g1sim::VecEnv& env, Terrain xi, bool lying) {
+  g1sim::ResetSpec spec;
+  spec.terrain = xi;
+  spec.template_index = lying ? sim_bench_lying_template(env) : -1;
+  env.reset_all(spec);
+}
+
+void sim_bench_run(benchmark::State& state, Terrain xi, bool lying, int envs, int threads) {
+  g1sim::VecEnv env(sim_bench_config(envs, threads));
+  sim_bench_reset(env, xi, lying);
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints * envs));
+  // Warm up 0.5 s so the lying robot has settled into contact.
+  for (int k = 0; k < 25; ++k) {
+    lying ? sim_bench_hold(env, a) : sim_bench_balance(env, xi, a);
+    env.step(a.data());
+  }
+  env.set_timing(true);
+  const double phys0 = env.physics_seconds(), sig0 = env.signals_seconds();
+  long steps = 0;
+  for (auto _ : state) {
+    lying ? sim_bench_hold(env, a) : sim_bench_balance(env, xi, a);
+    env.step(a.data());
+    benchmark::DoNotOptimize(env.observations());
+    ++steps;
+    if (!lying && steps % 250 == 0) {  // keep it standing: re-stand every 5 s
+      state.PauseTiming();
+      sim_bench_reset(env, xi, false);
+      state.ResumeTiming();
+    }
+  }
+  state.SetItemsProcessed(steps * envs);  // env control steps
+  const double phys = env.physics_seconds() - phys0, sig = env.signals_seconds() - sig0;
+  state.counters["signal_fraction"] = sig / std::max(1e-12, phys + sig);
+  state.counters["contacts_env0"] = env.signals(0).num_contact_points;
+  state.counters["fallen_env0"] = env.signals(0).fallen ? 1 : 0;
+  state.counters["blowups"] = env.blowups();
+}
+
+void BM_sim_lying(benchmark::State& state) {
+  sim_bench_run(state, static_cast<Terrain>(state.range(0)), true, 1, 1);
+  state.SetLabel(unirelo::terrain_name(static_cast<Terrain>(state.range(0))));
+}
+void BM_sim_standing(benchmark::State& state) {
+  sim_bench_run(state, static_cast<Terrain>(state.range(0)), false, 1, 1);
+  state.SetLabel(unirelo::terrain_name(static_cast<Terrain>(state.range(0))));
+}
+// Thread scaling: 8 lying envs on flat, 1 or 2 worker threads; compare items_per_second.
+void BM_sim_lying_threads(benchmark::State& state) {
+  sim_bench_run(state, Terrain::kFlat, true, 8, static_cast<int>(state.range(0)));
+}
+
+BENCHMARK(BM_sim_lying)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_standing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_lying_threads)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(3.0)->UseRealTime();
+
+}  // namespace
