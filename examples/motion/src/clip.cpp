@@ -115,11 +115,15 @@ MotionClip load_lafan_g1_csv(const std::string& path, double fps) {
 
 void write_lafan_g1_csv(const MotionClip& clip, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
+  const auto nz = [](double v) {  // rounded to the printed precision, without "-0.000000"
+    const double r = std::round(v * 1e6) / 1e6;
+    return r == 0.0 ? 0.0 : r;
+  };
   if (!f) throw std::runtime_error(path + ": cannot write");
   for (int k = 0; k < clip.num_frames(); ++k) {
-    for (int i = 0; i < 3; ++i) std::fprintf(f, "%.6f,", clip.p_WR(i, k));
-    for (int i = 0; i < 4; ++i) std::fprintf(f, "%.6f,", clip.quat_WR(i, k));
-    for (int j = 0; j < kNumJoints; ++j) std::fprintf(f, j + 1 < kNumJoints ? "%.6f," : "%.6f\n", clip.q(j, k));
+    for (int i = 0; i < 3; ++i) std::fprintf(f, "%.6f,", nz(clip.p_WR(i, k)));
+    for (int i = 0; i < 4; ++i) std::fprintf(f, "%.6f,", nz(clip.quat_WR(i, k)));
+    for (int j = 0; j < kNumJoints; ++j) std::fprintf(f, j + 1 < kNumJoints ? "%.6f," : "%.6f\n", nz(clip.q(j, k)));
   }
   if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
 }

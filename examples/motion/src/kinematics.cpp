@@ -196,8 +196,9 @@ Eigen::Vector3d Kinematics::com_W(const FkResult& fk) const {
   return acc / total_mass_;
 }
 
-double Kinematics::lowest_height(const FkResult& fk, const Eigen::Vector3d& n_W,
-                                 Eigen::Vector3d* p_W_lowest) const {
+double Kinematics::lowest_height(const FkResult& fk, const Eigen::Vector3d& n_W, Eigen::Vector3d* p_W_lowest,
+                                 const std::vector<char>* links) const {
+  const auto included = [&](int link) { return !links || (*links)[static_cast<size_t>(link)] != 0; };
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3d best_p = Eigen::Vector3d::Zero();
   const auto consider = [&](const Eigen::Vector3d& p) {
@@ -209,8 +210,10 @@ double Kinematics::lowest_height(const FkResult& fk, const Eigen::Vector3d& n_W,
   };
   std::array<Eigen::Vector3d, 8> soles;
   sole_points_W(fk, soles);
-  for (const Eigen::Vector3d& p : soles) consider(p);
+  for (size_t i = 0; i < soles.size(); ++i)
+    if (included(foot_[i / 4])) consider(soles[i]);
   for (const Collider& c : colliders_) {
+    if (!included(c.link)) continue;
     const Eigen::Isometry3d X_WG = fk.X_WL[static_cast<size_t>(c.link)] * c.X_LG;
     const Eigen::Vector3d d_G = -(X_WG.linear().transpose() * n_W);  // search direction in the geometry frame
     Eigen::Vector3d s_G = Eigen::Vector3d::Zero();                    // support point of the primitive along d_G

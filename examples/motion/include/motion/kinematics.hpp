@@ -98,8 +98,11 @@ class Kinematics {
   /// in direction −n_W) and the sole points of n_Wᵀ p. Returns that minimum (a height along n_W
   /// relative to the world origin) and writes the point to `p_W_lowest` if non-null.
   /// `n_W` must be unit. With no collider the sole points alone are used.
+  /// If `links` is non-null only the colliders of links with links[i] != 0 count, and the sole
+  /// points of a foot only if its ankle_roll link is included (+inf if nothing counts).
   [[nodiscard]] double lowest_height(const FkResult& fk, const Eigen::Vector3d& n_W,
-                                     Eigen::Vector3d* p_W_lowest = nullptr) const;
+                                     Eigen::Vector3d* p_W_lowest = nullptr,
+                                     const std::vector<char>* links = nullptr) const;
 
  private:
   struct Link {
