@@ -79,6 +79,26 @@ void BM_pipeline_env(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 
+// One env per iteration, cycling through a pool of range(0) states: with 4096 states the working
+// set (≈2.5 KB per env) leaves the cache, which separates memory cost from the batched API's cost.
+template <typename S>
+void BM_pipeline_env_pool(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const PipelineBenchEnvs<S> envs(n);
+  const unirelo::PipelineParams<S> p;
+  unirelo::PotentialTracker<S> tracker(n);
+  unirelo::RewardBreakdown<S> b;
+  int e = 0;
+  for (auto _ : state) {
+    const auto k = static_cast<std::size_t>(e);
+    unirelo::evaluate(envs.signals[k], tracker, e, p, b);
+    unirelo::apply_style(unirelo::Vec3<S>(envs.phi[3 * k], envs.phi[3 * k + 1], envs.phi[3 * k + 2]), p, b);
+    benchmark::DoNotOptimize(b);
+    if (++e == n) e = 0;
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
 // N envs per iteration through the batched API (K × N output, one column per env).
 template <typename S>
 void BM_pipeline_batch(benchmark::State& state) {
@@ -100,6 +120,7 @@ void BM_pipeline_batch(benchmark::State& state) {
 
 BENCHMARK_TEMPLATE(BM_pipeline_env, float);
 BENCHMARK_TEMPLATE(BM_pipeline_env, double);
+BENCHMARK_TEMPLATE(BM_pipeline_env_pool, double)->Arg(256)->Arg(4096);
 BENCHMARK_TEMPLATE(BM_pipeline_batch, float)->RangeMultiplier(4)->Range(1, 4096);
 BENCHMARK_TEMPLATE(BM_pipeline_batch, double)->RangeMultiplier(4)->Range(1, 4096);
 
