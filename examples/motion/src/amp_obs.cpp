@@ -55,7 +55,7 @@ void AmpObservation::compute(const AmpFrame& f, FkResult& ws, Scalar* z) const {
   }
   const Eigen::Matrix3d R_WH = heading_frame(R_WB, f.n_W);
   const Eigen::Vector3d n = R_WH.col(2);
-  z[L::kHeight] = static_cast<Scalar>(n.z() * (f.p_WR.z() - f.terrain_height));
+  z[L::kHeight] = static_cast<Scalar>(std::isfinite(f.height) ? f.height : n.z() * (f.p_WR.z() - f.terrain_height));
   const Eigen::Vector3d v_H = R_WH.transpose() * f.v_WR;
   const Eigen::Vector3d w_H = R_WH.transpose() * f.w_WR;
   const Eigen::Vector3d g_B = R_WB.transpose() * Eigen::Vector3d(0.0, 0.0, -1.0);

@@ -193,6 +193,43 @@ TEST(MotionAmpObs, FloatAndDoubleOutputsAgree) {
   EXPECT_NEAR(zd[L::kGravityB + 2], -std::cos(1.2), 1e-12);
 }
 
+TEST(MotionAmpObs, StepSignalsGiveTheSameZAsTheRawState) {
+  MOTION_REQUIRE_MODEL(kin);
+  const motion::AmpObservation obs(*kin);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::array<float, motion::kNumJoints> qf{}, qdf{};
+  MotionPose pose;
+  for (int j = 0; j < motion::kNumJoints; ++j) {
+    qf[static_cast<size_t>(j)] = static_cast<float>(0.3 * u(rng));
+    qdf[static_cast<size_t>(j)] = static_cast<float>(u(rng));
+    pose.q[static_cast<size_t>(j)] = qf[static_cast<size_t>(j)];
+    pose.qd[static_cast<size_t>(j)] = qdf[static_cast<size_t>(j)];
+  }
+  motion::AmpFrame raw = pose.frame();
+  raw.p_WR = Vector3d(1.0, 2.0, 0.55);
+  raw.q_WR = Quaterniond(Eigen::AngleAxisd(0.8, Vector3d(0.2, 1, 0.3).normalized()));
+  raw.v_WR = Vector3d(0.2, 0.1, -0.3);
+  raw.w_WR = Vector3d(0.4, -0.2, 0.9);
+  raw.n_W = Vector3d(0.1, -0.2, 1.0).normalized();
+  raw.terrain_height = 0.05;
+  unirelo::StepSignals<float> s;
+  s.R_WB = raw.q_WR.toRotationMatrix().cast<float>();
+  s.v_WR = raw.v_WR.cast<float>();
+  s.w_WR = raw.w_WR.cast<float>();
+  s.n_W = raw.n_W.cast<float>();
+  s.h = static_cast<float>(raw.n_W.z() * (0.55 - 0.05));
+  s.num_joints = motion::kNumJoints;
+  s.q = qf.data();
+  s.qd = qdf.data();
+  std::array<double, motion::kNumJoints> qb{}, qdb{};
+  const motion::AmpFrame f = motion::amp_frame_from_signals(s, qb, qdb);
+  const auto z0 = motion_z(obs, raw), z1 = motion_z(obs, f);
+  for (int d = 0; d < motion::kAmpObsDim; ++d) EXPECT_NEAR(z0[static_cast<size_t>(d)], z1[static_cast<size_t>(d)], 2e-6) << d;
+  s.num_joints = 12;
+  EXPECT_THROW((void)motion::amp_frame_from_signals(s, qb, qdb), std::invalid_argument);
+}
+
 TEST(MotionAmpObs, MissingKeyBodyThrows) {
   MOTION_REQUIRE_MODEL(kin);
   auto keys = motion::default_key_bodies(*kin);

@@ -59,6 +59,14 @@ TEST(MotionKinematics, SolePointsAtZeroPoseMatchFigures) {
   const double h = kin->lowest_height(fk, Vector3d::UnitZ(), &low);
   EXPECT_NEAR(h, 0.001136, 2e-4);
   EXPECT_NEAR(low.z(), h, 1e-12);
+  // Restricted to the torso (no foot): higher than the feet; to nothing: +inf.
+  std::vector<char> mask(static_cast<size_t>(kin->num_links()), 0);
+  mask[static_cast<size_t>(kin->require_link("torso_link"))] = 1;
+  EXPECT_GT(kin->lowest_height(fk, Vector3d::UnitZ(), nullptr, &mask), 0.5);
+  std::fill(mask.begin(), mask.end(), 0);
+  EXPECT_TRUE(std::isinf(kin->lowest_height(fk, Vector3d::UnitZ(), nullptr, &mask)));
+  mask[static_cast<size_t>(kin->left_foot())] = 1;
+  EXPECT_NEAR(kin->lowest_height(fk, Vector3d::UnitZ(), nullptr, &mask), 0.001136, 2e-4);
 }
 
 TEST(MotionKinematics, HipPitchAndRollMoveTheKneeAsComputedByHand) {

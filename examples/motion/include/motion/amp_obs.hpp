@@ -7,9 +7,11 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <limits>
 #include <string>
 
 #include "motion/kinematics.hpp"
+#include "unirelo/state.hpp"
 
 namespace motion {
 
@@ -48,7 +50,36 @@ struct AmpFrame {
   const double* qd = nullptr;                                  ///< 29 joint velocities.
   double terrain_height = 0.0;   ///< terrain surface height z at the root's (x, y) [m]; 0 for clips.
   Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();              ///< local terrain normal (unit, out of the ground).
+  /// If finite, the terrain-relative root height slice is this value (e.g. a simulator's exact
+  /// distance to the surface, StepSignals::h) instead of n_z (p_z − terrain_height).
+  double height = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// An AmpFrame from the privileged step signals of the policy side: R_WB, v_WR, w_WR, n_W and h are
+/// taken from `s`; q and q̇ are copied into the caller's buffers (which the frame then points to).
+/// The root position is irrelevant to z once the height is given (p_WR stays 0).
+/// @throws std::invalid_argument if s.num_joints != 29 or q/qd are null.
+template <typename Scalar>
+[[nodiscard]] AmpFrame amp_frame_from_signals(const unirelo::StepSignals<Scalar>& s,
+                                              std::array<double, kNumJoints>& q_buf,
+                                              std::array<double, kNumJoints>& qd_buf) {
+  UNIRELO_THROW_UNLESS(s.num_joints == kNumJoints && s.q != nullptr && s.qd != nullptr,
+                       "num_joints =", s.num_joints);
+  AmpFrame f;
+  for (int j = 0; j < kNumJoints; ++j) {
+    q_buf[static_cast<size_t>(j)] = static_cast<double>(s.q[j]);
+    qd_buf[static_cast<size_t>(j)] = static_cast<double>(s.qd[j]);
+  }
+  const Eigen::Matrix3d R_WB = s.R_WB.template cast<double>();
+  f.q_WR = Eigen::Quaterniond(R_WB);
+  f.v_WR = s.v_WR.template cast<double>();
+  f.w_WR = s.w_WR.template cast<double>();
+  f.n_W = s.n_W.template cast<double>();
+  f.height = static_cast<double>(s.h);
+  f.q = q_buf.data();
+  f.qd = qd_buf.data();
+  return f;
+}
 
 /// Terrain-relative heading frame H (BRIEF conventions): columns x_H, y_H, z_H of R_WH with
 /// z_H = n_W, x_H = normalized P∥ x_B (P∥ = I − n nᵀ); if that is degenerate (|P∥ x_B|² below
@@ -66,7 +97,8 @@ class AmpObservation {
   AmpObservation(const Kinematics& kin, const std::array<KeyBody, kNumKeyBodies>& key_bodies);
 
   /// z = [q, q̇, h, R_WHᵀ v_WR, R_WHᵀ ω_WR, R_WBᵀ (0,0,−1), R_WHᵀ (p_WK − p_WR) for K = 1..5] with
-  /// h = n_z (p_z − terrain_height) = distance of the root above the local tangent plane along n_W.
+  /// h = n_z (p_z − terrain_height) = distance of the root above the local tangent plane along n_W
+  /// (or frame.height if finite).
   /// `Scalar` is float or double (output precision only; the computation is in double).
   template <typename Scalar>
   void compute(const AmpFrame& frame, FkResult& workspace, Scalar* z) const;
