@@ -265,8 +265,10 @@ TYPED_TEST(FeasibilityTest, ValidateRejectsBadParams) {
   using S = TypeParam;
   FeasibilityParams<S> p;
   EXPECT_NO_THROW(unirelo::validate(p));
+  EXPECT_NO_THROW(p.validate());
   p.w_m = S(-1);
   EXPECT_THROW(unirelo::validate(p), std::invalid_argument);
+  EXPECT_THROW(p.validate(), std::invalid_argument);
   p = {};
   p.epsilon = S(0);
   EXPECT_THROW(unirelo::validate(p), std::invalid_argument);

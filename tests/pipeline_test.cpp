@@ -506,8 +506,10 @@ TYPED_TEST(PipelineTest, ValidateRejectsBadParams) {
   using S = TypeParam;
   PipelineParams<S> p;
   EXPECT_NO_THROW(unirelo::validate(p));
+  EXPECT_NO_THROW(p.validate());
   p.rho = S(-1);
   EXPECT_THROW(unirelo::validate(p), std::invalid_argument);
+  EXPECT_THROW(p.validate(), std::invalid_argument);
   p = {};
   p.support.empty_margin = S(1);
   EXPECT_THROW(unirelo::validate(p), std::invalid_argument);

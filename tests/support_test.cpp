@@ -490,8 +490,10 @@ TYPED_TEST(SupportTest, ValidateRejectsBadParams) {
   using S = TypeParam;
   SupportParams<S> p;
   EXPECT_NO_THROW(unirelo::validate(p));
+  EXPECT_NO_THROW(p.validate());
   p.empty_margin = S(0.1);
   EXPECT_THROW(unirelo::validate(p), std::invalid_argument);
+  EXPECT_THROW(p.validate(), std::invalid_argument);
   p = {};
   p.empty_margin = -std::numeric_limits<S>::infinity();
   EXPECT_THROW(unirelo::validate(p), std::invalid_argument);

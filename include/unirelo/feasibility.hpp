@@ -41,6 +41,9 @@ struct FeasibilityParams {
   Scalar w_s = Scalar(1.0);   ///< weight of foot slip [s²/m²].
   Scalar w_d = Scalar(1.0);   ///< weight of downhill drift [s/m].
   Scalar epsilon = Scalar(1e-6);  ///< ε of the slip denominator Σ c_b + ε.
+
+  /// Same as the free function validate(*this) (member form, as EnergyParams/TaskParams have).
+  void validate() const;
 };
 
 /// Throws std::invalid_argument unless every weight is finite and ≥ 0, ε > 0, k_h, k_o ≥ 0 and every
@@ -59,6 +62,11 @@ void validate(const FeasibilityParams<Scalar>& p) {
     UNIRELO_THROW_UNLESS(std::isfinite(iv[0]) && std::isfinite(iv[1]) && iv[0] <= iv[1], "terrain", i,
                          "knee interval =", iv[0], iv[1]);
   }
+}
+
+template <typename Scalar>
+void FeasibilityParams<Scalar>::validate() const {
+  unirelo::validate(*this);
 }
 
 /// Per-step feasibility terms (all in the units of Eq. 7-8).

@@ -38,6 +38,9 @@ struct PipelineParams {
   /// false = the "w/o TCG" ablation: R_feas and the potential term are 0 (so R_TCG = 0), but the
   /// recovery energy E and the progress α are still computed (they drive the task blend and gates).
   bool use_tcg = true;
+
+  /// Same as the free function validate(*this) (member form, as EnergyParams/TaskParams have).
+  void validate() const;
 };
 
 /// @throws std::invalid_argument if any sub-parameter set is invalid or ρ is negative/non-finite.
@@ -50,6 +53,11 @@ void validate(const PipelineParams<Scalar>& p) {
   UNIRELO_THROW_UNLESS(std::isfinite(p.rho) && p.rho >= Scalar(0), "rho =", p.rho);
   UNIRELO_THROW_UNLESS(std::isfinite(p.tcg.lambda_pot) && std::isfinite(p.tcg.gamma), "lambda_pot =",
                        p.tcg.lambda_pot, "gamma =", p.tcg.gamma);
+}
+
+template <typename Scalar>
+void PipelineParams<Scalar>::validate() const {
+  unirelo::validate(*this);
 }
 
 /// Every term of one env's reward at one control step (plain data; see the kRow* layout for the

@@ -28,6 +28,9 @@ struct SupportParams {
   /// Pipeline switch: also put load-bearing non-foot sites (sites 2.., load criterion of Sec. III-C)
   /// into the support polygon. Off by default: Eq. (6) builds S from the foot corners 𝒞_t only.
   bool include_nonfoot_sites = false;
+
+  /// Same as the free function validate(*this) (member form, as EnergyParams/TaskParams have).
+  void validate() const;
 };
 
 /// Throws std::invalid_argument unless empty_margin ≤ 0 (finite) and max_abs_coordinate > 0 (finite).
@@ -37,6 +40,11 @@ void validate(const SupportParams<Scalar>& p) {
                        "empty_margin =", p.empty_margin);
   UNIRELO_THROW_UNLESS(std::isfinite(p.max_abs_coordinate) && p.max_abs_coordinate > Scalar(0),
                        "max_abs_coordinate =", p.max_abs_coordinate);
+}
+
+template <typename Scalar>
+void SupportParams<Scalar>::validate() const {
+  unirelo::validate(*this);
 }
 
 /// Output of `support_margin`.
