@@ -250,7 +250,6 @@ void VecEnv::Impl::build_env(Env& e, int index) {
 
   e.colliders.resize(B.size());
   for (std::size_t bi = 0; bi < B.size(); ++bi) {
-    if (B[bi].shapes.empty()) continue;
     auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(B[bi].shapes.size()));
     const Eigen::Isometry3d X_FL = frames[bi].X_LF.inverse();
     for (const auto& s : B[bi].shapes) {
@@ -269,7 +268,10 @@ void VecEnv::Impl::build_env(Env& e, int index) {
     col->setRestitution(0.0);
     col->setActivationState(DISABLE_DEACTIVATION);  // otherwise Bullet's islands freeze a resting robot
     e.shapes.push_back(std::move(compound));
-    e.world->addCollisionObject(col.get(), kGroupRobot, kGroupTerrain);
+    // Every link gets a collider: Bullet assigns a multibody constraint to the island of its link's
+    // collider and silently drops it when there is none (the waist-roll limit did not act). Links
+    // without shapes get an empty compound that collides with nothing (mask 0).
+    e.world->addCollisionObject(col.get(), kGroupRobot, B[bi].shapes.empty() ? 0 : kGroupTerrain);
     if (bi == 0) e.mb->setBaseCollider(col.get());
     else e.mb->getLink(static_cast<int>(bi) - 1).m_collider = col.get();
     e.colliders[bi] = std::move(col);

@@ -276,6 +276,80 @@ TEST(G1BlowUp, NanActionResetsOnlyThatEnv) {
   for (const auto& v : env.signals(2).qd) EXPECT_TRUE(std::isfinite(v));
 }
 
+TEST(G1Limits, EveryJointLimitHolds) {
+  // Targets 1 rad beyond every upper (env 0) and lower (env 1) limit, robot lying on its back: all
+  // 29 limit constraints must act (Bullet drops constraints of links without a collider, which
+  // once let the waist roll reach 2 rad).
+  VecEnv env(test::nominal_config(2));
+  FallenTemplate psi;
+  psi.q = default_pose();
+  psi.quat_WB = Eigen::Quaterniond(Eigen::AngleAxisd(-1.5708, Eigen::Vector3d::UnitY()));
+  env.reset_from_template(0, ResetSpec{}, psi, 0.05);
+  env.reset_from_template(1, ResetSpec{}, psi, 0.05);
+  const auto& s0 = env.signals(0);
+  const JointArray qd = default_pose();
+  std::vector<float> a(static_cast<std::size_t>(2 * kNumJoints));
+  JointArray lo{}, hi{};
+  for (int j = 0; j < kNumJoints; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const double mid = 0.5 * (s0.q_lower[uj] + s0.q_upper[uj]), half = 0.5 * (s0.q_upper[uj] - s0.q_lower[uj]) / 0.9;
+    lo[uj] = mid - half;
+    hi[uj] = mid + half;
+    a[uj] = static_cast<float>((hi[uj] + 1.0 - qd[uj]) / 0.25);
+    a[static_cast<std::size_t>(kNumJoints) + uj] = static_cast<float>((lo[uj] - 1.0 - qd[uj]) / 0.25);
+  }
+  for (int k = 0; k < 50; ++k) env.step(a.data());
+  for (int j = 0; j < kNumJoints; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    // Slack: with all 29 limits and the ground contacts active at once the 10 solver iterations
+    // leave a few centimetres of violation; a dropped constraint overshoots by radians.
+    EXPECT_LT(env.signals(0).q[uj], hi[uj] + 0.1) << joint_names()[uj];
+    EXPECT_GT(env.signals(1).q[uj], lo[uj] - 0.1) << joint_names()[uj];
+  }
+  EXPECT_EQ(env.blowups(), 0);
+}
+
+TEST(G1Robustness, RandomActionsWithFullDrNeverExplode) {
+  // 8 envs, 2 per terrain, half standing and half from templates, full DR (pushes included), actions
+  // uniform in [-2, 2] (targets up to 0.5 rad off the default pose), 3 s.
+  SimConfig c;
+  c.num_envs = 8;
+  c.num_threads = 0;
+  c.seed = 9;
+  c.templates_path = default_templates_path();
+  c.dr.push_interval_s = 0.5;
+  VecEnv env(c);
+  for (int i = 0; i < c.num_envs; ++i) {
+    ResetSpec spec;
+    spec.terrain = static_cast<Terrain>(i % 4);
+    spec.template_index = i < 4 ? -1 : (7 * i) % env.templates().size();
+    env.reset(i, spec);
+  }
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<float> U(-2.f, 2.f);
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints * c.num_envs));
+  for (int k = 0; k < 150; ++k) {
+    for (auto& x : a) x = U(rng);
+    env.step(a.data());
+    for (int i = 0; i < c.num_envs; ++i) {
+      const auto& s = env.signals(i);
+      ASSERT_TRUE(s.p_WB.allFinite() && s.v_WR.allFinite()) << i;
+      ASSERT_LT(s.v_WR.norm(), 10.0) << "env " << i << " step " << k;
+      for (int j = 0; j < kNumJoints; ++j) {
+        // Joints stay within their URDF limits up to transient overshoot under impacts (0.25 rad; a dropped limit constraint overshoots by radians, see G1Limits).
+        const auto uj = static_cast<std::size_t>(j);
+        const double mid = 0.5 * (s.q_lower[uj] + s.q_upper[uj]), half = 0.5 * (s.q_upper[uj] - s.q_lower[uj]) / 0.9;
+        ASSERT_GE(s.q[uj], mid - half - 0.25) << "joint " << j;
+        ASSERT_LE(s.q[uj], mid + half + 0.25) << "joint " << j << " env " << i << " step " << k << " qd " << s.qd[uj] << " tau " << s.tau[uj] << " target " << s.q_target[uj];
+      }
+      for (const auto& f : s.f_WS) ASSERT_TRUE(f.allFinite());
+    }
+  }
+  EXPECT_EQ(env.blowups(), 0);
+  const float* o = env.observations();
+  for (int i = 0; i < kObsDim * c.num_envs; ++i) ASSERT_TRUE(std::isfinite(o[i]));
+}
+
 TEST(G1Observation, LayoutNewestFirstAndMatchesSignals) {
   VecEnv env(test::nominal_config());
   ResetSpec spec;
