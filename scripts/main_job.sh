@@ -20,11 +20,18 @@ if [[ ! -x "$BUILD/bin/unirelo" ]]; then
 fi
 UNIRELO="$BUILD/bin/unirelo"
 
+# Shipped data: fallen-pose templates (examples/sim tool) and reference clips (examples/motion tool);
+# regenerated only if missing.
 TEMPLATES="$ROOT/examples/data/templates/g1_fallen.txt"
 if [[ ! -s "$TEMPLATES" ]]; then
   echo "== generating fallen-pose templates"
   cmake --build "$BUILD" --target g1_make_templates -j"$JOBS"
-  "$BUILD/examples/sim/g1_make_templates" --out "$TEMPLATES"
+  "$(find "$BUILD" -name g1_make_templates -type f -perm -u+x | head -1)" --out "$TEMPLATES"
+fi
+if [[ ! -s "$ROOT/examples/data/motions/manifest.txt" ]]; then
+  echo "== authoring the default reference clips"
+  cmake --build "$BUILD" --target author_clips -j"$JOBS"
+  "$(find "$BUILD" -name author_clips -type f -perm -u+x | head -1)" --out "$ROOT/examples/data/motions"
 fi
 
 mkdir -p "$RESULTS"

@@ -9,6 +9,7 @@ env:
   episode_seconds: 4
   terrains: [flat]
   domain_randomization: false
+  sim_threads: 2
 policy:
   actor_hidden: [128, 64]
   critic_hidden: [128, 64]
@@ -23,7 +24,7 @@ ppo:
   entropy_coef: 0.002
   value_coef: 1.0
   max_grad_norm: 1.0
-  schedule: adaptive
+  schedule: fixed
   desired_kl: 0.01
 amp:
   disc_hidden: [128, 64]
@@ -38,8 +39,8 @@ command:
   zero_fraction: 0.5
 run:
   seed: 1
-  iterations: 60
+  iterations: 150
   steps_per_env: 32
-  threads: 2
-  checkpoint_every: 20
+  threads: 1          # torch intra-op threads: 1 is fastest for these small networks
+  checkpoint_every: 50
   eval_episodes: 1

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "trainer/checkpoint.hpp"
 #include "trainer/fake_env.hpp"
 #ifdef UNIRELO_TRAINER_HAS_G1
 #include "trainer/g1_backend.hpp"
@@ -54,7 +55,7 @@ void progress(int it, int total, double sps, double ret, double alpha, double el
   if (fill < width) bar += '>';
   bar.resize(width, ' ');
   const double eta = it > 0 ? elapsed / it * (total - it) : NAN;
-  std::fprintf(stderr, "\r[%s] %d/%d it | %.0f env-steps/s | return %.3g | alpha %.3f | ETA %s   ", bar.c_str(), it,
+  std::fprintf(stderr, "\r[%s] %d/%d it | %.0f env-steps/s | reward/step %.3g | alpha %.3f | ETA %s   ", bar.c_str(), it,
                total, sps, ret, alpha, fmt_duration(eta).c_str());
   std::fflush(stderr);
 }
@@ -62,7 +63,7 @@ void progress(int it, int total, double sps, double ret, double alpha, double el
 nlohmann::json eval_json(const EvalSummary& e) {
   return {{"episodes", e.episodes},          {"mean_return", e.mean_return},
           {"mean_step_reward", e.mean_step_reward}, {"mean_alpha", e.mean_alpha},
-          {"success_rate", e.success_rate}};
+          {"success_rate", e.success_rate},  {"mean_return_without_style", e.mean_return_without_style}};
 }
 
 }  // namespace
@@ -81,10 +82,10 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     std::fprintf(stderr, "[unirelo] resumed %s at iteration %d\n", resume_checkpoint.c_str(), tr->iteration());
   } else {
     std::ofstream(out_dir + "/config.yaml") << to_yaml(cfg);
-    if (cfg.run.eval_episodes > 0) {
-      std::fprintf(stderr, "[unirelo] evaluating the untrained policy (%d episode(s) per env)...\n", cfg.run.eval_episodes);
-      summary["untrained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
-    }
+    // The untrained policy is kept so that, after training, both policies are evaluated under the
+    // SAME final discriminators and reward (the style reward of an untrained discriminator is not
+    // comparable with that of a trained one).
+    if (cfg.run.eval_episodes > 0) write_checkpoint_file(out_dir + "/initial_policy.bin", {{"policy", tr->policy_snapshot()}});
   }
   const std::string csv_path = out_dir + "/train_log.csv";
   const bool fresh_csv = resume_checkpoint.empty() || !std::filesystem::exists(csv_path);
@@ -129,20 +130,36 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   if (cfg.run.eval_episodes > 0) {
     std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
     summary["trained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
+    const std::string init_path = out_dir + "/initial_policy.bin";
+    if (std::filesystem::exists(init_path)) {
+      std::fprintf(stderr, "[unirelo] evaluating the untrained policy (same initial states, final discriminators)...\n");
+      const std::string trained = tr->policy_snapshot();
+      tr->restore_policy(section(read_checkpoint_file(init_path), "policy", init_path));
+      summary["untrained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
+      tr->restore_policy(trained);
+    }
+    summary["evaluation"] = "deterministic (mean action), same initial states and seeds for both policies, "
+                            "reward computed with the final discriminators";
     summary["iterations"] = tr->iteration();
     summary["env_steps"] = tr->env_steps();
     summary["variant"] = variant_name(cfg.variant);
     if (summary.contains("untrained")) {
       summary["return_improvement"] =
           summary["trained"]["mean_return"].get<double>() - summary["untrained"]["mean_return"].get<double>();
+      summary["return_without_style_improvement"] =
+          summary["trained"]["mean_return_without_style"].get<double>() -
+          summary["untrained"]["mean_return_without_style"].get<double>();
       summary["alpha_improvement"] =
           summary["trained"]["mean_alpha"].get<double>() - summary["untrained"]["mean_alpha"].get<double>();
     }
     std::ofstream(summary_path) << summary.dump(2) << "\n";
-    std::printf("untrained: mean return %.4g, mean alpha %.4f | trained: mean return %.4g, mean alpha %.4f\n",
-                summary.value("untrained", nlohmann::json::object()).value("mean_return", NAN),
-                summary.value("untrained", nlohmann::json::object()).value("mean_alpha", NAN),
-                summary["trained"]["mean_return"].get<double>(), summary["trained"]["mean_alpha"].get<double>());
+    const auto u = summary.value("untrained", nlohmann::json::object());
+    std::printf("untrained: mean return %.4g (without style %.4g), mean alpha %.4f | trained: mean return %.4g "
+                "(without style %.4g), mean alpha %.4f\n",
+                u.value("mean_return", NAN), u.value("mean_return_without_style", NAN), u.value("mean_alpha", NAN),
+                summary["trained"]["mean_return"].get<double>(),
+                summary["trained"]["mean_return_without_style"].get<double>(),
+                summary["trained"]["mean_alpha"].get<double>());
   }
   return 0;
 }

@@ -749,7 +749,10 @@ struct Trainer::Impl {
   EvalSummary evaluate(int episodes_per_env, std::uint64_t seed) {
     EvalSummary out;
     Rng erng(seed);
-    double ret_sum = 0, step_sum = 0, alpha_sum = 0, success = 0;
+    double ret_sum = 0, step_sum = 0, alpha_sum = 0, success = 0, style_sum = 0;
+    int style_index = -1;
+    for (std::size_t k = 0; k < terms.size(); ++k)
+      if (terms[k] == "style") style_index = static_cast<int>(k);
     std::int64_t nsteps = 0;
     ac->eval();
     for (int round = 0; round < episodes_per_env; ++round) {
@@ -788,6 +791,10 @@ struct Trainer::Impl {
           if (!std::isfinite(a)) a = 0;
           ret[ue] += r;
           step_sum += r;
+          if (style_index >= 0) {
+            const double st = reward->term(e, style_index);
+            if (std::isfinite(st)) style_sum += rho * st;
+          }
           alpha_sum += a;
           ++nsteps;
           unirelo::TrialSample<double> ts;
@@ -804,6 +811,7 @@ struct Trainer::Impl {
     }
     if (out.episodes > 0) {
       out.mean_return = ret_sum / out.episodes;
+      out.mean_return_without_style = (ret_sum - style_sum) / out.episodes;
       out.success_rate = success / out.episodes;
     }
     if (nsteps > 0) {
@@ -1030,6 +1038,28 @@ std::vector<float> Trainer::flat_parameters() const {
     if (impl_->horizon[static_cast<std::size_t>(i)] != 0) add(*impl_->disc[static_cast<std::size_t>(i)]);
   for (int i = 0; i < impl_->O; ++i) out.push_back(static_cast<float>(impl_->obs_norm.mean(i)));
   return out;
+}
+
+std::string Trainer::policy_snapshot() const {
+  ByteWriter w;
+  w.str(module_bytes(*impl_->ac));
+  ByteWriter n;
+  impl_->obs_norm.save(n);
+  w.str(n.take());
+  return w.take();
+}
+
+void Trainer::restore_policy(const std::string& snapshot) {
+  ByteReader r(snapshot, "policy snapshot");
+  const std::string ac = r.str();
+  const std::string norm = r.str();
+  try {
+    module_load(*impl_->ac, ac);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(std::string("policy snapshot does not fit the networks: ") + e.what_without_backtrace());
+  }
+  ByteReader rn(norm, "policy snapshot normalizer");
+  impl_->obs_norm.load(rn, impl_->O);
 }
 
 std::vector<float> Trainer::act_deterministic(const std::vector<float>& raw_obs) const {

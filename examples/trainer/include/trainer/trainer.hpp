@@ -17,6 +17,7 @@ struct EvalSummary {
   int episodes = 0;
   double mean_return = 0;       ///< mean undiscounted episode return.
   double mean_step_reward = 0;  ///< mean per-step reward.
+  double mean_return_without_style = 0;  ///< mean episode return minus ρ·M_style (task + TCG − reg).
   double mean_alpha = 0;        ///< mean recovery progress α over all steps.
   double success_rate = 0;      ///< fraction of episodes reaching the stable-upright condition.
 };
@@ -57,6 +58,12 @@ class Trainer {
   /// and after (training afterwards starts fresh episodes). Seeds come from `seed` only, so two
   /// calls with the same seed evaluate the same initial states.
   EvalSummary evaluate(int episodes_per_env, std::uint64_t seed);
+
+  /// The policy alone (actor-critic weights + observation normalizer), to evaluate another policy
+  /// under the same (current) discriminators and reward, e.g. untrained vs trained.
+  [[nodiscard]] std::string policy_snapshot() const;
+  /// @throws std::runtime_error if the snapshot does not fit this trainer's networks.
+  void restore_policy(const std::string& snapshot);
 
   /// Mean action for one raw (unnormalized) observation (what the exported module computes).
   [[nodiscard]] std::vector<float> act_deterministic(const std::vector<float>& raw_obs) const;
