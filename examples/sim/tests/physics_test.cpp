@@ -199,29 +199,29 @@ TEST(G1Reset, TemplatesResetOnEveryTerrainTouchingTheSurface) {
 // Full DR on, mixed terrains, random actions: bitwise identical with 1 and 2 threads.
 std::vector<float> run_trajectory(int threads, std::vector<double>* state) {
   SimConfig c;
-  c.num_envs = 4;
+  c.num_envs = 8;
   c.num_threads = threads;
   c.seed = 42;
   c.templates_path = default_templates_path();
   c.log_blowups = false;
   VecEnv env(c);
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 8; ++i) {
     ResetSpec spec;
-    spec.terrain = static_cast<Terrain>(i);
+    spec.terrain = static_cast<Terrain>(i % 4);
     spec.template_index = i % 2 == 0 ? -1 : i;
     spec.command = Eigen::Vector3d(0.5, 0, 0.1 * i);
     env.reset(i, spec);
   }
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> U(-1.f, 1.f);
-  std::vector<float> a(static_cast<std::size_t>(kNumJoints * 4));
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints * 8));
   std::vector<float> obs;
-  for (int k = 0; k < 40; ++k) {
+  for (int k = 0; k < 60; ++k) {
     for (auto& x : a) x = U(rng);
     env.step(a.data());
-    obs.insert(obs.end(), env.observations(), env.observations() + kObsDim * 4);
+    obs.insert(obs.end(), env.observations(), env.observations() + kObsDim * 8);
   }
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 8; ++i) {
     const auto& s = env.signals(i);
     state->insert(state->end(), s.q.begin(), s.q.end());
     state->insert(state->end(), s.qd.begin(), s.qd.end());

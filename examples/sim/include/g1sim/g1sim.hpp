@@ -75,7 +75,8 @@ enum class KeyBody : int {
 };
 inline constexpr int kNumKeyBodies = static_cast<int>(KeyBody::kCount);
 
-/// Fallen posture classes (from the torso axis relative to the terrain normal, see templates).
+/// Fallen posture classes, from the pelvis x axis (chest direction) against the terrain normal:
+/// x_B·n < -0.5 prone, > 0.5 supine, otherwise side.
 enum class Posture : std::uint8_t { kProne = 0, kSupine = 1, kSide = 2 };
 [[nodiscard]] const char* posture_name(Posture p) noexcept;
 
@@ -94,10 +95,13 @@ struct DomainRandomization {
 
   bool randomize_friction = true;     ///< terrain/robot friction coefficient on flat and slopes.
   std::array<double, 2> friction{0.5, 1.25};
-  std::array<double, 2> gravel_friction{0.3, 0.6};  ///< paper: U(0.3, 0.6) on gravel (used even if
-                                                    ///< randomize_friction is false: midpoint then).
+  /// Paper: U(0.3, 0.6) on gravel, sampled whenever `enabled` (independent of randomize_friction);
+  /// with `enabled` false the midpoint 0.45 is used.
+  std::array<double, 2> gravel_friction{0.3, 0.6};
 
-  bool randomize_gravel = true;       ///< new gravel heightfield per reset, heights in ±gravel_amplitude.
+  /// New gravel heightfield every reset (heights i.i.d. in ±gravel_amplitude); otherwise the field is
+  /// drawn once when the env's terrain becomes gravel.
+  bool randomize_gravel = true;
   double gravel_amplitude = 0.02;     ///< paper: ±0.02 m.
 
   bool observation_noise = true;      ///< additive U(-s, s) noise on the observation blocks.
@@ -223,7 +227,7 @@ struct EnvSignals {
   bool fallen = false;       ///< o < 0.5 or h < 0.3 (a quick heuristic; the library has its own tests).
   bool timed_out = false;    ///< t ≥ episode_seconds.
   bool blew_up = false;      ///< this env was reset after a blow-up during the last step.
-  int template_index = -1;   ///< what it was reset from.
+  int template_index = -1;   ///< what it was reset from (-1 standing, -2 reset_from_template).
   int delay_steps = 0;       ///< sampled communication delay of this episode.
 
   /// The library's view. num_joints = 29 and its joint pointers point into this struct (so copy-
