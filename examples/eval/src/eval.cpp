@@ -212,6 +212,7 @@ PolicySpec parse_policy_spec(const std::string& text) {
   if (eq == std::string::npos) {
     s.source = text;
     s.label = (text == "zero" || text == "untrained") ? text : fs::path(text).stem().string();
+    s.auto_label = text != "zero" && text != "untrained";
   } else {
     s.label = text.substr(0, eq);
     s.source = text.substr(eq + 1);
@@ -226,7 +227,10 @@ int run_eval(const EvalOptions& options) {
     std::vector<PolicySpec> specs = options.policies;
     if (specs.empty()) specs = {{"zero", "zero"}, {"untrained", "untrained"}};
     std::vector<std::unique_ptr<Policy>> policies;
-    for (const auto& s : specs) policies.push_back(make_policy(s));
+    for (auto& s : specs) {
+      policies.push_back(make_policy(s));
+      if (s.auto_label && !policies.back()->label_hint().empty()) s.label = policies.back()->label_hint();
+    }
     torch::set_num_threads(1);  // inference batches are small; the sim owns the cores (TBB)
 
     const fs::path dir(options.out_dir);
@@ -237,6 +241,12 @@ int run_eval(const EvalOptions& options) {
     {
       g1sim::VecEnv probe(sim_config(options, 1));
       jobs = make_jobs(options, probe.templates());
+      if (options.figures) {  // the Fig. 9 start must exist too
+        EvalOptions one = options;
+        one.terrains = {options.fig9_terrain};
+        one.postures = {options.fig9_posture};
+        (void)make_jobs(one, probe.templates());
+      }
     }
     const bool run_a = options.protocol != Protocol::kContinuousCommand;
     const bool run_b = options.protocol != Protocol::kZeroCommand;

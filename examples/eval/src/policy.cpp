@@ -77,8 +77,10 @@ class UntrainedPolicy final : public Policy {
 
 class TorchPolicy final : public Policy {
  public:
-  TorchPolicy(torch::jit::Module module, JointMap map, int in_dim, std::string path)
-      : module_(std::move(module)), map_(std::move(map)), in_dim_(in_dim), path_(std::move(path)) {}
+  TorchPolicy(torch::jit::Module module, JointMap map, int in_dim, std::string path, std::string variant)
+      : module_(std::move(module)), map_(std::move(map)), in_dim_(in_dim), path_(std::move(path)),
+        variant_(std::move(variant)) {}
+  [[nodiscard]] std::string label_hint() const override { return variant_; }
 
   void act(const float* obs, int n, float* actions) override {
     torch::NoGradGuard no_grad;
@@ -110,6 +112,7 @@ class TorchPolicy final : public Policy {
   JointMap map_;
   int in_dim_;
   std::string path_;
+  std::string variant_;
   std::vector<float> buf_;
 };
 
@@ -223,6 +226,7 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
 
   JointMap map = JointMap::identity();
   int in_dim = g1sim::kObsDim;
+  std::string variant;
   const std::string side = sidecar_path(path);
   if (!side.empty()) {
     nlohmann::json j;
@@ -233,6 +237,7 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
       throw std::runtime_error("sidecar " + side + " is not valid JSON: " + e.what());
     }
     try {
+      if (j.contains("variant") && j.at("variant").is_string()) variant = j.at("variant").get<std::string>();
       if (j.contains("joint_names")) map.joint = joint_indices(j.at("joint_names").get<std::vector<std::string>>());
       const std::size_t k = map.joint.size();
       if (k == 0) throw std::runtime_error("sidecar " + side + ": empty \"joint_names\"");
@@ -265,24 +270,30 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
                                  " inputs (set \"obs_indices\" or \"obs\": \"joint_subset\")");
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error("sidecar " + side + ": " + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("sidecar " + side + ": " + e.what());
     }
   }
 
   // Probe once so a shape mismatch is reported at load time, not mid-evaluation.
+  torch::Tensor probe;
   try {
     torch::NoGradGuard no_grad;
-    torch::Tensor out = module.forward({torch::zeros({1, in_dim})}).toTensor();
-    if (out.dim() != 2 || out.size(1) != map.size()) {
-      std::ostringstream os;
-      os << "policy " << path << ": output shape " << out.sizes() << " for input [1, " << in_dim
-         << "], expected [1, " << map.size() << "]";
-      throw std::runtime_error(os.str());
-    }
+    probe = module.forward({torch::zeros({1, in_dim})}).toTensor();
   } catch (const c10::Error& e) {
     throw std::runtime_error("policy " + path + " fails on an input of shape [1, " + std::to_string(in_dim) +
                              "]: " + e.what_without_backtrace());
+  } catch (const std::exception& e) {  // torch::jit::JITException is a std::runtime_error
+    throw std::runtime_error("policy " + path + " fails on an input of shape [1, " + std::to_string(in_dim) +
+                             "]: " + e.what());
   }
-  return std::make_unique<TorchPolicy>(std::move(module), std::move(map), in_dim, path);
+  if (probe.dim() != 2 || probe.size(1) != map.size()) {
+    std::ostringstream os;
+    os << "policy " << path << ": output shape " << probe.sizes() << " for input [1, " << in_dim << "], expected [1, "
+       << map.size() << "]";
+    throw std::runtime_error(os.str());
+  }
+  return std::make_unique<TorchPolicy>(std::move(module), std::move(map), in_dim, path, variant);
 }
 
 std::unique_ptr<Policy> make_policy(const PolicySpec& spec) {

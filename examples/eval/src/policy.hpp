@@ -48,6 +48,8 @@ class Policy {
   virtual ~Policy() = default;
   virtual void act(const float* obs, int n, float* actions) = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+  /// A row label suggested by the policy itself (the sidecar's "variant"), or "".
+  [[nodiscard]] virtual std::string label_hint() const { return ""; }
 };
 
 /// Zero action for every joint (each joint tracks its default angle by PD).

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -89,7 +90,12 @@ g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs) {
   cfg.num_threads = o.threads;
   cfg.seed = o.base_seed;
   if (!o.model_path.empty()) cfg.model_path = o.model_path;
-  cfg.templates_path = o.templates_path.empty() ? g1sim::default_templates_path() : o.templates_path;
+  // The default template file is optional (standing starts need none); an explicit one must load.
+  if (!o.templates_path.empty()) {
+    cfg.templates_path = o.templates_path;
+  } else if (std::filesystem::exists(g1sim::default_templates_path())) {
+    cfg.templates_path = g1sim::default_templates_path();
+  }
   cfg.dr.enabled = o.domain_randomization;
   cfg.dr.pushes = o.pushes;
   cfg.episode_seconds = o.horizon_s;

@@ -27,6 +27,9 @@ struct PolicySpec {
   /// `unirelo export` (sidecar JSON: `<path>.json`, else the path with its extension replaced
   /// by `.json`; a policy with fewer joints names them in the sidecar's "joint_names").
   std::string source;
+  /// True when the label was derived from the file name (no "LABEL="): run_eval then uses the
+  /// sidecar's "variant" (e.g. "hard_gated") as the row label if it has one.
+  bool auto_label = false;
 };
 
 /// Parse "LABEL=SOURCE" or just "SOURCE" (label = SOURCE's file stem).
