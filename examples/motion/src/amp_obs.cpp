@@ -41,6 +41,7 @@ AmpObservation::AmpObservation(const Kinematics& kin) : AmpObservation(kin, defa
 AmpObservation::AmpObservation(const Kinematics& kin, const std::array<KeyBody, kNumKeyBodies>& key_bodies)
     : kin_(&kin), key_(key_bodies) {
   for (size_t i = 0; i < key_.size(); ++i) key_link_[i] = kin.require_link(key_[i].link);
+  needed_ = kin.ancestor_mask(std::vector<int>(key_link_.begin(), key_link_.end()));
 }
 
 template <typename Scalar>
@@ -48,7 +49,7 @@ void AmpObservation::compute(const AmpFrame& f, FkResult& ws, Scalar* z) const {
   using L = AmpObsLayout;
   const Eigen::Quaterniond q_WR = f.q_WR.normalized();
   const Eigen::Matrix3d R_WB = q_WR.toRotationMatrix();
-  kin_->forward(f.p_WR, q_WR, f.q, ws);
+  kin_->forward(f.p_WR, q_WR, f.q, ws, &needed_);
   for (int j = 0; j < kNumJoints; ++j) {
     z[L::kJointPos + j] = static_cast<Scalar>(f.q[j]);
     z[L::kJointVel + j] = static_cast<Scalar>(f.qd[j]);

@@ -164,14 +164,22 @@ FkResult Kinematics::make_result() const {
   return r;
 }
 
+std::vector<char> Kinematics::ancestor_mask(const std::vector<int>& link_ids) const {
+  std::vector<char> m(links_.size(), 0);
+  for (int id : link_ids)
+    for (int i = id; i >= 0 && !m[static_cast<size_t>(i)]; i = links_[static_cast<size_t>(i)].parent) m[static_cast<size_t>(i)] = 1;
+  return m;
+}
+
 void Kinematics::forward(const Eigen::Vector3d& p_WR, const Eigen::Quaterniond& q_WR, const double* q,
-                         FkResult& out) const {
+                         FkResult& out, const std::vector<char>* mask) const {
   if (out.X_WL.size() != links_.size()) out.X_WL.resize(links_.size());
   Eigen::Isometry3d& X_WR = out.X_WL[0];
   X_WR.setIdentity();
   X_WR.linear() = q_WR.normalized().toRotationMatrix();
   X_WR.translation() = p_WR;
   for (size_t i = 1; i < links_.size(); ++i) {
+    if (mask && !(*mask)[i]) continue;
     const Link& L = links_[i];
     const Eigen::Isometry3d& X_WP = out.X_WL[static_cast<size_t>(L.parent)];
     if (L.motor >= 0) {

@@ -107,6 +107,14 @@ TEST(MotionKinematics, RootPoseActsRigidlyOnAllLinks) {
     const Vector3d expect = r * a.X_WL[static_cast<size_t>(i)].translation() + t;
     EXPECT_LT((b.X_WL[static_cast<size_t>(i)].translation() - expect).norm(), 1e-9);
   }
+  // A partial FK over the ancestors of a link gives that link's exact pose.
+  const int hand = kin->require_link("left_wrist_yaw_link");
+  const std::vector<char> mask = kin->ancestor_mask({hand});
+  EXPECT_EQ(mask[0], 1);
+  EXPECT_EQ(mask[static_cast<size_t>(kin->left_foot())], 0);
+  auto c = kin->make_result();
+  kin->forward(t, r, q.data(), c, &mask);
+  EXPECT_LT((c.X_WL[static_cast<size_t>(hand)].matrix() - b.X_WL[static_cast<size_t>(hand)].matrix()).norm(), 1e-12);
   // The CoM moves the same way.
   EXPECT_LT((kin->com_W(b) - (r * kin->com_W(a) + t)).norm(), 1e-9);
 }

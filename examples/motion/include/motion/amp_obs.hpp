@@ -9,6 +9,7 @@
 #include <array>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "motion/kinematics.hpp"
 #include "unirelo/state.hpp"
@@ -88,7 +89,8 @@ template <typename Scalar>
 
 /// Computes z (kAmpObsDim values) from an AmpFrame. Immutable, thread-safe; `compute` uses a
 /// caller-owned FK workspace and does not allocate when the workspace comes from
-/// kinematics().make_result().
+/// kinematics().make_result(). Only the chains to the key bodies are evaluated, so after compute
+/// the workspace holds valid poses for those links only.
 class AmpObservation {
  public:
   /// Uses default_key_bodies(kin). Keeps a reference to `kin` (it must outlive this object).
@@ -110,6 +112,7 @@ class AmpObservation {
   const Kinematics* kin_;
   std::array<KeyBody, kNumKeyBodies> key_;
   std::array<int, kNumKeyBodies> key_link_{};
+  std::vector<char> needed_;  ///< key-body links and their ancestors (partial FK).
 };
 
 extern template void AmpObservation::compute<float>(const AmpFrame&, FkResult&, float*) const;

@@ -82,8 +82,12 @@ class Kinematics {
   /// Forward kinematics: X_WL of every link from the root pose (p_WR, q_WR: the root link's frame
   /// in world) and the joint angles q[0..28] in motor order. Allocation-free when `out` comes from
   /// make_result(). `q_WR` need not be normalized (it is normalized here).
+  /// If `links` is non-null only links with links[i] != 0 are updated (the mask must contain the
+  /// ancestors of every included link, see ancestor_mask); the others keep stale values.
   void forward(const Eigen::Vector3d& p_WR, const Eigen::Quaterniond& q_WR, const double* q,
-               FkResult& out) const;
+               FkResult& out, const std::vector<char>* links = nullptr) const;
+  /// The mask of `link_ids` and all their ancestors (for the partial forward()).
+  [[nodiscard]] std::vector<char> ancestor_mask(const std::vector<int>& link_ids) const;
 
   /// World position of the point p_L fixed in link `link`.
   [[nodiscard]] static Eigen::Vector3d point_W(const FkResult& fk, int link, const Eigen::Vector3d& p_L) {
