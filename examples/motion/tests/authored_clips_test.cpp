@@ -56,19 +56,36 @@ TEST(MotionAuthoredClips, GetupsEndStandingAndWalksMoveForward) {
     EXPECT_LT(z(L::kGravityB + 2, e), -0.99f) << name;
     EXPECT_LT(z.block(L::kLinVelH, e, 6, 1).norm(), 0.05f) << name;
   }
-  for (const char* name : {"walk_slow", "walk_fast"}) {
-    const motion::MotionClip c = motion::load_reference_clip(man.dir + "/" + name + ".csv", 30.0);
+  struct Expect {
+    const char* name;
+    float vx_lo, vx_hi, vy_lo, vy_hi, wz_lo, wz_hi;
+  };
+  for (const Expect& e : {Expect{"walk_slow", 0.2f, 0.5f, -0.04f, 0.04f, -0.05f, 0.05f},
+                          Expect{"walk_fast", 0.25f, 0.5f, -0.04f, 0.04f, -0.05f, 0.05f},
+                          Expect{"walk_turn", 0.2f, 0.4f, -0.05f, 0.05f, 0.25f, 0.4f},
+                          Expect{"walk_back", -0.3f, -0.1f, -0.04f, 0.04f, -0.05f, 0.05f},
+                          Expect{"walk_side", -0.04f, 0.04f, 0.08f, 0.16f, -0.05f, 0.05f}}) {
+    const motion::MotionClip c = motion::load_reference_clip(man.dir + "/" + e.name + ".csv", 30.0);
     const Eigen::MatrixXf z = motion::clip_observations(c, obs);
-    // The steady middle third of the clip walks forward at 0.25-0.5 m/s along the heading.
+    // The steady middle third of the clip: mean heading-frame velocities as authored (the lateral
+    // sway does not average out exactly over a non-integer number of cycles).
     const Eigen::Index a = z.cols() / 3, n = z.cols() / 3;
-    const float v = z.block(L::kLinVelH, a, 1, n).mean();
-    EXPECT_GT(v, 0.2f) << name;
-    EXPECT_LT(v, 0.5f) << name;
-    EXPECT_LT(std::abs(z.block(L::kLinVelH + 1, a, 1, n).mean()), 0.02f) << name;
-    // Legs alternate: the left-right foot x difference changes sign.
-    const Eigen::VectorXf dx = (z.block(L::kKeyBodies + 6, a, 1, n) - z.block(L::kKeyBodies + 9, a, 1, n)).transpose();
-    EXPECT_GT(dx.maxCoeff(), 0.05f) << name;
-    EXPECT_LT(dx.minCoeff(), -0.05f) << name;
+    const float vx = z.block(L::kLinVelH, a, 1, n).mean(), vy = z.block(L::kLinVelH + 1, a, 1, n).mean();
+    const float wz = z.block(L::kAngVelH + 2, a, 1, n).mean();
+    EXPECT_GT(vx, e.vx_lo) << e.name;
+    EXPECT_LT(vx, e.vx_hi) << e.name;
+    EXPECT_GT(vy, e.vy_lo) << e.name;
+    EXPECT_LT(vy, e.vy_hi) << e.name;
+    EXPECT_GT(wz, e.wz_lo) << e.name;
+    EXPECT_LT(wz, e.wz_hi) << e.name;
+    // Feet alternate: the swing foot leaves the ground (foot key bodies rise above the standing
+    // level by > 3 cm, one foot at a time).
+    const Eigen::VectorXf zl = z.block(L::kKeyBodies + 8, a, 1, n).transpose();
+    const Eigen::VectorXf zr = z.block(L::kKeyBodies + 11, a, 1, n).transpose();
+    const Eigen::VectorXf h = z.block(L::kHeight, a, 1, n).transpose();
+    EXPECT_GT((zl + h).maxCoeff(), 0.03f) << e.name;
+    EXPECT_GT((zr + h).maxCoeff(), 0.03f) << e.name;
+    EXPECT_LT((zl + h).cwiseMin(zr + h).maxCoeff(), 0.005f) << e.name;  // never both feet in the air
   }
 }
 

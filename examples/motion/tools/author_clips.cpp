@@ -309,7 +309,9 @@ class Author {
   // Walking by leg IK.
 
   struct WalkParams {
-    double speed = 0.4;          ///< steady forward speed [m/s].
+    double vx = 0.4;             ///< steady forward speed in the heading frame [m/s].
+    double vy = 0.0;             ///< steady lateral speed [m/s].
+    double yaw_rate = 0.0;       ///< steady turning rate [rad/s].
     double step_time = 0.5;      ///< one step (half a gait cycle) [s].
     double double_support = 0.2; ///< fraction of a step with both feet down.
     int steps = 12;
@@ -320,16 +322,19 @@ class Author {
     double stand = 0.6;          ///< standing time before and after [s].
   };
 
-  // Solves the 6 joints of leg `side` so that the sole centre is at p_W with a level, forward foot.
-  double leg_ik(int side, const Vector3d& p_root, const Quaterniond& R_root, Joints& q, const Vector3d& p_target) {
+  // Solves the 6 joints of leg `side` so that the sole centre is at p_target with a level foot of
+  // heading `yaw`.
+  double leg_ik(int side, const Vector3d& p_root, const Quaterniond& R_root, Joints& q, const Vector3d& p_target,
+                double yaw) {
     const int foot = side == 0 ? kin_.left_foot() : kin_.right_foot();
     const size_t b = side == 0 ? 0 : 6;
     const Vector3d sole(0.035, 0, -0.035);
+    const Quaterniond R_target(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()));
     const auto error = [&](const Joints& qq) {
       kin_.forward(p_root, R_root, qq.data(), fk_);
       Eigen::Matrix<double, 6, 1> e;
       e.head<3>() = p_target - motion::Kinematics::point_W(fk_, foot, sole);
-      e.tail<3>() = author_log(Quaterniond(fk_.X_WL[static_cast<size_t>(foot)].linear()).conjugate());
+      e.tail<3>() = author_log(R_target * Quaterniond(fk_.X_WL[static_cast<size_t>(foot)].linear()).conjugate());
       return e;
     };
     double res = 0.0;
@@ -361,38 +366,50 @@ class Author {
       x = std::clamp(x, 0.0, 1.0);
       return x * x * (3 - 2 * x);
     };
-    const auto v_of = [&](double t) { return w.speed * smooth((t - t_walk0) / ramp) * smooth((t_walk1 - t) / ramp); };
-    // Pelvis x by integrating the speed profile on a fine grid.
+    const auto gain_of = [&](double t) { return smooth((t - t_walk0) / ramp) * smooth((t_walk1 - t) / ramp); };
+    // Pelvis (x, y, heading ψ) by integrating the commanded twist on a fine grid.
     const double dt = 1e-3;
-    std::vector<double> xs(static_cast<size_t>(std::ceil(total / dt)) + 2, 0.0);
-    for (size_t i = 1; i < xs.size(); ++i) xs[i] = xs[i - 1] + dt * v_of((static_cast<double>(i) - 0.5) * dt);
-    const auto pelvis_x = [&](double t) {
+    const size_t n_grid = static_cast<size_t>(std::ceil(total / dt)) + 2;
+    std::vector<Vector3d> st(n_grid, Vector3d::Zero());
+    for (size_t i = 1; i < n_grid; ++i) {
+      const double g = gain_of((static_cast<double>(i) - 0.5) * dt);
+      const double psi = st[i - 1].z() + 0.5 * dt * g * w.yaw_rate;  // midpoint heading
+      const Vector2d v = Eigen::Rotation2Dd(psi) * Vector2d(w.vx, w.vy) * g;
+      st[i] = st[i - 1] + dt * Vector3d(v.x(), v.y(), g * w.yaw_rate);
+    }
+    const auto state = [&](double t) -> Vector3d {
       const double s = std::clamp(t, 0.0, total) / dt;
-      const size_t i = std::min(xs.size() - 2, static_cast<size_t>(s));
-      return xs[i] + (s - static_cast<double>(i)) * (xs[i + 1] - xs[i]);
+      const size_t i = std::min(n_grid - 2, static_cast<size_t>(s));
+      return st[i] + (s - static_cast<double>(i)) * (st[i + 1] - st[i]);
+    };
+    const auto offset = [&](const Vector3d& x, int side) {
+      const Vector2d o = Eigen::Rotation2Dd(x.z()) * Vector2d(0.0, side == 0 ? w.foot_y : -w.foot_y);
+      return Vector3d(x.x() + o.x(), x.y() + o.y(), x.z());  // (x, y, yaw) of a foot
     };
     const double t_swing = w.step_time * (1 - w.double_support);
     const double t_stance_mid = w.step_time - 0.5 * t_swing;  // touchdown → mid-stance
-    // Footholds: foot s lands at pelvis_x(mid-stance) of its next stance. Step n swings the left foot if n is even.
-    std::array<std::vector<std::pair<double, double>>, 2> holds;  // (lift-off time, landing x)
+    // Footholds: a foot lands beside the pelvis of its next mid-stance. Step n swings the left foot if n is even.
+    std::array<std::vector<std::pair<double, Vector3d>>, 2> holds;  // (lift-off time, landing (x, y, yaw))
     for (int n = 0; n < w.steps; ++n) {
       const double lift = t_walk0 + n * w.step_time;
-      holds[static_cast<size_t>(n % 2)].emplace_back(lift, pelvis_x(lift + t_swing + t_stance_mid));
+      holds[static_cast<size_t>(n % 2)].emplace_back(lift, offset(state(lift + t_swing + t_stance_mid), n % 2));
     }
-    const auto foot_pos = [&](int s, double t) {
-      double x = 0.0, z = 0.0;
+    // Foot (x, y, yaw) and swing height at time t.
+    const auto foot_pose = [&](int s, double t, double& z) {
+      Vector3d f = offset(state(0.0), s);
+      z = 0.0;
       for (const auto& [lift, land] : holds[static_cast<size_t>(s)]) {
         if (t <= lift) break;
         const double u = (t - lift) / t_swing;
         if (u >= 1) {
-          x = land;
+          f = land;
           continue;
         }
-        x = x + (land - x) * smooth(u);
+        f = f + (land - f) * smooth(u);
         z = w.lift * std::sin(M_PI * u);
         break;
       }
-      return Vector3d(x, s == 0 ? w.foot_y : -w.foot_y, z);
+      return f;
     };
 
     const int frames = static_cast<int>(std::lround(total * kFps)) + 1;
@@ -404,27 +421,41 @@ class Author {
     start.legs(-0.3, 0.0, 0.6, -0.3).arms(0.2, 0.2, 1.2);
     Joints q = start.q;
     double worst = 0.0;
+    const double half_stride = std::max(0.05, 0.5 * std::hypot(w.vx, w.vy) * w.step_time);
+    const double arm_amp = 0.35 * std::min(1.0, std::abs(w.vx) / 0.4);
     for (int k = 0; k < frames; ++k) {
       const double t = k / kFps;
-      const double gain = v_of(t) / w.speed;
+      const double gain = gain_of(t);
       const double phase = M_PI * (t - t_walk0) / w.step_time;
-      const Vector3d p_root(pelvis_x(t), -w.sway * gain * std::sin(phase), w.pelvis_z);
-      const double yaw = 0.04 * gain * std::sin(phase);  // pelvis yaws toward the swing leg
-      const Quaterniond R_root(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(0.03 * gain, Vector3d::UnitY()));
+      const Vector3d x = state(t);
+      const Vector2d sway = Eigen::Rotation2Dd(x.z()) * Vector2d(0.0, -w.sway * gain * std::sin(phase));
+      const Vector3d p_root(x.x() + sway.x(), x.y() + sway.y(), w.pelvis_z);
+      const double wiggle = 0.04 * gain * std::sin(phase);  // pelvis yaws toward the swing leg
+      const Quaterniond R_root(Eigen::AngleAxisd(x.z() + wiggle, Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(0.03 * gain, Vector3d::UnitY()));
+      const Vector2d heading(std::cos(x.z()), std::sin(x.z()));
       // Arms counter-swing: an arm swings back while its own leg is forward.
       for (int s = 0; s < 2; ++s) {
-        const double forward = (foot_pos(s, t).x() - p_root.x()) / std::max(0.05, 0.5 * w.speed * w.step_time);
+        double z = 0.0;
+        const Vector3d f = foot_pose(s, t, z);
+        const double forward = std::clamp(heading.dot(f.head<2>() - p_root.head<2>()) / half_stride, -1.0, 1.0);
         const size_t a = s == 0 ? 15 : 22;
-        q[a + 0] = 0.2 + 0.35 * std::clamp(forward, -1.0, 1.0) * (w.speed / 0.4);
+        q[a + 0] = 0.2 + arm_amp * forward;
         q[a + 1] = (s == 0 ? 1 : -1) * 0.2;
-        q[a + 3] = 1.2 - 0.15 * std::clamp(forward, -1.0, 1.0);
+        q[a + 3] = 1.2 - 0.15 * forward;
       }
-      q[12] = -0.5 * yaw;  // waist yaw keeps the torso facing forward
-      for (int s = 0; s < 2; ++s) worst = std::max(worst, leg_ik(s, p_root, R_root, q, foot_pos(s, t)));
+      q[12] = -0.5 * wiggle;  // waist yaw keeps the torso facing the heading
+      for (int s = 0; s < 2; ++s) {
+        double z = 0.0;
+        const Vector3d f = foot_pose(s, t, z);
+        worst = std::max(worst, leg_ik(s, p_root, R_root, q, Vector3d(f.x(), f.y(), z), f.z()));
+      }
       kin_.forward(p_root, R_root, q.data(), fk_);
       const double h = kin_.lowest_height(fk_, Vector3d::UnitZ());
       clip.p_WR.col(k) = p_root - Vector3d(0, 0, h);
-      clip.quat_WR.col(k) = R_root.coeffs();
+      Eigen::Vector4d c = R_root.coeffs();
+      if (k > 0 && c.dot(clip.quat_WR.col(k - 1)) < 0) c = -c;
+      clip.quat_WR.col(k) = c;
       for (int j = 0; j < motion::kNumJoints; ++j) clip.q(j, k) = q[static_cast<size_t>(j)];
     }
     if (worst > 1e-4) std::fprintf(stderr, "author_clips: %s: leg IK residual up to %.2e\n", name.c_str(), worst);
@@ -625,12 +656,16 @@ int main(int argc, char** argv) {
     }
     struct WalkSpec {
       const char* name;
-      double speed;
+      double vx, vy, yaw_rate;
       int steps;
     };
-    for (const WalkSpec& s : {WalkSpec{"walk_slow", 0.25, 10}, WalkSpec{"walk_fast", 0.45, 14}}) {
+    for (const WalkSpec& s : {WalkSpec{"walk_slow", 0.25, 0.0, 0.0, 10}, WalkSpec{"walk_fast", 0.45, 0.0, 0.0, 14},
+                              WalkSpec{"walk_turn", 0.3, 0.0, 0.35, 14}, WalkSpec{"walk_back", -0.2, 0.0, 0.0, 8},
+                              WalkSpec{"walk_side", 0.0, 0.12, 0.0, 8}}) {
       Author::WalkParams w;
-      w.speed = s.speed;
+      w.vx = s.vx;
+      w.vy = s.vy;
+      w.yaw_rate = s.yaw_rate;
       w.steps = s.steps;
       const motion::MotionClip c = au.walk(s.name, w);
       motion::write_lafan_g1_csv(c, out + "/" + std::string(s.name) + ".csv");
