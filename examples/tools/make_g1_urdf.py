@@ -126,10 +126,16 @@ def collisions_for(name, links, joints_by_child):
     if name.endswith("knee_link"):  # shin: knee to just above the ankle
         ankle = joints_by_child[name.replace("knee", "ankle_pitch")]["origin_xyz"]
         return [capsule_between([0.01, 0.0, -0.02], [0.0, ankle[1], ankle[2] + 0.06], 0.04)]
-    if name.endswith("ankle_roll_link"):  # 4 sole spheres exactly as the source + an upper foot box
+    if name.endswith("ankle_roll_link"):  # 4 sole spheres at the source positions + an upper foot box
+        # The source spheres (r 5 mm) tunnel through heightfield triangles under load (their contact
+        # normals flip once penetration exceeds the radius). We enlarge them to SOLE_RADIUS, raising
+        # the centres so the sphere bottoms -- the sole corner points -- stay exactly where the
+        # source's are.
         out = []
         for s in L[name]["collision_urdf"]:
-            out.append(("sphere", s["origin_xyz"], [0.0, 0.0, 0.0], {"radius": s["radius"]}))
+            x, y, z = s["origin_xyz"]
+            bottom = z - s["radius"]
+            out.append(("sphere", [x, y, bottom + SOLE_RADIUS], [0.0, 0.0, 0.0], {"radius": SOLE_RADIUS}))
         out.append(("box", [0.035, 0.0, -0.005], [0.0, 0.0, 0.0], {"size": [0.19, 0.07, 0.04]}))
         return out
     if name == "torso_link":  # torso box + head box (head merged into torso)
@@ -169,6 +175,7 @@ SITES = [  # name, parent link (after merging), position in the parent link fram
     ("site_head", "torso_link", [0.0092, 0.0003, 0.406]),
 ]
 CORNER_NAMES = ["heel_left", "heel_right", "toe_left", "toe_right"]
+SOLE_RADIUS = 0.015
 
 
 def main():

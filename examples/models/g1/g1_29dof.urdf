@@ -35,10 +35,10 @@
   <link name="left_ankle_roll_link">
     <inertial><origin xyz="0.026505 0 -0.016425" rpy="0 0 0"/><mass value="0.608"/>
       <inertia ixx="0.0002231" ixy="2e-07" ixz="8.91e-05" iyy="0.0016161" iyz="-1e-07" izz="0.0016667"/></inertial>
-    <collision><origin xyz="-0.05 0.025 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
-    <collision><origin xyz="-0.05 -0.025 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
-    <collision><origin xyz="0.12 0.03 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
-    <collision><origin xyz="0.12 -0.03 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
+    <collision><origin xyz="-0.05 0.025 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
+    <collision><origin xyz="-0.05 -0.025 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
+    <collision><origin xyz="0.12 0.03 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
+    <collision><origin xyz="0.12 -0.03 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
     <collision><origin xyz="0.035 0 -0.005" rpy="0 0 0"/><geometry><box size="0.19 0.07 0.04"/></geometry></collision>
   </link>
   <link name="right_hip_pitch_link">
@@ -67,10 +67,10 @@
   <link name="right_ankle_roll_link">
     <inertial><origin xyz="0.026505 0 -0.016425" rpy="0 0 0"/><mass value="0.608"/>
       <inertia ixx="0.0002231" ixy="-2e-07" ixz="8.91e-05" iyy="0.0016161" iyz="1e-07" izz="0.0016667"/></inertial>
-    <collision><origin xyz="-0.05 0.025 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
-    <collision><origin xyz="-0.05 -0.025 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
-    <collision><origin xyz="0.12 0.03 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
-    <collision><origin xyz="0.12 -0.03 -0.03" rpy="0 0 0"/><geometry><sphere radius="0.005"/></geometry></collision>
+    <collision><origin xyz="-0.05 0.025 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
+    <collision><origin xyz="-0.05 -0.025 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
+    <collision><origin xyz="0.12 0.03 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
+    <collision><origin xyz="0.12 -0.03 -0.02" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry></collision>
     <collision><origin xyz="0.035 0 -0.005" rpy="0 0 0"/><geometry><box size="0.19 0.07 0.04"/></geometry></collision>
   </link>
   <link name="waist_yaw_link">

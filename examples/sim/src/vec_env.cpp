@@ -85,6 +85,7 @@ Eigen::Matrix3d R_WT(unirelo::Terrain xi) {
 }
 
 constexpr int kGroupRobot = 2, kGroupTerrain = 1;
+constexpr double kApronDrop = 0.005;  // apron plane this far below the lowest gravel height
 
 // Bullet link frame F of a body: at its COM, along the principal axes of its (armature-augmented)
 // inertia. X_LF maps F coordinates to link coordinates.
@@ -125,6 +126,8 @@ struct Env {
   bool has_terrain = false;
   std::unique_ptr<btCollisionShape> terrain_shape;
   std::unique_ptr<btCollisionObject> terrain_obj;
+  std::unique_ptr<btCollisionShape> apron_shape;  // gravel only: plane z = -A around/below the field
+  std::unique_ptr<btCollisionObject> apron_obj;
   std::vector<double> heights;  // gravel heightfield, row-major (y rows, x columns)
 
   std::mt19937_64 rng;
@@ -150,11 +153,13 @@ struct Env {
       for (auto& c : colliders)
         if (c) world->removeCollisionObject(c.get());
       if (terrain_obj) world->removeCollisionObject(terrain_obj.get());
+      if (apron_obj) world->removeCollisionObject(apron_obj.get());
     }
     limits.clear();
     colliders.clear();
     mb.reset();
     terrain_obj.reset();
+    apron_obj.reset();
     world.reset();
   }
 };
@@ -299,8 +304,11 @@ void VecEnv::Impl::set_terrain(Env& e, unirelo::Terrain xi, bool regenerate) {
   const bool changed = !e.has_terrain || e.terrain != xi;
   if (changed) {
     if (e.terrain_obj) e.world->removeCollisionObject(e.terrain_obj.get());
+    if (e.apron_obj) e.world->removeCollisionObject(e.apron_obj.get());
     e.terrain_obj.reset();
     e.terrain_shape.reset();
+    e.apron_obj.reset();
+    e.apron_shape.reset();
     if (xi == unirelo::Terrain::kGravel) {
       e.heights.assign(static_cast<std::size_t>(hf_n * hf_n), 0.0);
       regenerate = true;
@@ -317,6 +325,17 @@ void VecEnv::Impl::set_terrain(Env& e, unirelo::Terrain xi, bool regenerate) {
     e.terrain_obj->setWorldTransform(btTransform::getIdentity());
     e.terrain_obj->setRestitution(0);
     e.world->addCollisionObject(e.terrain_obj.get(), kGroupTerrain, kGroupRobot);
+    if (xi == unirelo::Terrain::kGravel) {
+      // Beyond the 16 m field a robot would fall into the void: a plane at the lowest gravel height
+      // continues the ground 5 mm below the lowest possible gravel height (inside the field it never
+      // carries anything).
+      e.apron_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -cfg.dr.gravel_amplitude - kApronDrop);
+      e.apron_obj = std::make_unique<btCollisionObject>();
+      e.apron_obj->setCollisionShape(e.apron_shape.get());
+      e.apron_obj->setWorldTransform(btTransform::getIdentity());
+      e.apron_obj->setRestitution(0);
+      e.world->addCollisionObject(e.apron_obj.get(), kGroupTerrain, kGroupRobot);
+    }
     e.terrain = xi;
     e.has_terrain = true;
   }
@@ -336,8 +355,10 @@ double VecEnv::Impl::height(const Env& e, double x, double y) const {
   // Bullet's default split of each cell (no flip/diamond/zigzag): triangles (i,j)-(i,j+1)-(i+1,j) and
   // (i+1,j)-(i,j+1)-(i+1,j+1), i.e. the diagonal runs from (i,j+1) to (i+1,j).
   const double half = 0.5 * (hf_n - 1);
-  const double gx = std::clamp(x / hf_cell + half, 0.0, hf_n - 1.000001);
-  const double gy = std::clamp(y / hf_cell + half, 0.0, hf_n - 1.000001);
+  double gx = x / hf_cell + half, gy = y / hf_cell + half;
+  if (!(gx >= 0 && gy >= 0 && gx <= hf_n - 1 && gy <= hf_n - 1)) return -cfg.dr.gravel_amplitude - kApronDrop;
+  gx = std::min(gx, hf_n - 1.000001);
+  gy = std::min(gy, hf_n - 1.000001);
   const int i = static_cast<int>(gx), j = static_cast<int>(gy);
   const double u = gx - i, v = gy - j;
   auto H = [&](int a, int b) { return e.heights[static_cast<std::size_t>(b * hf_n + a)]; };
@@ -457,6 +478,7 @@ void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const Fal
   else if (on && dr.randomize_friction)
     friction = U(dr.friction);
   e.terrain_obj->setFriction(friction);
+  if (e.apron_obj) e.apron_obj->setFriction(friction);
 
   // Masses: scale each body (mass and inertia together), optional payload on the pelvis.
   for (std::size_t bi = 0; bi < model.bodies.size(); ++bi) {
@@ -516,12 +538,12 @@ void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const Fal
 
 // A joint-limit constraint costs two solver rows (each an O(links) response computation) even far
 // from the limit, so a joint's constraint is only in the world while the joint is within
-// 0.05 rad + the distance it can travel in one substep (at 1.5x its speed) of a limit.
+// SimConfig::limit_margin + twice the distance it travels in one substep of a limit.
 void VecEnv::Impl::update_limits(Env& e) {
   for (int j = 0; j < kNumJoints; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     const double q = e.mb->getJointPos(j), qd = std::abs(e.mb->getJointVel(j));
-    const double reach = 0.05 + 1.5 * qd * cfg.dt;
+    const double reach = cfg.limit_margin + 2.0 * qd * cfg.dt;
     const bool need = q - q_lower[uj] < reach || q_upper[uj] - q < reach;
     if (need != e.limit_active[uj]) {
       if (need) e.world->addMultiBodyConstraint(e.limits[uj].get());

@@ -318,6 +318,7 @@ TEST(G1Robustness, RandomActionsWithFullDrNeverExplode) {
   c.seed = 9;
   c.templates_path = default_templates_path();
   c.dr.push_interval_s = 0.5;
+  if (const char* m = std::getenv("G1SIM_LIMIT_MARGIN")) c.limit_margin = std::atof(m);
   VecEnv env(c);
   for (int i = 0; i < c.num_envs; ++i) {
     ResetSpec spec;
@@ -339,7 +340,7 @@ TEST(G1Robustness, RandomActionsWithFullDrNeverExplode) {
         // Joints stay within their URDF limits up to transient overshoot under impacts (0.25 rad; a dropped limit constraint overshoots by radians, see G1Limits).
         const auto uj = static_cast<std::size_t>(j);
         const double mid = 0.5 * (s.q_lower[uj] + s.q_upper[uj]), half = 0.5 * (s.q_upper[uj] - s.q_lower[uj]) / 0.9;
-        ASSERT_GE(s.q[uj], mid - half - 0.25) << "joint " << j;
+        ASSERT_GE(s.q[uj], mid - half - 0.25) << "joint " << j << " env " << i << " step " << k << " qd " << s.qd[uj];
         ASSERT_LE(s.q[uj], mid + half + 0.25) << "joint " << j << " env " << i << " step " << k << " qd " << s.qd[uj] << " tau " << s.tau[uj] << " target " << s.q_target[uj];
       }
       for (const auto& f : s.f_WS) ASSERT_TRUE(f.allFinite());

@@ -134,6 +134,9 @@ struct SimConfig {
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
   int solver_iterations = 10;   ///< Bullet sequential-impulse iterations.
   bool split_impulse = false;   ///< Bullet split-impulse penetration recovery (off: Baumgarte/ERP).
+  /// A joint's limit constraint is in the solver only while the joint is within
+  /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
+  double limit_margin = 0.1;
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
   bool log_blowups = true;      ///< print one line per blow-up to stderr.
 };
