@@ -135,12 +135,16 @@ def plot_series(path, out):
 
 def plot_fig9(path, out):
     rows = read_csv(path)
-    fig, axes = plt.subplots(3, 1, figsize=(6, 6), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(6, 7.5), sharex=True)
+    styles = ("-", "--", ":", "-.")
     for i, (policy, rs) in enumerate(grouped(rows, "policy").items()):
         t = np.array([num(r["t"]) for r in rs])
         axes[0].plot(t, [num(r["v_x"]) for r in rs], color=f"C{i}", label=policy)
         axes[1].plot(t, [num(r["pitch_deg"]) for r in rs], color=f"C{i}")
         axes[2].plot(t, [num(r["alpha"]) for r in rs], color=f"C{i}")
+        for b, (col, name) in enumerate((("g_frame", "frame"), ("g_seq", "seq"), ("g_gait", "gait"))):
+            axes[3].plot(t, [num(r[col]) for r in rs], color=f"C{b + 3}", ls=styles[i % len(styles)],
+                         label=f"{policy}: {name}")
         stood = [k for k, r in enumerate(rs) if r["stood"] == "1"]
         fell = [k for k, r in enumerate(rs) if r["fell"] == "1"]
         for ax in axes:
@@ -151,7 +155,9 @@ def plot_fig9(path, out):
     axes[0].set_ylabel(r"$v_x$ [m/s]")
     axes[1].set_ylabel("pelvis pitch [deg]")
     axes[2].set_ylabel(r"$\alpha_t$")
-    axes[2].set_xlabel("time [s] (dotted: stable upright, dashed: secondary fall)")
+    axes[3].set_ylabel(r"gates $g_i(\alpha_t)$")
+    axes[3].legend(fontsize=6, ncol=2)
+    axes[3].set_xlabel("time [s] (dotted: stable upright, dashed: secondary fall)")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig9_gate_comparison.png"), dpi=150)

@@ -39,3 +39,21 @@ if(UNIRELO_BUILD_TESTS)
                        PROPERTIES LABELS "eval" TIMEOUT 300
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
+
+# End-to-end smoke test of the CLI and the plot script (Debian's python3 has matplotlib).
+if(UNIRELO_BUILD_TESTS)
+  find_program(UNIRELO_EVAL_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(_eval_smoke_dir ${CMAKE_CURRENT_BINARY_DIR}/smoke_out)
+  add_test(NAME eval_cli_smoke
+           COMMAND $<TARGET_FILE:unirelo_eval_cli> -p zero -p "Random MLP=untrained" --terrains flat,slope10
+                   --postures standing --seeds 1 --trials 2 --horizon 1 --fig9-terrain flat --fig9-posture standing
+                   --out ${_eval_smoke_dir})
+  set_tests_properties(eval_cli_smoke PROPERTIES LABELS "eval" TIMEOUT 300
+                       FAIL_REGULAR_EXPRESSION "error")
+  if(UNIRELO_EVAL_PYTHON)
+    add_test(NAME eval_plot_script
+             COMMAND ${UNIRELO_EVAL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/plot_eval.py ${_eval_smoke_dir})
+    set_tests_properties(eval_plot_script PROPERTIES LABELS "eval" TIMEOUT 120 DEPENDS eval_cli_smoke
+                         PASS_REGULAR_EXPRESSION "fig9_trace.csv plotted")
+  endif()
+endif()
