@@ -46,7 +46,8 @@ TEST_P(G1Standing, StaysUprightFiveSeconds) {
   EXPECT_FALSE(env.signals(0).fallen);
 }
 
-INSTANTIATE_TEST_SUITE_P(Terrains, G1Standing, testing::Values(Terrain::kFlat, Terrain::kSlope10));
+// Gravel is left out: the simple ankle controller cannot stand on the random heightfield.
+INSTANTIATE_TEST_SUITE_P(Terrains, G1Standing, testing::Values(Terrain::kFlat, Terrain::kSlope10, Terrain::kSlope15));
 
 TEST(G1Contact, AtRestOnFlatCornersOnGroundAndForcesCarryWeight) {
   VecEnv env(test::nominal_config());
