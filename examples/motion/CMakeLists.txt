@@ -37,3 +37,10 @@ if(UNIRELO_BUILD_TESTS)
                          SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
 endif()
+
+# `cmake --build B --target motion_clips` rewrites examples/data/motions/ from the current URDF.
+add_custom_target(motion_clips
+  COMMAND author_clips --urdf ${UNIRELO_G1_URDF} --out ${UNIRELO_MOTION_DATA_DIR}
+  DEPENDS author_clips
+  COMMENT "Authoring the default reference clips into ${UNIRELO_MOTION_DATA_DIR}"
+  VERBATIM)

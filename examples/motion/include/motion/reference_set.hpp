@@ -92,6 +92,7 @@ class ReferenceMotionSet {
 /// Samples windows of H consecutive frames from a fixed set of segments, uniformly over all
 /// windows (a segment of T ≥ H frames holds T − H + 1 of them; shorter segments hold none). A window
 /// never straddles two segments. Seeded, owns its RNG (not thread-safe; one sampler per thread).
+/// Keeps a pointer to `set`, which must outlive the sampler.
 class WindowSampler {
  public:
   /// @throws std::invalid_argument if H < 1 or the segments hold no window of length H.
