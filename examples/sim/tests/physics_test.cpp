@@ -92,6 +92,9 @@ TEST(G1Contact, OnSlopeFrictionHoldsTheRobot) {
   // Corners lie on the plane z = tan(θ) x.
   for (const auto& c : s.p_WFc) EXPECT_NEAR(c.z(), std::tan(th) * c.x(), 0.006);
   EXPECT_NEAR(env.terrain_height(0, 1.0, 0.3), std::tan(th), 1e-12);
+  // h is the distance of the pelvis origin from the plane n·p = 0 (the plane passes the origin).
+  EXPECT_NEAR(s.h, s.n_W.dot(s.p_WB), 1e-9);
+  EXPECT_NEAR(s.o, s.n_W.dot(s.quat_WB * Eigen::Vector3d::UnitZ()), 1e-12);
 }
 
 TEST(G1Terrain, GravelHeightsBoundedAndMatchContacts) {
