@@ -120,7 +120,7 @@ struct SimConfig {
   int num_envs = 16;
   int num_threads = 0;          ///< 0 = TBB default (all cores); otherwise a tbb::task_arena of this size.
   std::uint64_t seed = 1;
-  std::string model_path;       ///< URDF; empty = the g1_29dof.urdf found next to the build (G1SIM_MODEL_DIR).
+  std::string model_path;       ///< URDF; empty = default_model_path() (repo model, path set by CMake).
   std::string templates_path;   ///< fallen-pose templates; empty = none loaded (reset with index -1 only).
   double dt = 0.005;            ///< physics step [s] (200 Hz PD).
   int decimation = 4;           ///< physics steps per control step (50 Hz policy).
