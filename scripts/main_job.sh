@@ -43,9 +43,11 @@ echo "== training took $(( $(date +%s) - start )) s"
 echo "== exporting the policy -> $RESULTS/policy"
 "$UNIRELO" export --checkpoint "$RESULTS/run/checkpoint.bin" --out "$RESULTS/policy"
 
-if "$UNIRELO" eval --help >/dev/null 2>&1; then
+if "$UNIRELO" --help 2>/dev/null | grep -qE "^ +eval"; then
   echo "== evaluating"
-  "$UNIRELO" eval --policy "$RESULTS/policy/policy.pt" --out "$RESULTS/eval" || echo "(evaluation failed; see above)"
+  # short protocol run on flat ground (the full paper protocol: see docs/evaluation.md)
+  "$UNIRELO" eval --policy "trained=$RESULTS/policy/policy.pt" untrained --terrains flat \
+      --seeds 1 --trials 4 --horizon 6 --threads 2 --out "$RESULTS/eval" || echo "(evaluation failed; see above)"
 fi
 
 echo "== plotting"

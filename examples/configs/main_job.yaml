@@ -39,7 +39,7 @@ command:
   zero_fraction: 0.5
 run:
   seed: 1
-  iterations: 150
+  iterations: 200
   steps_per_env: 32
   threads: 1          # torch intra-op threads: 1 is fastest for these small networks
   checkpoint_every: 50
