@@ -183,6 +183,13 @@ std::vector<int> joint_indices(const std::vector<std::string>& names) {
   return idx;
 }
 
+std::vector<int> g1_23dof_joints() {
+  std::vector<int> idx;
+  for (int j = 0; j < kSimJoints; ++j)
+    if (std::string(g1sim::joint_names()[static_cast<std::size_t>(j)]).find("wrist") == std::string::npos) idx.push_back(j);
+  return idx;
+}
+
 std::vector<int> joint_subset_obs_rows(const std::vector<int>& joints) {
   std::vector<int> rows;
   for (int f = 0; f < g1sim::kHistory; ++f) {
@@ -238,7 +245,15 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
     }
     try {
       if (j.contains("variant") && j.at("variant").is_string()) variant = j.at("variant").get<std::string>();
-      if (j.contains("joint_names")) map.joint = joint_indices(j.at("joint_names").get<std::vector<std::string>>());
+      if (j.contains("joint_names")) {
+        map.joint = joint_indices(j.at("joint_names").get<std::vector<std::string>>());
+      } else if ((j.contains("joint_set") && j.at("joint_set").get<std::string>() == "23dof") ||
+                 (j.contains("action_dim") && j.at("action_dim").get<int>() == 23)) {
+        map.joint = g1_23dof_joints();
+      } else if (j.contains("action_dim") && j.at("action_dim").get<int>() != kSimJoints) {
+        throw std::runtime_error("sidecar " + side + ": action_dim " + std::to_string(j.at("action_dim").get<int>()) +
+                                 " needs \"joint_names\" (only 29 and 23 = all but the wrists are implied)");
+      }
       const std::size_t k = map.joint.size();
       if (k == 0) throw std::runtime_error("sidecar " + side + ": empty \"joint_names\"");
       const g1sim::JointArray d_sim = g1sim::default_pose();

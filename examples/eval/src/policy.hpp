@@ -38,6 +38,9 @@ struct JointMap {
 /// @throws std::invalid_argument naming an unknown or repeated joint.
 [[nodiscard]] std::vector<int> joint_indices(const std::vector<std::string>& names);
 
+/// The 23 joints of the common "23-DoF G1" interface: all but the six wrist joints (19-21, 26-28).
+[[nodiscard]] std::vector<int> g1_23dof_joints();
+
 /// The sim observation rows that describe only `joints`: per history frame, q and q̇ of those joints,
 /// g_b, ω_b, a_{t-1} of those joints, the command (the frame layout of g1sim, newest frame first).
 [[nodiscard]] std::vector<int> joint_subset_obs_rows(const std::vector<int>& joints);

@@ -274,6 +274,23 @@ TEST(EvalPolicy, JointMapAdapter23DofScattersAndConvertsScales) {
   }
 }
 
+TEST(EvalPolicy, ActionDim23ImpliesAllButTheWrists) {
+  if (std::string(g1sim::joint_names()[0]).empty()) GTEST_SKIP() << "g1sim joint names not available (stub)";
+  const std::vector<int> want{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 22, 23, 24, 25};
+  EXPECT_EQ(g1_23dof_joints(), want);
+  const fs::path dir = temp_dir("dim23");
+  save_affine_module(dir / "p.pt", torch::zeros({g1sim::kObsDim, 23}), torch::ones({23}));
+  std::ofstream(dir / "p.json") << R"({"action_dim": 23, "variant": "baseline23"})";
+  auto p = load_torchscript_policy((dir / "p.pt").string());
+  EXPECT_EQ(p->label_hint(), "baseline23");
+  std::vector<float> obs(static_cast<std::size_t>(g1sim::kObsDim), 0.0f), act(29, -1.0f);
+  p->act(obs.data(), 1, act.data());
+  for (int j = 0; j < 29; ++j) {
+    const bool mapped = std::find(want.begin(), want.end(), j) != want.end();
+    EXPECT_FLOAT_EQ(act[static_cast<std::size_t>(j)], mapped ? 1.0f : 0.0f) << j;
+  }
+}
+
 TEST(EvalPolicy, BadPolicyFilesGiveClearErrors) {
   const fs::path dir = temp_dir("bad");
   auto message = [](const std::string& path) {
