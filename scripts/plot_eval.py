@@ -142,9 +142,11 @@ def plot_fig9(path, out):
         axes[0].plot(t, [num(r["v_x"]) for r in rs], color=f"C{i}", label=policy)
         axes[1].plot(t, [num(r["pitch_deg"]) for r in rs], color=f"C{i}")
         axes[2].plot(t, [num(r["alpha"]) for r in rs], color=f"C{i}")
+        # A hard-gated variant routes by argmax (Eq. 14): show its one-hot weights.
+        hard = "hard" in policy.lower() and "dominant" in rs[0]
         for b, (col, name) in enumerate((("g_frame", "frame"), ("g_seq", "seq"), ("g_gait", "gait"))):
-            axes[3].plot(t, [num(r[col]) for r in rs], color=f"C{b + 3}", ls=styles[i % len(styles)],
-                         label=f"{policy}: {name}")
+            w = [float(int(num(r["dominant"])) == b) if hard else num(r[col]) for r in rs]
+            axes[3].plot(t, w, color=f"C{b + 3}", ls=styles[i % len(styles)], label=f"{policy}: {name}")
         stood = [k for k, r in enumerate(rs) if r["stood"] == "1"]
         fell = [k for k, r in enumerate(rs) if r["fell"] == "1"]
         for ax in axes:

@@ -163,7 +163,7 @@ void write_fig9(const EvalOptions& o, const std::vector<PolicySpec>& specs,
   const int a = std::clamp(o.fig9_policy_a, 0, static_cast<int>(policies.size()) - 1);
   const int b = std::clamp(o.fig9_policy_b, 0, static_cast<int>(policies.size()) - 1);
   std::ostringstream os;
-  os << "policy,t,v_x,pitch_deg,h,o,alpha,g_frame,g_seq,g_gait,stood,fell\n";
+  os << "policy,t,v_x,pitch_deg,h,o,alpha,g_frame,g_seq,g_gait,dominant,stood,fell\n";
   EvalOptions one = o;
   one.terrains = {o.fig9_terrain};
   one.postures = {o.fig9_posture};
@@ -197,7 +197,7 @@ void write_fig9(const EvalOptions& o, const std::vector<PolicySpec>& specs,
       os << specs[static_cast<std::size_t>(which)].label << "," << csv_num((k + 1) * dt) << "," << csv_num(sample.v_x)
          << "," << csv_num(pitch * 180.0 / M_PI) << "," << csv_num(sig.h) << "," << csv_num(sig.o) << ","
          << csv_num(ls.alpha) << "," << csv_num(g[0]) << "," << csv_num(g[1]) << "," << csv_num(g[2]) << ","
-         << tracker.stood() << "," << tracker.fell() << "\n";
+         << unirelo::dominant_branch(ls.alpha) << "," << tracker.stood() << "," << tracker.fell() << "\n";
     }
     if (a == b) break;
   }

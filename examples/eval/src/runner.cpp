@@ -7,10 +7,7 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "unirelo/detail/tangent_frame.hpp"
-#include "unirelo/energy.hpp"
-#include "unirelo/feasibility.hpp"
-#include "unirelo/support.hpp"
+#include "unirelo/pipeline.hpp"
 #include "unirelo/task.hpp"
 
 namespace unirelo::eval {
@@ -30,14 +27,13 @@ std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::u
 }
 
 LibStep lib_step(const unirelo::StepSignals<double>& s) {
-  const auto frame = unirelo::make_tangent_frame<double>(s.n_W);
+  // The library's own pipeline (default parameters: the α and margin the trainer uses).
+  static const unirelo::PipelineParams<double> params{};
+  unirelo::RewardBreakdown<double> r;
+  unirelo::evaluate_with_potential(s, 0.0, params, r);
   LibStep out;
-  out.margin = unirelo::support_margin(frame, s.p_WFc, s.corner_active, s.num_corners, s.p_WC).margin;
-  static const unirelo::FeasibilityParams<double> feas_params{};
-  static const unirelo::EnergyParams<double> energy_params{};
-  const auto f = unirelo::feasibility(s, frame, out.margin, feas_params);
-  const auto e = unirelo::recovery_errors(out.margin, f.knee_err, f.slip, s.h, s.o, f.down, s.terrain, energy_params);
-  out.alpha = unirelo::progress(unirelo::recovery_energy(e, energy_params), energy_params);
+  out.margin = r.margin;
+  out.alpha = r.alpha;
   return out;
 }
 

@@ -30,8 +30,8 @@ struct TrialOutcome {
   bool blew_up = false;     ///< the sim reset this env after a blow-up: trial ended there.
 };
 
-/// Per-step signals derived with the library: signed support margin (Eq. 6, foot corners only)
-/// and recovery progress α (Eqs. 7-10 with the library's default parameters).
+/// Per-step signals derived with the library pipeline (unirelo::evaluate_with_potential, default
+/// PipelineParams): signed support margin (Eq. 6, foot corners only) and recovery progress α (Eq. 10).
 struct LibStep {
   double margin = 0;
   double alpha = 0;
