@@ -303,12 +303,14 @@ int run_eval(const EvalOptions& options) {
       const std::string s = table2_markdown(t2);
       write_file(dir / "table2.md", s);
       write_file(dir / "table2.csv", table2_csv(t2));
+      write_file(dir / "table2.tex", table2_latex(t2));
       md << "## Table II — zero-command get-up-to-stand (SR %, TTS s, TTF s)\n\n" << s << "\n";
     }
     if (run_b) {
       const std::string s = table3_markdown(t3);
       write_file(dir / "table3.md", s);
       write_file(dir / "table3.csv", table3_csv(t3));
+      write_file(dir / "table3.tex", table3_latex(t3));
       md << "## Table III — continuous command " << options.forward_cmd
          << " m/s (RTSR %, ASM cm, CTE)\n\n" << s << "\n";
     }

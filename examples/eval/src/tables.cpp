@@ -41,7 +41,79 @@ std::string posture_group_title(int i, const std::string& p) {
   return "(" + std::to_string(i + 1) + ") " + name + " Initial Postures";
 }
 
+std::string tex_cell(const unirelo::MeanStd<double>& m, int digits) {
+  if (!m.mean) return "N/A";
+  return "$" + number(*m.mean, digits) + "_{\\pm" + number(m.std, digits) + "}$";
+}
+
+std::string tex_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&' || c == '%' || c == '_' || c == '#' || c == '$') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string tex_terrain(const std::string& key) {
+  if (key == "slope10") return "Slope $10^\\circ$";
+  if (key == "slope15") return "Slope $15^\\circ$";
+  return tex_escape(terrain_title(key));
+}
+
+// Shared header: first column title, terrain groups of three metric columns.
+std::string tex_header(const char* first, const std::vector<std::string>& terrains, const char* m1,
+                       const char* m2, const char* m3) {
+  std::ostringstream os;
+  const std::size_t n = terrains.size();
+  os << "\\begin{tabular}{l" << std::string(3 * n, 'c') << "}\n\\toprule\n\\multirow{2}{*}{" << first << "}";
+  for (const auto& k : terrains) os << "\n& \\multicolumn{3}{c}{" << tex_terrain(k) << "}";
+  os << " \\\\\n";
+  for (std::size_t i = 0; i < n; ++i) os << "\\cmidrule(lr){" << 2 + 3 * i << "-" << 4 + 3 * i << "}\n";
+  for (std::size_t i = 0; i < n; ++i) os << "& " << m1 << " & " << m2 << " & " << m3 << (i + 1 < n ? "\n" : "");
+  os << " \\\\\n\\midrule\n";
+  return os.str();
+}
+
 }  // namespace
+
+std::string table2_latex(const Table2& t) {
+  std::ostringstream os;
+  os << tex_header("Method", t.terrains, "SR$\\uparrow$", "TTS$\\downarrow$", "TTF$\\uparrow$");
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    os << tex_escape(t.rows[r]);
+    for (std::size_t k = 0; k < t.terrains.size(); ++k) {
+      const Stats& s = t.cells[r][k];
+      os << "\n& " << tex_cell(s.sr_percent, kSrDigits) << " & " << tex_cell(s.tts, kTimeDigits) << " & "
+         << tex_cell(s.ttf, kTimeDigits);
+    }
+    os << " \\\\\n";
+  }
+  os << "\\bottomrule\n\\end{tabular}\n";
+  return os.str();
+}
+
+std::string table3_latex(const Table3& t) {
+  std::ostringstream os;
+  const std::size_t cols = 1 + 3 * t.terrains.size();
+  os << tex_header("Variant", t.terrains, "RTSR$\\uparrow$", "ASM$\\uparrow$", "CTE$\\downarrow$");
+  for (std::size_t p = 0; p < t.postures.size(); ++p) {
+    if (p > 0) os << "\\midrule\n";
+    os << "\\multicolumn{" << cols << "}{l}{\\textbf{" << tex_escape(posture_group_title(static_cast<int>(p), t.postures[p]))
+       << "}} \\\\\n\\cmidrule{1-" << cols << "}\n";
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      os << tex_escape(t.rows[r]);
+      for (std::size_t k = 0; k < t.terrains.size(); ++k) {
+        const Stats& s = t.cells[p][r][k];
+        os << "\n& " << tex_cell(s.rtsr_percent, kRtsrDigits) << " & " << tex_cell(s.asm_cm, kAsmDigits) << " & "
+           << tex_cell(s.cte, kCteDigits);
+      }
+      os << " \\\\\n";
+    }
+  }
+  os << "\\bottomrule\n\\end{tabular}\n";
+  return os.str();
+}
 
 std::string terrain_title(const std::string& key) {
   if (key == "flat") return "Flat";

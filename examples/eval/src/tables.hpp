@@ -33,5 +33,8 @@ struct Table3 {
 [[nodiscard]] std::string table2_csv(const Table2& t);
 [[nodiscard]] std::string table3_markdown(const Table3& t);
 [[nodiscard]] std::string table3_csv(const Table3& t);
+/// LaTeX (booktabs) in the paper's layout: \multicolumn terrain groups, cells $m_{\pm s}$, "N/A".
+[[nodiscard]] std::string table2_latex(const Table2& t);
+[[nodiscard]] std::string table3_latex(const Table3& t);
 
 }  // namespace unirelo::eval

@@ -109,6 +109,12 @@ TEST(EvalTables, Table2GoldenMarkdownAndCsv) {
       "A,92.1250,0.6800,1.8200,0.0600,N/A,,50.0000,0.0000,3.5000,0.2500,0.9000,0.5000\n"
       "\"B,c\",50.0000,0.0000,3.5000,0.2500,0.9000,0.5000,92.1250,0.6800,1.8200,0.0600,N/A,\n";
   EXPECT_EQ(csv, want_csv);
+  const std::string tex = table2_latex(t);
+  EXPECT_NE(tex.find("\\begin{tabular}{lcccccc}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\multicolumn{3}{c}{Flat}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\multicolumn{3}{c}{Slope $15^\\circ$}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\cmidrule(lr){5-7}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("A\n& $92.12_{\\pm0.68}$ & $1.82_{\\pm0.06}$ & N/A\n& $50.00_{\\pm0.00}$"), std::string::npos) << tex;
 }
 
 TEST(EvalTables, Table3GroupsPosturesAsRowGroups) {
@@ -137,6 +143,10 @@ TEST(EvalTables, Table3GroupsPosturesAsRowGroups) {
   EXPECT_NE(csv.find("posture,variant,gravel_RTSR_mean,gravel_RTSR_std,gravel_ASM_mean"), std::string::npos);
   EXPECT_NE(csv.find("side,Hard-gated Routing,99.600,0.220,3.5000,0.2800,0.1400,0.0400\n"), std::string::npos);
   EXPECT_NE(csv.find("prone,Hard-gated Routing,0.000,0.000,N/A,,N/A,\n"), std::string::npos);
+  const std::string tex = table3_latex(t);
+  EXPECT_NE(tex.find("\\multicolumn{4}{l}{\\textbf{(2) Side Initial Postures}} \\\\\n\\cmidrule{1-4}"),
+            std::string::npos) << tex;
+  EXPECT_NE(tex.find("Full\n& $99.6_{\\pm0.2}$ & $3.50_{\\pm0.28}$ & $0.14_{\\pm0.04}$ \\\\"), std::string::npos) << tex;
 }
 
 TEST(EvalTables, TerrainTitles) {
