@@ -76,7 +76,7 @@ struct EvalOptions {
 };
 
 /// Run the configured protocols, print the Markdown tables to stdout and write
-///   out_dir/table2.{md,csv}, out_dir/table3.{md,csv}, out_dir/trials.csv (one row per trial)
+///   out_dir/report.md, out_dir/table2.{md,csv,tex}, out_dir/table3.{md,csv,tex}, out_dir/trials.csv (one row per trial)
 /// and, if `figures`, out_dir/fig*.csv. Returns 0 on success, non-zero (with a message on
 /// stderr) on bad options or an unloadable policy file.
 int run_eval(const EvalOptions& options);
