@@ -106,6 +106,11 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     return std::size_t(0);
   };
   const std::size_t c_sps = col("steps_per_s"), c_ret = col("mean_step_reward"), c_alpha = col("mean_alpha");
+  const std::size_t c_epret = col("mean_return");
+  // Training-curve summary: mean return of the last 100 completed (stochastic) training episodes at
+  // the first iteration where it exists vs at the end.
+  double first_ret = NAN, last_ret = NAN, first_alpha = NAN, last_alpha = NAN;
+  int first_it = -1;
   while (tr->iteration() < cfg.run.iterations) {
     const auto row = tr->run_iteration();
     for (std::size_t i = 0; i < row.size(); ++i) {
@@ -119,6 +124,15 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     csv << "\n";
     csv.flush();
     const int it = tr->iteration();
+    if (std::isfinite(row[c_epret])) {
+      if (first_it < 0) {
+        first_it = it;
+        first_ret = row[c_epret];
+        first_alpha = row[c_alpha];
+      }
+      last_ret = row[c_epret];
+      last_alpha = row[c_alpha];
+    }
     if (cfg.run.progress) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el);
@@ -130,19 +144,38 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   if (cfg.run.eval_episodes > 0) {
     std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
     summary["trained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
+    summary["trained_stochastic"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
     const std::string init_path = out_dir + "/initial_policy.bin";
     if (std::filesystem::exists(init_path)) {
       std::fprintf(stderr, "[unirelo] evaluating the untrained policy (same initial states, final discriminators)...\n");
       const std::string trained = tr->policy_snapshot();
       tr->restore_policy(section(read_checkpoint_file(init_path), "policy", init_path));
       summary["untrained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
+      summary["untrained_stochastic"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
       tr->restore_policy(trained);
     }
-    summary["evaluation"] = "deterministic (mean action), same initial states and seeds for both policies, "
-                            "reward computed with the final discriminators";
+    summary["evaluation"] =
+        "trained/untrained: deterministic (mean action); *_stochastic: actions sampled from the Gaussian policy "
+        "(the objective PPO optimizes) with the same noise stream; same initial states and seeds for both "
+        "policies, reward computed with the final discriminators";
     summary["iterations"] = tr->iteration();
     summary["env_steps"] = tr->env_steps();
     summary["variant"] = variant_name(cfg.variant);
+    if (first_it >= 0)
+      summary["training_curve"] = {{"first_iteration_with_episodes", first_it},
+                                   {"first_mean_episode_return", first_ret},
+                                   {"last_mean_episode_return", last_ret},
+                                   {"first_mean_alpha", first_alpha},
+                                   {"last_mean_alpha", last_alpha},
+                                   {"note", "stochastic training episodes (last 100), rewards under the discriminators "
+                                            "of their time"}};
+    if (summary.contains("untrained_stochastic")) {
+      summary["stochastic_return_improvement"] = summary["trained_stochastic"]["mean_return"].get<double>() -
+                                                 summary["untrained_stochastic"]["mean_return"].get<double>();
+      summary["stochastic_return_without_style_improvement"] =
+          summary["trained_stochastic"]["mean_return_without_style"].get<double>() -
+          summary["untrained_stochastic"]["mean_return_without_style"].get<double>();
+    }
     if (summary.contains("untrained")) {
       summary["return_improvement"] =
           summary["trained"]["mean_return"].get<double>() - summary["untrained"]["mean_return"].get<double>();
@@ -153,8 +186,13 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
           summary["trained"]["mean_alpha"].get<double>() - summary["untrained"]["mean_alpha"].get<double>();
     }
     std::ofstream(summary_path) << summary.dump(2) << "\n";
+    const auto us = summary.value("untrained_stochastic", nlohmann::json::object());
+    std::printf("stochastic policy: untrained mean return %.4g (without style %.4g) | trained %.4g (without style %.4g)\n",
+                us.value("mean_return", NAN), us.value("mean_return_without_style", NAN),
+                summary["trained_stochastic"]["mean_return"].get<double>(),
+                summary["trained_stochastic"]["mean_return_without_style"].get<double>());
     const auto u = summary.value("untrained", nlohmann::json::object());
-    std::printf("untrained: mean return %.4g (without style %.4g), mean alpha %.4f | trained: mean return %.4g "
+    std::printf("mean action:       untrained: mean return %.4g (without style %.4g), mean alpha %.4f | trained: mean return %.4g "
                 "(without style %.4g), mean alpha %.4f\n",
                 u.value("mean_return", NAN), u.value("mean_return_without_style", NAN), u.value("mean_alpha", NAN),
                 summary["trained"]["mean_return"].get<double>(),

@@ -746,9 +746,10 @@ struct Trainer::Impl {
     load_state_bytes(section(s, "state", path), path, env_ok);
   }
 
-  EvalSummary evaluate(int episodes_per_env, std::uint64_t seed) {
+  EvalSummary evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic) {
     EvalSummary out;
     Rng erng(seed);
+    Rng nrng(seed ^ 0x6E6F697365ull);  // action noise (stochastic mode), independent of the resets
     double ret_sum = 0, step_sum = 0, alpha_sum = 0, success = 0, style_sum = 0;
     int style_index = -1;
     for (std::size_t k = 0; k < terms.size(); ++k)
@@ -774,6 +775,13 @@ struct Trainer::Impl {
           torch::NoGradGuard ng;
           auto mu = ac->actor->forward(blob(obs_buf.data(), N, O)).contiguous();
           std::copy(mu.data_ptr<float>(), mu.data_ptr<float>() + static_cast<std::ptrdiff_t>(N) * A, act_buf.begin());
+          if (stochastic) {
+            auto ls = ac->log_std.contiguous();
+            for (int e = 0; e < N; ++e)
+              for (int a = 0; a < A; ++a)
+                act_buf[static_cast<std::size_t>(e) * A + a] +=
+                    static_cast<float>(std::exp(static_cast<double>(ls.data_ptr<float>()[a])) * rng_normal(nrng));
+          }
         }
         env->step(act_buf.data());
         reward->evaluate(*env);
@@ -1023,7 +1031,9 @@ long Trainer::nonfinite_events() const { return impl_->nonfinite; }
 void Trainer::save_checkpoint(const std::string& path) const { write_checkpoint_file(path, impl_->make_sections()); }
 void Trainer::load_checkpoint(const std::string& path) { impl_->load_sections(read_checkpoint_file(path), path); }
 
-EvalSummary Trainer::evaluate(int episodes_per_env, std::uint64_t seed) { return impl_->evaluate(episodes_per_env, seed); }
+EvalSummary Trainer::evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic) {
+  return impl_->evaluate(episodes_per_env, seed, stochastic);
+}
 
 std::vector<float> Trainer::flat_parameters() const {
   std::vector<float> out;

@@ -170,7 +170,9 @@ TEST(TrainerGuards, NonFiniteObservationAndBlowupAreContained) {
   for (float p : t.flat_parameters()) ASSERT_TRUE(std::isfinite(p));
   const auto& cols = t.log_columns();
   for (std::size_t i = 0; i < cols.size(); ++i)
-    if (cols[i] == "blowups") EXPECT_GE(row[i], 1.0);
+    if (cols[i] == "blowups") {
+      EXPECT_GE(row[i], 1.0);
+    }
 }
 
 TEST(TrainerExport, TorchScriptMatchesTrainerInCppAndPython) {

@@ -54,10 +54,11 @@ class Trainer {
   /// what is wrong (truncated, checksum, version, which dimension mismatched).
   void load_checkpoint(const std::string& path);
 
-  /// Runs `episodes_per_env` full episodes per env with the mean action. Resets every env before
+  /// Runs `episodes_per_env` full episodes per env with the mean action (or, if `stochastic`, with
+  /// actions sampled from the Gaussian policy using a noise stream derived from `seed` only). Resets every env before
   /// and after (training afterwards starts fresh episodes). Seeds come from `seed` only, so two
   /// calls with the same seed evaluate the same initial states.
-  EvalSummary evaluate(int episodes_per_env, std::uint64_t seed);
+  EvalSummary evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic = false);
 
   /// The policy alone (actor-critic weights + observation normalizer), to evaluate another policy
   /// under the same (current) discriminators and reward, e.g. untrained vs trained.
