@@ -52,7 +52,8 @@ def main():
     x = cols["env_steps"]
     terms = [k for k in cols if k.startswith("r_")]
     figs = {
-        "returns.png": [("mean_return", "mean_step_reward"), "episode return / per-step reward"],
+        "returns.png": [("mean_return",), "mean episode return (last 100 training episodes)"],
+        "step_reward.png": [("mean_step_reward",), "mean per-step reward"],
         "alpha.png": [("mean_alpha",), "mean recovery progress alpha"],
         "gates.png": [("gate_frame", "gate_seq", "gate_gait"), "mean gate weights"],
         "discriminators.png": [tuple(f"d_{b}_{s}" for b in ("frame", "seq", "gait") for s in ("ref", "pol")),
