@@ -9,6 +9,7 @@ BUILD="${BUILD_DIR:-$ROOT/build}"
 RESULTS="${RESULTS_DIR:-$ROOT/results}"
 JOBS="${JOBS:-2}"
 cd "$ROOT"
+bash "$ROOT/scripts/install_deps.sh"
 
 if [[ ! -x "$BUILD/bin/unirelo" ]]; then
   echo "== building unirelo (Release) in $BUILD"

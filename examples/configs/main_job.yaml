@@ -10,6 +10,7 @@ env:
   terrains: [flat]
   domain_randomization: false
   sim_threads: 2
+  standing_fraction: 0.5   # half the episodes start standing (balance curriculum; see docs/trainer.md)
 policy:
   actor_hidden: [128, 64]
   critic_hidden: [128, 64]

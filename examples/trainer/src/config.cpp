@@ -198,6 +198,7 @@ const Registry& registry() {
     reg_double(r, "command.zero_fraction", [](TrainConfig& c) -> auto& { return c.command.zero_fraction; }, 0, 1);
     reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "fake"});
     reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);
+    reg_double(r, "env.standing_fraction", [](TrainConfig& c) -> auto& { return c.env.standing_fraction; }, 0, 1);
     reg_double(r, "env.episode_seconds", [](TrainConfig& c) -> auto& { return c.env.episode_seconds; }, 0.02, 3600);
     r["env.terrains"] = Entry{[](TrainConfig& c, const YAML::Node& n) {
                                 if (!n.IsSequence() || n.size() == 0) throw BadValue("expected a non-empty list");

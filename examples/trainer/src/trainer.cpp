@@ -260,6 +260,12 @@ struct Trainer::Impl {
     ResetRequest r;
     r.template_index = cell.template_index;
     r.terrain = terrains[static_cast<std::size_t>(cell.terrain_index)];
+    // Curriculum aid: a standing start (template -1) is marked in ep_cell so TPP never sees it.
+    // The extra draw happens only when the option is on, so default runs are unchanged.
+    if (cfg.env.standing_fraction > 0 && rng.uniform01<double>() < cfg.env.standing_fraction) {
+      r.template_index = -1;
+      ep_cell[static_cast<std::size_t>(e)].template_index = -1;
+    }
     if (rng.uniform01<double>() >= cfg.command.zero_fraction) {
       r.command = {rng_uniform(rng, cfg.command.vx[0], cfg.command.vx[1]),
                    rng_uniform(rng, cfg.command.vy[0], cfg.command.vy[1]),
@@ -445,7 +451,7 @@ struct Trainer::Impl {
         if (!b_done[off + ue]) continue;
         if (!env->blew_up(e)) {
           const bool success = tracker[ue].stood();
-          sampler->update(ep_cell[ue], success, ep_return[ue]);
+          if (ep_cell[ue].template_index >= 0) sampler->update(ep_cell[ue], success, ep_return[ue]);
           push_recent(ep_return[ue], ep_len[ue], success);
           ++finished;
           finished_success += success ? 1 : 0;
@@ -761,6 +767,8 @@ struct Trainer::Impl {
         ResetRequest r;
         r.template_index = static_cast<int>(rng_below(erng, static_cast<std::uint64_t>(env->num_templates())));
         r.terrain = terrains[rng_below(erng, terrains.size())];
+        if (cfg.env.standing_fraction > 0 && erng.uniform01<double>() < cfg.env.standing_fraction)
+          r.template_index = -1;  // same start distribution as training
         if (erng.uniform01<double>() >= cfg.command.zero_fraction)
           r.command = {rng_uniform(erng, cfg.command.vx[0], cfg.command.vx[1]),
                        rng_uniform(erng, cfg.command.vy[0], cfg.command.vy[1]),

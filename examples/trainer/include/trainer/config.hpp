@@ -61,6 +61,9 @@ struct EnvConfig {
   std::string templates_path;              ///< empty = the sim's default templates file.
   std::string clips_path;                  ///< empty = the motion part's shipped clips.
   int sim_threads = 0;                     ///< 0 = same as run.threads.
+  /// Probability that an episode starts from the standing default pose instead of a fallen template
+  /// (a curriculum aid; such episodes do not update the TPP sampler). 0 = the paper's setting.
+  double standing_fraction = 0.0;
 };
 
 struct TppConfig {
