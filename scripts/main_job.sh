@@ -49,6 +49,7 @@ if "$UNIRELO" --help 2>/dev/null | grep -qE "^ +eval"; then
   # short protocol run on flat ground (the full paper protocol: see docs/evaluation.md)
   "$UNIRELO" eval --policy "trained=$RESULTS/policy/policy.pt" untrained --terrains flat \
       --seeds 1 --trials 4 --horizon 6 --threads 2 --out "$RESULTS/eval" || echo "(evaluation failed; see above)"
+  /usr/bin/python3 "$ROOT/scripts/plot_eval.py" "$RESULTS/eval" || echo "(evaluation plots failed)"
 fi
 
 echo "== plotting"
