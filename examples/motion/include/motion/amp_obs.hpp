@@ -82,7 +82,7 @@ template <typename Scalar>
   return f;
 }
 
-/// Terrain-relative heading frame H (BRIEF conventions): columns x_H, y_H, z_H of R_WH with
+/// Terrain-relative heading frame H (docs/conventions.md): columns x_H, y_H, z_H of R_WH with
 /// z_H = n_W, x_H = normalized P∥ x_B (P∥ = I − n nᵀ); if that is degenerate (|P∥ x_B|² below
 /// 1e-12) the fallback is P∥ e_x, then P∥ e_y. y_H = z_H × x_H. A zero/NaN n_W is replaced by e_z.
 [[nodiscard]] Eigen::Matrix3d heading_frame(const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& n_W);
