@@ -1,6 +1,6 @@
 // Allocation test: the hot paths (support margin, feasibility, per-env and batched pipeline, style
 // stage) perform no heap allocation after warm-up. Global operator new/delete are replaced in this
-// translation unit by counting versions; counting is switched on only around the calls under test.
+// test executable by counting versions (tests/common/counting_new.hpp); a CountingWindow measures the calls under test.
 #include "unirelo/pipeline.hpp"
 
 #include <gtest/gtest.h>
@@ -13,68 +13,14 @@
 #include <random>
 #include <vector>
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-
-void* counted_aligned_alloc(std::size_t n, std::size_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t rounded = ((n == 0 ? 1 : n) + align - 1) / align * align;
-  void* p = std::aligned_alloc(align, rounded);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, static_cast<std::size_t>(a)); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "common/counting_new.hpp"
 
 namespace {
 
 using unirelo::StepSignals;
 using unirelo::Vec3;
 
-// RAII window in which allocations are counted.
-class CountingWindow {
- public:
-  CountingWindow() {
-    g_allocations.store(0);
-    g_counting.store(true);
-  }
-  ~CountingWindow() { g_counting.store(false); }
-  long count() const { return g_allocations.load(); }
-};
+using unirelo_test::CountingWindow;
 
 template <typename Scalar>
 class AllocTest : public ::testing::Test {};

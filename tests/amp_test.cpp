@@ -16,23 +16,7 @@
 #include <vector>
 
 
-// Counting replacement of the global scalar/array operator new (this executable only), so the
-// hot paths below can be shown to perform no heap allocation.
-namespace {
-std::atomic<long> g_amp_allocs{0};
-void* amp_counting_malloc(std::size_t n) {
-  g_amp_allocs.fetch_add(1, std::memory_order_relaxed);
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-void* operator new(std::size_t n) { return amp_counting_malloc(n); }
-void* operator new[](std::size_t n) { return amp_counting_malloc(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "common/counting_new.hpp"
 
 namespace unirelo {
 namespace {
@@ -320,7 +304,7 @@ TYPED_TEST(AmpTest, HotPathsDoNotAllocate) {
   const Eigen::Matrix<S, Eigen::Dynamic, 1> frame_v = Eigen::Matrix<S, Eigen::Dynamic, 1>::Constant(dim, S(2));
   std::vector<S> phi(16, S(0.1)), w(16, S(0.5)), g(16), alpha(16, S(0.3));
   S acc = S(0);
-  const long before = g_amp_allocs.load();
+  const long before = unirelo_test::allocation_count();
   for (int step = 0; step < 50; ++step) {
     hist.reset(step % n, frame.data());
     hist.reset((step + 1) % n, frame_v);
@@ -335,11 +319,11 @@ TYPED_TEST(AmpTest, HotPathsDoNotAllocate) {
     gated_policy_weights(alpha.data(), 16, 1, GateMode::kHard, w.data());
     acc += style_reward(gates(S(0.4)), Vec3<S>(S(1), S(0.5), S(0)));
   }
-  EXPECT_EQ(g_amp_allocs.load(), before);
+  EXPECT_EQ(unirelo_test::allocation_count(), before);
   EXPECT_TRUE(std::isfinite(acc));
   // The counter does see allocations (so the check above can fail).
   AmpHistory<S>* volatile extra = new AmpHistory<S>(1, 1);
-  EXPECT_GT(g_amp_allocs.load(), before);
+  EXPECT_GT(unirelo_test::allocation_count(), before);
   delete extra;
 }
 

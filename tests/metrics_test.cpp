@@ -14,14 +14,7 @@
 #include <vector>
 
 // Counts global allocations so tests can assert that hot calls do not allocate.
-static std::size_t g_metrics_allocations = 0;
-__attribute__((noinline)) void* operator new(std::size_t n) {
-  ++g_metrics_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "common/counting_new.hpp"
 
 namespace {
 
@@ -431,15 +424,15 @@ namespace {
 TYPED_TEST(MetricsTest, StepAndResultDoNotAllocate) {
   using S = TypeParam;
   TrialTracker<S> tr(S(0.02));
-  const std::size_t before = g_metrics_allocations;
+  const long before = unirelo_test::allocation_count();
   for (int k = 0; k < 1000; ++k) tr.step(k < 10 ? metrics_lying<S>() : metrics_upright<S>(0.02));
   const TrialResult<S> r = tr.result();
   tr.reset();
-  EXPECT_EQ(g_metrics_allocations, before);
+  EXPECT_EQ(unirelo_test::allocation_count(), before);
   // The counter is live: a real allocation is seen.
   volatile std::size_t n_alloc = 64;
   std::vector<int> probe(n_alloc);
-  EXPECT_GT(g_metrics_allocations, before);
+  EXPECT_GT(unirelo_test::allocation_count(), before);
   EXPECT_EQ(probe.size(), std::size_t(64));
   EXPECT_TRUE(r.stood);
 }

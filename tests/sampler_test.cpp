@@ -16,14 +16,7 @@
 #include <vector>
 
 // Counts global allocations so tests can assert that hot calls do not allocate.
-static std::size_t g_sampler_allocations = 0;
-__attribute__((noinline)) void* operator new(std::size_t n) {
-  ++g_sampler_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "common/counting_new.hpp"
 
 namespace {
 
@@ -656,18 +649,18 @@ TYPED_TEST(SamplerTest, DrawsAndUpdatesDoNotAllocate) {
   sampler_fill(s, 2000, 4);
   s.update({0, 0}, true, S(-1e6));  // widen the range once so the loop below stays inside it
   s.update({0, 1}, true, S(1e6));
-  const std::size_t before = g_sampler_allocations;
+  const long before = unirelo_test::allocation_count();
   int acc = 0;
   for (int i = 0; i < 10000; ++i) {
     const TppCell c = s.sample();
     acc += c.template_index;
     s.update(c, i % 2 == 0, S(i % 100));
   }
-  EXPECT_EQ(g_sampler_allocations, before);
+  EXPECT_EQ(unirelo_test::allocation_count(), before);
   // The counter is live: a real allocation is seen.
   volatile std::size_t n_alloc = 64;
   std::vector<int> probe(n_alloc);
-  EXPECT_GT(g_sampler_allocations, before);
+  EXPECT_GT(unirelo_test::allocation_count(), before);
   EXPECT_EQ(probe.size(), std::size_t(64));
   EXPECT_GT(acc, 0);
 }

@@ -13,23 +13,7 @@
 #include <vector>
 
 
-// Counting replacement of the global scalar/array operator new (this executable only), so the
-// hot paths below can be shown to perform no heap allocation.
-namespace {
-std::atomic<long> g_terms_allocs{0};
-void* terms_counting_malloc(std::size_t n) {
-  g_terms_allocs.fetch_add(1, std::memory_order_relaxed);
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-void* operator new(std::size_t n) { return terms_counting_malloc(n); }
-void* operator new[](std::size_t n) { return terms_counting_malloc(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "common/counting_new.hpp"
 
 namespace unirelo {
 namespace {
@@ -158,9 +142,9 @@ TYPED_TEST(TermsTest, RegularizationDoesNotAllocate) {
   s.q_lower = lo.data();
   s.q_upper = up.data();
   S acc = S(0);
-  const long before = g_terms_allocs.load();
+  const long before = unirelo_test::allocation_count();
   for (int k = 0; k < 100; ++k) acc += regularization(s, RegParams<S>()).total;
-  EXPECT_EQ(g_terms_allocs.load(), before);
+  EXPECT_EQ(unirelo_test::allocation_count(), before);
   EXPECT_GT(acc, S(0));
 }
 
