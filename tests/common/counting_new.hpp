@@ -43,22 +43,27 @@ inline void* or_throw(void* p) {
 }  // namespace detail
 }  // namespace unirelo_test
 
-// Replacement functions must not be declared inline; this header is included by one TU only.
-void* operator new(std::size_t n) { return unirelo_test::detail::or_throw(unirelo_test::detail::counted_alloc(n)); }
-void* operator new[](std::size_t n) { return unirelo_test::detail::or_throw(unirelo_test::detail::counted_alloc(n)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return unirelo_test::detail::counted_alloc(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return unirelo_test::detail::counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
+// Replacement functions must not be declared inline; this header is included by one TU only. They are
+// also kept out of line (noinline) so the compiler never pairs an inlined malloc with a new-expression
+// (GCC's -Wmismatched-new-delete) or elides a counted allocation.
+#define UNIRELO_TEST_REPLACED __attribute__((noinline))
+UNIRELO_TEST_REPLACED void* operator new(std::size_t n) { return unirelo_test::detail::or_throw(unirelo_test::detail::counted_alloc(n)); }
+UNIRELO_TEST_REPLACED void* operator new[](std::size_t n) { return unirelo_test::detail::or_throw(unirelo_test::detail::counted_alloc(n)); }
+UNIRELO_TEST_REPLACED void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return unirelo_test::detail::counted_alloc(n); }
+UNIRELO_TEST_REPLACED void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return unirelo_test::detail::counted_alloc(n); }
+UNIRELO_TEST_REPLACED void* operator new(std::size_t n, std::align_val_t a) {
   return unirelo_test::detail::or_throw(unirelo_test::detail::counted_aligned_alloc(n, static_cast<std::size_t>(a)));
 }
-void* operator new[](std::size_t n, std::align_val_t a) {
+UNIRELO_TEST_REPLACED void* operator new[](std::size_t n, std::align_val_t a) {
   return unirelo_test::detail::or_throw(unirelo_test::detail::counted_aligned_alloc(n, static_cast<std::size_t>(a)));
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete(void* p) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete[](void* p) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+UNIRELO_TEST_REPLACED void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+#undef UNIRELO_TEST_REPLACED
