@@ -26,15 +26,10 @@ Scalar tol() {
   return std::is_same_v<Scalar, float> ? Scalar(1e-5) : Scalar(1e-12);
 }
 
-// A StepSignals with every fixed-size array zeroed (Eigen leaves them uninitialized).
+// A StepSignals at rest with the knees slightly bent.
 template <typename Scalar>
 StepSignals<Scalar> zeroed() {
-  StepSignals<Scalar> s;
-  for (auto& v : s.p_WFc) v.setZero();
-  for (auto& v : s.p_WS) v.setZero();
-  for (auto& v : s.f_WS) v.setZero();
-  for (auto& v : s.v_WF) v.setZero();
-  s.corner_active.fill(false);
+  StepSignals<Scalar> s;  // every array is zero by default
   s.knee = {Scalar(0.3), Scalar(0.3)};
   return s;
 }

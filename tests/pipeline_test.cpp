@@ -35,12 +35,7 @@ constexpr int kJ = 29;
 
 template <typename Scalar>
 StepSignals<Scalar> zeroed() {
-  StepSignals<Scalar> s;
-  for (auto& v : s.p_WFc) v.setZero();
-  for (auto& v : s.p_WS) v.setZero();
-  for (auto& v : s.f_WS) v.setZero();
-  for (auto& v : s.v_WF) v.setZero();
-  s.corner_active.fill(false);
+  StepSignals<Scalar> s;  // every array is zero by default
   s.knee = {Scalar(0.3), Scalar(0.3)};
   return s;
 }
@@ -89,6 +84,16 @@ StepSignals<Scalar> lying_state() {
     s.f_WS[static_cast<std::size_t>(j)] = Vec3<Scalar>(0, 0, Scalar(70));
   }
   return s;
+}
+
+TYPED_TEST(PipelineTest, DefaultSignalsHaveZeroArrays) {
+  using S = TypeParam;
+  const StepSignals<S> s;
+  for (const auto& v : s.p_WFc) EXPECT_EQ(v, Vec3<S>::Zero());
+  for (const auto& v : s.p_WS) EXPECT_EQ(v, Vec3<S>::Zero());
+  for (const auto& v : s.f_WS) EXPECT_EQ(v, Vec3<S>::Zero());
+  for (const auto& v : s.v_WF) EXPECT_EQ(v, Vec3<S>::Zero());
+  for (bool a : s.corner_active) EXPECT_FALSE(a);
 }
 
 TYPED_TEST(PipelineTest, StandingStateByHand) {

@@ -13,6 +13,16 @@ namespace unirelo {
 inline constexpr int kMaxFootCorners = 8;   ///< 4 sole corners per foot, left foot first.
 inline constexpr int kMaxSupportSites = 16; ///< load-bearing candidates; sites 0 and 1 are the left and right foot.
 
+namespace detail {
+/// An array of zero vectors (Eigen's fixed-size vectors are not zeroed by their default constructor).
+template <typename Scalar, std::size_t N>
+[[nodiscard]] std::array<Vec3<Scalar>, N> zero_vec3_array() {
+  std::array<Vec3<Scalar>, N> a;
+  for (auto& v : a) v.setZero();
+  return a;
+}
+}  // namespace detail
+
 /// One environment's privileged signals after one control step (all in world frame W unless named
 /// otherwise; SI units). A simulator fills this; the library never writes to it.
 ///
@@ -35,12 +45,12 @@ struct StepSignals {
 
   // --- support -------------------------------------------------------------------------------
   int num_corners = 0;                            ///< foot-contact corners reported (≤ kMaxFootCorners).
-  std::array<Vec3<Scalar>, kMaxFootCorners> p_WFc{};   ///< corner positions.
+  std::array<Vec3<Scalar>, kMaxFootCorners> p_WFc = detail::zero_vec3_array<Scalar, kMaxFootCorners>();   ///< corner positions.
   std::array<bool, kMaxFootCorners> corner_active{};   ///< corner in contact (set 𝒞_t).
   int num_sites = 0;                              ///< support sites reported (≤ kMaxSupportSites).
-  std::array<Vec3<Scalar>, kMaxSupportSites> p_WS{};   ///< site positions (0: left foot, 1: right foot).
-  std::array<Vec3<Scalar>, kMaxSupportSites> f_WS{};   ///< world contact force on each site [N].
-  std::array<Vec3<Scalar>, 2> v_WF{};             ///< left / right foot linear velocity.
+  std::array<Vec3<Scalar>, kMaxSupportSites> p_WS = detail::zero_vec3_array<Scalar, kMaxSupportSites>();   ///< site positions (0: left foot, 1: right foot).
+  std::array<Vec3<Scalar>, kMaxSupportSites> f_WS = detail::zero_vec3_array<Scalar, kMaxSupportSites>();   ///< world contact force on each site [N].
+  std::array<Vec3<Scalar>, 2> v_WF = detail::zero_vec3_array<Scalar, 2>();             ///< left / right foot linear velocity.
   std::array<Scalar, 2> knee{};                   ///< left / right knee angle [rad].
 
   // --- command (heading frame, see docs/conventions.md) ---------------------------------------
