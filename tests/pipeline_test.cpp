@@ -136,6 +136,20 @@ TYPED_TEST(PipelineTest, StandingStateByHand) {
   EXPECT_EQ(b.potential, S(0));
 }
 
+TYPED_TEST(PipelineTest, RetainRiseBlendReachesThePipeline) {
+  using S = TypeParam;
+  PipelineParams<S> p;
+  p.task.blend = unirelo::TaskBlend::kRetainRise;
+  PotentialTracker<S> tracker(2);
+  RewardBreakdown<S> b;
+  unirelo::evaluate(standing_state<S>(), tracker, 0, p, b);  // α = 1: R_rise + R_cmd
+  EXPECT_EQ(b.alpha, S(1));
+  EXPECT_NEAR(b.task, S(4.5 * 0.75 / 0.78 + 1.0 + 1.65), tol<S>());
+  unirelo::evaluate(lying_state<S>(), tracker, 1, p, b);  // α = 0: R_rise alone, as Eq. (11)
+  EXPECT_EQ(b.alpha, S(0));
+  EXPECT_NEAR(b.task, S(4.5 * 0.12 / 0.78 + 0.5), tol<S>());
+}
+
 TYPED_TEST(PipelineTest, LyingStateByHand) {
   using S = TypeParam;
   const PipelineParams<S> p;

@@ -186,5 +186,32 @@ TYPED_TEST(TaskTest, TaskBlend) {
   EXPECT_THROW(p.validate(), std::invalid_argument);
 }
 
+TYPED_TEST(TaskTest, RetainRiseBlendByHandAndMonotone) {
+  using S = TypeParam;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  // By hand: R_rise + α R_cmd, α clipped, NaN α → 0; kPaper is the 3-argument Eq. (11).
+  EXPECT_EQ(task_reward(S(0), S(3), S(1), TaskBlend::kRetainRise), S(3));
+  EXPECT_EQ(task_reward(S(1), S(3), S(1), TaskBlend::kRetainRise), S(4));
+  EXPECT_NEAR(task_reward(S(0.25), S(4), S(2), TaskBlend::kRetainRise), S(4.5), this->tol());
+  EXPECT_EQ(task_reward(S(-2), S(3), S(1), TaskBlend::kRetainRise), S(3));
+  EXPECT_EQ(task_reward(S(7), S(3), S(1), TaskBlend::kRetainRise), S(4));
+  EXPECT_EQ(task_reward(nan, S(3), S(1), TaskBlend::kRetainRise), S(3));
+  EXPECT_EQ(task_reward(S(0.25), S(4), S(2), TaskBlend::kPaper), task_reward(S(0.25), S(4), S(2)));
+  // The reason for the option: a standing robot (R_rise = 5.5, Table I maximum) tracking perfectly
+  // (R_cmd = 1.65) earns less under Eq. (11) once viable than just before.
+  const S rise = S(5.5), cmd = S(1.65);
+  EXPECT_LT(task_reward(S(1), rise, cmd, TaskBlend::kPaper), task_reward(S(0.5), rise, cmd, TaskBlend::kPaper));
+  // Property: kRetainRise is non-decreasing in α for any non-negative R_rise, R_cmd.
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  auto u01 = [&x] {
+    x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+    return S(static_cast<double>(x >> 11) * 0x1.0p-53);
+  };
+  for (int k = 0; k < 2000; ++k) {
+    const S r = S(6) * u01(), c = S(2) * u01(), a = u01(), b = a + (S(1) - a) * u01();
+    EXPECT_LE(task_reward(a, r, c, TaskBlend::kRetainRise), task_reward(b, r, c, TaskBlend::kRetainRise) + this->tol());
+  }
+}
+
 }  // namespace
 }  // namespace unirelo

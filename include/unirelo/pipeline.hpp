@@ -244,7 +244,7 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
   // Task (Eq. 11).
   out.rise = rise_reward(s.h, s.o, p.task);
   out.cmd = command_reward(s.v_WR, s.w_WR, frame.n, s.R_WB, s.command, p.task);
-  out.task = task_reward(out.alpha, out.rise, out.cmd);
+  out.task = task_reward(out.alpha, out.rise, out.cmd, p.task.blend);
 
   // Gates (Eq. 2).
   const Vec3<Scalar> g = gate_weights(out.alpha, p.gate_mode);

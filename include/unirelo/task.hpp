@@ -9,6 +9,18 @@
 
 namespace unirelo {
 
+/// How Eq. (11) hands the task reward over from rising to command tracking.
+enum class TaskBlend {
+  /// R_task = (1 − α) R_rise + α R_cmd, Eq. (11) as written.
+  kPaper,
+  /// R_task = R_rise + α R_cmd: the rise reward stays on once recovered and tracking is blended in.
+  /// With Table I's weights R_rise reaches 5.5 when standing but R_cmd at most 1.65, so under
+  /// kPaper becoming viable (α → 1) *lowers* the task reward of a tall robot by up to 3.85 per step
+  /// and a learner is pushed to stay just short of viability; kRetainRise is non-decreasing in α
+  /// for any R_rise, R_cmd ≥ 0 (docs/equations.md).
+  kRetainRise,
+};
+
 /// Weights (Table I) and the shaping choices the paper leaves open (docs/parameters.md).
 template <typename Scalar>
 struct TaskParams {
@@ -19,6 +31,7 @@ struct TaskParams {
   Scalar h_target = Scalar(0.78);  ///< standing terrain-relative pelvis height [m] (r_h saturates here).
   Scalar sigma_lin = Scalar(0.25); ///< σ_v of exp(-|e_v|²/σ_v) [m²/s²].
   Scalar sigma_yaw = Scalar(0.25); ///< σ_ω of exp(-e_ω²/σ_ω) [rad²/s²].
+  TaskBlend blend = TaskBlend::kPaper;  ///< Eq. (11) hand-over (see TaskBlend).
 
   /// @throws std::invalid_argument unless h_target, sigma_lin, sigma_yaw > 0 and weights ≥ 0.
   void validate() const {
@@ -178,6 +191,17 @@ template <typename Scalar>
   if (!(a > Scalar(0))) a = Scalar(0);
   if (a > Scalar(1)) a = Scalar(1);
   return (Scalar(1) - a) * rise + a * cmd;
+}
+
+/// Task reward with a chosen hand-over: kPaper is Eq. (11) (the overload above), kRetainRise is
+/// R_rise + α R_cmd. α clipped to [0, 1], NaN α → 0 in both.
+template <typename Scalar>
+[[nodiscard]] inline Scalar task_reward(Scalar alpha, Scalar rise, Scalar cmd, TaskBlend blend) noexcept {
+  if (blend == TaskBlend::kPaper) return task_reward(alpha, rise, cmd);
+  Scalar a = alpha;
+  if (!(a > Scalar(0))) a = Scalar(0);
+  if (a > Scalar(1)) a = Scalar(1);
+  return rise + a * cmd;
 }
 
 }  // namespace unirelo
