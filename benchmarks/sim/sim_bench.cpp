@@ -61,8 +61,9 @@ void sim_bench_reset(g1sim::VecEnv& env, Terrain xi, bool lying) {
   env.reset_all(spec);
 }
 
-void sim_bench_run(benchmark::State& state, Terrain xi, bool lying, int envs, int threads) {
-  g1sim::VecEnv env(sim_bench_config(envs, threads));
+void sim_bench_run(benchmark::State& state, Terrain xi, bool lying, int envs, int threads,
+                   const g1sim::SimConfig* custom = nullptr) {
+  g1sim::VecEnv env(custom ? *custom : sim_bench_config(envs, threads));
   sim_bench_reset(env, xi, lying);
   std::vector<float> a(static_cast<std::size_t>(kNumJoints * envs));
   // Warm up 0.5 s so the lying robot has settled into contact.
@@ -105,6 +106,16 @@ void BM_sim_lying_threads(benchmark::State& state) {
   sim_bench_run(state, Terrain::kFlat, true, 8, static_cast<int>(state.range(0)));
 }
 
+// Solver settings, lying on flat: arg0 = iterations, arg1 = joint-limit warm starting (0/1).
+// {10, 0} is Bullet's default (our setting until the solver review), {5, 1} the current default.
+void BM_sim_lying_solver(benchmark::State& state) {
+  g1sim::SimConfig c = sim_bench_config(1, 1);
+  c.solver_iterations = static_cast<int>(state.range(0));
+  c.articulated_warmstart = state.range(1) != 0;
+  sim_bench_run(state, Terrain::kFlat, true, 1, 1, &c);
+}
+
+BENCHMARK(BM_sim_lying_solver)->Args({10, 0})->Args({5, 1})->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_lying)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_standing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_lying_threads)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(3.0)->UseRealTime();

@@ -224,6 +224,9 @@ void VecEnv::Impl::build_env(Env& e, int index) {
                                                        e.collision_config.get());
   e.world->setGravity(btVector3(0, 0, -9.81));
   e.world->getSolverInfo().m_numIterations = cfg.solver_iterations;
+  // Warm-start the joint-limit rows from the previous step's impulses as Bullet already does for
+  // contacts: with it 5 iterations hold the limits as well as 10 did without (docs/simulation.md).
+  if (cfg.articulated_warmstart) e.world->getSolverInfo().m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
   // Without split impulse the reported velocities are the ones that move the bodies (with split
   // impulse a body pressed into the ground can report a steady non-zero velocity while not moving).
   e.world->getSolverInfo().m_splitImpulse = cfg.split_impulse;
@@ -255,7 +258,8 @@ void VecEnv::Impl::build_env(Env& e, int index) {
 
   e.colliders.resize(B.size());
   for (std::size_t bi = 0; bi < B.size(); ++bi) {
-    auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(B[bi].shapes.size()));
+    // No dynamic AABB tree: with at most a few children per link a linear pass is cheaper.
+    auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(B[bi].shapes.size()));
     const Eigen::Isometry3d X_FL = frames[bi].X_LF.inverse();
     for (const auto& s : B[bi].shapes) {
       std::unique_ptr<btCollisionShape> child;

@@ -132,7 +132,10 @@ struct SimConfig {
   double armature_floor = 1.0;
   DomainRandomization dr;
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
-  int solver_iterations = 10;   ///< Bullet sequential-impulse iterations.
+  int solver_iterations = 5;    ///< Bullet sequential-impulse iterations (see articulated_warmstart).
+  /// Warm-start joint-limit rows (SOLVER_USE_ARTICULATED_WARMSTARTING). With it 5 iterations keep
+  /// every limit within the tested slack; without it 10 are needed.
+  bool articulated_warmstart = true;
   bool split_impulse = false;   ///< Bullet split-impulse penetration recovery (off: Baumgarte/ERP).
   /// A joint's limit constraint is in the solver only while the joint is within
   /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
