@@ -55,6 +55,7 @@ def main():
         "returns.png": [("mean_return",), "mean episode return (last 100 training episodes)"],
         "step_reward.png": [("mean_step_reward",), "mean per-step reward"],
         "alpha.png": [("mean_alpha",), "mean recovery progress alpha"],
+        "standing.png": [("standing_upright_s",), "standing starts: seconds upright before the first fall (last 100)"],
         "gates.png": [("gate_frame", "gate_seq", "gate_gait"), "mean gate weights"],
         "discriminators.png": [tuple(f"d_{b}_{s}" for b in ("frame", "seq", "gait") for s in ("ref", "pol")),
                                "discriminator mean score (reference vs policy)"],

@@ -63,7 +63,9 @@ void progress(int it, int total, double sps, double ret, double alpha, double el
 nlohmann::json eval_json(const EvalSummary& e) {
   return {{"episodes", e.episodes},          {"mean_return", e.mean_return},
           {"mean_step_reward", e.mean_step_reward}, {"mean_alpha", e.mean_alpha},
-          {"success_rate", e.success_rate},  {"mean_return_without_style", e.mean_return_without_style}};
+          {"success_rate", e.success_rate},  {"mean_return_without_style", e.mean_return_without_style},
+          {"standing_episodes", e.standing_episodes},
+          {"standing_upright_s", std::isfinite(e.standing_upright_s) ? nlohmann::json(e.standing_upright_s) : nlohmann::json()}};
 }
 
 }  // namespace
@@ -184,6 +186,9 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
           summary["untrained"]["mean_return_without_style"].get<double>();
       summary["alpha_improvement"] =
           summary["trained"]["mean_alpha"].get<double>() - summary["untrained"]["mean_alpha"].get<double>();
+      if (summary["trained"]["standing_upright_s"].is_number() && summary["untrained"]["standing_upright_s"].is_number())
+        summary["standing_upright_improvement_s"] = summary["trained"]["standing_upright_s"].get<double>() -
+                                                    summary["untrained"]["standing_upright_s"].get<double>();
     }
     std::ofstream(summary_path) << summary.dump(2) << "\n";
     const auto us = summary.value("untrained_stochastic", nlohmann::json::object());

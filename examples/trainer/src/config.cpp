@@ -184,6 +184,7 @@ const Registry& registry() {
     reg_double(r, "ppo.max_grad_norm", [](TrainConfig& c) -> auto& { return c.ppo.max_grad_norm; }, 1e-6, big);
     reg_string(r, "ppo.schedule", [](TrainConfig& c) -> auto& { return c.ppo.schedule; }, {"fixed", "adaptive"});
     reg_double(r, "ppo.desired_kl", [](TrainConfig& c) -> auto& { return c.ppo.desired_kl; }, 1e-6, 10);
+    reg_double(r, "ppo.reward_scale", [](TrainConfig& c) -> auto& { return c.ppo.reward_scale; }, 1e-6, 1e6);
     reg_int_list(r, "amp.disc_hidden", [](TrainConfig& c) -> auto& { return c.amp.disc_hidden; }, 1, 8192, false);
     reg_double(r, "amp.disc_lr", [](TrainConfig& c) -> auto& { return c.amp.disc_lr; }, 1e-8, 1);
     reg_double(r, "amp.weight_decay", [](TrainConfig& c) -> auto& { return c.amp.weight_decay; }, 0, 1);
@@ -197,6 +198,8 @@ const Registry& registry() {
     reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);
     reg_double(r, "command.zero_fraction", [](TrainConfig& c) -> auto& { return c.command.zero_fraction; }, 0, 1);
     reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "fake"});
+    reg_string(r, "reward.task_blend", [](TrainConfig& c) -> auto& { return c.reward.task_blend; },
+               {"paper", "retain_rise"});
     reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);
     reg_double(r, "env.standing_fraction", [](TrainConfig& c) -> auto& { return c.env.standing_fraction; }, 0, 1);
     reg_double(r, "env.episode_seconds", [](TrainConfig& c) -> auto& { return c.env.episode_seconds; }, 0.02, 3600);
@@ -217,6 +220,7 @@ const Registry& registry() {
                                 return s + "]";
                               }};
     reg_bool(r, "env.domain_randomization", [](TrainConfig& c) -> auto& { return c.env.domain_randomization; });
+    reg_bool(r, "env.standing_fall_reset", [](TrainConfig& c) -> auto& { return c.env.standing_fall_reset; });
     reg_string(r, "env.templates_path", [](TrainConfig& c) -> auto& { return c.env.templates_path; });
     reg_string(r, "env.clips_path", [](TrainConfig& c) -> auto& { return c.env.clips_path; });
     reg_int(r, "env.sim_threads", [](TrainConfig& c) -> auto& { return c.env.sim_threads; }, 0, 1024);

@@ -36,6 +36,7 @@ class LibraryReward final : public RewardStage {
                        ? unirelo::GateMode::kHard
                        : (cfg.variant == Variant::kSingleScale ? unirelo::GateMode::kSingle : unirelo::GateMode::kContinuous);
     p_.use_tcg = cfg.variant != Variant::kNoTcg;
+    p_.task.blend = cfg.reward.task_blend == "retain_rise" ? unirelo::TaskBlend::kRetainRise : unirelo::TaskBlend::kPaper;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
     unirelo::validate(p_);

@@ -56,6 +56,12 @@ struct ActorCriticImpl : torch::nn::Module {
       : actor(register_module("actor", Mlp(obs, p.actor_hidden, act))),
         critic(register_module("critic", Mlp(obs, p.critic_hidden, 1))) {
     log_std = register_parameter("log_std", torch::full({act}, std::log(p.init_std)));
+    // Small output layer: the untrained mean action is ~0 (the PD default pose) instead of a
+    // random obs-dependent offset (the usual PPO detail, e.g. 0.01-gain policy heads).
+    torch::NoGradGuard ng;
+    auto& head = actor->layers.back();
+    head->weight.mul_(0.01);
+    head->bias.zero_();
   }
   Mlp actor, critic;
   torch::Tensor log_std;
@@ -115,6 +121,9 @@ unirelo::Terrain terrain_of(const std::string& s) {
 }
 
 constexpr int kMaxHorizon = 10;
+// "Fallen" for EnvConfig::standing_fall_reset: the sim's own fallen flag (g1sim EnvSignals::fallen).
+constexpr double kStandingFallHeight = 0.35;   // terrain-relative pelvis height [m]
+constexpr double kStandingFallUpright = 0.5;   // o = n · z_B
 
 }  // namespace
 
@@ -162,6 +171,7 @@ struct Trainer::Impl {
   long nonfinite = 0;
   std::vector<double> recent_returns, recent_lengths;  // completed episodes (last 100)
   std::vector<double> recent_success;
+  std::vector<double> recent_upright;  // standing-start episodes (last 100): seconds before the first fall
   Timing timing;
   std::vector<std::string> columns;
 
@@ -239,7 +249,7 @@ struct Trainer::Impl {
 
   void build_columns() {
     columns = {"iteration", "env_steps", "wall_s", "steps_per_s", "mean_return", "mean_episode_length",
-               "mean_step_reward", "mean_alpha"};
+               "mean_step_reward", "mean_alpha", "standing_upright_s"};
     for (const auto& t : terms) columns.push_back("r_" + t);
     for (const char* b : {"frame", "seq", "gait"}) {
       columns.push_back(std::string("d_") + b + "_ref");
@@ -411,7 +421,7 @@ struct Trainer::Impl {
         }
         // policy window (10 frames) into the replay buffer with its α
         replay.push(history->window(e, kMaxHorizon).data(), static_cast<float>(alpha));
-        b_rew[off + ue] = static_cast<float>(r);
+        b_rew[off + ue] = static_cast<float>(r * cfg.ppo.reward_scale);
         ep_return[ue] += r;
         ep_len[ue] += 1;
         const auto& s = env->signals(e);
@@ -422,7 +432,10 @@ struct Trainer::Impl {
         ep_ho[ue].push_back(s.h);
         ep_ho[ue].push_back(s.o);
         const bool blew = env->blew_up(e);
-        const bool timeout = ep_len[ue] >= max_episode_steps;
+        // A fallen standing start ends as a truncation (see EnvConfig::standing_fall_reset).
+        const bool fell = cfg.env.standing_fall_reset && ep_cell[ue].template_index < 0 &&
+                          (s.h < kStandingFallHeight || s.o < kStandingFallUpright);
+        const bool timeout = ep_len[ue] >= max_episode_steps || fell;
         b_done[off + ue] = (blew || bad || timeout) ? 1 : 0;
         if (timeout && !blew && !bad) timed_out.push_back(e);
       }
@@ -453,6 +466,7 @@ struct Trainer::Impl {
           const bool success = tracker[ue].stood();
           if (ep_cell[ue].template_index >= 0) sampler->update(ep_cell[ue], success, ep_return[ue]);
           push_recent(ep_return[ue], ep_len[ue], success);
+          if (ep_cell[ue].template_index < 0) push_upright(ep_ho[ue]);
           ++finished;
           finished_success += success ? 1 : 0;
         }
@@ -495,6 +509,7 @@ struct Trainer::Impl {
     row.push_back(mean_of(recent_lengths));
     row.push_back(reward_sum * inv);
     row.push_back(alpha_sum * inv);
+    row.push_back(mean_of(recent_upright));
     for (double s : term_sum) row.push_back(s * inv);
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 4; ++k) row.push_back(dstats[static_cast<std::size_t>(4 * i + k)]);
@@ -533,6 +548,15 @@ struct Trainer::Impl {
     push(recent_returns, ret);
     push(recent_lengths, len);
     push(recent_success, success ? 1 : 0);
+  }
+
+  /// Seconds a standing start stayed up: steps before h < 0.35 m or o < 0.5 (the fall rule of
+  /// EnvConfig::standing_fall_reset), from the episode's (h, o) trace.
+  void push_upright(const std::vector<double>& ho) {
+    std::size_t k = 0;
+    while (k + 1 < ho.size() && ho[k] >= kStandingFallHeight && ho[k + 1] >= kStandingFallUpright) k += 2;
+    recent_upright.push_back(static_cast<double>(k / 2) * env->control_dt());
+    if (recent_upright.size() > 100) recent_upright.erase(recent_upright.begin());
   }
 
   // ---------------------------------------------------------------------------------------------
@@ -597,6 +621,7 @@ struct Trainer::Impl {
     w.vec(hist);
     const auto st = rng.state();
     for (auto x : st) w.pod(x);
+    w.vec(recent_upright);
     return w.take();
   }
 
@@ -619,6 +644,7 @@ struct Trainer::Impl {
     auto hist = r.vec<float>();
     Rng::State st;
     for (auto& x : st) x = r.pod<std::uint64_t>();
+    recent_upright = r.vec<double>();
     if (!r.done()) r.fail("trailing bytes");
     if (er.size() != static_cast<std::size_t>(N) || el.size() != er.size() || cells.size() != 2 * er.size() ||
         hist.size() != static_cast<std::size_t>(N) * kMaxHorizon * D)
@@ -756,12 +782,13 @@ struct Trainer::Impl {
     EvalSummary out;
     Rng erng(seed);
     Rng nrng(seed ^ 0x6E6F697365ull);  // action noise (stochastic mode), independent of the resets
-    double ret_sum = 0, step_sum = 0, alpha_sum = 0, success = 0, style_sum = 0;
+    double ret_sum = 0, step_sum = 0, alpha_sum = 0, success = 0, style_sum = 0, upright_sum = 0;
     int style_index = -1;
     for (std::size_t k = 0; k < terms.size(); ++k)
       if (terms[k] == "style") style_index = static_cast<int>(k);
     std::int64_t nsteps = 0;
     ac->eval();
+    std::vector<int> fall_step(static_cast<std::size_t>(N)), standing(static_cast<std::size_t>(N));
     for (int round = 0; round < episodes_per_env; ++round) {
       for (int e = 0; e < N; ++e) {
         ResetRequest r;
@@ -775,6 +802,8 @@ struct Trainer::Impl {
                        rng_uniform(erng, cfg.command.wz[0], cfg.command.wz[1])};
         r.seed = erng.next();
         start_episode(e, r);
+        standing[static_cast<std::size_t>(e)] = r.template_index < 0 ? 1 : 0;
+        fall_step[static_cast<std::size_t>(e)] = -1;
       }
       std::vector<double> ret(static_cast<std::size_t>(N), 0.0);
       for (int t = 0; t < max_episode_steps; ++t) {
@@ -817,12 +846,18 @@ struct Trainer::Impl {
           ts.h = env->signals(e).h;
           ts.o = env->signals(e).o;
           tracker[ue].step(ts);
+          if (fall_step[ue] < 0 && (ts.h < kStandingFallHeight || ts.o < kStandingFallUpright)) fall_step[ue] = t;
         }
       }
       for (int e = 0; e < N; ++e) {
         ret_sum += ret[static_cast<std::size_t>(e)];
         success += tracker[static_cast<std::size_t>(e)].stood() ? 1 : 0;
         ++out.episodes;
+        if (standing[static_cast<std::size_t>(e)]) {
+          const int f = fall_step[static_cast<std::size_t>(e)];
+          upright_sum += (f < 0 ? max_episode_steps : f) * env->control_dt();
+          ++out.standing_episodes;
+        }
       }
     }
     if (out.episodes > 0) {
@@ -830,6 +865,7 @@ struct Trainer::Impl {
       out.mean_return_without_style = (ret_sum - style_sum) / out.episodes;
       out.success_rate = success / out.episodes;
     }
+    out.standing_upright_s = out.standing_episodes > 0 ? upright_sum / out.standing_episodes : std::nan("");
     if (nsteps > 0) {
       out.mean_step_reward = step_sum / static_cast<double>(nsteps);
       out.mean_alpha = alpha_sum / static_cast<double>(nsteps);

@@ -3,6 +3,8 @@
 // a learning signal (trained policy beats the untrained one on the fake task).
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -124,6 +126,33 @@ TEST(TrainerCheckpoint, MismatchAndDamageNameTheProblem) {
   EXPECT_NO_THROW(ok->load_checkpoint(dir + "/ck.bin"));
 }
 
+TEST(TrainerCurriculum, StandingFallResetCutsOnlyFallenStandingStarts) {
+  // Fake env: a standing start (template -1) begins at h ≈ 0.26 m < 0.35 m, i.e. already fallen,
+  // so with standing_fall_reset every such episode is cut after its first step; template starts
+  // (standing_fraction 0) and runs without the option keep the full 10-step episodes.
+  auto run = [](double standing_fraction, bool reset) {
+    TrainConfig c = tiny();
+    c.env.standing_fraction = standing_fraction;
+    c.env.standing_fall_reset = reset;
+    auto t = make_trainer(c);
+    std::vector<double> row;
+    for (int i = 0; i < 3; ++i) row = t->run_iteration();
+    const auto& cols = t->log_columns();
+    std::map<std::string, double> m;
+    for (std::size_t i = 0; i < cols.size(); ++i) m[cols[i]] = row[i];
+    return m;
+  };
+  const auto cut = run(1.0, true);
+  EXPECT_EQ(cut.at("mean_episode_length"), 1.0);
+  EXPECT_EQ(cut.at("standing_upright_s"), 0.0);  // fallen at the first post-step state
+  const auto uncut = run(1.0, false);
+  EXPECT_EQ(uncut.at("mean_episode_length"), 10.0);
+  EXPECT_EQ(uncut.at("standing_upright_s"), 0.0);
+  const auto templates = run(0.0, true);
+  EXPECT_EQ(templates.at("mean_episode_length"), 10.0);
+  EXPECT_TRUE(std::isnan(templates.at("standing_upright_s")));
+}
+
 TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
   for (Variant v : {Variant::kFull, Variant::kNoTcg, Variant::kNoTpp, Variant::kSingleScale, Variant::kHardGated}) {
     auto t = make_trainer(tiny(v));
@@ -133,7 +162,8 @@ TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
     ASSERT_EQ(row.size(), cols.size());
     for (std::size_t i = 0; i < cols.size(); ++i) {
       const bool unused_slot = v == Variant::kSingleScale && (cols[i].rfind("d_seq", 0) == 0 || cols[i].rfind("d_gait", 0) == 0);
-      if (cols[i] == "tpp_success_rate" || unused_slot) continue;
+      // NaN by design: no finished episode yet / no standing starts (standing_fraction 0).
+      if (cols[i] == "tpp_success_rate" || cols[i] == "standing_upright_s" || unused_slot) continue;
       EXPECT_TRUE(std::isfinite(row[i])) << variant_name(v) << " " << cols[i];
     }
     auto col = [&](const std::string& n) {

@@ -32,6 +32,10 @@ struct PpoConfig {
   double max_grad_norm = 1.0;
   std::string schedule = "fixed";  ///< "fixed" or "adaptive" (KL-targeted lr).
   double desired_kl = 0.01;        ///< target of the adaptive schedule.
+  /// PPO learns on reward × reward_scale (logged returns stay unscaled). 0.02 = the control period,
+  /// legged_gym's convention: per-step rewards of O(1) then give values of O(1) instead of O(100),
+  /// which the critic fits (unscaled, the value loss ran at 10²–10³ and dominated the update).
+  double reward_scale = 0.02;
 };
 
 struct AmpConfig {
@@ -64,6 +68,11 @@ struct EnvConfig {
   /// Probability that an episode starts from the standing default pose instead of a fallen template
   /// (a curriculum aid; such episodes do not update the TPP sampler). 0 = the paper's setting.
   double standing_fraction = 0.0;
+  /// Curriculum aid for standing starts: once such an episode has fallen (terrain-relative height
+  /// h < 0.35 m or uprightness o < 0.5) it ends as a truncation (value-bootstrapped like a time-out)
+  /// and a new start is drawn, so balance data is not crowded out by lying steps. Fallen-template
+  /// episodes are never cut. false = the paper's setting.
+  bool standing_fall_reset = false;
 };
 
 struct TppConfig {
@@ -80,8 +89,15 @@ struct RunConfig {
   bool progress = true;         ///< progress bar on stderr.
 };
 
+struct RewardConfig {
+  /// Eq. (11) hand-over: "paper" = (1 − α)R_rise + αR_cmd; "retain_rise" = R_rise + αR_cmd
+  /// (unirelo::TaskBlend; docs/parameters.md gives the measured reason).
+  std::string task_blend = "paper";
+};
+
 struct TrainConfig {
   Variant variant = Variant::kFull;
+  RewardConfig reward;
   PolicyConfig policy;
   PpoConfig ppo;
   AmpConfig amp;
