@@ -1,7 +1,8 @@
 # The README's main job: a short CPU training on flat ground with the shipped clips and templates,
-# small networks and few envs, sized to finish in ~6-8 minutes on 2 cores (scripts/main_job.sh).
-# It demonstrates measured learning (untrained vs trained return and alpha in results/summary.json),
-# not a converged recovery policy.
+# small networks and few envs; ~4-7 minutes of training on 2 cores (scripts/main_job.sh).
+# It demonstrates measured learning (untrained vs trained return, alpha and seconds upright from
+# standing starts in results/summary.json), not a converged recovery policy: three quarters of the
+# episodes start standing and a fallen standing start is cut (curriculum aids, docs/trainer.md).
 variant: full
 env:
   backend: g1
@@ -10,7 +11,10 @@ env:
   terrains: [flat]
   domain_randomization: false
   sim_threads: 2
-  standing_fraction: 0.5   # half the episodes start standing (balance curriculum; see docs/trainer.md)
+  standing_fraction: 0.75  # three quarters of the episodes start standing (balance curriculum; docs/trainer.md)
+  standing_fall_reset: true  # a fallen standing start ends as a bootstrapped truncation
+reward:
+  task_blend: retain_rise  # R_rise + alpha R_cmd instead of Eq. (11)'s (1-alpha) R_rise + alpha R_cmd (docs/equations.md)
 policy:
   actor_hidden: [128, 64]
   critic_hidden: [128, 64]
@@ -40,7 +44,7 @@ command:
   zero_fraction: 0.5
 run:
   seed: 1
-  iterations: 200
+  iterations: 500
   steps_per_env: 32
   threads: 1          # torch intra-op threads: 1 is fastest for these small networks
   checkpoint_every: 50
