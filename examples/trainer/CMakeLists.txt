@@ -15,9 +15,9 @@ add_library(unirelo_rl STATIC
 target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(unirelo_rl PUBLIC cxx_std_17)
 target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
-                      PRIVATE ${TORCH_LIBRARIES} yaml-cpp unirelo_warnings_relaxed)
+                      PRIVATE ${TORCH_LIBRARIES} yaml-cpp ${CMAKE_DL_LIBS} unirelo_warnings_relaxed)
 target_include_directories(unirelo_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
-target_link_libraries(unirelo_rl INTERFACE ${TORCH_LIBRARIES} yaml-cpp)
+target_link_libraries(unirelo_rl INTERFACE ${TORCH_LIBRARIES} yaml-cpp ${CMAKE_DL_LIBS})
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
   target_sources(unirelo_rl PRIVATE src/library_reward.cpp)
   target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_PIPELINE=1)

@@ -3,14 +3,17 @@
 // bit-identical checkpoints. The only TU of the learner that includes torch.
 #include "trainer/trainer.hpp"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "trainer/checkpoint.hpp"
 #include "trainer/rl_core.hpp"
@@ -120,6 +123,16 @@ unirelo::Terrain terrain_of(const std::string& s) {
   return unirelo::Terrain::kFlat;
 }
 
+/// OpenBLAS (Debian's libtorch BLAS with libopenblas0-pthread) keeps its own thread pool, which
+/// torch::set_num_threads does not size. Its idle workers spin and took CPU from the simulator's
+/// TBB threads, and two concurrent GEMMs (PPO and discriminator updates run side by side) contended
+/// for it: 0.29 s instead of 0.07 s per update. Sized like torch's when the symbol is present; a
+/// no-op with the reference BLAS.
+void limit_blas_threads(int threads) {
+  using SetThreads = void (*)(int);
+  if (auto* f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(std::max(1, threads));
+}
+
 constexpr int kMaxHorizon = 10;
 // "Fallen" for EnvConfig::standing_fall_reset: the sim's own fallen flag (g1sim EnvSignals::fallen).
 constexpr double kStandingFallHeight = 0.35;   // terrain-relative pelvis height [m]
@@ -204,6 +217,7 @@ struct Trainer::Impl {
     lr = cfg.ppo.lr;
 
     torch::set_num_threads(cfg.run.threads);
+    limit_blas_threads(cfg.run.threads);
     torch::manual_seed(cfg.run.seed);
     ac = ActorCritic(O, A, cfg.policy);
     opt = std::make_unique<torch::optim::Adam>(ac->parameters(), torch::optim::AdamOptions(lr));
@@ -486,12 +500,36 @@ struct Trainer::Impl {
     }
     std::vector<float> adv, ret;
     compute_gae(b_rew, b_val, b_done, last_v, T, N, cfg.ppo.gamma, cfg.ppo.lam, adv, ret);
-    const auto ppo_stats = ppo_update(b_obs, b_act, b_logp, b_val, b_mu, adv, ret);
+    // The discriminator update (replay buffer → discriminators) and the PPO update (rollout →
+    // actor-critic) share no state, so they run concurrently on the two cores. The discriminator
+    // stream is seeded from the trainer's generator before PPO draws from it: results do not depend
+    // on thread timing.
+    const std::uint64_t disc_seed = rng.next();
+    std::array<double, 12> dstats{};
+    double t_disc = 0;
+    int disc_skipped = 0;
+    std::exception_ptr disc_error;
+    std::thread disc_thread([&] {
+      try {
+        torch::set_num_threads(std::max(1, cfg.run.threads));  // per-thread setting under OpenMP
+        const auto t_disc0 = Clock::now();
+        dstats = disc_update(disc_seed, disc_skipped);
+        t_disc = seconds_since(t_disc0);
+      } catch (...) {
+        disc_error = std::current_exception();
+      }
+    });
+    std::vector<double> ppo_stats;
+    try {
+      ppo_stats = ppo_update(b_obs, b_act, b_logp, b_val, b_mu, adv, ret);
+    } catch (...) {
+      disc_thread.join();
+      throw;
+    }
     const double t_ppo = seconds_since(t_ppo0);
-
-    const auto t_disc0 = Clock::now();
-    const auto dstats = disc_update();
-    const double t_disc = seconds_since(t_disc0);
+    disc_thread.join();
+    if (disc_error) std::rethrow_exception(disc_error);
+    for (int k = 0; k < disc_skipped; ++k) warn("non-finite discriminator loss: step skipped");
 
     ++iter;
     const double dt_iter = seconds_since(t_iter);
@@ -979,7 +1017,10 @@ struct Trainer::Impl {
   /// weighted by the library's gated_policy_weights (Eq. 5), plus the gradient penalty on the
   /// reference inputs. Objective values and dL/dΦ come from unirelo/amp.hpp; torch only back-
   /// propagates them. Returns per branch {mean Φ_ref, mean Φ_pol, loss, gp} (NaN for unused slots).
-  std::array<double, 12> disc_update() {
+  /// Runs on its own thread (see iterate): uses only its generator, the replay buffer, the
+  /// reference source and the discriminators; non-finite steps are counted, not warned.
+  std::array<double, 12> disc_update(std::uint64_t seed, int& skipped) {
+    Rng drng(seed);
     std::array<double, 12> out;
     out.fill(std::nan(""));
     if (replay.size() == 0 || cfg.amp.updates == 0) return out;
@@ -996,8 +1037,8 @@ struct Trainer::Impl {
       for (int u = 0; u < cfg.amp.updates; ++u) {
         ref.resize(static_cast<std::size_t>(B) * H * D);
         pol.resize(static_cast<std::size_t>(B) * H * D);
-        refs->sample(H, B, rng.next(), ref.data());
-        replay.sample_indices(rng, B, idx);
+        refs->sample(H, B, drng.next(), ref.data());
+        replay.sample_indices(drng, B, idx);
         for (int k = 0; k < B; ++k) {
           const float* src = replay.window(idx[static_cast<std::size_t>(k)]) + static_cast<std::size_t>(kMaxHorizon - H) * D;
           std::copy(src, src + static_cast<std::ptrdiff_t>(H) * D, pol.begin() + static_cast<std::ptrdiff_t>(k) * H * D);
@@ -1021,7 +1062,7 @@ struct Trainer::Impl {
         std::vector<float> d_gp(static_cast<std::size_t>(B) * H * D);
         const float gp = unirelo::gradient_penalty(gi.data_ptr<float>(), B, H * D, static_cast<float>(w_gp), d_gp.data());
         if (!std::isfinite(l.total) || !std::isfinite(gp)) {
-          warn("non-finite discriminator loss (branch " + std::to_string(i) + "): step skipped");
+          ++skipped;
           continue;
         }
         // Surrogate whose gradient is the library's: Σ (∂L/∂Φ) Φ + Σ (∂L_gp/∂∇Φ) ∇Φ.
