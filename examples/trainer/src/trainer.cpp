@@ -134,9 +134,13 @@ void limit_blas_threads(int threads) {
 }
 
 constexpr int kMaxHorizon = 10;
-// "Fallen" for EnvConfig::standing_fall_reset: the sim's own fallen flag (g1sim EnvSignals::fallen).
-constexpr double kStandingFallHeight = 0.35;   // terrain-relative pelvis height [m]
-constexpr double kStandingFallUpright = 0.5;   // o = n · z_B
+/// The fall rule of the library's trial metrics (UprightCondition h_fall / o_fall, the same
+/// defaults the TrialTracker and the evaluator use): used by EnvConfig::standing_fall_reset and
+/// the seconds-upright measure. NaN counts as a fall, as in TrialTracker.
+bool fallen(double h, double o) {
+  static const unirelo::UprightCondition<double> kUpright{};
+  return !(h >= kUpright.h_fall && o >= kUpright.o_fall);
+}
 
 }  // namespace
 
@@ -448,7 +452,7 @@ struct Trainer::Impl {
         const bool blew = env->blew_up(e);
         // A fallen standing start ends as a truncation (see EnvConfig::standing_fall_reset).
         const bool fell = cfg.env.standing_fall_reset && ep_cell[ue].template_index < 0 &&
-                          (s.h < kStandingFallHeight || s.o < kStandingFallUpright);
+                          fallen(s.h, s.o);
         const bool timeout = ep_len[ue] >= max_episode_steps || fell;
         b_done[off + ue] = (blew || bad || timeout) ? 1 : 0;
         if (timeout && !blew && !bad) timed_out.push_back(e);
@@ -588,11 +592,11 @@ struct Trainer::Impl {
     push(recent_success, success ? 1 : 0);
   }
 
-  /// Seconds a standing start stayed up: steps before h < 0.35 m or o < 0.5 (the fall rule of
+  /// Seconds a standing start stayed up: steps before the first fallen(h, o) (the fall rule of
   /// EnvConfig::standing_fall_reset), from the episode's (h, o) trace.
   void push_upright(const std::vector<double>& ho) {
     std::size_t k = 0;
-    while (k + 1 < ho.size() && ho[k] >= kStandingFallHeight && ho[k + 1] >= kStandingFallUpright) k += 2;
+    while (k + 1 < ho.size() && !fallen(ho[k], ho[k + 1])) k += 2;
     recent_upright.push_back(static_cast<double>(k / 2) * env->control_dt());
     if (recent_upright.size() > 100) recent_upright.erase(recent_upright.begin());
   }
@@ -884,7 +888,7 @@ struct Trainer::Impl {
           ts.h = env->signals(e).h;
           ts.o = env->signals(e).o;
           tracker[ue].step(ts);
-          if (fall_step[ue] < 0 && (ts.h < kStandingFallHeight || ts.o < kStandingFallUpright)) fall_step[ue] = t;
+          if (fall_step[ue] < 0 && fallen(ts.h, ts.o)) fall_step[ue] = t;
         }
       }
       for (int e = 0; e < N; ++e) {

@@ -127,7 +127,7 @@ TEST(TrainerCheckpoint, MismatchAndDamageNameTheProblem) {
 }
 
 TEST(TrainerCurriculum, StandingFallResetCutsOnlyFallenStandingStarts) {
-  // Fake env: a standing start (template -1) begins at h ≈ 0.26 m < 0.35 m, i.e. already fallen,
+  // Fake env: a standing start (template -1) begins at h ≈ 0.26 m < 0.40 m (h_fall), i.e. already fallen,
   // so with standing_fall_reset every such episode is cut after its first step; template starts
   // (standing_fraction 0) and runs without the option keep the full 10-step episodes.
   auto run = [](double standing_fraction, bool reset) {

@@ -68,10 +68,11 @@ struct EnvConfig {
   /// Probability that an episode starts from the standing default pose instead of a fallen template
   /// (a curriculum aid; such episodes do not update the TPP sampler). 0 = the paper's setting.
   double standing_fraction = 0.0;
-  /// Curriculum aid for standing starts: once such an episode has fallen (terrain-relative height
-  /// h < 0.35 m or uprightness o < 0.5) it ends as a truncation (value-bootstrapped like a time-out)
-  /// and a new start is drawn, so balance data is not crowded out by lying steps. Fallen-template
-  /// episodes are never cut. false = the paper's setting.
+  /// Curriculum aid for standing starts: once such an episode has fallen (the library's
+  /// UprightCondition fall rule: terrain-relative height h < 0.40 m or uprightness o < 0.5) it ends
+  /// as a truncation (value-bootstrapped like a time-out) and a new start is drawn, so balance data
+  /// is not crowded out by lying steps. Fallen-template episodes are never cut. false = the paper's
+  /// setting.
   bool standing_fall_reset = false;
 };
 

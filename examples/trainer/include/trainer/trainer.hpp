@@ -21,8 +21,8 @@ struct EvalSummary {
   double mean_alpha = 0;        ///< mean recovery progress α over all steps.
   double success_rate = 0;      ///< fraction of episodes reaching the stable-upright condition.
   int standing_episodes = 0;    ///< episodes that started standing (EnvConfig::standing_fraction).
-  /// Mean seconds those stayed up before the first fall (h < 0.35 m or o < 0.5); the full
-  /// episode if never; NaN when there were none.
+  /// Mean seconds those stayed up before the first fall (UprightCondition fall rule: h < 0.40 m
+  /// or o < 0.5); the full episode if never; NaN when there were none.
   double standing_upright_s = 0;
 };
 
