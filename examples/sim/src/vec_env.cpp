@@ -21,6 +21,7 @@
 #include <stdexcept>
 
 #include "g1sim/g1sim.hpp"
+#include "contact_solver.hpp"
 #include "model.hpp"
 
 #ifndef BT_USE_DOUBLE_PRECISION
@@ -115,6 +116,7 @@ struct Env {
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btBroadphaseInterface> broadphase;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  detail::FactoredContactSolver* factored = nullptr;  // == solver when SimConfig::factored_contacts
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
@@ -219,7 +221,14 @@ void VecEnv::Impl::build_env(Env& e, int index) {
   e.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
   e.dispatcher = std::make_unique<btCollisionDispatcher>(e.collision_config.get());
   e.broadphase = std::make_unique<btDbvtBroadphase>();
-  e.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  if (cfg.factored_contacts) {
+    auto solver = std::make_unique<detail::FactoredContactSolver>();
+    solver->set_check(cfg.check_contact_rows);
+    e.factored = solver.get();
+    e.solver = std::move(solver);
+  } else {
+    e.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  }
   e.world = std::make_unique<btMultiBodyDynamicsWorld>(e.dispatcher.get(), e.broadphase.get(), e.solver.get(),
                                                        e.collision_config.get());
   e.world->setGravity(btVector3(0, 0, -9.81));
@@ -982,6 +991,17 @@ const EnvSignals& VecEnv::signals(int env) const {
 const float* VecEnv::observations() const noexcept { return impl_->obs.data(); }
 const TemplateSet& VecEnv::templates() const noexcept { return impl_->templates; }
 int VecEnv::blowups() const noexcept { return impl_->blowups; }
+
+VecEnv::ContactRowStats VecEnv::contact_row_stats() const {
+  ContactRowStats s;
+  for (const auto& e : impl_->envs) {
+    if (e->factored == nullptr) continue;
+    s.factored_rows += e->factored->fast_rows();
+    s.bullet_manifolds += e->factored->fallback_manifolds();
+    s.max_response_error = std::max(s.max_response_error, e->factored->max_check_error());
+  }
+  return s;
+}
 bool VecEnv::blew_up(int env) const { return signals(env).blew_up; }
 
 double VecEnv::terrain_height(int env, double x, double y) const {

@@ -137,6 +137,13 @@ struct SimConfig {
   /// every limit within the tested slack; without it 10 are needed.
   bool articulated_warmstart = true;
   bool split_impulse = false;   ///< Bullet split-impulse penetration recovery (off: Baumgarte/ERP).
+  /// Build robot–terrain contact rows from one Cholesky factorization of the joint-space mass matrix
+  /// per physics step instead of Bullet's articulated-body pass per row (same rows; ~25 % faster
+  /// lying; docs/simulation.md). false = Bullet's own setup.
+  bool factored_contacts = true;
+  /// Test aid: also compute every factored row's response with Bullet's pass and record the largest
+  /// difference (VecEnv::contact_row_stats). Costs what factored_contacts saves.
+  bool check_contact_rows = false;
   /// A joint's limit constraint is in the solver only while the joint is within
   /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
   double limit_margin = 0.1;
@@ -304,6 +311,14 @@ class VecEnv {
   [[nodiscard]] double physics_seconds() const noexcept;
   [[nodiscard]] double signals_seconds() const noexcept;
   void set_timing(bool on);  ///< timing is off by default (it costs two clock reads per env step).
+
+  /// Contact-row bookkeeping summed over envs (SimConfig::factored_contacts / check_contact_rows).
+  struct ContactRowStats {
+    long long factored_rows = 0;       ///< rows whose response came from the factored mass matrix
+    long long bullet_manifolds = 0;    ///< manifolds left to Bullet's setup (unsupported pairs)
+    double max_response_error = 0;     ///< check mode: max |Δ_factored − Δ_bullet|∞ / |Δ_bullet|∞
+  };
+  [[nodiscard]] ContactRowStats contact_row_stats() const;
 
   /// Test hook: overwrite env's joint velocity j (e.g. with NaN) to provoke a blow-up.
   void debug_poke_joint_velocity(int env, int joint, double value);

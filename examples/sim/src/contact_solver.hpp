@@ -1,0 +1,79 @@
+// contact_solver.hpp — Bullet's multibody constraint solver with a cheaper contact-row setup.
+//
+// Bullet 3.24 builds every multibody contact row (one normal and two cone-friction rows per contact
+// point) by running an articulated-body pass over the whole tree to get the row's response
+// M⁻¹Jᵀ (btMultiBody::calcAccelerationDeltasMultiDof). For the G1 that is ~17,000 instructions a
+// row and ~40 % of a lying physics step. This solver builds the joint-space mass matrix once per
+// solve with the composite-rigid-body algorithm, factors it (Cholesky), and gets each row's response
+// from two sparse triangular solves (Featherstone's LᵀDL factorization on the tree's pattern, which
+// has no fill-in; RBDA §6.5). The row Jacobian itself comes from the same joint motion subspaces. Everything else — which rows exist, their Jacobians, right-hand sides,
+// limits, warm starting, the iterations and the write-back — follows Bullet's own rules for the
+// settings we use, so the constraint problem handed to Bullet's iterations is the same one.
+//
+// Handled here: manifolds between one link of a floating-base multibody with revolute joints and a
+// static, non-rigid-body object (the terrain), without rolling or spinning friction. Anything else
+// (another multibody, rigid bodies, kinematic links) goes through Bullet's own setup unchanged.
+#pragma once
+
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/Core>
+
+#include <vector>
+
+class btMultiBody;
+
+namespace g1sim::detail {
+
+class FactoredContactSolver final : public btMultiBodyConstraintSolver {
+ public:
+  /// With `check` on, every row's response is also computed by Bullet's articulated-body pass and
+  /// the largest difference is recorded (tests); it costs what the fast path saves.
+  void set_check(bool check) { check_ = check; }
+  /// max over checked rows of the relative ∞-norm differences of Jacobian and response from Bullet's.
+  [[nodiscard]] double max_check_error() const { return max_check_error_; }
+  /// Rows built by the factored path / handed to Bullet's setup, since construction.
+  [[nodiscard]] long long fast_rows() const { return fast_rows_; }
+  [[nodiscard]] long long fallback_manifolds() const { return fallback_manifolds_; }
+
+ protected:
+  void convertContacts(btPersistentManifold** manifolds, int num_manifolds, const btContactSolverInfo& info) override;
+
+ private:
+  // Builds and factors M for mb at its current configuration; false if mb is not supported.
+  bool factor(btMultiBody* mb);
+  bool supported(const btPersistentManifold* m, btMultiBody*& mb) const;
+  void convert_manifold(btPersistentManifold* manifold, btMultiBody* mb, const btContactSolverInfo& info);
+  void setup_row(btMultiBodySolverConstraint& row, btMultiBody* mb, bool robot_is_a, const btVector3& dir,
+                 btManifoldPoint& cp, const btContactSolverInfo& info, bool friction);
+
+  // x ← M⁻¹x with the factors. x must be zero outside the dofs of `chain` (a dof and all its
+  // ancestors, deepest first), as a contact row's Jacobian is.
+  void solve(double* x, const int* chain, int chain_len) const;
+
+  btMultiBody* factored_ = nullptr;  // multibody whose M is factored for this solve
+  int nd_ = 0;
+  // Row k of H_ holds, for k's ancestor dofs j < k, M(k, j) before and L(k, j) after factor();
+  // H_(k, k) holds D(k). M = LᵀDL with L unit lower triangular on the tree's sparsity pattern.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H_;
+  std::vector<int> parent_dof_;  // λ(k): parent dof of dof k (-1: none); base dofs form a chain
+  std::vector<Eigen::Matrix<double, 6, 6>> Ic_;  // composite spatial inertias about the base COM
+  std::vector<Eigen::Matrix<double, 6, 1>> S_;   // joint motion subspaces about the base COM
+  std::vector<int> body_dof_;                    // dof of body b's joint (base: 5, the chain's end)
+  Eigen::Vector3d origin_;                       // O, the base COM, at factor() time
+  std::vector<double> x_;
+  // The factors packed by row for the solves: dof k's ancestors anc_[off_[k] .. off_[k+1]) (nearest
+  // first) and L(k, ·) for them in l_.
+  std::vector<int> off_, anc_;
+  std::vector<double> l_, dinv_;
+  std::vector<int> chain_;
+  std::vector<btPersistentManifold*> others_;
+  std::vector<btScalar> check_buf_;
+  bool check_ = false;
+  double max_check_error_ = 0;
+  long long fast_rows_ = 0;
+  long long fallback_manifolds_ = 0;
+};
+
+}  // namespace g1sim::detail
