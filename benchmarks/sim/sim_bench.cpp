@@ -2,6 +2,7 @@
 // standing on every terrain, 1 → 2 thread scaling, and the cost of signal extraction.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -115,6 +116,49 @@ void BM_sim_lying_solver(benchmark::State& state) {
   sim_bench_run(state, Terrain::kFlat, true, 1, 1, &c);
 }
 
+// Contact-row setup, lying on flat: arg0 = 0 Bullet's articulated-body pass per row, 1 the factored
+// mass matrix (SimConfig::factored_contacts, the default).
+void BM_sim_lying_contacts(benchmark::State& state) {
+  g1sim::SimConfig c = sim_bench_config(1, 1);
+  c.factored_contacts = state.range(0) != 0;
+  sim_bench_run(state, Terrain::kFlat, true, 1, 1, &c);
+}
+
+// 1 → 2 thread scaling measured so that drift of the machine's speed cancels: two vectors of 8 lying
+// envs (1 and 2 worker threads) are stepped in alternation, 25 control steps each, inside one
+// benchmark; counter `scaling` = (env steps/s with 2 threads) / (env steps/s with 1 thread).
+void BM_sim_lying_scaling(benchmark::State& state) {
+  g1sim::VecEnv one(sim_bench_config(8, 1)), two(sim_bench_config(8, 2));
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints * 8));
+  for (g1sim::VecEnv* env : {&one, &two}) {
+    sim_bench_reset(*env, Terrain::kFlat, true);
+    for (int k = 0; k < 25; ++k) {
+      sim_bench_hold(*env, a);
+      env->step(a.data());
+    }
+  }
+  using clock = std::chrono::steady_clock;
+  double t1 = 0, t2 = 0;
+  long steps = 0;
+  for (auto _ : state) {
+    for (g1sim::VecEnv* env : {&one, &two}) {
+      const auto t0 = clock::now();
+      for (int k = 0; k < 25; ++k) {
+        sim_bench_hold(*env, a);
+        env->step(a.data());
+      }
+      (env == &one ? t1 : t2) += std::chrono::duration<double>(clock::now() - t0).count();
+    }
+    steps += 25;
+  }
+  state.SetItemsProcessed(2 * steps * 8);
+  state.counters["scaling"] = t1 / std::max(1e-12, t2);
+  state.counters["steps_per_s_1thread"] = steps * 8 / std::max(1e-12, t1);
+  state.counters["steps_per_s_2threads"] = steps * 8 / std::max(1e-12, t2);
+}
+
+BENCHMARK(BM_sim_lying_contacts)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_lying_scaling)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
 BENCHMARK(BM_sim_lying_solver)->Args({10, 0})->Args({5, 1})->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_lying)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_standing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);

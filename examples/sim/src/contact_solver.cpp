@@ -39,18 +39,51 @@ Mat3 skew(const Vec3& c) {
 // momentum): [[I_c − m[c]×², m[c]×], [−m[c]×, m·1]] with c its COM relative to O. A revolute joint
 // with unit axis a through point p moves its subtree with (ω, v_O) = q̇·(a, p × a). With every
 // quantity in the same frame the composite inertia of a subtree is a plain sum.
-bool FactoredContactSolver::factor(btMultiBody* mb) {
-  if (mb->hasFixedBase() || mb->isBaseStaticOrKinematic() || mb->getBaseCollider() == nullptr) return false;
+bool FactoredContactSolver::structure(btMultiBody* mb) {
+  if (mb == structure_of_ && mb->getNumLinks() + 1 == static_cast<int>(body_dof_.size())) return true;
+  structure_of_ = nullptr;
+  if (mb->hasFixedBase() || mb->getBaseCollider() == nullptr) return false;
   const int n = mb->getNumLinks();
   const int nd = mb->getNumDofs() + 6;
   for (int i = 0; i < n; ++i) {
     const btMultibodyLink& L = mb->getLink(i);
-    if (L.m_jointType != btMultibodyLink::eRevolute || L.m_collider == nullptr || L.m_collider->isKinematicObject() ||
-        L.m_parent >= i)
-      return false;
+    if (L.m_jointType != btMultibodyLink::eRevolute || L.m_collider == nullptr || L.m_parent >= i) return false;
   }
+  // The tree pattern: base dofs 0..5 are a chain, joint dof 6+i hangs off its parent link's dof
+  // (or the end of the base chain). Each dof's ancestor list is stored nearest first, so the
+  // ancestors of dof k beyond position t are exactly the ancestors of its t-th ancestor.
+  std::vector<int> parent(static_cast<std::size_t>(nd), -1);
+  body_dof_.assign(static_cast<std::size_t>(n + 1), 5);
+  for (int k = 1; k < 6; ++k) parent[static_cast<std::size_t>(k)] = k - 1;
+  for (int i = 0; i < n; ++i) {
+    const int k = 6 + mb->getLink(i).m_dofOffset;
+    body_dof_[static_cast<std::size_t>(i + 1)] = k;
+    parent[static_cast<std::size_t>(k)] = body_dof_[static_cast<std::size_t>(mb->getParent(i) + 1)];
+    if (parent[static_cast<std::size_t>(k)] >= k) return false;
+  }
+  off_.assign(static_cast<std::size_t>(nd + 1), 0);
+  anc_.clear();
+  for (int k = 0; k < nd; ++k) {
+    for (int j = parent[static_cast<std::size_t>(k)]; j >= 0; j = parent[static_cast<std::size_t>(j)]) anc_.push_back(j);
+    off_[static_cast<std::size_t>(k + 1)] = static_cast<int>(anc_.size());
+  }
+  nd_ = nd;
+  l_.resize(anc_.size());
+  d_.resize(static_cast<std::size_t>(nd));
+  dinv_.resize(static_cast<std::size_t>(nd));
+  x_.resize(static_cast<std::size_t>(nd));
+  chain_.reserve(static_cast<std::size_t>(nd));
   Ic_.resize(static_cast<std::size_t>(n + 1));
   S_.resize(static_cast<std::size_t>(n + 1));
+  structure_of_ = mb;
+  return true;
+}
+
+bool FactoredContactSolver::factor(btMultiBody* mb) {
+  if (mb->isBaseStaticOrKinematic() || !structure(mb)) return false;
+  const int n = mb->getNumLinks();
+  for (int i = 0; i < n; ++i)
+    if (mb->getLink(i).m_collider->isKinematicObject()) return false;
   const Vec3 O = ev(mb->getBasePos());
   for (int b = 0; b <= n; ++b) {
     const btTransform& X = b == 0 ? mb->getBaseCollider()->getWorldTransform() : mb->getLink(b - 1).m_collider->getWorldTransform();
@@ -60,7 +93,8 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
     const Vec3 Id = ev(b == 0 ? mb->getBaseInertia() : mb->getLinkInertia(b - 1));
     const Mat3 C = skew(c);
     auto& I = Ic_[static_cast<std::size_t>(b)];
-    I.topLeftCorner<3, 3>() = R * Id.asDiagonal() * R.transpose() - m * C * C;
+    I.topLeftCorner<3, 3>().noalias() = R * Id.asDiagonal() * R.transpose();
+    I.topLeftCorner<3, 3>().noalias() -= m * C * C;
     I.topRightCorner<3, 3>() = m * C;
     I.bottomLeftCorner<3, 3>() = -m * C;
     I.bottomRightCorner<3, 3>() = m * Mat3::Identity();
@@ -73,55 +107,41 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
   }
   for (int b = n; b >= 1; --b) Ic_[static_cast<std::size_t>(mb->getParent(b - 1) + 1)] += Ic_[static_cast<std::size_t>(b)];
 
-  // Lower triangle of M on the tree pattern: base dofs 0..5 are a chain, joint dof 6+i hangs off
-  // its parent link's dof (or the end of the base chain).
-  nd_ = nd;
-  H_.resize(nd, nd);
-  parent_dof_.assign(static_cast<std::size_t>(nd), -1);
-  body_dof_.assign(static_cast<std::size_t>(n + 1), 5);
-  for (int k = 1; k < 6; ++k) parent_dof_[static_cast<std::size_t>(k)] = k - 1;
-  for (int i = 0; i < n; ++i) {
-    const int k = 6 + mb->getLink(i).m_dofOffset;
-    const int p = mb->getParent(i);
-    body_dof_[static_cast<std::size_t>(i + 1)] = k;
-    parent_dof_[static_cast<std::size_t>(k)] = body_dof_[static_cast<std::size_t>(p + 1)];
-    if (parent_dof_[static_cast<std::size_t>(k)] >= k) return false;
+  // M on the pattern, row k's entries in the order of its ancestor list (nearest first).
+  const int* off = off_.data();
+  double* l = l_.data();
+  for (int k = 0; k < 6; ++k) {
+    d_[static_cast<std::size_t>(k)] = Ic_[0](k, k);
+    for (int t = 0; t < k; ++t) l[off[k] + t] = Ic_[0](k, k - 1 - t);
   }
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c <= r; ++c) H_(r, c) = Ic_[0](r, c);
   for (int i = 0; i < n; ++i) {
     const auto b = static_cast<std::size_t>(i + 1);
     const int k = body_dof_[b];
     const Eigen::Matrix<double, 6, 1> F = Ic_[b] * S_[b];  // generalized force of the subtree's motion
-    H_(k, k) = S_[b].dot(F);
-    for (int r = 0; r < 6; ++r) H_(k, r) = F[r];
-    for (int q = mb->getParent(i); q >= 0; q = mb->getParent(q))
-      H_(k, body_dof_[static_cast<std::size_t>(q + 1)]) = S_[static_cast<std::size_t>(q + 1)].dot(F);
+    d_[static_cast<std::size_t>(k)] = S_[b].dot(F);
+    int t = off[k];
+    for (int q = mb->getParent(i); q >= 0; q = mb->getParent(q)) l[t++] = S_[static_cast<std::size_t>(q + 1)].dot(F);
+    for (int r = 5; r >= 0; --r) l[t++] = F[r];
   }
-  // In-place LᵀDL (Featherstone, RBDA Table 6.3): eliminate from the leaves towards the root.
-  for (int k = nd - 1; k >= 0; --k) {
-    if (!(H_(k, k) > 0)) return false;  // not positive definite (or NaN): leave it to Bullet
-    for (int i = parent_dof_[static_cast<std::size_t>(k)]; i >= 0; i = parent_dof_[static_cast<std::size_t>(i)]) {
-      const double a = H_(k, i) / H_(k, k);
-      for (int j = i; j >= 0; j = parent_dof_[static_cast<std::size_t>(j)]) H_(i, j) -= a * H_(k, j);
-      H_(k, i) = a;
+  // In-place LᵀDL (Featherstone, RBDA §6.5), leaves first: eliminating dof k updates each ancestor
+  // i (its t-th) on the diagonal and in i's own row, whose ancestors are k's beyond position t.
+  const int* anc = anc_.data();
+  for (int k = nd_ - 1; k >= 0; --k) {
+    const double dk = d_[static_cast<std::size_t>(k)];
+    if (!(dk > 0)) return false;  // not positive definite (or NaN): leave it to Bullet
+    double* lk = l + off[k];
+    const int len = off[k + 1] - off[k];
+    for (int t = 0; t < len; ++t) {
+      const int i = anc[off[k] + t];
+      const double a = lk[t] / dk;
+      d_[static_cast<std::size_t>(i)] -= a * lk[t];
+      double* li = l + off[i];
+      for (int s = 0; s < len - t - 1; ++s) li[s] -= a * lk[t + 1 + s];
+      lk[t] = a;
     }
   }
-  off_.assign(static_cast<std::size_t>(nd + 1), 0);
-  anc_.clear();
-  l_.clear();
-  dinv_.resize(static_cast<std::size_t>(nd));
-  for (int k = 0; k < nd; ++k) {
-    for (int j = parent_dof_[static_cast<std::size_t>(k)]; j >= 0; j = parent_dof_[static_cast<std::size_t>(j)]) {
-      anc_.push_back(j);
-      l_.push_back(H_(k, j));
-    }
-    off_[static_cast<std::size_t>(k + 1)] = static_cast<int>(anc_.size());
-    dinv_[static_cast<std::size_t>(k)] = 1.0 / H_(k, k);
-  }
+  for (int k = 0; k < nd_; ++k) dinv_[static_cast<std::size_t>(k)] = 1.0 / d_[static_cast<std::size_t>(k)];
   origin_ = O;
-  x_.resize(static_cast<std::size_t>(nd));
-  chain_.reserve(static_cast<std::size_t>(nd));
   factored_ = mb;
   return true;
 }

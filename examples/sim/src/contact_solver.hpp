@@ -43,6 +43,8 @@ class FactoredContactSolver final : public btMultiBodyConstraintSolver {
  private:
   // Builds and factors M for mb at its current configuration; false if mb is not supported.
   bool factor(btMultiBody* mb);
+  // The dof tree of mb (computed once per multibody); false if mb is not supported.
+  bool structure(btMultiBody* mb);
   bool supported(const btPersistentManifold* m, btMultiBody*& mb) const;
   void convert_manifold(btPersistentManifold* manifold, btMultiBody* mb, const btContactSolverInfo& info);
   void setup_row(btMultiBodySolverConstraint& row, btMultiBody* mb, bool robot_is_a, const btVector3& dir,
@@ -53,20 +55,18 @@ class FactoredContactSolver final : public btMultiBodyConstraintSolver {
   void solve(double* x, const int* chain, int chain_len) const;
 
   btMultiBody* factored_ = nullptr;  // multibody whose M is factored for this solve
+  btMultiBody* structure_of_ = nullptr;  // multibody the dof tree below was built for
   int nd_ = 0;
-  // Row k of H_ holds, for k's ancestor dofs j < k, M(k, j) before and L(k, j) after factor();
-  // H_(k, k) holds D(k). M = LᵀDL with L unit lower triangular on the tree's sparsity pattern.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H_;
-  std::vector<int> parent_dof_;  // λ(k): parent dof of dof k (-1: none); base dofs form a chain
   std::vector<Eigen::Matrix<double, 6, 6>> Ic_;  // composite spatial inertias about the base COM
   std::vector<Eigen::Matrix<double, 6, 1>> S_;   // joint motion subspaces about the base COM
   std::vector<int> body_dof_;                    // dof of body b's joint (base: 5, the chain's end)
   Eigen::Vector3d origin_;                       // O, the base COM, at factor() time
   std::vector<double> x_;
-  // The factors packed by row for the solves: dof k's ancestors anc_[off_[k] .. off_[k+1]) (nearest
-  // first) and L(k, ·) for them in l_.
+  // M = LᵀDL with L unit lower triangular on the tree's pattern (no fill-in), packed by row: dof k's
+  // ancestors are anc_[off_[k] .. off_[k+1]) nearest first and L(k, ·) for them is in l_ (M(k, ·)
+  // before the factorization). d_ holds D (the diagonal of M before).
   std::vector<int> off_, anc_;
-  std::vector<double> l_, dinv_;
+  std::vector<double> l_, d_, dinv_;
   std::vector<int> chain_;
   std::vector<btPersistentManifold*> others_;
   std::vector<btScalar> check_buf_;
