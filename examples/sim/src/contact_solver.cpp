@@ -71,7 +71,7 @@ bool FactoredContactSolver::structure(btMultiBody* mb) {
   l_.resize(anc_.size());
   d_.resize(static_cast<std::size_t>(nd));
   dinv_.resize(static_cast<std::size_t>(nd));
-  x_.resize(static_cast<std::size_t>(nd));
+  x_.resize(static_cast<std::size_t>(3 * nd));
   chain_.reserve(static_cast<std::size_t>(nd));
   Ic_.resize(static_cast<std::size_t>(n + 1));
   S_.resize(static_cast<std::size_t>(n + 1));
@@ -146,22 +146,58 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
   return true;
 }
 
+template <int R>
 void FactoredContactSolver::solve(double* x, const int* chain, int chain_len) const {
   const int* off = off_.data();
   const int* anc = anc_.data();
   const double* l = l_.data();
-  // Lᵀz = x. Only the chain's entries are non-zero and stay so: a dof off the chain has no
-  // descendant on it. Deepest first, each pushes its value to its ancestors.
+  // x holds R right-hand sides interleaved (x[R·i + r]). Lᵀz = x first: only the chain's entries
+  // are non-zero and stay so (a dof off the chain has no descendant on it); deepest first, each
+  // pushes its value to its ancestors.
   for (int c = 0; c < chain_len; ++c) {
     const int i = chain[c];
-    const double xi = x[i];
-    for (int k = off[i]; k < off[i + 1]; ++k) x[anc[k]] -= l[k] * xi;
+    for (int k = off[i]; k < off[i + 1]; ++k)
+      for (int r = 0; r < R; ++r) x[R * anc[k] + r] -= l[k] * x[R * i + r];
   }
-  for (int c = 0; c < chain_len; ++c) x[chain[c]] *= dinv_[static_cast<std::size_t>(chain[c])];  // D y = z
+  for (int c = 0; c < chain_len; ++c)  // D y = z
+    for (int r = 0; r < R; ++r) x[R * chain[c] + r] *= dinv_[static_cast<std::size_t>(chain[c])];
   for (int i = 0; i < nd_; ++i) {  // L x = y, root first: every dof responds
-    double v = x[i];
-    for (int k = off[i]; k < off[i + 1]; ++k) v -= l[k] * x[anc[k]];
-    x[i] = v;
+    double v[R];
+    for (int r = 0; r < R; ++r) v[r] = x[R * i + r];
+    for (int k = off[i]; k < off[i + 1]; ++k)
+      for (int r = 0; r < R; ++r) v[r] -= l[k] * x[R * anc[k] + r];
+    for (int r = 0; r < R; ++r) x[R * i + r] = v[r];
+  }
+}
+
+void FactoredContactSolver::respond(btMultiBody* mb, int link, const btVector3& p, const btVector3* dirs, int count, int jx) {
+  // J = Sᵀw with w = [(p − O) × d; d] the unit wrench of a row about O: the base part is w, a joint
+  // on the path from the link to the root contributes S·w, any other joint 0.
+  const int nd = nd_;
+  const Vec3 r = ev(p) - origin_;
+  chain_.clear();
+  for (int q = link; q >= 0; q = mb->getParent(q)) chain_.push_back(q);
+  const int path = static_cast<int>(chain_.size());
+  for (int k = 5; k >= 0; --k) chain_.push_back(k);  // the base dofs, deepest (5) first
+  x_.assign(static_cast<std::size_t>(3 * nd), 0.0);
+  for (int c = 0; c < count; ++c) {
+    Eigen::Matrix<double, 6, 1> w;
+    w << r.cross(ev(dirs[c])), ev(dirs[c]);
+    for (int k = 0; k < 6; ++k) x_[static_cast<std::size_t>(3 * k + c)] = w[k];
+    for (int t = 0; t < path; ++t) {
+      const auto b = static_cast<std::size_t>(chain_[static_cast<std::size_t>(t)] + 1);
+      x_[static_cast<std::size_t>(3 * body_dof_[b] + c)] = S_[b].dot(w);
+    }
+  }
+  for (int t = 0; t < path; ++t) chain_[static_cast<std::size_t>(t)] = body_dof_[static_cast<std::size_t>(chain_[static_cast<std::size_t>(t)] + 1)];
+  for (int c = 0; c < count; ++c) {
+    btScalar* jac = &m_data.m_jacobians[jx + c * nd];
+    for (int i = 0; i < nd; ++i) jac[i] = x_[static_cast<std::size_t>(3 * i + c)];
+  }
+  solve<3>(x_.data(), chain_.data(), static_cast<int>(chain_.size()));
+  for (int c = 0; c < count; ++c) {
+    btScalar* delta = &m_data.m_deltaVelocitiesUnitImpulse[jx + c * nd];
+    for (int i = 0; i < nd; ++i) delta[i] = x_[static_cast<std::size_t>(3 * i + c)];
   }
 }
 
@@ -227,12 +263,12 @@ void FactoredContactSolver::convert_manifold(btPersistentManifold* manifold, btM
     row.m_originalContactPoint = &cp;
     row.m_frictionIndex = friction_index;
   };
-  auto add_friction = [&](btManifoldPoint& cp, btVector3& dir, int normal_index) {
-    btSequentialImpulseConstraintSolver::applyAnisotropicFriction(col0, dir, btCollisionObject::CF_ANISOTROPIC_FRICTION);
-    btSequentialImpulseConstraintSolver::applyAnisotropicFriction(col1, dir, btCollisionObject::CF_ANISOTROPIC_FRICTION);
+  const int nd = mb->getNumDofs() + 6;
+  const int rows = two_dirs ? 3 : 2;
+  auto add_friction = [&](btManifoldPoint& cp, const btVector3& dir, int normal_index, int jx) {
     btMultiBodySolverConstraint& f = m_multiBodyFrictionContactConstraints.expandNonInitializing();
     init(f, cp, normal_index);
-    setup_row(f, mb, robot_is_a, dir, cp, info, true);
+    setup_row(f, mb, robot_is_a, dir, cp, info, true, jx);
   };
 
   for (int j = 0; j < manifold->getNumContacts(); ++j) {
@@ -242,20 +278,28 @@ void FactoredContactSolver::convert_manifold(btPersistentManifold* manifold, btM
       cp.m_prevRHS = 0;
       continue;
     }
-    const int normal_index = m_multiBodyNormalContactConstraints.size();
-    btMultiBodySolverConstraint& row = m_multiBodyNormalContactConstraints.expandNonInitializing();
-    init(row, cp, 0);
-    setup_row(row, mb, robot_is_a, cp.m_normalWorldOnB, cp, info, false);
-    row.m_frictionIndex = m_multiBodyFrictionContactConstraints.size();
-
-    // Friction directions: a fixed basis of the tangent plane (Bullet 3.24's multibody rule).
+    // Friction directions: a fixed basis of the tangent plane (Bullet 3.24's multibody rule; the
+    // anisotropic-friction adjustment is the identity for the objects accepted by supported()).
     btPlaneSpace1(cp.m_normalWorldOnB, cp.m_lateralFrictionDir1, cp.m_lateralFrictionDir2);
     cp.m_lateralFrictionDir1.normalize();
     cp.m_lateralFrictionDir2.normalize();
+    // The point's rows (normal, friction 1[, 2]) share the path to the root: one batched solve.
+    const int jx = m_data.m_jacobians.size();
+    m_data.m_jacobians.resize(jx + rows * nd);
+    m_data.m_deltaVelocitiesUnitImpulse.resize(jx + rows * nd);
+    const btScalar sign = robot_is_a ? 1 : -1;
+    const btVector3 dirs[3] = {sign * cp.m_normalWorldOnB, sign * cp.m_lateralFrictionDir1, sign * cp.m_lateralFrictionDir2};
+    respond(mb, link, robot_is_a ? cp.getPositionWorldOnA() : cp.getPositionWorldOnB(), dirs, rows, jx);
+
+    const int normal_index = m_multiBodyNormalContactConstraints.size();
+    btMultiBodySolverConstraint& row = m_multiBodyNormalContactConstraints.expandNonInitializing();
+    init(row, cp, 0);
+    setup_row(row, mb, robot_is_a, cp.m_normalWorldOnB, cp, info, false, jx);
+    row.m_frictionIndex = m_multiBodyFrictionContactConstraints.size();
     const bool cached = (info.m_solverMode & SOLVER_ENABLE_FRICTION_DIRECTION_CACHING) != 0 &&
                         (cp.m_contactPointFlags & BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED) != 0;
-    add_friction(cp, cp.m_lateralFrictionDir1, normal_index);
-    if (two_dirs) add_friction(cp, cp.m_lateralFrictionDir2, normal_index);
+    add_friction(cp, cp.m_lateralFrictionDir1, normal_index, jx + nd);
+    if (two_dirs) add_friction(cp, cp.m_lateralFrictionDir2, normal_index, jx + 2 * nd);
     if (!cached) {
       if (two_dirs && (info.m_solverMode & SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION) != 0)
         cp.m_contactPointFlags |= BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED;
@@ -268,7 +312,7 @@ void FactoredContactSolver::convert_manifold(btPersistentManifold* manifold, btM
 
 void FactoredContactSolver::setup_row(btMultiBodySolverConstraint& row, btMultiBody* mb, bool robot_is_a,
                                       const btVector3& dir, btManifoldPoint& cp, const btContactSolverInfo& info,
-                                      bool friction) {
+                                      bool friction, int jx) {
   const int nd = mb->getNumDofs() + 6;
   const int link = robot_is_a ? row.m_linkA : row.m_linkB;
   const btSolverBody& fixed = m_tmpSolverBodyPool[robot_is_a ? row.m_solverBodyIdB : row.m_solverBodyIdA];
@@ -299,32 +343,9 @@ void FactoredContactSolver::setup_row(btMultiBodySolverConstraint& row, btMultiB
     mb->setCompanionId(dv);
     m_data.m_deltaVelocities.resize(dv + nd);
   }
-  int& jx = robot_is_a ? row.m_jacAindex : row.m_jacBindex;
-  jx = m_data.m_jacobians.size();
-  m_data.m_jacobians.resize(jx + nd);
-  m_data.m_deltaVelocitiesUnitImpulse.resize(jx + nd);
-  btScalar* jac = &m_data.m_jacobians[jx];
+  (robot_is_a ? row.m_jacAindex : row.m_jacBindex) = jx;
+  const btScalar* jac = &m_data.m_jacobians[jx];
   btScalar* delta = &m_data.m_deltaVelocitiesUnitImpulse[jx];
-  {
-    // J = Sᵀw with w = [(p − O) × d; d] the unit wrench of the row about O: the base part is w,
-    // a joint on the path from the link to the root contributes S·w, any other joint 0.
-    const btVector3& p = robot_is_a ? pos_a : pos_b;
-    const btVector3 d = robot_is_a ? dir : -dir;
-    Eigen::Matrix<double, 6, 1> w;
-    w << (ev(p) - origin_).cross(ev(d)), ev(d);
-    std::fill(x_.begin(), x_.end(), 0.0);
-    for (int r = 0; r < 6; ++r) x_[static_cast<std::size_t>(r)] = w[r];
-    chain_.clear();
-    for (int q = link; q >= 0; q = mb->getParent(q)) {
-      const int k = body_dof_[static_cast<std::size_t>(q + 1)];
-      x_[static_cast<std::size_t>(k)] = S_[static_cast<std::size_t>(q + 1)].dot(w);
-      chain_.push_back(k);
-    }
-    for (int k = 5; k >= 0; --k) chain_.push_back(k);
-    for (int i = 0; i < nd; ++i) jac[i] = x_[static_cast<std::size_t>(i)];
-    solve(x_.data(), chain_.data(), static_cast<int>(chain_.size()));
-    for (int i = 0; i < nd; ++i) delta[i] = x_[static_cast<std::size_t>(i)];
-  }
   ++fast_rows_;
   if (check_) {
     // Bullet's own Jacobian and articulated-body response for the same row.

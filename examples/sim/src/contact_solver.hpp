@@ -48,11 +48,15 @@ class FactoredContactSolver final : public btMultiBodyConstraintSolver {
   bool supported(const btPersistentManifold* m, btMultiBody*& mb) const;
   void convert_manifold(btPersistentManifold* manifold, btMultiBody* mb, const btContactSolverInfo& info);
   void setup_row(btMultiBodySolverConstraint& row, btMultiBody* mb, bool robot_is_a, const btVector3& dir,
-                 btManifoldPoint& cp, const btContactSolverInfo& info, bool friction);
+                 btManifoldPoint& cp, const btContactSolverInfo& info, bool friction, int jx);
 
-  // x ← M⁻¹x with the factors. x must be zero outside the dofs of `chain` (a dof and all its
-  // ancestors, deepest first), as a contact row's Jacobian is.
+  // x ← M⁻¹x for R interleaved right-hand sides. x must be zero outside the dofs of `chain` (a dof
+  // and all its ancestors, deepest first), as a contact row's Jacobian is.
+  template <int R>
   void solve(double* x, const int* chain, int chain_len) const;
+  // Jacobians and responses of `count` (≤ 3) rows at point p of link along dirs (robot side's
+  // sign), written to m_data's slots jx, jx + nd, ….
+  void respond(btMultiBody* mb, int link, const btVector3& p, const btVector3* dirs, int count, int jx);
 
   btMultiBody* factored_ = nullptr;  // multibody whose M is factored for this solve
   btMultiBody* structure_of_ = nullptr;  // multibody the dof tree below was built for
