@@ -60,6 +60,11 @@ if(UNIRELO_TOP_LEVEL)
   add_library(unirelo_warnings_relaxed INTERFACE)
   target_compile_options(unirelo_warnings_relaxed INTERFACE -Wall -Wextra
                          $<$<BOOL:${UNIRELO_WERROR}>:-Werror>)
+  if(UNIRELO_SANITIZE)
+    target_compile_options(unirelo_warnings_relaxed INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                           -fno-sanitize-recover=all)
+    target_link_options(unirelo_warnings_relaxed INTERFACE -fsanitize=address,undefined)
+  endif()
 endif()
 
 if(UNIRELO_BUILD_TESTS)
