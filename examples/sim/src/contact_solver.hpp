@@ -4,21 +4,23 @@
 // point) by running an articulated-body pass over the whole tree to get the row's response
 // M⁻¹Jᵀ (btMultiBody::calcAccelerationDeltasMultiDof). For the G1 that is ~17,000 instructions a
 // row and ~40 % of a lying physics step. This solver builds the joint-space mass matrix once per
-// solve with the composite-rigid-body algorithm, factors it (Cholesky), and gets each row's response
-// from two sparse triangular solves (Featherstone's LᵀDL factorization on the tree's pattern, which
-// has no fill-in; RBDA §6.5). The row Jacobian itself comes from the same joint motion subspaces. Everything else — which rows exist, their Jacobians, right-hand sides,
-// limits, warm starting, the iterations and the write-back — follows Bullet's own rules for the
-// settings we use, so the constraint problem handed to Bullet's iterations is the same one.
+// solve with the composite-rigid-body algorithm and factors it as LᵀDL on the tree's sparsity
+// pattern (Featherstone, RBDA §6.5: no fill-in); a contact point's three responses then come from
+// one batched pair of sparse triangular solves, and its Jacobians from the same joint motion
+// subspaces. Everything else — which rows exist, right-hand sides, limits, warm starting, the
+// iterations and the write-back — follows Bullet's own rules for the settings in use, so Bullet's
+// iterations get the same constraint problem (docs/simulation.md, "Factored contact rows").
 //
 // Handled here: manifolds between one link of a floating-base multibody with revolute joints and a
-// static, non-rigid-body object (the terrain), without rolling or spinning friction. Anything else
-// (another multibody, rigid bodies, kinematic links) goes through Bullet's own setup unchanged.
+// static, non-rigid-body object (the terrain), without rolling, spinning or anisotropic friction.
+// Anything else (another multibody, rigid bodies, kinematic links) and the multibody constraints
+// (joint limits) go through Bullet's own setup unchanged.
 #pragma once
 
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 
-#include <Eigen/Geometry>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <vector>
 
