@@ -42,12 +42,12 @@ Mat3 skew(const Vec3& c) {
 bool FactoredContactSolver::structure(btMultiBody* mb) {
   if (mb == structure_of_ && mb->getNumLinks() + 1 == static_cast<int>(body_dof_.size())) return true;
   structure_of_ = nullptr;
-  if (mb->hasFixedBase() || mb->getBaseCollider() == nullptr) return false;
+  if (mb->hasFixedBase()) return false;
   const int n = mb->getNumLinks();
   const int nd = mb->getNumDofs() + 6;
   for (int i = 0; i < n; ++i) {
     const btMultibodyLink& L = mb->getLink(i);
-    if (L.m_jointType != btMultibodyLink::eRevolute || L.m_collider == nullptr || L.m_parent >= i) return false;
+    if (L.m_jointType != btMultibodyLink::eRevolute || L.m_parent >= i) return false;
   }
   // The tree pattern: base dofs 0..5 are a chain, joint dof 6+i hangs off its parent link's dof
   // (or the end of the base chain). Each dof's ancestor list is stored nearest first, so the
@@ -75,6 +75,8 @@ bool FactoredContactSolver::structure(btMultiBody* mb) {
   chain_.reserve(static_cast<std::size_t>(nd));
   Ic_.resize(static_cast<std::size_t>(n + 1));
   S_.resize(static_cast<std::size_t>(n + 1));
+  R_.resize(static_cast<std::size_t>(n + 1));
+  c_.resize(static_cast<std::size_t>(n + 1));
   structure_of_ = mb;
   return true;
 }
@@ -83,12 +85,22 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
   if (mb->isBaseStaticOrKinematic() || !structure(mb)) return false;
   const int n = mb->getNumLinks();
   for (int i = 0; i < n; ++i)
-    if (mb->getLink(i).m_collider->isKinematicObject()) return false;
+    if (mb->getLink(i).m_collider != nullptr && mb->getLink(i).m_collider->isKinematicObject()) return false;
+  // Link poses from the multibody's own state (the cached parent-to-link rotations and COM offsets
+  // its articulated-body pass uses), not from the colliders, whose transforms a caller may not have
+  // refreshed after setting a state.
   const Vec3 O = ev(mb->getBasePos());
+  R_[0] = em(btMatrix3x3(mb->getWorldToBaseRot().inverse()));
+  c_[0].setZero();
+  for (int i = 0; i < n; ++i) {
+    const auto b = static_cast<std::size_t>(i + 1);
+    const auto p = static_cast<std::size_t>(mb->getParent(i) + 1);
+    R_[b] = R_[p] * em(btMatrix3x3(mb->getParentToLocalRot(i).inverse()));
+    c_[b] = c_[p] + R_[b] * ev(mb->getRVector(i));
+  }
   for (int b = 0; b <= n; ++b) {
-    const btTransform& X = b == 0 ? mb->getBaseCollider()->getWorldTransform() : mb->getLink(b - 1).m_collider->getWorldTransform();
-    const Mat3 R = em(X.getBasis());
-    const Vec3 c = ev(X.getOrigin()) - O;
+    const Mat3& R = R_[static_cast<std::size_t>(b)];
+    const Vec3& c = c_[static_cast<std::size_t>(b)];
     const double m = b == 0 ? mb->getBaseMass() : mb->getLinkMass(b - 1);
     const Vec3 Id = ev(b == 0 ? mb->getBaseInertia() : mb->getLinkInertia(b - 1));
     const Mat3 C = skew(c);
@@ -101,8 +113,8 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
     if (b > 0) {
       const btMultibodyLink& L = mb->getLink(b - 1);
       const Vec3 a = R * ev(L.getAxisTop(0));
-      const Vec3 p = c - R * ev(L.m_dVector);  // a point on the joint axis (the pivot)
-      S_[static_cast<std::size_t>(b)] << a, p.cross(a);
+      const Vec3 pivot = c - R * ev(L.m_dVector);  // a point on the joint axis
+      S_[static_cast<std::size_t>(b)] << a, pivot.cross(a);
     }
   }
   for (int b = n; b >= 1; --b) Ic_[static_cast<std::size_t>(mb->getParent(b - 1) + 1)] += Ic_[static_cast<std::size_t>(b)];

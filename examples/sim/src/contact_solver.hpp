@@ -65,6 +65,8 @@ class FactoredContactSolver final : public btMultiBodyConstraintSolver {
   int nd_ = 0;
   std::vector<Eigen::Matrix<double, 6, 6>> Ic_;  // composite spatial inertias about the base COM
   std::vector<Eigen::Matrix<double, 6, 1>> S_;   // joint motion subspaces about the base COM
+  std::vector<Eigen::Matrix3d> R_;               // body rotations (body → world)
+  std::vector<Eigen::Vector3d> c_;               // body COMs relative to the base COM (world axes)
   std::vector<int> body_dof_;                    // dof of body b's joint (base: 5, the chain's end)
   Eigen::Vector3d origin_;                       // O, the base COM, at factor() time
   std::vector<double> x_;

@@ -118,3 +118,116 @@ TEST(FactoredContacts, SameTrajectoryAsBulletsSetup) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The solver outside the G1: a small floating multibody takes the factored path (and matches
+// Bullet's rows there too), while a rigid box and a fixed-base multibody fall back to Bullet's
+// setup and still rest where they should. The state is set without refreshing the colliders'
+// transforms (the solver must take poses from the multibody, not from its colliders).
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <btBulletDynamicsCommon.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <memory>
+
+#include "contact_solver.hpp"
+
+namespace {
+
+struct SmallWorld {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  g1sim::detail::FactoredContactSolver solver;
+  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btCollisionObject>> objects;
+  std::vector<std::unique_ptr<btMultiBody>> bodies;
+
+  SmallWorld() {
+    world.setGravity(btVector3(0, 0, -9.81));
+    world.getSolverInfo().m_splitImpulse = 0;
+    world.getSolverInfo().m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
+    shapes.push_back(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0));
+    auto ground = std::make_unique<btCollisionObject>();
+    ground->setCollisionShape(shapes.back().get());
+    ground->setFriction(0.8);
+    world.addCollisionObject(ground.get());
+    objects.push_back(std::move(ground));
+  }
+  ~SmallWorld() {
+    for (auto& b : bodies) world.removeMultiBody(b.get());
+    for (auto& o : objects) world.removeCollisionObject(o.get());
+  }
+  btCollisionShape* box(double hx, double hy, double hz) {
+    shapes.push_back(std::make_unique<btBoxShape>(btVector3(hx, hy, hz)));
+    return shapes.back().get();
+  }
+  // A base box with one revolute link (a second box), floating unless `fixed`.
+  btMultiBody* two_box_chain(const btVector3& at, bool fixed) {
+    btVector3 inertia;
+    btCollisionShape* s0 = box(0.2, 0.1, 0.05);
+    btCollisionShape* s1 = box(0.15, 0.05, 0.05);
+    s0->calculateLocalInertia(2.0, inertia);
+    auto mb = std::make_unique<btMultiBody>(1, 2.0, inertia, fixed, false);
+    mb->setBasePos(at);
+    btVector3 i1;
+    s1->calculateLocalInertia(1.0, i1);
+    mb->setupRevolute(0, 1.0, i1, -1, btQuaternion::getIdentity(), btVector3(0.3, 1, 0.2).normalized(),
+                      btVector3(0.2, 0, 0), btVector3(0.15, 0, 0), true);
+    mb->finalizeMultiDof();
+    mb->setCanSleep(false);
+    world.addMultiBody(mb.get());
+    btCollisionShape* sh[2] = {s0, s1};
+    for (int l = -1; l < 1; ++l) {
+      auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), l);
+      col->setCollisionShape(sh[l + 1]);
+      col->setActivationState(DISABLE_DEACTIVATION);
+      // Explicit filter: a new collider still carries CF_STATIC_OBJECT, so the defaults would file it
+      // as static, and static objects do not collide with each other.
+      world.addCollisionObject(col.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
+      if (l < 0) mb->setBaseCollider(col.get());
+      else mb->getLink(l).m_collider = col.get();
+      objects.push_back(std::move(col));
+    }
+    mb->setJointPos(0, 0.4);
+    bodies.push_back(std::move(mb));
+    return bodies.back().get();
+  }
+};
+
+TEST(FactoredContacts, SmallMultibodyFactoredOthersFallBack) {
+  SmallWorld w;
+  w.solver.set_check(true);
+  btMultiBody* floating = w.two_box_chain(btVector3(0, 0, 0.3), false);
+  btMultiBody* pinned = w.two_box_chain(btVector3(3, 0, 0.04), true);  // fixed base: not factored
+  // A rigid box resting on the ground: not a multibody pair, Bullet's path.
+  btVector3 inertia;
+  btCollisionShape* cube = w.box(0.1, 0.1, 0.1);
+  cube->calculateLocalInertia(1.0, inertia);
+  btTransform at;
+  at.setIdentity();
+  at.setOrigin(btVector3(-3, 0, 0.12));
+  w.shapes.push_back(nullptr);
+  auto motion = std::make_unique<btDefaultMotionState>(at);
+  auto rb = std::make_unique<btRigidBody>(1.0, motion.get(), cube, inertia);
+  rb->setActivationState(DISABLE_DEACTIVATION);
+  w.world.addRigidBody(rb.get());
+  for (int k = 0; k < 400; ++k) w.world.stepSimulation(0.005, 0, 0.005);
+
+  EXPECT_GT(w.solver.fast_rows(), 0);
+  EXPECT_GT(w.solver.fallback_manifolds(), 0);
+  EXPECT_LT(w.solver.max_check_error(), 1e-10);
+  // Everything came to rest on the ground: the floating chain's base box (half height 0.05) at
+  // z ≈ 0.05 (measured 0.050), the cube at z = 0.1.
+  EXPECT_NEAR(rb->getWorldTransform().getOrigin().z(), 0.1, 0.003);
+  EXPECT_LT(floating->getBaseVel().norm(), 0.05);
+  EXPECT_NEAR(floating->getBasePos().z(), 0.05, 0.005);
+  EXPECT_TRUE(std::isfinite(pinned->getJointPos(0)));
+  w.world.removeRigidBody(rb.get());
+}
+
+}  // namespace
