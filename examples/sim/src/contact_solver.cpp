@@ -34,11 +34,6 @@ Mat3 skew(const Vec3& c) {
 
 }  // namespace
 
-// Composite-rigid-body algorithm in one frame: world-aligned axes, reference point O = base COM.
-// A body's spatial inertia about O maps its motion (ω, v_O) to (angular momentum about O, linear
-// momentum): [[I_c − m[c]×², m[c]×], [−m[c]×, m·1]] with c its COM relative to O. A revolute joint
-// with unit axis a through point p moves its subtree with (ω, v_O) = q̇·(a, p × a). With every
-// quantity in the same frame the composite inertia of a subtree is a plain sum.
 bool FactoredContactSolver::structure(btMultiBody* mb) {
   if (mb == structure_of_ && mb->getNumLinks() + 1 == static_cast<int>(body_dof_.size())) return true;
   structure_of_ = nullptr;
@@ -81,6 +76,11 @@ bool FactoredContactSolver::structure(btMultiBody* mb) {
   return true;
 }
 
+// Composite-rigid-body algorithm in one frame: world-aligned axes, reference point O = base COM.
+// A body's spatial inertia about O maps its motion (ω, v_O) to (angular momentum about O, linear
+// momentum): [[I_c − m[c]×², m[c]×], [−m[c]×, m·1]] with c its COM relative to O. A revolute joint
+// with unit axis a through point p moves its subtree with (ω, v_O) = q̇·(a, p × a). With every
+// quantity in the same frame the composite inertia of a subtree is a plain sum.
 bool FactoredContactSolver::factor(btMultiBody* mb) {
   if (mb->isBaseStaticOrKinematic() || !structure(mb)) return false;
   const int n = mb->getNumLinks();
