@@ -3,6 +3,8 @@
 // J·u = velocity of the contact point along the row direction; its response is Δu = M⁻¹Jᵀ.
 #include "contact_solver.hpp"
 
+#include "bt_eigen.hpp"
+
 #include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -16,15 +18,6 @@ namespace {
 
 using Mat3 = Eigen::Matrix3d;
 using Vec3 = Eigen::Vector3d;
-
-Vec3 ev(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
-
-Mat3 em(const btMatrix3x3& m) {
-  Mat3 r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
-  return r;
-}
 
 Mat3 skew(const Vec3& c) {
   Mat3 s;
@@ -89,20 +82,20 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
   // Link poses from the multibody's own state (the cached parent-to-link rotations and COM offsets
   // its articulated-body pass uses), not from the colliders, whose transforms a caller may not have
   // refreshed after setting a state.
-  const Vec3 O = ev(mb->getBasePos());
-  R_[0] = em(btMatrix3x3(mb->getWorldToBaseRot().inverse()));
+  const Vec3 O = eig(mb->getBasePos());
+  R_[0] = eig(btMatrix3x3(mb->getWorldToBaseRot().inverse()));
   c_[0].setZero();
   for (int i = 0; i < n; ++i) {
     const auto b = static_cast<std::size_t>(i + 1);
     const auto p = static_cast<std::size_t>(mb->getParent(i) + 1);
-    R_[b] = R_[p] * em(btMatrix3x3(mb->getParentToLocalRot(i).inverse()));
-    c_[b] = c_[p] + R_[b] * ev(mb->getRVector(i));
+    R_[b] = R_[p] * eig(btMatrix3x3(mb->getParentToLocalRot(i).inverse()));
+    c_[b] = c_[p] + R_[b] * eig(mb->getRVector(i));
   }
   for (int b = 0; b <= n; ++b) {
     const Mat3& R = R_[static_cast<std::size_t>(b)];
     const Vec3& c = c_[static_cast<std::size_t>(b)];
     const double m = b == 0 ? mb->getBaseMass() : mb->getLinkMass(b - 1);
-    const Vec3 Id = ev(b == 0 ? mb->getBaseInertia() : mb->getLinkInertia(b - 1));
+    const Vec3 Id = eig(b == 0 ? mb->getBaseInertia() : mb->getLinkInertia(b - 1));
     const Mat3 C = skew(c);
     auto& I = Ic_[static_cast<std::size_t>(b)];
     I.topLeftCorner<3, 3>().noalias() = R * Id.asDiagonal() * R.transpose();
@@ -112,8 +105,8 @@ bool FactoredContactSolver::factor(btMultiBody* mb) {
     I.bottomRightCorner<3, 3>() = m * Mat3::Identity();
     if (b > 0) {
       const btMultibodyLink& L = mb->getLink(b - 1);
-      const Vec3 a = R * ev(L.getAxisTop(0));
-      const Vec3 pivot = c - R * ev(L.m_dVector);  // a point on the joint axis
+      const Vec3 a = R * eig(L.getAxisTop(0));
+      const Vec3 pivot = c - R * eig(L.m_dVector);  // a point on the joint axis
       S_[static_cast<std::size_t>(b)] << a, pivot.cross(a);
     }
   }
@@ -186,7 +179,7 @@ void FactoredContactSolver::respond(btMultiBody* mb, int link, const btVector3& 
   // J = Sᵀw with w = [(p − O) × d; d] the unit wrench of a row about O: the base part is w, a joint
   // on the path from the link to the root contributes S·w, any other joint 0.
   const int nd = nd_;
-  const Vec3 r = ev(p) - origin_;
+  const Vec3 r = eig(p) - origin_;
   chain_.clear();
   for (int q = link; q >= 0; q = mb->getParent(q)) chain_.push_back(q);
   const int path = static_cast<int>(chain_.size());
@@ -194,7 +187,7 @@ void FactoredContactSolver::respond(btMultiBody* mb, int link, const btVector3& 
   x_.assign(static_cast<std::size_t>(3 * nd), 0.0);
   for (int c = 0; c < count; ++c) {
     Eigen::Matrix<double, 6, 1> w;
-    w << r.cross(ev(dirs[c])), ev(dirs[c]);
+    w << r.cross(eig(dirs[c])), eig(dirs[c]);
     for (int k = 0; k < 6; ++k) x_[static_cast<std::size_t>(3 * k + c)] = w[k];
     for (int t = 0; t < path; ++t) {
       const auto b = static_cast<std::size_t>(chain_[static_cast<std::size_t>(t)] + 1);

@@ -24,13 +24,11 @@
 
 #include <vector>
 
-class btMultiBody;
-
 namespace g1sim::detail {
 
 class FactoredContactSolver final : public btMultiBodyConstraintSolver {
  public:
-  /// With `check` on, every row's response is also computed by Bullet's articulated-body pass and
+  /// With `check` on, every row's Jacobian and response are also computed by Bullet's articulated-body pass and
   /// the largest difference is recorded (tests); it costs what the fast path saves.
   void set_check(bool check) { check_ = check; }
   /// max over checked rows of the relative ∞-norm differences of Jacobian and response from Bullet's.

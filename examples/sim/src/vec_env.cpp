@@ -21,6 +21,7 @@
 #include <stdexcept>
 
 #include "g1sim/g1sim.hpp"
+#include "bt_eigen.hpp"
 #include "contact_solver.hpp"
 #include "model.hpp"
 
@@ -30,6 +31,8 @@
 
 namespace g1sim {
 
+using detail::bt;
+using detail::eig;
 using detail::ModelDesc;
 using detail::ShapeDesc;
 
@@ -59,19 +62,6 @@ JointArray standing_pose(unirelo::Terrain xi, double yaw) {
 
 namespace {
 
-inline btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-inline Eigen::Vector3d eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-inline btQuaternion bt(const Eigen::Quaterniond& q) { return btQuaternion(q.x(), q.y(), q.z(), q.w()); }
-inline Eigen::Quaterniond eig(const btQuaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
-inline btTransform bt(const Eigen::Isometry3d& X) {
-  return btTransform(bt(Eigen::Quaterniond(X.linear()).normalized()), bt(Eigen::Vector3d(X.translation())));
-}
-inline Eigen::Isometry3d eig(const btTransform& T) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = eig(T.getRotation()).normalized().toRotationMatrix();
-  X.translation() = eig(T.getOrigin());
-  return X;
-}
 
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
