@@ -582,14 +582,15 @@ struct Trainer::Impl {
     for (double x : v) s += x;
     return s / static_cast<double>(v.size());
   }
+  /// The recent_* histories keep the last 100 completed episodes.
+  static void push_capped(std::vector<double>& v, double x) {
+    v.push_back(x);
+    if (v.size() > 100) v.erase(v.begin());
+  }
   void push_recent(double ret, int len, bool success) {
-    auto push = [](std::vector<double>& v, double x) {
-      v.push_back(x);
-      if (v.size() > 100) v.erase(v.begin());
-    };
-    push(recent_returns, ret);
-    push(recent_lengths, len);
-    push(recent_success, success ? 1 : 0);
+    push_capped(recent_returns, ret);
+    push_capped(recent_lengths, len);
+    push_capped(recent_success, success ? 1 : 0);
   }
 
   /// Seconds a standing start stayed up: steps before the first fallen(h, o) (the fall rule of
@@ -597,8 +598,7 @@ struct Trainer::Impl {
   void push_upright(const std::vector<double>& ho) {
     std::size_t k = 0;
     while (k + 1 < ho.size() && !fallen(ho[k], ho[k + 1])) k += 2;
-    recent_upright.push_back(static_cast<double>(k / 2) * env->control_dt());
-    if (recent_upright.size() > 100) recent_upright.erase(recent_upright.begin());
+    push_capped(recent_upright, static_cast<double>(k / 2) * env->control_dt());
   }
 
   // ---------------------------------------------------------------------------------------------
