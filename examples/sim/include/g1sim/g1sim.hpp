@@ -137,9 +137,9 @@ struct SimConfig {
   /// every limit within the tested slack; without it 10 are needed.
   bool articulated_warmstart = true;
   bool split_impulse = false;   ///< Bullet split-impulse penetration recovery (off: Baumgarte/ERP).
-  /// Build robot–terrain contact rows from one Cholesky factorization of the joint-space mass matrix
-  /// per physics step instead of Bullet's articulated-body pass per row (same rows; ~25 % faster
-  /// lying; docs/simulation.md). false = Bullet's own setup.
+  /// Build robot–terrain contact rows from one sparse LᵀDL factorization of the joint-space mass
+  /// matrix per physics step instead of Bullet's articulated-body pass per row (same rows; ~30 %
+  /// fewer instructions per lying control step; docs/simulation.md). false = Bullet's own setup.
   bool factored_contacts = true;
   /// Test aid: also compute every factored row's response with Bullet's pass and record the largest
   /// difference (VecEnv::contact_row_stats). Costs what factored_contacts saves.
