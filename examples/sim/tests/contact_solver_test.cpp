@@ -211,7 +211,6 @@ TEST(FactoredContacts, SmallMultibodyFactoredOthersFallBack) {
   btTransform at;
   at.setIdentity();
   at.setOrigin(btVector3(-3, 0, 0.12));
-  w.shapes.push_back(nullptr);
   auto motion = std::make_unique<btDefaultMotionState>(at);
   auto rb = std::make_unique<btRigidBody>(1.0, motion.get(), cube, inertia);
   rb->setActivationState(DISABLE_DEACTIVATION);
