@@ -1,6 +1,7 @@
 # unirelo_rl: the reference trainer (PPO + three gated AMP discriminators, TCG reward via the library
 # pipeline, TPP initialization) on libtorch (CPU), and the `unirelo` program (train/resume/export/
-# plot/eval). Torch is included by trainer.cpp and export.cpp only (slow TUs).
+# plot/eval). Torch is included by the learner's rooms (modules, ppo, amp, trainer, evaluate,
+# trainer_io) and export.cpp only (slow TUs).
 find_package(Torch REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG QUIET)
@@ -9,10 +10,16 @@ find_package(nlohmann_json REQUIRED)
 add_library(unirelo_rl STATIC
   src/config.cpp
   src/checkpoint.cpp
+  src/modules.cpp
+  src/ppo.cpp
+  src/amp.cpp
+  src/start_policy.cpp
   src/trainer.cpp
+  src/evaluate.cpp
+  src/trainer_io.cpp
   src/export.cpp
   src/fake_env.cpp)
-target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(unirelo_rl PUBLIC cxx_std_17)
 target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
                       PRIVATE ${TORCH_LIBRARIES} yaml-cpp ${CMAKE_DL_LIBS} unirelo_warnings_relaxed)
@@ -32,7 +39,8 @@ target_link_libraries(unirelo_app PUBLIC unirelo_rl PRIVATE unirelo_warnings_rel
 set(UNIRELO_TRAINER_HAS_G1 OFF)
 if(TARGET g1sim AND TARGET unirelo_motion AND EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
   set(UNIRELO_TRAINER_HAS_G1 ON)
-  target_sources(unirelo_app PRIVATE src/g1_backend.cpp)
+  target_sources(unirelo_app PRIVATE src/g1_backend.cpp src/getup_probe.cpp)
+  target_include_directories(unirelo_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(unirelo_app PUBLIC g1sim unirelo_motion)
   target_compile_definitions(unirelo_app PUBLIC UNIRELO_TRAINER_HAS_G1=1)
 endif()
@@ -60,12 +68,16 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(trainer_core_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_core_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME trainer_core_test COMMAND trainer_core_test)
+  add_executable(trainer_aids_test tests/aids_test.cpp)
+  target_link_libraries(trainer_aids_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
+  target_include_directories(trainer_aids_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  add_test(NAME trainer_aids_test COMMAND trainer_aids_test)
   add_executable(trainer_train_test tests/train_test.cpp src/app.cpp)
   target_link_libraries(trainer_train_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_train_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         UNIRELO_PYTHON3="/usr/bin/python3")
   add_test(NAME trainer_train_test COMMAND trainer_train_test)
-  set_tests_properties(trainer_core_test trainer_train_test PROPERTIES LABELS "trainer" TIMEOUT 600)
+  set_tests_properties(trainer_core_test trainer_aids_test trainer_train_test PROPERTIES LABELS "trainer" TIMEOUT 600)
 endif()
 
 if(UNIRELO_BUILD_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/trainer/CMakeLists.txt)

@@ -85,7 +85,12 @@ class TorchPolicy final : public Policy {
   void act(const float* obs, int n, float* actions) override {
     torch::NoGradGuard no_grad;
     torch::Tensor in;
-    if (map_.obs_rows.empty()) {
+    if (map_.obs_rows.empty() && map_.maps_actions()) {
+      // The sim's previous-action rows hold a_sim = offset + gain·a_pol: give the policy its own units.
+      buf_.assign(obs, obs + static_cast<std::ptrdiff_t>(n) * g1sim::kObsDim);
+      map_.unmap_previous_actions(buf_.data(), n);
+      in = torch::from_blob(buf_.data(), {n, in_dim_}, torch::kFloat32);
+    } else if (map_.obs_rows.empty()) {
       // The observation buffer is kObsDim × n column-major = n × kObsDim row-major.
       in = torch::from_blob(const_cast<float*>(obs), {n, in_dim_}, torch::kFloat32);
     } else {
@@ -156,6 +161,23 @@ void JointMap::scatter(const float* a_pol, int n, float* a_sim) const {
     for (int i = 0; i < k; ++i) dst[joint[static_cast<std::size_t>(i)]] = offset[static_cast<std::size_t>(i)] +
                                                                         gain[static_cast<std::size_t>(i)] * src[i];
   }
+}
+
+bool JointMap::maps_actions() const noexcept {
+  for (std::size_t i = 0; i < joint.size(); ++i)
+    if (offset[i] != 0.0f || gain[i] != 1.0f) return true;
+  return false;
+}
+
+void JointMap::unmap_previous_actions(float* obs, int n) const {
+  for (int e = 0; e < n; ++e)
+    for (int h = 0; h < g1sim::kHistory; ++h) {
+      float* frame = obs + static_cast<std::ptrdiff_t>(e) * g1sim::kObsDim + static_cast<std::ptrdiff_t>(h) * g1sim::kFrameDim;
+      for (std::size_t i = 0; i < joint.size(); ++i) {
+        float& v = frame[g1sim::kObsPrevAction + joint[i]];
+        v = (v - offset[i]) / gain[i];
+      }
+    }
 }
 
 void JointMap::gather(const float* obs, int obs_dim, int n, float* in) const {

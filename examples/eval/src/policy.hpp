@@ -30,6 +30,12 @@ struct JointMap {
   [[nodiscard]] int size() const noexcept { return static_cast<int>(joint.size()); }
   /// Scatter n policy outputs (row-major n × K) into sim actions (29 × n column-major = n × 29 row-major).
   void scatter(const float* a_pol, int n, float* a_sim) const;
+  /// Whether any joint has an offset or a gain ≠ 1 (a policy trained with other defaults/scale).
+  [[nodiscard]] bool maps_actions() const noexcept;
+  /// In n full observations (kObsDim each), turns the previous-action rows of every history frame
+  /// from sim units a_sim back into the policy's a_pol = (a_sim − offset) / gain, so a policy trained
+  /// with action scale s_p sees the previous actions it produced.
+  void unmap_previous_actions(float* obs, int n) const;
   /// Gather n observations (kObsDim per env, contiguous) into the policy input (n × obs_rows).
   void gather(const float* obs, int obs_dim, int n, float* in) const;
 };

@@ -284,6 +284,31 @@ TEST(EvalPolicy, JointMapAdapter23DofScattersAndConvertsScales) {
   }
 }
 
+TEST(EvalPolicy, PolicyWithOwnActionScaleSeesItsOwnPreviousActions) {
+  if (std::string(g1sim::joint_names()[0]).empty()) GTEST_SKIP() << "g1sim joint names not available (stub)";
+  const fs::path dir = temp_dir("scale05");
+  // y_k = the previous-action row k of the newest frame: the policy echoes what it sees.
+  torch::Tensor W = torch::zeros({g1sim::kObsDim, 29});
+  for (int k = 0; k < 29; ++k) W[g1sim::kObsPrevAction + k][k] = 1.0f;
+  save_affine_module(dir / "p.pt", W, torch::zeros({29}));
+  {
+    nlohmann::json j;
+    std::vector<std::string> names;
+    for (const char* n : g1sim::joint_names()) names.emplace_back(n);
+    j["joint_names"] = names;
+    j["action_scale"] = 0.5;  // twice the sim's: gain 2, offset 0
+    std::ofstream(dir / "p.json") << j.dump();
+  }
+  auto p = load_torchscript_policy((dir / "p.pt").string());
+  const double gain = 0.5 / g1sim::SimConfig{}.action_scale;
+  std::vector<float> obs(static_cast<std::size_t>(g1sim::kObsDim), 0.0f), act(29, -9.0f);
+  for (int k = 0; k < 29; ++k)  // the sim stored a_sim = gain · a_pol with a_pol = 0.01 (k + 1)
+    obs[static_cast<std::size_t>(g1sim::kObsPrevAction + k)] = static_cast<float>(gain * 0.01 * (k + 1));
+  p->act(obs.data(), 1, act.data());
+  for (int k = 0; k < 29; ++k)  // the policy saw a_pol and asked for it again: a_sim = gain · a_pol
+    EXPECT_NEAR(act[static_cast<std::size_t>(k)], gain * 0.01 * (k + 1), 1e-6) << k;
+}
+
 TEST(EvalPolicy, ActionDim23ImpliesAllButTheWrists) {
   if (std::string(g1sim::joint_names()[0]).empty()) GTEST_SKIP() << "g1sim joint names not available (stub)";
   const std::vector<int> want{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 22, 23, 24, 25};

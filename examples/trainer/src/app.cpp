@@ -47,7 +47,7 @@ std::string fmt_duration(double s) {
   return buf;
 }
 
-void progress(int it, int total, double sps, double ret, double alpha, double elapsed) {
+void progress(int it, int total, double sps, double ret, double alpha, double elapsed, const std::string& starts) {
   const int width = 24;
   const double frac = total > 0 ? static_cast<double>(it) / total : 1.0;
   const int fill = static_cast<int>(frac * width);
@@ -55,9 +55,29 @@ void progress(int it, int total, double sps, double ret, double alpha, double el
   if (fill < width) bar += '>';
   bar.resize(width, ' ');
   const double eta = it > 0 ? elapsed / it * (total - it) : NAN;
-  std::fprintf(stderr, "\r[%s] %d/%d it | %.0f env-steps/s | reward/step %.3g | alpha %.3f | ETA %s   ", bar.c_str(), it,
-               total, sps, ret, alpha, fmt_duration(eta).c_str());
+  std::fprintf(stderr, "\r[%s] %d/%d it | %.0f env-steps/s | reward/step %.3g | alpha %.3f |%s ETA %s   ", bar.c_str(), it,
+               total, sps, ret, alpha, starts.c_str(), fmt_duration(eta).c_str());
   std::fflush(stderr);
+}
+
+nlohmann::json by_start_json(const EvalSummary& e) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [label, c] : e.by_start)
+    j[label] = {{"episodes", c.first}, {"successes", c.second},
+                {"success_rate", c.first > 0 ? static_cast<double>(c.second) / c.first : 0.0}};
+  return j;
+}
+
+/// " prone 0.12 supine 0.00 ..." from the log row's success_<label> columns (last 100 episodes each).
+std::string start_success_text(const std::vector<std::string>& cols, const std::vector<double>& row) {
+  std::string out;
+  for (std::size_t i = 0; i < cols.size() && i < row.size(); ++i) {
+    if (cols[i].rfind("success_", 0) != 0 || !std::isfinite(row[i])) continue;
+    char buf[48];
+    std::snprintf(buf, sizeof buf, " %s %.2f", cols[i].c_str() + 8, row[i]);
+    out += buf;
+  }
+  return out.empty() ? out : " up" + out + " |";
 }
 
 nlohmann::json eval_json(const EvalSummary& e) {
@@ -65,7 +85,9 @@ nlohmann::json eval_json(const EvalSummary& e) {
           {"mean_step_reward", e.mean_step_reward}, {"mean_alpha", e.mean_alpha},
           {"success_rate", e.success_rate},  {"mean_return_without_style", e.mean_return_without_style},
           {"standing_episodes", e.standing_episodes},
-          {"standing_upright_s", std::isfinite(e.standing_upright_s) ? nlohmann::json(e.standing_upright_s) : nlohmann::json()}};
+          {"standing_upright_s", std::isfinite(e.standing_upright_s) ? nlohmann::json(e.standing_upright_s) : nlohmann::json()},
+          {"fallen_success_rate", std::isfinite(e.fallen_success_rate) ? nlohmann::json(e.fallen_success_rate) : nlohmann::json()},
+          {"success_by_start", by_start_json(e)}};
 }
 
 }  // namespace
@@ -115,17 +137,19 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   int first_it = -1;
   while (tr->iteration() < cfg.run.iterations) {
     const auto row = tr->run_iteration();
-    for (std::size_t i = 0; i < row.size(); ++i) {
-      if (i) csv << ",";
-      if (std::isfinite(row[i])) {
-        char buf[40];
-        std::snprintf(buf, sizeof buf, "%.9g", row[i]);
-        csv << buf;
-      }
-    }
-    csv << "\n";
-    csv.flush();
     const int it = tr->iteration();
+    if (it % cfg.run.log_every == 0 || it == cfg.run.iterations) {
+      for (std::size_t i = 0; i < row.size(); ++i) {
+        if (i) csv << ",";
+        if (std::isfinite(row[i])) {
+          char buf[40];
+          std::snprintf(buf, sizeof buf, "%.9g", row[i]);
+          csv << buf;
+        }
+      }
+      csv << "\n";
+      csv.flush();
+    }
     if (std::isfinite(row[c_epret])) {
       if (first_it < 0) {
         first_it = it;
@@ -137,7 +161,8 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     }
     if (cfg.run.progress) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el);
+      progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el,
+               start_success_text(cols, row));
     }
     if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) tr->save_checkpoint(ckpt);
   }

@@ -235,6 +235,25 @@ const Registry& registry() {
     reg_int(r, "run.checkpoint_every", [](TrainConfig& c) -> auto& { return c.run.checkpoint_every; }, 1, 100000000);
     reg_int(r, "run.eval_episodes", [](TrainConfig& c) -> auto& { return c.run.eval_episodes; }, 0, 100000);
     reg_bool(r, "run.progress", [](TrainConfig& c) -> auto& { return c.run.progress; });
+    reg_int(r, "run.log_every", [](TrainConfig& c) -> auto& { return c.run.log_every; }, 1, 1000000);
+    reg_bool(r, "run.checkpoint_replay", [](TrainConfig& c) -> auto& { return c.run.checkpoint_replay; });
+    reg_bool(r, "policy.privileged_critic", [](TrainConfig& c) -> auto& { return c.policy.privileged_critic; });
+    reg_double(r, "env.action_scale", [](TrainConfig& c) -> auto& { return c.env.action_scale; }, 1e-3, 10);
+    reg_bool(r, "reward.collision_after_upright", [](TrainConfig& c) -> auto& { return c.reward.collision_after_upright; });
+    reg_double(r, "start.clip_fraction", [](TrainConfig& c) -> auto& { return c.start.clip_fraction; }, 0, 1);
+    reg_double(r, "start.phase_min", [](TrainConfig& c) -> auto& { return c.start.phase_min; }, 0, 1);
+    reg_double(r, "start.phase_floor", [](TrainConfig& c) -> auto& { return c.start.phase_floor; }, 0, 1);
+    reg_double(r, "start.phase_step", [](TrainConfig& c) -> auto& { return c.start.phase_step; }, 1e-4, 1);
+    reg_double(r, "start.promote", [](TrainConfig& c) -> auto& { return c.start.promote; }, 0, 1);
+    reg_double(r, "start.demote", [](TrainConfig& c) -> auto& { return c.start.demote; }, 0, 1);
+    reg_int(r, "start.window", [](TrainConfig& c) -> auto& { return c.start.window; }, 1, 1000000);
+    reg_double(r, "assist.force", [](TrainConfig& c) -> auto& { return c.assist.force; }, 0, 2000);
+    reg_double(r, "assist.full_height", [](TrainConfig& c) -> auto& { return c.assist.full_height; }, 0, 2);
+    reg_double(r, "assist.off_height", [](TrainConfig& c) -> auto& { return c.assist.off_height; }, 0, 2);
+    reg_double(r, "assist.decay", [](TrainConfig& c) -> auto& { return c.assist.decay; }, 0, 1);
+    reg_double(r, "assist.promote", [](TrainConfig& c) -> auto& { return c.assist.promote; }, 0, 1);
+    reg_int(r, "assist.window", [](TrainConfig& c) -> auto& { return c.assist.window; }, 1, 1000000);
+    reg_double(r, "assist.min_scale", [](TrainConfig& c) -> auto& { return c.assist.min_scale; }, 0, 1);
     return r;
   }();
   return reg;
@@ -318,6 +337,15 @@ std::string to_yaml(const TrainConfig& cfg) {
 }
 
 void validate(const TrainConfig& cfg, const std::string& source) {
+  if (cfg.assist.force > 0 && !(cfg.assist.off_height > cfg.assist.full_height))
+    throw std::runtime_error(source + ": key 'assist.off_height': must exceed assist.full_height (value '" +
+                             config_fmt(cfg.assist.off_height) + "', full_height " + config_fmt(cfg.assist.full_height) + ")");
+  if (cfg.start.demote >= cfg.start.promote)
+    throw std::runtime_error(source + ": key 'start.demote': must be below start.promote (value '" +
+                             config_fmt(cfg.start.demote) + "', promote " + config_fmt(cfg.start.promote) + ")");
+  if (cfg.start.phase_floor > cfg.start.phase_min)
+    throw std::runtime_error(source + ": key 'start.phase_floor': must not exceed start.phase_min (value '" +
+                             config_fmt(cfg.start.phase_floor) + "', phase_min " + config_fmt(cfg.start.phase_min) + ")");
   const long batch = static_cast<long>(cfg.env.num_envs) * cfg.run.steps_per_env;
   if (batch < cfg.ppo.minibatches)
     throw std::runtime_error(source + ": key 'ppo.minibatches': more minibatches than samples per iteration (value '" +

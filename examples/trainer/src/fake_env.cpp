@@ -24,26 +24,37 @@ FakeEnv::FakeEnv(int num_envs, int action_dim, std::uint64_t seed)
   sig_.resize(static_cast<std::size_t>(n_));
   for (int e = 0; e < n_; ++e) rng_.emplace_back(seed ^ (0x1000u + static_cast<std::uint64_t>(e)));
   blew_.assign(static_cast<std::size_t>(n_), 0);
+  amp_.assign(static_cast<std::size_t>(n_) * a_, 0.f);
+  result_.num_envs = n_;
+  result_.actor_dim = result_.critic_dim = obs_dim();
+  result_.amp_dim = a_;
+  result_.actor_obs = result_.critic_obs = obs_.data();
+  result_.amp_frames = amp_.data();
+  for (const auto& s : sig_) result_.signals.push_back(&s);
+  result_.blew_up.assign(static_cast<std::size_t>(n_), 0);
   for (int e = 0; e < n_; ++e) refresh(e);
 }
 
-void FakeEnv::reset(int env, const ResetRequest& r) {
+const StepResult& FakeEnv::reset(int env, const ResetRequest& r) {
   ++resets_;
   const auto ue = static_cast<std::size_t>(env);
   rng_[ue] = Rng(r.seed ^ seed_);
   for (int j = 0; j < a_; ++j) {
     const std::size_t k = ue * a_ + j;
-    // template j and terrain shift the start "fallen" state
-    x_[k] = -1.0 - 0.3 * r.template_index + 0.1 * static_cast<int>(r.terrain) + 0.1 * rng_normal(rng_[ue]);
+    // template j and terrain shift the start "fallen" state; a clip start sits at −1 + phase
+    const double base = r.clip >= 0 ? -1.0 + r.phase : -1.0 - 0.3 * r.template_index;
+    x_[k] = base + 0.1 * static_cast<int>(r.terrain) + 0.1 * rng_normal(rng_[ue]);
     prev_[k] = act_[k] = 0.0;
   }
   for (int c = 0; c < 3; ++c) cmd_[ue * 3 + c] = r.command[static_cast<std::size_t>(c)];
   sig_[ue].terrain = r.terrain;
   blew_[ue] = 0;
+  result_.blew_up[ue] = 0;
   refresh(env);
+  return result_;
 }
 
-void FakeEnv::step(const float* actions) {
+const StepResult& FakeEnv::step(const float* actions, const Wrench* assist) {
   for (int e = 0; e < n_; ++e) {
     const auto ue = static_cast<std::size_t>(e);
     blew_[ue] = 0;
@@ -55,6 +66,7 @@ void FakeEnv::step(const float* actions) {
       prev_[k] = act_[k];
       act_[k] = a;
       x_[k] = 0.8 * x_[k] + 0.2 * std::clamp(a, -3.0, 3.0) + 0.01 * rng_normal(rng_[ue]);
+      if (assist != nullptr) x_[k] += 0.002 * assist[ue].force_W[2];
     }
     if (bad) {
       ++blowups_;
@@ -68,6 +80,17 @@ void FakeEnv::step(const float* actions) {
     obs_[static_cast<std::size_t>(poison_obs_) * obs_dim()] = std::numeric_limits<float>::quiet_NaN();
     poison_obs_ = -1;
   }
+  for (int e = 0; e < n_; ++e) result_.blew_up[static_cast<std::size_t>(e)] = blew_[static_cast<std::size_t>(e)];
+  return result_;
+}
+
+RobotState FakeEnv::state(int env) const {
+  RobotState x;
+  const auto ue = static_cast<std::size_t>(env);
+  x.p_WB = {0, 0, sig_[ue].h};
+  x.q.assign(x_.begin() + static_cast<std::ptrdiff_t>(ue * a_), x_.begin() + static_cast<std::ptrdiff_t>((ue + 1) * a_));
+  x.qd.assign(static_cast<std::size_t>(a_), 0.0);
+  return x;
 }
 
 void FakeEnv::refresh(int env) {
@@ -95,6 +118,7 @@ void FakeEnv::refresh(int env) {
     o[a_ + j] = static_cast<float>(act_[ue * a_ + j]);
   }
   for (int c = 0; c < 3; ++c) o[2 * a_ + c] = static_cast<float>(cmd_[ue * 3 + c]);
+  amp_frame(env, amp_.data() + ue * a_);
 }
 
 void FakeEnv::amp_frame(int env, float* z) const {
@@ -141,6 +165,8 @@ bool FakeEnv::load_state(const std::string& in) {
   const auto obs_copy = obs_;
   for (int e = 0; e < n_; ++e) refresh(e);
   obs_ = obs_copy;  // keep a poisoned/observed value exactly as saved
+  result_.actor_obs = result_.critic_obs = obs_.data();  // the loaded vectors own new buffers
+  for (int e = 0; e < n_; ++e) result_.blew_up[static_cast<std::size_t>(e)] = blew_[static_cast<std::size_t>(e)];
   return true;
 }
 
@@ -162,9 +188,9 @@ FakeReward::FakeReward(int num_envs, double rho, int gate_mode)
       alpha_(static_cast<std::size_t>(num_envs)), total_(static_cast<std::size_t>(num_envs)),
       terms_(static_cast<std::size_t>(num_envs) * 3) {}
 
-void FakeReward::evaluate(const TrainEnv& env) {
+void FakeReward::evaluate(const StepResult& step) {
   for (int e = 0; e < n_; ++e) {
-    const auto& s = env.signals(e);
+    const auto& s = step.sig(e);
     const auto ue = static_cast<std::size_t>(e);
     alpha_[ue] = std::clamp((s.h - 0.1) / 0.8, 0.0, 1.0);
     double reg = 0;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "trainer/rl_core.hpp"
+#include "unirelo/metrics.hpp"
 #include "unirelo/pipeline.hpp"
 
 namespace trainer {
@@ -39,6 +40,7 @@ class LibraryReward final : public RewardStage {
     p_.task.blend = cfg.reward.task_blend == "retain_rise" ? unirelo::TaskBlend::kRetainRise : unirelo::TaskBlend::kPaper;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
+    collision_after_upright_ = cfg.reward.collision_after_upright;
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -46,10 +48,20 @@ class LibraryReward final : public RewardStage {
     for (const auto& t : kTerms) v.emplace_back(t.name);
     return v;
   }
-  void evaluate(const TrainEnv& env) override {
+  void evaluate(const StepResult& step) override {
     B b;
+    static const unirelo::UprightCondition<double> kUpright{};
     for (int e = 0; e < n_; ++e) {
-      unirelo::evaluate(env.signals(e), tracker_, e, p_, b);
+      const auto& s = step.sig(e);
+      // reward.collision_after_upright: a robot that is not upright (the fall rule) pays no
+      // collision cost for the contacts a get-up needs (StepSignals::num_undesired_contacts).
+      if (collision_after_upright_ && s.num_undesired_contacts != 0 && !(s.h >= kUpright.h_fall && s.o >= kUpright.o_fall)) {
+        unirelo::StepSignals<double> lying = s;
+        lying.num_undesired_contacts = 0;
+        unirelo::evaluate(lying, tracker_, e, p_, b);
+      } else {
+        unirelo::evaluate(s, tracker_, e, p_, b);
+      }
       b.write_column(col(e));
     }
   }
@@ -62,7 +74,7 @@ class LibraryReward final : public RewardStage {
   }
   double total(int e) const override { return col(e)[B::kRowTotal]; }
   double term(int e, int i) const override { return col(e)[kTerms[i].row]; }
-  void reset_env(int e, const TrainEnv&) override { tracker_.reset(e); }
+  void reset_env(int e) override { tracker_.reset(e); }
   std::string save_state() const override {
     ByteWriter w;
     std::vector<double> prev(static_cast<std::size_t>(n_));
@@ -82,6 +94,7 @@ class LibraryReward final : public RewardStage {
   double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   int n_;
+  bool collision_after_upright_ = false;
   unirelo::PipelineParams<double> p_;
   unirelo::PotentialTracker<double> tracker_;
   std::vector<double> out_;

@@ -1,5 +1,7 @@
 // main.cpp — `unirelo` command line: train / resume / export / plot [/ eval].
 #include <CLI/CLI.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +16,28 @@
 #ifdef UNIRELO_TRAINER_HAS_EVAL
 #include "eval/eval.hpp"
 #endif
+#ifdef UNIRELO_TRAINER_HAS_G1
+#include "trainer/g1_backend.hpp"
+#endif
+
+extern char** environ;
+
+namespace {
+
+/// Runs `argv[0]` with the argument vector as given — no shell, so no quoting of user paths.
+/// Returns the exit status (127 if it could not be started).
+int spawn_and_wait(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return 127;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return 127;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"unirelo: UniReLo reference trainer (PPO + gated multi-scale AMP, TCG, TPP)"};
@@ -39,6 +63,16 @@ int main(int argc, char** argv) {
 
   auto* plot = app.add_subcommand("plot", "plot a run's training curves (PNG) with scripts/plot_training.py");
   plot->add_option("--run", run_dir, "run directory holding train_log.csv")->required();
+
+#ifdef UNIRELO_TRAINER_HAS_G1
+  trainer::ProbeOptions probe_opts;
+  auto* probe = app.add_subcommand("probe", "PD-track the get-up clips with an assist force (get-up stage 0)");
+  probe->add_option("--config", config_path, "YAML config (env, assist window, clips)")->required();
+  probe->add_option("--set", sets, "override a key (repeatable)");
+  probe->add_option("--force", probe_opts.forces, "peak assist forces [N]")->delimiter(',');
+  probe->add_option("--slow", probe_opts.slowdowns, "clip time stretch factors")->delimiter(',');
+  probe->add_option("--hold", probe_opts.hold_seconds, "seconds to hold the last frame");
+#endif
 
 #ifdef UNIRELO_TRAINER_HAS_EVAL
   auto* eval = app.add_subcommand("eval", "evaluate a policy (examples/eval)");
@@ -69,11 +103,17 @@ int main(int argc, char** argv) {
     }
     if (*plot) {
       const std::string script = std::string(UNIRELO_SOURCE_DIR) + "/scripts/plot_training.py";
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + run_dir + "'";
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0) std::fprintf(stderr, "unirelo plot: '%s' failed (%d)\n", cmd.c_str(), rc);
+      const int rc = spawn_and_wait({"/usr/bin/python3", script, run_dir});
+      if (rc != 0) std::fprintf(stderr, "unirelo plot: /usr/bin/python3 %s <run> failed (%d)\n", script.c_str(), rc);
       return rc == 0 ? 0 : 1;
     }
+#ifdef UNIRELO_TRAINER_HAS_G1
+    if (*probe) {
+      auto cfg = trainer::load_config(config_path);
+      for (const auto& s : sets) trainer::apply_override(cfg, s);
+      return trainer::run_getup_probe(cfg, probe_opts);
+    }
+#endif
 #ifdef UNIRELO_TRAINER_HAS_EVAL
     if (*eval) return unirelo::eval::run_eval(eval_opts);
 #endif

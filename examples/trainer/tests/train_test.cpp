@@ -3,6 +3,7 @@
 // a learning signal (trained policy beats the untrained one on the fake task).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "trainer/app.hpp"
+#include "trainer/checkpoint.hpp"
 #include "trainer/fake_env.hpp"
 #include "trainer/trainer.hpp"
 
@@ -84,6 +86,92 @@ TEST(TrainerResume, BitIdenticalToUninterrupted) {
   EXPECT_EQ(a->flat_parameters(), c->flat_parameters());
   EXPECT_TRUE(same_row(strip_timing(last_a, a->log_columns()), strip_timing(last_c, c->log_columns())));
   EXPECT_EQ(a->env_steps(), c->env_steps());
+}
+
+TEST(TrainerSeams, IdentityGradientReducerIsBitIdenticalAndSeesEveryNetwork) {
+  const auto cfg = tiny();
+  auto a = make_trainer(cfg);
+  auto b = make_trainer(cfg);
+  std::vector<std::size_t> sizes;
+  b->set_gradient_reducer([&sizes](float*, std::size_t n) { sizes.push_back(n); });
+  for (int i = 0; i < 2; ++i) {
+    (void)a->run_iteration();
+    (void)b->run_iteration();
+  }
+  EXPECT_EQ(a->flat_parameters(), b->flat_parameters());
+  // PPO: epochs × minibatches calls of the actor-critic's size; AMP: updates × 3 branches.
+  const std::size_t ppo_calls = static_cast<std::size_t>(2 * cfg.ppo.epochs * cfg.ppo.minibatches);
+  const std::size_t amp_calls = static_cast<std::size_t>(2 * cfg.amp.updates * 3);
+  EXPECT_EQ(sizes.size(), ppo_calls + amp_calls);
+}
+
+TEST(TrainerSeams, ZeroingGradientReducerFreezesTheNetworks) {
+  auto t = make_trainer(tiny());
+  const auto before = t->flat_parameters();
+  t->set_gradient_reducer([](float* g, std::size_t n) { std::fill(g, g + n, 0.0f); });
+  (void)t->run_iteration();
+  auto after = t->flat_parameters();
+  // The trailing obs_dim entries are the normalizer mean, which the rollout updates.
+  const std::size_t net = before.size() - static_cast<std::size_t>(t->env().obs_dim());
+  EXPECT_TRUE(std::equal(before.begin(), before.begin() + static_cast<std::ptrdiff_t>(net), after.begin()));
+  EXPECT_FALSE(std::equal(before.begin() + static_cast<std::ptrdiff_t>(net), before.end(), after.begin() + static_cast<std::ptrdiff_t>(net)));
+}
+
+TEST(TrainerSeams, ObserverSeesEveryControlStep) {
+  const auto cfg = tiny();
+  auto t = make_trainer(cfg);
+  int train_steps = 0, eval_steps = 0;
+  t->set_observer([&](const StepView& v) {
+    ASSERT_NE(v.result, nullptr);
+    EXPECT_EQ(v.result->num_envs, cfg.env.num_envs);
+    for (int e = 0; e < v.result->num_envs; ++e) EXPECT_TRUE(std::isfinite(v.reward[e]));
+    (v.training ? train_steps : eval_steps) += 1;
+  });
+  (void)t->run_iteration();
+  EXPECT_EQ(train_steps, cfg.run.steps_per_env);
+  (void)t->evaluate(1, 5);
+  EXPECT_EQ(eval_steps, 10);  // one 0.2 s episode at 50 Hz
+}
+
+TEST(TrainerAids, AssistActsInTrainingAndNeverInEvaluation) {
+  auto plain = tiny();
+  auto aided = tiny();
+  aided.assist.force = 200;  // the fake env lifts x by 0.002 F_z per step
+  auto a = make_trainer(plain);
+  auto b = make_trainer(aided);
+  // evaluation of the same (initial) policy: identical with and without the aid configured
+  const auto ea = a->evaluate(2, 11), eb = b->evaluate(2, 11);
+  EXPECT_EQ(ea.mean_return, eb.mean_return);
+  EXPECT_EQ(ea.mean_alpha, eb.mean_alpha);
+  // training: the aided rollout differs (the pull lifts the fake robot)
+  const auto ra = a->run_iteration(), rb = b->run_iteration();
+  const auto& cols = a->log_columns();
+  std::size_t c_alpha = 0, c_assist = 0;
+  for (std::size_t i = 0; i < cols.size(); ++i) {
+    if (cols[i] == "mean_alpha") c_alpha = i;
+    if (cols[i] == "assist_scale") c_assist = i;
+  }
+  EXPECT_GT(rb[c_alpha], ra[c_alpha]);
+  EXPECT_EQ(ra[c_assist], 0.0);
+  EXPECT_EQ(rb[c_assist], 1.0);
+}
+
+TEST(TrainerCheckpoint, LeanCheckpointOmitsTheReplayAndResumes) {
+  const std::string dir = test_dir("lean");
+  auto cfg = tiny();
+  cfg.run.checkpoint_replay = false;
+  auto a = make_trainer(cfg);
+  for (int i = 0; i < 2; ++i) (void)a->run_iteration();
+  a->save_checkpoint(dir + "/lean.bin");
+  const auto s = read_checkpoint_file(dir + "/lean.bin");
+  EXPECT_EQ(s.count("replay"), 0u);
+  EXPECT_EQ(s.count("amp_history"), 1u);
+  auto b = make_trainer(cfg);
+  b->load_checkpoint(dir + "/lean.bin");
+  EXPECT_EQ(b->flat_parameters(), a->flat_parameters());
+  const auto row = b->run_iteration();  // the replay refills from this iteration's rollout
+  EXPECT_EQ(b->iteration(), 3);
+  EXPECT_TRUE(std::isfinite(row[0]));
 }
 
 TEST(TrainerResume, DifferentSeedDiffers) {
@@ -162,8 +250,11 @@ TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
     ASSERT_EQ(row.size(), cols.size());
     for (std::size_t i = 0; i < cols.size(); ++i) {
       const bool unused_slot = v == Variant::kSingleScale && (cols[i].rfind("d_seq", 0) == 0 || cols[i].rfind("d_gait", 0) == 0);
-      // NaN by design: no finished episode yet / no standing starts (standing_fraction 0).
-      if (cols[i] == "tpp_success_rate" || cols[i] == "standing_upright_s" || unused_slot) continue;
+      // NaN by design: no finished episode yet / no standing starts (standing_fraction 0) / no
+      // finished episode of that start label yet (success_<label>).
+      if (cols[i] == "tpp_success_rate" || cols[i] == "standing_upright_s" || cols[i].rfind("success_", 0) == 0 ||
+          unused_slot)
+        continue;
       EXPECT_TRUE(std::isfinite(row[i])) << variant_name(v) << " " << cols[i];
     }
     auto col = [&](const std::string& n) {

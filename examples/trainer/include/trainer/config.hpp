@@ -18,6 +18,10 @@ struct PolicyConfig {
   std::vector<int> actor_hidden{512, 256, 128};   ///< ELU MLP (the anchors' size).
   std::vector<int> critic_hidden{512, 256, 128};
   double init_std = 1.0;                          ///< initial action std (state-independent log-std).
+  /// Asymmetric actor-critic (a training aid): the critic also reads the env's privileged group
+  /// (height, base and CoM velocity, contacts, ... — TrainEnv::critic_obs_dim). false = the critic
+  /// sees the actor's observation (the paper does not say otherwise).
+  bool privileged_critic = false;
 };
 
 struct PpoConfig {
@@ -74,6 +78,36 @@ struct EnvConfig {
   /// is not crowded out by lying steps. Fallen-template episodes are never cut. false = the paper's
   /// setting.
   bool standing_fall_reset = false;
+  /// q* = q_default + action_scale · a (unitree_rl_gym's 0.25). The get-up poses need |a| ≈ 8 at
+  /// knees and hip pitch at 0.25 (docs/parameters.md); a larger scale is an action-space aid.
+  double action_scale = 0.25;
+};
+
+/// Start-state curriculum (training aids; never used by `unirelo eval`): reference-state starts from
+/// the get-up clips' frames (placed on the terrain at rest), beginning near the clips' end (squat)
+/// and moving toward their start (lying) as the policy succeeds from there.
+struct StartConfig {
+  double clip_fraction = 0.0;    ///< share of episodes that start from a clip frame (0 = paper).
+  double phase_min = 0.85;       ///< initial lowest clip phase drawn (phase 1 = the clip's last frame).
+  double phase_floor = 0.0;      ///< the curriculum never goes below this phase.
+  double phase_step = 0.05;      ///< phase_min moves by this when the window's success passes `promote`.
+  double promote = 0.8;          ///< success rate (clip starts, last `window` episodes) to lower phase_min.
+  double demote = 0.3;           ///< success rate under which phase_min goes back up one step.
+  int window = 64;               ///< clip-start episodes per curriculum decision.
+};
+
+/// HoST's assistive upward force on the torso (a training aid; never in evaluation): F_z = scale ·
+/// force while the pelvis is below full_height, fading linearly to 0 at off_height, so standing
+/// balance is never assisted. The scale starts at 1 and shrinks by `decay` whenever the success rate
+/// of the last `window` fallen/clip episodes passes `promote`.
+struct AssistConfig {
+  double force = 0.0;            ///< peak force [N] (0 = off, the paper). HoST: ~60 % of body weight.
+  double full_height = 0.45;     ///< h below which the full force acts [m].
+  double off_height = 0.65;      ///< h at and above which no force acts [m].
+  double decay = 0.8;            ///< scale ← scale · decay on promotion.
+  double promote = 0.6;          ///< success rate that triggers a decay.
+  int window = 64;               ///< episodes per decision.
+  double min_scale = 0.02;       ///< below this the force switches off for good.
 };
 
 struct TppConfig {
@@ -88,12 +122,20 @@ struct RunConfig {
   int checkpoint_every = 100;   ///< iterations; the last iteration always writes one.
   int eval_episodes = 0;        ///< per-env deterministic episodes before/after training (summary).
   bool progress = true;         ///< progress bar on stderr.
+  /// Store the AMP replay buffer in checkpoints (true: bit-identical resume; false: a lean
+  /// checkpoint, the replay is refilled from fresh rollouts after resume).
+  bool checkpoint_replay = true;
+  int log_every = 1;            ///< write every k-th iteration's row to train_log.csv (long runs: keep it small).
 };
 
 struct RewardConfig {
   /// Eq. (11) hand-over: "paper" = (1 − α)R_rise + αR_cmd; "retain_rise" = R_rise + αR_cmd
   /// (unirelo::TaskBlend; docs/parameters.md gives the measured reason).
   std::string task_blend = "paper";
+  /// The collision term counts non-foot/hand terrain contacts only once the robot is upright (the
+  /// UprightCondition fall rule passes), as StepSignals::num_undesired_contacts documents; false =
+  /// count them at every step (lying robots pay for the contacts a get-up needs).
+  bool collision_after_upright = false;
 };
 
 struct TrainConfig {
@@ -105,6 +147,8 @@ struct TrainConfig {
   CommandConfig command;
   EnvConfig env;
   TppConfig tpp;
+  StartConfig start;
+  AssistConfig assist;
   RunConfig run;
 };
 

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -14,34 +15,80 @@
 namespace trainer {
 
 
-/// How to start one episode.
+/// An external wrench on one env's assist body (world frame, at the body's centre of mass).
+struct Wrench {
+  std::array<double, 3> force_W{0, 0, 0};   ///< [N]
+  std::array<double, 3> torque_W{0, 0, 0};  ///< [N m]
+};
+
+/// Base pose and twist plus joint state of one robot (what recorders read and reference-state
+/// starts write). Quaternion order w, x, y, z; velocities in the world frame.
+struct RobotState {
+  std::array<double, 3> p_WB{0, 0, 0};
+  std::array<double, 4> quat_WB{1, 0, 0, 0};
+  std::array<double, 3> v_WB{0, 0, 0};
+  std::array<double, 3> w_WB{0, 0, 0};
+  std::vector<double> q, qd;
+  std::uint32_t contact_mask = 0;  ///< bit b: body b touches the terrain (backend's body order).
+};
+
+/// How to start one episode. Exactly one start kind: a reference-clip frame (clip ≥ 0), else the
+/// standing pose (template_index = −1), else fallen-pose template template_index.
 struct ResetRequest {
   unirelo::Terrain terrain = unirelo::Terrain::kFlat;
   int template_index = 0;                  ///< fallen-pose template j (−1 = standing pose).
   std::array<double, 3> command{0, 0, 0};  ///< u = [v_x, v_y, ω_z] in the heading frame H.
   std::uint64_t seed = 0;
+  /// Reference-state start (a curriculum aid, StartConfig): the frame at `phase` ∈ [0, 1] of get-up
+  /// clip `clip`, placed on the terrain at rest. −1 = not a clip start.
+  int clip = -1;
+  double phase = 0;
 };
 
-/// A batch of N environments stepped together at the control rate.
+/// One batched result, refreshed by every reset (that env's column) and step (all columns). Views
+/// into buffers the env owns; valid until the env's next reset/step.
+struct StepResult {
+  int num_envs = 0;
+  int actor_dim = 0;                 ///< rows of actor_obs
+  int critic_dim = 0;                ///< rows of critic_obs (== actor_dim without a privileged group)
+  int amp_dim = 0;                   ///< D of one AMP frame z
+  const float* actor_obs = nullptr;  ///< actor_dim × N, column-major (env-contiguous)
+  const float* critic_obs = nullptr; ///< critic_dim × N
+  const float* amp_frames = nullptr; ///< amp_dim × N: each env's current AMP frame z
+  std::vector<const unirelo::StepSignals<double>*> signals;  ///< privileged s_t per env
+  std::vector<std::uint8_t> blew_up;  ///< the env blew up during the last step (and was reset)
+
+  [[nodiscard]] const float* actor(int e) const { return actor_obs + static_cast<std::size_t>(e) * actor_dim; }
+  [[nodiscard]] const float* critic(int e) const { return critic_obs + static_cast<std::size_t>(e) * critic_dim; }
+  [[nodiscard]] const float* amp(int e) const { return amp_frames + static_cast<std::size_t>(e) * amp_dim; }
+  [[nodiscard]] const unirelo::StepSignals<double>& sig(int e) const { return *signals[static_cast<std::size_t>(e)]; }
+};
+
+/// A batch of N environments stepped together at the control rate: one call per control step
+/// returns everything the learner reads (the step contract).
 class TrainEnv {
  public:
   virtual ~TrainEnv() = default;
   [[nodiscard]] virtual int num_envs() const = 0;
-  [[nodiscard]] virtual int obs_dim() const = 0;
+  [[nodiscard]] virtual int obs_dim() const = 0;                 ///< actor observation size
+  [[nodiscard]] virtual int critic_obs_dim() const { return obs_dim(); }
   [[nodiscard]] virtual int action_dim() const = 0;
   [[nodiscard]] virtual int amp_dim() const = 0;      ///< D of one AMP frame z.
   [[nodiscard]] virtual int num_templates() const = 0;
+  /// Posture class name of template j ("prone", "supine", "side", ...), for per-posture reports.
+  [[nodiscard]] virtual std::string template_posture(int /*j*/) const { return "fallen"; }
+  /// Reference get-up clips usable as reference-state starts (ResetRequest::clip); 0 = none.
+  [[nodiscard]] virtual int num_start_clips() const { return 0; }
+  [[nodiscard]] virtual std::string start_clip_name(int /*k*/) const { return {}; }
   [[nodiscard]] virtual double control_dt() const = 0;
-  virtual void reset(int env, const ResetRequest& request) = 0;
-  /// actions: action_dim × N column-major (env-contiguous).
-  virtual void step(const float* actions) = 0;
-  /// obs_dim × N column-major float (env-contiguous).
-  [[nodiscard]] virtual const float* observations() const = 0;
-  [[nodiscard]] virtual const unirelo::StepSignals<double>& signals(int env) const = 0;
-  /// Writes env's current AMP frame z (amp_dim floats).
-  virtual void amp_frame(int env, float* z) const = 0;
-  /// Whether env blew up (and was reset by the simulator) during the last step.
-  [[nodiscard]] virtual bool blew_up(int env) const = 0;
+  /// Starts a new episode in env and refreshes its column of the result.
+  virtual const StepResult& reset(int env, const ResetRequest& request) = 0;
+  /// One control step. actions: action_dim × N column-major (env-contiguous); assist: null or N
+  /// wrenches on each env's assist body, held over the step's physics substeps.
+  virtual const StepResult& step(const float* actions, const Wrench* assist = nullptr) = 0;
+  [[nodiscard]] virtual const StepResult& result() const = 0;
+  /// Base pose, joints and contacts of env (recorders). @throws std::logic_error if unsupported.
+  [[nodiscard]] virtual RobotState state(int /*env*/) const { throw std::logic_error("TrainEnv::state: not supported"); }
   [[nodiscard]] virtual long total_blowups() const = 0;
   /// JSON object with the deployment facts of the policy interface (joint names, default angles,
   /// action scale, gains, observation layout, control rate, history length) for `export`.
@@ -72,14 +119,14 @@ class RewardStage {
   virtual ~RewardStage() = default;
   /// Names of the per-step terms logged (means over the batch per iteration).
   [[nodiscard]] virtual std::vector<std::string> term_names() const = 0;
-  virtual void evaluate(const TrainEnv& env) = 0;
+  virtual void evaluate(const StepResult& step) = 0;
   [[nodiscard]] virtual double alpha(int env) const = 0;
   /// phi: 3 values per env, env-major (phi[3e + i], i = frame, seq, gait; unused slots 0).
   virtual void apply_style(const float* phi) = 0;
   [[nodiscard]] virtual double total(int env) const = 0;
   [[nodiscard]] virtual double term(int env, int index) const = 0;
   /// Episode boundary of env (e.g. the potential term's previous energy is forgotten).
-  virtual void reset_env(int env, const TrainEnv& source) = 0;
+  virtual void reset_env(int env) = 0;
   /// Optional internal state (per-env previous energies) for resume.
   [[nodiscard]] virtual std::string save_state() const { return {}; }
   virtual void load_state(const std::string& /*state*/) {}

@@ -23,12 +23,15 @@ class FakeEnv final : public TrainEnv {
   int amp_dim() const override { return a_; }
   int num_templates() const override { return 3; }
   double control_dt() const override { return 0.02; }
-  void reset(int env, const ResetRequest& request) override;
-  void step(const float* actions) override;
-  const float* observations() const override { return obs_.data(); }
-  const unirelo::StepSignals<double>& signals(int env) const override { return sig_[static_cast<std::size_t>(env)]; }
-  void amp_frame(int env, float* z) const override;
-  bool blew_up(int env) const override { return blew_[static_cast<std::size_t>(env)] != 0; }
+  /// A start clip k (ResetRequest::clip) starts at x = −1 + phase (phase 1: already "up").
+  int num_start_clips() const override { return 2; }
+  std::string start_clip_name(int k) const override { return "fake_clip" + std::to_string(k); }
+  std::string template_posture(int j) const override { return j == 0 ? "prone" : (j == 1 ? "supine" : "side"); }
+  const StepResult& reset(int env, const ResetRequest& request) override;
+  /// An assist wrench lifts the state: x += 0.002 · F_z per step (so assist curricula can be tested).
+  const StepResult& step(const float* actions, const Wrench* assist = nullptr) override;
+  const StepResult& result() const override { return result_; }
+  RobotState state(int env) const override;
   long total_blowups() const override { return blowups_; }
   std::string policy_metadata_json() const override;
   bool save_state(std::string* out) const override;
@@ -41,7 +44,10 @@ class FakeEnv final : public TrainEnv {
 
  private:
   void refresh(int env);
+  void amp_frame(int env, float* z) const;
   int n_, a_;
+  StepResult result_;
+  std::vector<float> amp_;
   std::uint64_t seed_;
   std::vector<double> x_, prev_, act_, zeros_, lo_, hi_;
   std::vector<double> cmd_;
@@ -71,12 +77,12 @@ class FakeReward final : public RewardStage {
  public:
   FakeReward(int num_envs, double rho, int gate_mode);
   std::vector<std::string> term_names() const override { return {"task", "style", "reg"}; }
-  void evaluate(const TrainEnv& env) override;
+  void evaluate(const StepResult& step) override;
   double alpha(int env) const override { return alpha_[static_cast<std::size_t>(env)]; }
   void apply_style(const float* phi) override;
   double total(int env) const override { return total_[static_cast<std::size_t>(env)]; }
   double term(int env, int i) const override { return terms_[static_cast<std::size_t>(3 * env + i)]; }
-  void reset_env(int, const TrainEnv&) override {}
+  void reset_env(int) override {}
 
  private:
   int n_;

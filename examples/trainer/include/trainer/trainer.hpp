@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,7 +26,28 @@ struct EvalSummary {
   /// Mean seconds those stayed up before the first fall (UprightCondition fall rule: h < 0.40 m
   /// or o < 0.5); the full episode if never; NaN when there were none.
   double standing_upright_s = 0;
+  /// Per start label ("standing", "prone", "supine", "side"): {episodes, successes}.
+  std::map<std::string, std::pair<int, int>> by_start;
+  /// Success rate over the episodes that started fallen (NaN when there were none).
+  double fallen_success_rate = 0;
 };
+
+/// What an observer sees after every control step of training or evaluation.
+struct StepView {
+  bool training = true;
+  int step = 0;                        ///< control step within the rollout (training) or episode (evaluation)
+  const StepResult* result = nullptr;  ///< the env's batched result after the step
+  const float* actions = nullptr;      ///< action_dim × N, the actions applied
+  const Wrench* assist = nullptr;      ///< the assist wrenches applied (null: none)
+  const double* reward = nullptr;      ///< N total rewards (non-finite → 0)
+  const double* alpha = nullptr;       ///< N recovery progress values
+  const RewardStage* rewards = nullptr;  ///< per-term breakdown of this step
+};
+using StepObserver = std::function<void(const StepView&)>;
+
+/// Called with every gradient of one network flattened into one buffer, between backward() and the
+/// clip/optimizer step (data-parallel training averages them here). Null = identity.
+using GradientHook = std::function<void(float* data, std::size_t count)>;
 
 class Trainer {
  public:
@@ -77,6 +100,11 @@ class Trainer {
   [[nodiscard]] std::vector<float> flat_parameters() const;
   /// Number of warnings issued for non-finite values (observations, rewards, losses).
   [[nodiscard]] long nonfinite_events() const;
+
+  /// Observer called after every control step (recorders, viewers); null removes it.
+  void set_observer(StepObserver observer);
+  /// Gradient reducer for the actor-critic and the discriminators (see GradientHook).
+  void set_gradient_reducer(GradientHook hook);
 
   struct Impl;
 

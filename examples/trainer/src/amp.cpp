@@ -1,0 +1,193 @@
+// amp.cpp — the gated AMP discriminators (see amp.hpp).
+#include "amp.hpp"
+
+#include <cmath>
+
+namespace trainer {
+
+AmpLearner::AmpLearner(int num_envs, int amp_dim, unirelo::GateMode mode, const AmpConfig& cfg, double gp_weight)
+    : N_(num_envs), D_(amp_dim), mode_(mode), cfg_(cfg), w_gp_(gp_weight), norm_(amp_dim),
+      replay_(cfg.replay_capacity, kMaxHorizon * amp_dim),
+      history_(std::make_unique<unirelo::AmpHistory<float>>(num_envs, amp_dim, kMaxHorizon)),
+      frame_(static_cast<std::size_t>(amp_dim)) {
+  for (int i = 0; i < 3; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    horizon_[ui] = unirelo::branch_horizon(mode, i);
+    if (horizon_[ui] == 0) continue;
+    disc_[ui] = Mlp(horizon_[ui] * D_, cfg.disc_hidden, 1);
+    opt_[ui] = std::make_unique<torch::optim::Adam>(
+        disc_[ui]->parameters(), torch::optim::AdamOptions(cfg.disc_lr).weight_decay(cfg.weight_decay));
+  }
+}
+
+void AmpLearner::fit_normalizer(ReferenceSource& refs, std::uint64_t seed) {
+  std::vector<float> frames(static_cast<std::size_t>(4096) * D_);
+  refs.sample_frames(4096, seed, frames.data());
+  norm_.update(frames.data(), 4096);
+}
+
+void AmpLearner::reset_env(int env, const float* frame) {
+  std::copy(frame, frame + D_, frame_.begin());
+  if (!all_finite(frame_.data(), frame_.size())) std::fill(frame_.begin(), frame_.end(), 0.f);
+  history_->reset(env, frame_.data());
+}
+
+void AmpLearner::push_frames(const StepResult& step) {
+  for (int e = 0; e < N_; ++e) {
+    const float* z = step.amp(e);
+    std::copy(z, z + D_, frame_.begin());
+    if (!all_finite(frame_.data(), frame_.size())) std::fill(frame_.begin(), frame_.end(), 0.f);
+    history_->push(e, frame_.data());
+  }
+}
+
+void AmpLearner::discriminate(std::vector<float>& phi) {
+  phi.assign(static_cast<std::size_t>(N_) * 3, 0.f);
+  torch::NoGradGuard ng;
+  for (int i = 0; i < 3; ++i) {
+    const int H = horizon_[static_cast<std::size_t>(i)];
+    if (H == 0) continue;
+    window_.resize(static_cast<std::size_t>(N_) * H * D_);
+    history_->gather(H, window_.data(), H * D_, N_);
+    norm_.normalize(window_.data(), N_ * H);
+    const auto out = disc_[static_cast<std::size_t>(i)]->forward(blob(window_.data(), N_, H * D_)).contiguous();
+    const float* p = out.data_ptr<float>();
+    for (int e = 0; e < N_; ++e) phi[static_cast<std::size_t>(3 * e + i)] = p[e];
+  }
+}
+
+void AmpLearner::record(int env, double alpha) {
+  replay_.push(history_->window(env, kMaxHorizon).data(), static_cast<float>(alpha));
+}
+
+std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& skipped) {
+  Rng drng(seed);
+  std::array<double, 12> out;
+  out.fill(std::nan(""));
+  if (replay_.size() == 0 || cfg_.updates == 0) return out;
+  const int B = cfg_.batch;
+  std::vector<int> idx;
+  std::vector<float> ref, pol, alpha(static_cast<std::size_t>(B)), w(static_cast<std::size_t>(B));
+  std::vector<float> g_ref(static_cast<std::size_t>(B)), g_pol(static_cast<std::size_t>(B));
+  for (int i = 0; i < 3; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const int H = horizon_[ui];
+    if (H == 0) continue;
+    double s_ref = 0, s_pol = 0, s_loss = 0, s_gp = 0;
+    int ok = 0;
+    for (int u = 0; u < cfg_.updates; ++u) {
+      ref.resize(static_cast<std::size_t>(B) * H * D_);
+      pol.resize(static_cast<std::size_t>(B) * H * D_);
+      refs.sample(H, B, drng.next(), ref.data());
+      replay_.sample_indices(drng, B, idx);
+      for (int k = 0; k < B; ++k) {
+        const int j = idx[static_cast<std::size_t>(k)];
+        const float* src = replay_.window(j) + static_cast<std::size_t>(kMaxHorizon - H) * D_;
+        std::copy(src, src + static_cast<std::ptrdiff_t>(H) * D_, pol.begin() + static_cast<std::ptrdiff_t>(k) * H * D_);
+        alpha[static_cast<std::size_t>(k)] = replay_.alpha(j);
+      }
+      unirelo::gated_policy_weights(alpha.data(), B, i, mode_, w.data());
+      norm_.normalize(ref.data(), B * H);
+      norm_.normalize(pol.data(), B * H);
+      auto x_ref = blob(ref.data(), B, H * D_).clone().requires_grad_(true);
+      auto x_pol = blob(pol.data(), B, H * D_);
+      auto phi_ref = disc_[ui]->forward(x_ref).squeeze(1);
+      auto phi_pol = disc_[ui]->forward(x_pol).squeeze(1);
+      auto grad_in = torch::autograd::grad({phi_ref.sum()}, {x_ref}, {}, /*retain_graph=*/true,
+                                           /*create_graph=*/true)[0]
+                         .contiguous();
+      auto pr = phi_ref.detach().contiguous();
+      auto pp = phi_pol.detach().contiguous();
+      auto gi = grad_in.detach().contiguous();
+      const auto l = unirelo::lsq_discriminator_loss(pr.data_ptr<float>(), B, pp.data_ptr<float>(), w.data(), B,
+                                                     g_ref.data(), g_pol.data());
+      std::vector<float> d_gp(static_cast<std::size_t>(B) * H * D_);
+      const float gp = unirelo::gradient_penalty(gi.data_ptr<float>(), B, H * D_, static_cast<float>(w_gp_), d_gp.data());
+      if (!std::isfinite(l.total) || !std::isfinite(gp)) {
+        ++skipped;
+        continue;
+      }
+      // Surrogate whose gradient is the library's: Σ (∂L/∂Φ) Φ + Σ (∂L_gp/∂∇Φ) ∇Φ.
+      auto surrogate = (blob(g_ref.data(), B, 1).squeeze(1) * phi_ref).sum() +
+                       (blob(g_pol.data(), B, 1).squeeze(1) * phi_pol).sum() +
+                       (blob(d_gp.data(), B, H * D_) * grad_in).sum();
+      opt_[ui]->zero_grad();
+      surrogate.backward();
+      reduce_gradients(disc_[ui]->parameters(), reduce_);
+      opt_[ui]->step();
+      s_ref += pr.mean().item<double>();
+      s_pol += pp.mean().item<double>();
+      s_loss += l.total;
+      s_gp += gp;
+      ++ok;
+    }
+    if (ok > 0) {
+      out[4 * ui + 0] = s_ref / ok;
+      out[4 * ui + 1] = s_pol / ok;
+      out[4 * ui + 2] = s_loss / ok;
+      out[4 * ui + 3] = s_gp / ok;
+    }
+  }
+  return out;
+}
+
+void AmpLearner::save(Sections& s, bool with_replay) const {
+  for (int i = 0; i < 3; ++i) {
+    if (horizon_[static_cast<std::size_t>(i)] == 0) continue;
+    s["disc" + std::to_string(i)] = module_bytes(*disc_[static_cast<std::size_t>(i)]);
+    s["disc_optimizer" + std::to_string(i)] = optim_bytes(*opt_[static_cast<std::size_t>(i)]);
+  }
+  ByteWriter n, h;
+  norm_.save(n);
+  s["amp_norm"] = n.take();
+  std::vector<float> hist(static_cast<std::size_t>(N_) * kMaxHorizon * D_);
+  history_->gather(kMaxHorizon, hist.data(), kMaxHorizon * D_, N_);
+  h.vec(hist);
+  s["amp_history"] = h.take();
+  if (with_replay) {
+    ByteWriter rp;
+    replay_.save(rp);
+    s["replay"] = rp.take();
+  }
+}
+
+void AmpLearner::load(const Sections& s, const std::string& path) {
+  try {
+    for (int i = 0; i < 3; ++i) {
+      if (horizon_[static_cast<std::size_t>(i)] == 0) continue;
+      module_load(*disc_[static_cast<std::size_t>(i)], section(s, "disc" + std::to_string(i), path));
+      optim_load(*opt_[static_cast<std::size_t>(i)], section(s, "disc_optimizer" + std::to_string(i), path));
+    }
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("checkpoint " + path + ": discriminator state does not load: " + e.what_without_backtrace());
+  }
+  ByteReader rn(section(s, "amp_norm", path), "checkpoint " + path + " section 'amp_norm'");
+  norm_.load(rn, D_);
+  ByteReader rh(section(s, "amp_history", path), "checkpoint " + path + " section 'amp_history'");
+  const auto hist = rh.vec<float>();
+  if (!rh.done() || hist.size() != static_cast<std::size_t>(N_) * kMaxHorizon * D_)
+    rh.fail("history does not match num_envs " + std::to_string(N_));
+  for (int e = 0; e < N_; ++e) {
+    const float* w0 = hist.data() + static_cast<std::size_t>(e) * kMaxHorizon * D_;
+    history_->reset(e, w0);
+    for (int k = 1; k < kMaxHorizon; ++k) history_->push(e, w0 + static_cast<std::size_t>(k) * D_);
+  }
+  replay_ = ReplayBuffer(cfg_.replay_capacity, kMaxHorizon * D_);
+  const auto it = s.find("replay");
+  if (it != s.end()) {
+    ByteReader rr(it->second, "checkpoint " + path + " section 'replay'");
+    replay_.load(rr);
+  }
+}
+
+void AmpLearner::append_parameters(std::vector<float>& out) const {
+  for (int i = 0; i < 3; ++i) {
+    if (horizon_[static_cast<std::size_t>(i)] == 0) continue;
+    for (const auto& p : disc_[static_cast<std::size_t>(i)]->parameters()) {
+      auto c = p.detach().contiguous();
+      out.insert(out.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+    }
+  }
+}
+
+}  // namespace trainer

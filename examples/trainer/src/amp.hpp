@@ -1,0 +1,78 @@
+// amp.hpp — the three gated least-squares AMP discriminators (Eq. 3–5): their networks and Adam
+// optimizers, the AMP frame normalizer (fitted once on reference frames), each env's window history,
+// the replay buffer of policy windows with their α, Φ_i on the current windows, and the
+// discriminator update with the gradient penalty. Objective values and dL/dΦ come from the library
+// (unirelo/amp.hpp); torch only back-propagates them.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "modules.hpp"
+#include "trainer/checkpoint.hpp"
+#include "trainer/env.hpp"
+#include "trainer/rl_core.hpp"
+#include "unirelo/amp.hpp"
+#include "unirelo/gates.hpp"
+
+namespace trainer {
+
+/// Longest window any branch reads (the gait branch); replay stores windows of this length.
+inline constexpr int kMaxHorizon = 10;
+
+class AmpLearner {
+ public:
+  /// Creates the discriminators of the branches `mode` uses (draws their initial weights from the
+  /// global torch generator, so construct after the actor-critic).
+  AmpLearner(int num_envs, int amp_dim, unirelo::GateMode mode, const AmpConfig& cfg, double gp_weight);
+
+  [[nodiscard]] int horizon(int i) const { return horizon_[static_cast<std::size_t>(i)]; }
+  /// Fits the AMP normalizer on 4096 reference frames drawn with `seed` (fixed afterwards).
+  void fit_normalizer(ReferenceSource& refs, std::uint64_t seed);
+
+  /// Episode start of env: its window history becomes the frame repeated (non-finite → zeros).
+  void reset_env(int env, const float* frame);
+  /// Appends every env's current AMP frame of `step` to its history (non-finite → zeros).
+  void push_frames(const StepResult& step);
+  /// Φ_i on every env's current window (no grad): phi is env-major, 3 per env, unused slots 0.
+  void discriminate(std::vector<float>& phi);
+  /// Stores env's 10-frame policy window and its α in the replay buffer.
+  void record(int env, double alpha);
+
+  /// cfg.updates steps per branch: reference windows (unweighted) vs replayed policy windows
+  /// weighted by the library's gated_policy_weights (Eq. 5), plus the gradient penalty on the
+  /// reference inputs. Uses only its own generator (seeded by `seed`), the replay buffer, `refs`
+  /// and the discriminators, so it may run concurrently with the PPO update. Returns per branch
+  /// {mean Φ_ref, mean Φ_pol, loss, gp} (NaN for unused branches); `skipped` counts non-finite steps.
+  std::array<double, 12> update(ReferenceSource& refs, std::uint64_t seed, int& skipped);
+
+  void set_gradient_reducer(GradientReducer r) { reduce_ = std::move(r); }
+
+  /// Checkpoint sections: disc<i>, disc_optimizer<i>, amp_norm, amp_history and, when
+  /// `with_replay`, replay (a lean checkpoint refills it from new rollouts after resume).
+  void save(Sections& s, bool with_replay) const;
+  /// @throws std::runtime_error naming `path` and the section on any mismatch.
+  void load(const Sections& s, const std::string& path);
+
+  /// Parameters of the used discriminators, flattened (tests compare these).
+  void append_parameters(std::vector<float>& out) const;
+
+ private:
+  int N_, D_;
+  unirelo::GateMode mode_;
+  AmpConfig cfg_;
+  double w_gp_;
+  std::array<int, 3> horizon_{0, 0, 0};
+  std::array<Mlp, 3> disc_{Mlp(nullptr), Mlp(nullptr), Mlp(nullptr)};
+  std::array<std::unique_ptr<torch::optim::Adam>, 3> opt_;
+  RunningNorm norm_;
+  ReplayBuffer replay_;
+  std::unique_ptr<unirelo::AmpHistory<float>> history_;
+  std::vector<float> frame_, window_;
+  GradientReducer reduce_;
+};
+
+}  // namespace trainer

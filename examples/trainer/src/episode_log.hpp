@@ -1,0 +1,90 @@
+// episode_log.hpp — what the training log reports about finished episodes: returns, lengths and
+// success over the last 100 episodes, success per start label (standing, each posture, clip), and
+// the seconds standing starts stayed up before their first fall. Plus the one fall rule the trainer
+// uses (the library's UprightCondition). Torch-free.
+#pragma once
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "trainer/rl_core.hpp"
+#include "unirelo/metrics.hpp"
+
+namespace trainer {
+
+/// The fall rule of the library's trial metrics (UprightCondition h_fall / o_fall, the defaults the
+/// TrialTracker and the evaluator use). NaN counts as a fall, as in TrialTracker.
+[[nodiscard]] inline bool fallen(double h, double o) {
+  static const unirelo::UprightCondition<double> kUpright{};
+  return !(h >= kUpright.h_fall && o >= kUpright.o_fall);
+}
+
+class EpisodeLog {
+ public:
+  static constexpr std::size_t kRecent = 100;
+
+  void push(const std::string& label, double ret, int len, bool success) {
+    capped(returns_, ret);
+    capped(lengths_, len);
+    capped(success_, success ? 1 : 0);
+    capped(by_label_[label], success ? 1 : 0);
+  }
+  /// Seconds a standing start stayed up: steps before the first fallen(h, o) of its (h, o) trace.
+  void push_upright(const std::vector<double>& ho, double dt) {
+    std::size_t k = 0;
+    while (k + 1 < ho.size() && !fallen(ho[k], ho[k + 1])) k += 2;
+    capped(upright_, static_cast<double>(k / 2) * dt);
+  }
+
+  [[nodiscard]] double mean_return() const { return mean(returns_); }
+  [[nodiscard]] double mean_length() const { return mean(lengths_); }
+  [[nodiscard]] double mean_upright() const { return mean(upright_); }
+  /// Success rate of the last 100 episodes that started as `label` (NaN if none).
+  [[nodiscard]] double success(const std::string& label) const {
+    const auto it = by_label_.find(label);
+    return it == by_label_.end() ? std::nan("") : mean(it->second);
+  }
+
+  void save(ByteWriter& w) const {
+    w.vec(returns_);
+    w.vec(lengths_);
+    w.vec(success_);
+    w.vec(upright_);
+    w.pod(static_cast<int>(by_label_.size()));
+    for (const auto& [k, v] : by_label_) {
+      w.str(k);
+      w.vec(v);
+    }
+  }
+  void load(ByteReader& r) {
+    returns_ = r.vec<double>();
+    lengths_ = r.vec<double>();
+    success_ = r.vec<double>();
+    upright_ = r.vec<double>();
+    const int n = r.pod<int>();
+    if (n < 0 || n > 64) r.fail("episode log: " + std::to_string(n) + " start labels");
+    by_label_.clear();
+    for (int i = 0; i < n; ++i) {
+      const std::string k = r.str();
+      by_label_[k] = r.vec<double>();
+    }
+  }
+
+ private:
+  static void capped(std::vector<double>& v, double x) {
+    v.push_back(x);
+    if (v.size() > kRecent) v.erase(v.begin());
+  }
+  static double mean(const std::vector<double>& v) {
+    if (v.empty()) return std::nan("");
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  }
+  std::vector<double> returns_, lengths_, success_, upright_;
+  std::map<std::string, std::vector<double>> by_label_;
+};
+
+}  // namespace trainer

@@ -1,0 +1,117 @@
+// ppo.cpp — the PPO update (see ppo.hpp).
+#include "ppo.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace trainer {
+
+PpoUpdate::PpoUpdate(ActorCritic ac, const PpoConfig& cfg)
+    : ac_(std::move(ac)), cfg_(cfg),
+      opt_(std::make_unique<torch::optim::Adam>(ac_->parameters(), torch::optim::AdamOptions(cfg.lr))), lr_(cfg.lr) {}
+
+void PpoUpdate::set_lr(double lr) {
+  lr_ = lr;
+  for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
+}
+
+std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
+  ac_->train();
+  const auto S = static_cast<std::int64_t>(st.samples());
+  const int O = st.actor_dim(), C = st.critic_dim(), A = st.action_dim();
+  auto t_obs = blob(st.actor_obs.data(), S, O);
+  auto t_cobs = blob(st.critic_inputs().data(), S, C);
+  auto t_act = blob(st.actions.data(), S, A);
+  auto t_mu = blob(st.means.data(), S, A);
+  auto t_logp = blob(st.log_probs.data(), S, 1).squeeze(1);
+  auto t_val = blob(st.values.data(), S, 1).squeeze(1);
+  auto t_adv = blob(st.advantages.data(), S, 1).squeeze(1);
+  auto t_ret = blob(st.returns.data(), S, 1).squeeze(1);
+  torch::Tensor old_std;
+  {
+    torch::NoGradGuard ng;
+    old_std = ac_->log_std.exp().clone();
+  }
+  const int M = cfg_.minibatches;
+  const std::int64_t mb = S / M;
+  double sp = 0, sv = 0, se = 0, sk = 0;
+  int count = 0;
+  std::vector<std::int64_t> perm(static_cast<std::size_t>(S));
+  for (int ep = 0; ep < cfg_.epochs; ++ep) {
+    for (std::int64_t i = 0; i < S; ++i) perm[static_cast<std::size_t>(i)] = i;
+    for (std::int64_t i = S - 1; i > 0; --i)
+      std::swap(perm[static_cast<std::size_t>(i)],
+                perm[static_cast<std::size_t>(rng_below(rng, static_cast<std::uint64_t>(i + 1)))]);
+    auto t_perm = torch::from_blob(perm.data(), {S}, torch::kInt64);
+    for (int m = 0; m < M; ++m) {
+      auto idx = t_perm.slice(0, m * mb, (m + 1) * mb);
+      auto o = t_obs.index_select(0, idx);
+      auto co = st.separate_critic() ? t_cobs.index_select(0, idx) : o;
+      auto a = t_act.index_select(0, idx);
+      auto lp_old = t_logp.index_select(0, idx);
+      auto v_old = t_val.index_select(0, idx);
+      auto r = t_ret.index_select(0, idx);
+      auto ad = t_adv.index_select(0, idx);
+      ad = (ad - ad.mean()) / (ad.std() + 1e-8);
+      auto mu = ac_->actor->forward(o);
+      auto log_std = ac_->log_std;
+      auto std_ = log_std.exp();
+      auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
+      auto ratio = (lp - lp_old).exp();
+      auto surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).mean();
+      auto v = ac_->critic->forward(co).squeeze(1);
+      auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
+      auto vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).mean();
+      auto entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+      auto loss = surr + cfg_.value_coef * vloss - cfg_.entropy_coef * entropy;
+      double kl_v = 0;
+      {
+        torch::NoGradGuard ng;
+        auto mo = t_mu.index_select(0, idx);
+        auto kl = (torch::log(std_ / old_std) + (old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
+                      .sum(1)
+                      .mean();
+        kl_v = kl.item<double>();
+      }
+      const double lv = loss.item<double>();
+      if (!std::isfinite(lv)) {
+        warn("non-finite PPO loss: minibatch skipped");
+        continue;
+      }
+      if (cfg_.schedule == "adaptive" && std::isfinite(kl_v)) {
+        if (kl_v > 2.0 * cfg_.desired_kl)
+          set_lr(std::max(1e-5, lr_ / 1.5));
+        else if (kl_v < 0.5 * cfg_.desired_kl && kl_v > 0.0)
+          set_lr(std::min(1e-2, lr_ * 1.5));
+      }
+      opt_->zero_grad();
+      loss.backward();
+      reduce_gradients(ac_->parameters(), reduce_);
+      bool grads_ok = true;
+      for (const auto& p : ac_->parameters())
+        if (p.grad().defined() && !torch::isfinite(p.grad()).all().item<bool>()) grads_ok = false;
+      if (!grads_ok) {
+        warn("non-finite PPO gradient: step skipped");
+        opt_->zero_grad();
+        continue;
+      }
+      torch::nn::utils::clip_grad_norm_(ac_->parameters(), cfg_.max_grad_norm);
+      opt_->step();
+      sp += surr.item<double>();
+      sv += vloss.item<double>();
+      se += entropy.item<double>();
+      sk += kl_v;
+      ++count;
+    }
+  }
+  ac_->eval();
+  const double c = count > 0 ? count : 1;
+  double mean_std;
+  {
+    torch::NoGradGuard ng;
+    mean_std = ac_->log_std.exp().mean().item<double>();
+  }
+  return {sp / c, sv / c, se / c, sk / c, lr_, mean_std};
+}
+
+}  // namespace trainer

@@ -1,0 +1,40 @@
+// ppo.hpp — the PPO update (clipped surrogate, clipped value loss, entropy bonus, global grad-norm
+// clip, optional KL-adaptive learning rate) on one RolloutStorage. Owns the actor-critic's Adam
+// optimizer and the learning rate; a GradientReducer runs between backward() and the clip/step.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "modules.hpp"
+#include "rollout_storage.hpp"
+
+namespace trainer {
+
+class PpoUpdate {
+ public:
+  PpoUpdate(ActorCritic ac, const PpoConfig& cfg);
+
+  /// Epochs × minibatches over the storage (permutations drawn from rng). Returns
+  /// {policy loss, value loss, entropy, KL, lr, mean action std}. Non-finite minibatches are skipped
+  /// and reported through `warn`.
+  std::vector<double> update(const RolloutStorage& storage, Rng& rng);
+
+  [[nodiscard]] double lr() const noexcept { return lr_; }
+  void set_lr(double lr);
+  [[nodiscard]] std::string optimizer_bytes() const { return optim_bytes(*opt_); }
+  void load_optimizer(const std::string& bytes) { optim_load(*opt_, bytes); }
+  void set_gradient_reducer(GradientReducer r) { reduce_ = std::move(r); }
+  std::function<void(const std::string&)> warn = [](const std::string&) {};
+
+ private:
+  ActorCritic ac_;
+  PpoConfig cfg_;
+  std::unique_ptr<torch::optim::Adam> opt_;
+  double lr_;
+  GradientReducer reduce_;
+};
+
+}  // namespace trainer

@@ -1,0 +1,67 @@
+// start_policy.hpp — where each training episode starts: the TPP sampler over (template, terrain)
+// cells (Eq. 12–13), standing starts (EnvConfig::standing_fraction), reference-state starts from
+// the get-up clips with their phase curriculum (StartConfig), and the command draw. Every draw comes
+// from the runner's generator in a fixed order, and an aid that is off draws nothing, so the
+// paper's configuration is unchanged by the aids' existence. Torch-free.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "trainer/config.hpp"
+#include "trainer/env.hpp"
+#include "trainer/rl_core.hpp"
+#include "unirelo/sampler.hpp"
+
+namespace trainer {
+
+enum class StartKind : std::uint8_t { kTemplate = 0, kStanding = 1, kClip = 2 };
+
+/// One drawn episode start.
+struct EpisodeStart {
+  ResetRequest request;
+  StartKind kind = StartKind::kTemplate;
+  unirelo::TppCell cell{};  ///< the TPP cell (template starts only update the sampler)
+};
+
+class StartPolicy {
+ public:
+  StartPolicy(const TrainConfig& cfg, const TrainEnv& env);
+
+  /// A training start: TPP cell, then (if enabled) the standing and clip draws, then the command.
+  EpisodeStart draw(Rng& rng, std::uint64_t seed_word);
+  /// An evaluation start: template and terrain uniform, the same standing share as training, no
+  /// clip starts (they are a training aid), the command as in training.
+  EpisodeStart draw_evaluation(Rng& rng) const;
+  /// The episode's outcome: template starts update TPP; clip starts feed the phase curriculum.
+  void report(const EpisodeStart& start, bool success, double episode_return);
+
+  /// Report label of a start: "standing", the template's posture ("prone", ...), or "clip".
+  [[nodiscard]] std::string label(const EpisodeStart& s) const;
+  [[nodiscard]] const std::vector<std::string>& labels() const noexcept { return labels_; }
+
+  [[nodiscard]] const unirelo::TppSampler<double>& sampler() const noexcept { return *sampler_; }
+  /// The curriculum's current lowest clip phase (1 = last frame).
+  [[nodiscard]] double phase_min() const noexcept { return phase_min_; }
+
+  [[nodiscard]] std::string save() const;
+  /// @throws std::runtime_error (`what` names the checkpoint) on a malformed or mismatched state.
+  void load(const std::string& bytes, const std::string& what);
+
+ private:
+  [[nodiscard]] std::array<double, 3> draw_command(Rng& rng) const;
+  TrainConfig cfg_;
+  std::vector<unirelo::Terrain> terrains_;
+  std::vector<std::string> postures_, labels_;
+  int num_templates_ = 0, num_clips_ = 0;
+  std::unique_ptr<unirelo::TppSampler<double>> sampler_;
+  double phase_min_ = 1.0;
+  int window_n_ = 0, window_success_ = 0;
+};
+
+/// Parses a terrain name of the config ("flat", "gravel", "slope10", "slope15").
+[[nodiscard]] unirelo::Terrain terrain_of(const std::string& name);
+
+}  // namespace trainer

@@ -1,0 +1,284 @@
+// trainer_io.cpp — the runner's checkpoint sections (each room saves its own), the exported policy
+// bytes, and the public Trainer methods that forward to the runner.
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <sstream>
+
+#include "runner.hpp"
+
+namespace trainer {
+
+std::string Trainer::Impl::policy_bytes() const {
+  ByteWriter w;
+  w.pod(obs_dim);
+  w.pod(action_dim);
+  const auto& layers = ac->actor->layers;
+  w.pod(static_cast<int>(layers.size()));
+  for (const auto& l : layers) {
+    auto W = l->weight.detach().contiguous();
+    auto b = l->bias.detach().contiguous();
+    w.pod(static_cast<int>(W.size(0)));
+    w.pod(static_cast<int>(W.size(1)));
+    w.vec(std::vector<float>(W.data_ptr<float>(), W.data_ptr<float>() + W.numel()));
+    w.vec(std::vector<float>(b.data_ptr<float>(), b.data_ptr<float>() + b.numel()));
+  }
+  std::vector<float> mean(static_cast<std::size_t>(obs_dim)), denom(static_cast<std::size_t>(obs_dim));
+  for (int i = 0; i < obs_dim; ++i) {
+    mean[static_cast<std::size_t>(i)] = static_cast<float>(obs_norm.mean(i));
+    denom[static_cast<std::size_t>(i)] = static_cast<float>(obs_norm.stddev(i) + RunningNorm::kEps);
+  }
+  w.vec(mean);
+  w.vec(denom);
+  w.pod(RunningNorm::kClip);
+  return w.take();
+}
+
+std::string Trainer::Impl::state_bytes() const {
+  ByteWriter w;
+  w.pod(iter);
+  w.pod(steps);
+  w.pod(wall);
+  w.pod(nonfinite);
+  w.pod(blowups_seen);
+  w.pod(ppo->lr());
+  log.save(w);
+  for (const auto& ep : episodes) {
+    w.pod(ep.ret);
+    w.pod(ep.len);
+    w.pod(static_cast<int>(ep.start.kind));
+    w.pod(ep.start.cell.template_index);
+    w.pod(ep.start.cell.terrain_index);
+    w.pod(ep.start.request.template_index);
+    w.pod(ep.start.request.clip);
+    w.vec(ep.ho);
+  }
+  for (auto x : rng.state()) w.pod(x);
+  assist.save(w);
+  return w.take();
+}
+
+void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes) {
+  ByteReader r(bytes, "checkpoint " + path + " section 'state'");
+  iter = r.pod<int>();
+  steps = r.pod<std::int64_t>();
+  wall = r.pod<double>();
+  nonfinite = r.pod<long>();
+  blowups_seen = r.pod<long>();
+  const double lr = r.pod<double>();
+  log.load(r);
+  std::vector<Episode> eps(static_cast<std::size_t>(num_envs));
+  for (auto& ep : eps) {
+    ep.ret = r.pod<double>();
+    ep.len = r.pod<int>();
+    const int kind = r.pod<int>();
+    ep.start.cell.template_index = r.pod<int>();
+    ep.start.cell.terrain_index = r.pod<int>();
+    ep.start.request.template_index = r.pod<int>();
+    ep.start.request.clip = r.pod<int>();
+    ep.ho = r.vec<double>();
+    if (kind < 0 || kind > 2 || ep.len < 0 || ep.start.request.template_index < -1 ||
+        ep.start.request.template_index >= env->num_templates() || ep.start.cell.template_index < 0 ||
+        ep.start.cell.template_index >= env->num_templates() || ep.start.cell.terrain_index < 0 ||
+        ep.start.cell.terrain_index >= static_cast<int>(cfg.env.terrains.size()))
+      r.fail("episode state out of range");
+    ep.start.kind = static_cast<StartKind>(kind);
+  }
+  Rng::State st;
+  for (auto& x : st) x = r.pod<std::uint64_t>();
+  assist.load(r);
+  if (!r.done()) r.fail("trailing bytes");
+  if (!(iter >= 0 && steps >= 0 && std::isfinite(wall) && std::isfinite(lr) && lr > 0)) r.fail("counters out of range");
+  rng.set_state(st);
+  ppo->set_lr(lr);
+  if (!restore_episodes) {
+    for (int e = 0; e < num_envs; ++e) restart(e);
+    return;
+  }
+  episodes = eps;
+  for (int e = 0; e < num_envs; ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    tracker[ue].reset();
+    for (std::size_t k = 0; k + 1 < episodes[ue].ho.size(); k += 2) {
+      unirelo::TrialSample<double> ts;
+      ts.h = episodes[ue].ho[k];
+      ts.o = episodes[ue].ho[k + 1];
+      tracker[ue].step(ts);
+    }
+  }
+}
+
+namespace {
+std::string list_text(const std::vector<int>& v) {
+  std::string t;
+  for (int x : v) t += std::to_string(x) + " ";
+  return t;
+}
+std::vector<int> dims_of(const Trainer::Impl& m) {
+  return {m.num_envs, m.obs_dim, m.action_dim, m.amp_dim, m.steps_per_env, static_cast<int>(m.cfg.variant),
+          m.amp->horizon(0), m.amp->horizon(1), m.amp->horizon(2), m.starts->sampler().num_templates(),
+          m.starts->sampler().num_terrains(), m.critic_dim};
+}
+}  // namespace
+
+Sections Trainer::Impl::make_sections() const {
+  Sections s;
+  s["config"] = to_yaml(cfg);
+  ByteWriter d;
+  for (int v : dims_of(*this)) d.pod(v);
+  s["dims"] = d.take();
+  s["actor_critic"] = module_bytes(*ac);
+  s["optimizer"] = ppo->optimizer_bytes();
+  amp->save(s, cfg.run.checkpoint_replay);
+  ByteWriter n1;
+  obs_norm.save(n1);
+  s["obs_norm"] = n1.take();
+  if (privileged) {
+    ByteWriter n2;
+    critic_norm.save(n2);
+    s["critic_norm"] = n2.take();
+  }
+  s["start"] = starts->save();
+  s["state"] = state_bytes();
+  s["reward_state"] = reward->save_state();
+  std::string env_state;
+  s["env_state_valid"] = env->save_state(&env_state) ? "1" : "0";
+  s["env_state"] = env_state;
+  s["policy"] = policy_bytes();
+  s["metadata"] = env->policy_metadata_json();
+  return s;
+}
+
+void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
+  {  // dimensions first: a mismatch is reported by name
+    ByteReader r(section(s, "dims", path), "checkpoint " + path + " section 'dims'");
+    const char* names[] = {"num_envs",     "obs_dim",     "action_dim",    "amp_dim",      "steps_per_env", "variant",
+                           "horizon_frame", "horizon_seq", "horizon_gait", "num_templates", "num_terrains", "critic_obs_dim"};
+    const auto mine = dims_of(*this);
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      const int v = r.pod<int>();
+      if (v != mine[k])
+        throw std::runtime_error("checkpoint " + path + ": " + names[k] + " is " + std::to_string(v) +
+                                 " in the checkpoint but " + std::to_string(mine[k]) + " in this run");
+    }
+  }
+  {  // network shapes: compare the structural config keys
+    const TrainConfig stored = parse_config(section(s, "config", path), "checkpoint " + path + " config");
+    const std::pair<const char*, std::pair<std::string, std::string>> checks[] = {
+        {"policy.actor_hidden", {list_text(stored.policy.actor_hidden), list_text(cfg.policy.actor_hidden)}},
+        {"policy.critic_hidden", {list_text(stored.policy.critic_hidden), list_text(cfg.policy.critic_hidden)}},
+        {"amp.disc_hidden", {list_text(stored.amp.disc_hidden), list_text(cfg.amp.disc_hidden)}},
+        {"amp.replay_capacity", {std::to_string(stored.amp.replay_capacity), std::to_string(cfg.amp.replay_capacity)}}};
+    for (const auto& [key, vals] : checks)
+      if (vals.first != vals.second)
+        throw std::runtime_error("checkpoint " + path + ": " + key + " is [" + vals.first + "] in the checkpoint but [" +
+                                 vals.second + "] in this run");
+  }
+  try {
+    module_load(*ac, section(s, "actor_critic", path));
+    ppo->load_optimizer(section(s, "optimizer", path));
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("checkpoint " + path + ": network/optimizer state does not load: " + e.what_without_backtrace());
+  }
+  amp->load(s, path);
+  ByteReader r1(section(s, "obs_norm", path), "checkpoint " + path + " section 'obs_norm'");
+  obs_norm.load(r1, obs_dim);
+  if (privileged) {
+    ByteReader r2(section(s, "critic_norm", path), "checkpoint " + path + " section 'critic_norm'");
+    critic_norm.load(r2, critic_dim);
+  }
+  starts->load(section(s, "start", path), "checkpoint " + path);
+  reward->load_state(section(s, "reward_state", path));
+  bool env_ok = false;
+  if (section(s, "env_state_valid", path) == "1") env_ok = env->load_state(section(s, "env_state", path));
+  if (!env_ok)
+    std::fprintf(stderr, "[unirelo] note: this environment cannot restore its physics state; every env starts a "
+                         "new episode on resume (learning state is restored exactly)\n");
+  load_state_bytes(section(s, "state", path), path, env_ok);
+}
+
+// -------------------------------------------------------------------------------------------------
+// Trainer
+// -------------------------------------------------------------------------------------------------
+
+Trainer::Trainer(const TrainConfig& config, std::unique_ptr<TrainEnv> env, std::unique_ptr<ReferenceSource> refs,
+                 std::unique_ptr<RewardStage> reward)
+    : impl_(std::make_unique<Impl>()) {
+  UNIRELO_THROW_UNLESS(env && refs && reward, "Trainer needs an env, a reference source and a reward stage");
+  impl_->cfg = config;
+  impl_->env = std::move(env);
+  impl_->refs = std::move(refs);
+  impl_->reward = std::move(reward);
+  impl_->init();
+}
+Trainer::~Trainer() = default;
+const TrainConfig& Trainer::config() const { return impl_->cfg; }
+int Trainer::iteration() const { return impl_->iter; }
+std::int64_t Trainer::env_steps() const { return impl_->steps; }
+TrainEnv& Trainer::env() { return *impl_->env; }
+const std::vector<std::string>& Trainer::log_columns() const { return impl_->columns; }
+std::vector<double> Trainer::run_iteration() { return impl_->iterate(); }
+Trainer::Timing Trainer::last_timing() const { return impl_->timing; }
+long Trainer::nonfinite_events() const { return impl_->nonfinite; }
+void Trainer::set_observer(StepObserver observer) { impl_->observer = std::move(observer); }
+void Trainer::set_gradient_reducer(GradientHook hook) {
+  impl_->ppo->set_gradient_reducer(hook);
+  impl_->amp->set_gradient_reducer(hook);
+}
+
+void Trainer::save_checkpoint(const std::string& path) const { write_checkpoint_file(path, impl_->make_sections()); }
+void Trainer::load_checkpoint(const std::string& path) { impl_->load_sections(read_checkpoint_file(path), path); }
+
+EvalSummary Trainer::evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic) {
+  return impl_->evaluate(episodes_per_env, seed, stochastic);
+}
+
+std::vector<float> Trainer::flat_parameters() const {
+  std::vector<float> out;
+  for (const auto& p : impl_->ac->parameters()) {
+    auto c = p.detach().contiguous();
+    out.insert(out.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  }
+  impl_->amp->append_parameters(out);
+  for (int i = 0; i < impl_->obs_dim; ++i) out.push_back(static_cast<float>(impl_->obs_norm.mean(i)));
+  return out;
+}
+
+std::string Trainer::policy_snapshot() const {
+  ByteWriter w;
+  w.str(module_bytes(*impl_->ac));
+  ByteWriter n;
+  impl_->obs_norm.save(n);
+  w.str(n.take());
+  return w.take();
+}
+
+void Trainer::restore_policy(const std::string& snapshot) {
+  ByteReader r(snapshot, "policy snapshot");
+  const std::string ac = r.str();
+  const std::string norm = r.str();
+  try {
+    module_load(*impl_->ac, ac);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(std::string("policy snapshot does not fit the networks: ") + e.what_without_backtrace());
+  }
+  ByteReader rn(norm, "policy snapshot normalizer");
+  impl_->obs_norm.load(rn, impl_->obs_dim);
+}
+
+std::vector<float> Trainer::act_deterministic(const std::vector<float>& raw_obs) const {
+  UNIRELO_THROW_UNLESS(static_cast<int>(raw_obs.size()) == impl_->obs_dim, "obs size", raw_obs.size(), "!= obs_dim",
+                       impl_->obs_dim);
+  std::vector<float> x = raw_obs;
+  impl_->obs_norm.normalize(x.data(), 1);
+  torch::NoGradGuard ng;
+  auto mu = impl_->ac->actor->forward(torch::from_blob(x.data(), {1, impl_->obs_dim})).contiguous();
+  return std::vector<float>(mu.data_ptr<float>(), mu.data_ptr<float>() + mu.numel());
+}
+
+TrainConfig checkpoint_config(const std::string& path) {
+  const auto s = read_checkpoint_file(path);
+  return parse_config(section(s, "config", path), "checkpoint " + path + " config");
+}
+
+}  // namespace trainer

@@ -1,0 +1,180 @@
+// aids_test.cpp — the torch-free rooms of the get-up aids: the start policy (draw order, clip
+// starts and their phase curriculum), HoST's assist schedule and the per-label episode log. Each
+// aid that is off must draw nothing and change nothing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "assist.hpp"
+#include "episode_log.hpp"
+#include "start_policy.hpp"
+#include "trainer/fake_env.hpp"
+
+namespace {
+
+using namespace trainer;
+
+TrainConfig base() {
+  TrainConfig c;
+  c.env.backend = "fake";
+  c.env.num_envs = 2;
+  c.env.terrains = {"flat", "gravel"};
+  return c;
+}
+
+TEST(StartPolicy, AidsOffDrawExactlyWhatThePaperSettingDraws) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  StartPolicy a(cfg, env);
+  cfg.start.phase_min = 0.5;  // curriculum settings without clip starts change nothing
+  cfg.assist.force = 0;
+  StartPolicy b(cfg, env);
+  Rng ra(7), rb(7);
+  for (int k = 0; k < 200; ++k) {
+    const auto sa = a.draw(ra, ra.next()), sb = b.draw(rb, rb.next());
+    EXPECT_EQ(sa.request.template_index, sb.request.template_index);
+    EXPECT_EQ(sa.request.command, sb.request.command);
+    EXPECT_EQ(sa.request.clip, -1);
+    EXPECT_EQ(sa.kind, StartKind::kTemplate);
+  }
+  EXPECT_EQ(ra.state(), rb.state());
+}
+
+TEST(StartPolicy, ClipStartsDrawPhasesAboveTheCurriculumFloor) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  cfg.start.clip_fraction = 0.5;
+  cfg.start.phase_min = 0.8;
+  StartPolicy p(cfg, env);
+  Rng r(3);
+  int clips = 0;
+  const int n = 4000;
+  for (int k = 0; k < n; ++k) {
+    const auto s = p.draw(r, r.next());
+    if (s.kind != StartKind::kClip) continue;
+    ++clips;
+    EXPECT_GE(s.request.phase, 0.8);
+    EXPECT_LE(s.request.phase, 1.0);
+    EXPECT_GE(s.request.clip, 0);
+    EXPECT_LT(s.request.clip, env.num_start_clips());
+    EXPECT_EQ(p.label(s), "clip");
+  }
+  EXPECT_NEAR(static_cast<double>(clips) / n, 0.5, 0.03);  // binomial sd 0.008
+}
+
+TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  cfg.start.clip_fraction = 1.0;
+  cfg.start.phase_min = 0.85;
+  cfg.start.phase_floor = 0.7;
+  cfg.start.phase_step = 0.05;
+  cfg.start.window = 4;
+  cfg.start.promote = 0.75;
+  cfg.start.demote = 0.25;
+  StartPolicy p(cfg, env);
+  EpisodeStart clip;
+  clip.kind = StartKind::kClip;
+  auto window = [&](int successes) {
+    for (int k = 0; k < 4; ++k) p.report(clip, k < successes, 0.0);
+  };
+  window(3);  // 75 % >= promote: one step down
+  EXPECT_NEAR(p.phase_min(), 0.80, 1e-12);
+  window(2);  // between demote and promote: unchanged
+  EXPECT_NEAR(p.phase_min(), 0.80, 1e-12);
+  for (int k = 0; k < 10; ++k) window(4);
+  EXPECT_NEAR(p.phase_min(), 0.70, 1e-12);  // never below the floor
+  window(0);
+  EXPECT_NEAR(p.phase_min(), 0.75, 1e-12);
+  for (int k = 0; k < 10; ++k) window(0);
+  EXPECT_NEAR(p.phase_min(), 0.85, 1e-12);  // never above the start
+  // template outcomes feed TPP, not the curriculum
+  EpisodeStart tmpl;
+  for (int k = 0; k < 40; ++k) p.report(tmpl, true, 1.0);
+  EXPECT_NEAR(p.phase_min(), 0.85, 1e-12);
+  EXPECT_GT(p.sampler().visits(0, 0), 0);
+  // state round trip
+  StartPolicy q(cfg, env);
+  q.load(p.save(), "test");
+  EXPECT_DOUBLE_EQ(q.phase_min(), p.phase_min());
+  EXPECT_THROW(q.load(p.save().substr(0, 10), "test"), std::runtime_error);
+}
+
+TEST(StartPolicy, ClipStartsNeedClips) {
+  struct NoClips final : TrainEnv {  // an env without get-up clips
+    FakeEnv inner{1, 2, 1};
+    int num_envs() const override { return 1; }
+    int obs_dim() const override { return inner.obs_dim(); }
+    int action_dim() const override { return 2; }
+    int amp_dim() const override { return 2; }
+    int num_templates() const override { return 3; }
+    double control_dt() const override { return 0.02; }
+    const StepResult& reset(int e, const ResetRequest& r) override { return inner.reset(e, r); }
+    const StepResult& step(const float* a, const Wrench* w) override { return inner.step(a, w); }
+    const StepResult& result() const override { return inner.result(); }
+    long total_blowups() const override { return 0; }
+    std::string policy_metadata_json() const override { return "{}"; }
+  } env;
+  auto cfg = base();
+  cfg.start.clip_fraction = 0.3;
+  EXPECT_THROW(StartPolicy(cfg, env), std::runtime_error);
+}
+
+TEST(AssistSchedule, WindowByHandAndGeometricDecay) {
+  AssistConfig c;
+  c.force = 200;
+  c.full_height = 0.4;
+  c.off_height = 0.6;
+  c.decay = 0.5;
+  c.promote = 0.5;
+  c.window = 2;
+  c.min_scale = 0.2;
+  AssistSchedule a(c);
+  ASSERT_TRUE(a.active());
+  EXPECT_DOUBLE_EQ(a.wrench(0.1).force_W[2], 200.0);
+  EXPECT_DOUBLE_EQ(a.wrench(0.4).force_W[2], 200.0);
+  EXPECT_NEAR(a.wrench(0.5).force_W[2], 100.0, 1e-9);  // halfway through the fade
+  EXPECT_DOUBLE_EQ(a.wrench(0.6).force_W[2], 0.0);
+  EXPECT_DOUBLE_EQ(a.wrench(0.9).force_W[2], 0.0);
+  EXPECT_DOUBLE_EQ(a.wrench(std::nan("")).force_W[2], 0.0);
+  EXPECT_EQ(a.wrench(0.1).force_W[0], 0.0);
+  a.report(true);
+  a.report(false);  // 50 % >= promote
+  EXPECT_DOUBLE_EQ(a.scale(), 0.5);
+  a.report(false);
+  a.report(false);
+  EXPECT_DOUBLE_EQ(a.scale(), 0.5);
+  a.report(true);
+  a.report(true);
+  EXPECT_DOUBLE_EQ(a.scale(), 0.25);
+  a.report(true);
+  a.report(true);  // 0.125 < min_scale: off for good
+  EXPECT_FALSE(a.active());
+  EXPECT_DOUBLE_EQ(a.wrench(0.1).force_W[2], 0.0);
+  AssistSchedule off(AssistConfig{});
+  EXPECT_FALSE(off.active());
+  EXPECT_DOUBLE_EQ(off.wrench(0.1).force_W[2], 0.0);
+}
+
+TEST(EpisodeLog, SuccessPerLabelOverTheLastHundred) {
+  EpisodeLog log;
+  for (int k = 0; k < 150; ++k) log.push("prone", 1.0, 10, k >= 100);  // the last 100: 50 successes
+  for (int k = 0; k < 4; ++k) log.push("side", 2.0, 20, k == 0);
+  EXPECT_DOUBLE_EQ(log.success("prone"), 0.5);
+  EXPECT_DOUBLE_EQ(log.success("side"), 0.25);
+  EXPECT_TRUE(std::isnan(log.success("supine")));
+  EXPECT_TRUE(fallen(0.3, 1.0));
+  EXPECT_TRUE(fallen(0.7, 0.4));
+  EXPECT_TRUE(fallen(std::nan(""), 1.0));
+  EXPECT_FALSE(fallen(0.7, 0.9));
+  ByteWriter w;
+  log.save(w);
+  const std::string bytes = w.take();
+  ByteReader r(bytes, "log");
+  EpisodeLog back;
+  back.load(r);
+  EXPECT_DOUBLE_EQ(back.success("side"), 0.25);
+  EXPECT_DOUBLE_EQ(back.mean_return(), log.mean_return());
+}
+
+}  // namespace
