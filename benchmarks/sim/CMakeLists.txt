@@ -4,3 +4,7 @@
 find_package(benchmark REQUIRED)
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE g1sim benchmark::benchmark_main unirelo_warnings_relaxed)
+
+# Fixed 25 + 100 control-step run for callgrind instruction counts (docs/benchmarks.md).
+add_executable(sim_step_count sim_step_count.cpp)
+target_link_libraries(sim_step_count PRIVATE g1sim unirelo_warnings_relaxed)

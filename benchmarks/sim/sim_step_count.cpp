@@ -1,0 +1,73 @@
+// sim_step_count.cpp — a fixed, short run of the Bullet G1 for instruction counting under callgrind:
+//   valgrind --tool=callgrind --instr-atstart=no sim_step_count lying|standing
+// One env, one thread, no domain randomization: 25 warm-up control steps, then 100 measured ones
+// (callgrind collects only those when run with --instr-atstart=no; divide its total Ir by 100).
+// Without valgrind it just runs the steps and prints where the robot ended up.
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#if defined(__has_include)
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define SIM_STEP_COUNT_HAVE_CALLGRIND 1
+#endif
+#endif
+
+#include "g1sim/g1sim.hpp"
+
+namespace {
+
+using g1sim::kNumJoints;
+
+// Hold the reset pose (the template's joints, or the standing pose with an ankle strategy).
+void sim_step_count_action(const g1sim::VecEnv& env, int tmpl, std::vector<float>& a) {
+  const g1sim::JointArray q0 = g1sim::default_pose();
+  const g1sim::JointArray target = tmpl >= 0 ? env.templates()[tmpl].q : g1sim::standing_pose(unirelo::Terrain::kFlat);
+  for (int j = 0; j < kNumJoints; ++j)
+    a[static_cast<std::size_t>(j)] = static_cast<float>((target[static_cast<std::size_t>(j)] - q0[static_cast<std::size_t>(j)]) / 0.25);
+  if (tmpl >= 0) return;
+  const auto& s = env.signals(0);
+  Eigen::Vector3d sole = Eigen::Vector3d::Zero();
+  for (const auto& c : s.p_WFc) sole += c / 8.0;
+  for (int j : {4, 10}) a[static_cast<std::size_t>(j)] += static_cast<float>((15 * (s.p_WC.x() - sole.x()) + 4.5 * s.v_WC.x()) / 0.25);
+  for (int j : {5, 11}) a[static_cast<std::size_t>(j)] += static_cast<float>((-15 * (s.p_WC.y() - sole.y()) - 4.5 * s.v_WC.y()) / 0.25);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool lying = argc < 2 || std::strcmp(argv[1], "standing") != 0;
+  g1sim::SimConfig c;
+  c.num_envs = 1;
+  c.num_threads = 1;
+  c.dr.enabled = false;
+  c.log_blowups = false;
+  c.templates_path = g1sim::default_templates_path();
+  g1sim::VecEnv env(c);
+  int tmpl = -1;
+  if (lying)
+    for (int i = 0; i < env.templates().size() && tmpl < 0; ++i)
+      if (env.templates()[i].posture == g1sim::Posture::kProne) tmpl = i;
+  g1sim::ResetSpec spec;
+  spec.template_index = tmpl;
+  env.reset(0, spec);
+  std::vector<float> a(kNumJoints);
+  for (int k = 0; k < 25; ++k) {
+    sim_step_count_action(env, tmpl, a);
+    env.step(a.data());
+  }
+#ifdef SIM_STEP_COUNT_HAVE_CALLGRIND
+  CALLGRIND_START_INSTRUMENTATION;
+#endif
+  for (int k = 0; k < 100; ++k) {
+    sim_step_count_action(env, tmpl, a);
+    env.step(a.data());
+  }
+#ifdef SIM_STEP_COUNT_HAVE_CALLGRIND
+  CALLGRIND_STOP_INSTRUMENTATION;
+#endif
+  const auto& s = env.signals(0);
+  std::printf("%s: h %.4f o %.4f contacts %d\n", lying ? "lying" : "standing", s.h, s.o, s.num_contact_points);
+  return 0;
+}
