@@ -126,6 +126,7 @@ struct Env {
   std::uint64_t reset_count = 0;
   JointArray damping{};
   JointArray q_target{};
+  JointArray kp{}, kd{};  // PD gains in use: SimConfig::gains scaled by VecEnv::set_gain_scale
   std::array<double, kNumJoints + 1> mass_scale{};
   double added_mass = 0;
   double next_push = 1e30;
@@ -163,6 +164,8 @@ struct VecEnv::Impl {
   TemplateSet templates;
   std::vector<std::unique_ptr<Env>> envs;
   std::vector<float> obs;
+  std::vector<float> critic;  // kCriticObsDim x N, filled on demand
+  bool critic_stale = true;
   std::unique_ptr<tbb::task_arena> arena;
   int blowups = 0;
   bool timing = false;
@@ -175,7 +178,7 @@ struct VecEnv::Impl {
   std::array<int, kNumSites> site_of_body_default{};
   std::array<int, kNumJoints + 1> site_of_body{};  // -1: belongs to no site group
   std::array<bool, kNumJoints + 1> desired_contact{};  // feet and hands
-  int torso_body = 0, left_foot_body = 0, right_foot_body = 0;
+  int torso_body = 0, left_foot_body = 0, right_foot_body = 0, assist_body = 0;
   double head_split_z = 0.32;  // torso-frame z above which a torso contact is a head contact
   // gravel grid
   int hf_n = 201;
@@ -189,13 +192,17 @@ struct VecEnv::Impl {
   Eigen::Vector3d normal_at(const Env& e, double x, double y) const;
   Eigen::Vector3d local_normal(const Env& e, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
   // --- state -----------------------------------------------------------------------------------
-  void reset_env(Env& e, int index, const ResetSpec& spec, const FallenTemplate* psi, double lift);
+  void reset_env(Env& e, int index, const ResetSpec& spec, const FallenTemplate* psi, double lift,
+                 const RobotState* x = nullptr, bool place_on_ground = false);
   void place(Env& e, const JointArray& q, const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
              double lift);
+  void set_state(Env& e, const RobotState& x, bool place_on_ground);
+  double lowest_clearance(const Env& e) const;
+  void fill_critic();
   void forward(Env& e);
   void clear_contacts(Env& e);
   template <typename T>
-  bool control_step(Env& e, int index, const T* action);
+  bool control_step(Env& e, int index, const T* action, const Wrench* assist);
   void accumulate_contacts(Env& e);
   void update_limits(Env& e);
   void extract(Env& e);
@@ -203,7 +210,7 @@ struct VecEnv::Impl {
   void push_observation(Env& e, int index, bool fill);
   Eigen::Isometry3d link_pose(const Env& e, int body) const;
   template <typename T>
-  void step_all(const T* actions);
+  void step_all(const T* actions, const Wrench* assist);
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -300,6 +307,8 @@ void VecEnv::Impl::build_env(Env& e, int index) {
   e.sig.lib.q_upper = e.sig.q_upper.data();
   e.sig.q_lower = soft_lower;
   e.sig.q_upper = soft_upper;
+  e.kp = cfg.gains.kp;
+  e.kd = cfg.gains.kd;
   e.rng.seed(splitmix(cfg.seed ^ splitmix(static_cast<std::uint64_t>(index) + 1)));
 }
 
@@ -429,9 +438,19 @@ void VecEnv::Impl::place(Env& e, const JointArray& q, const Eigen::Matrix3d& R_W
   X_WL.translation() = Eigen::Vector3d(0, 0, 1.5);
   e.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(X_WL * frames[0].X_LF)));
   forward(e);
-  // Lowest point of every collision primitive, measured vertically from the surface; the robot is
-  // then shifted vertically so that point touches (0.5 mm clearance). Sphere/capsule caps use the
-  // local normal to find their lowest point.
+  const double shift = -lowest_clearance(e) + 0.0005 + lift;
+  X_WL.translation().z() += shift;
+  e.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(X_WL * frames[0].X_LF)));
+  e.mb->setBaseVel(bt(v));
+  e.mb->setBaseOmega(bt(w));
+  forward(e);
+  clear_contacts(e);
+}
+
+// Lowest point of every collision primitive, measured vertically from the surface (the robot is
+// then shifted vertically so that point touches, 0.5 mm clearance). Sphere/capsule caps use the
+// terrain's plane normal to find their lowest point. Needs forward kinematics done.
+double VecEnv::Impl::lowest_clearance(const Env& e) const {
   auto clearance = [&](const Eigen::Vector3d& p) { return p.z() - height(e, p.x(), p.y()); };
   const double nz = R_WT(e.terrain)(2, 2);
   double lowest = 1e30;
@@ -456,16 +475,34 @@ void VecEnv::Impl::place(Env& e, const JointArray& q, const Eigen::Matrix3d& R_W
       }
     }
   }
-  const double shift = -lowest + 0.0005 + lift;
-  X_WL.translation().z() += shift;
-  e.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(X_WL * frames[0].X_LF)));
-  e.mb->setBaseVel(bt(v));
-  e.mb->setBaseOmega(bt(w));
+  return lowest;
+}
+
+// Sets the exact state x: the Bullet base frame F0 sits at the pelvis COM, so the pelvis pose and
+// origin velocity are re-expressed there (v_F0 = v_WB + w × (p_WF0 − p_WB)).
+void VecEnv::Impl::set_state(Env& e, const RobotState& x, bool place_on_ground) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    e.mb->setJointPos(j, x.q[static_cast<std::size_t>(j)]);
+    e.mb->setJointVel(j, x.qd[static_cast<std::size_t>(j)]);
+  }
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = x.quat_WB.normalized().toRotationMatrix();
+  X_WB.translation() = x.p_WB;
+  e.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(X_WB * frames[0].X_LF)));
   forward(e);
+  if (place_on_ground) {
+    X_WB.translation().z() += -lowest_clearance(e) + 0.0005;
+    e.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(X_WB * frames[0].X_LF)));
+    forward(e);
+  }
+  const Eigen::Vector3d p_WF0 = X_WB * frames[0].X_LF.translation();
+  e.mb->setBaseVel(bt(Eigen::Vector3d(x.v_WB + x.w_WB.cross(p_WF0 - X_WB.translation()))));
+  e.mb->setBaseOmega(bt(x.w_WB));
   clear_contacts(e);
 }
 
-void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const FallenTemplate* psi, double lift) {
+void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const FallenTemplate* psi, double lift,
+                             const RobotState* x, bool place_on_ground) {
   const auto& dr = cfg.dr;
   const bool on = dr.enabled;
   e.rng.seed(splitmix(cfg.seed ^ splitmix(static_cast<std::uint64_t>(index) * 0x100000001b3ULL +
@@ -510,7 +547,10 @@ void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const Fal
   e.next_push = on && dr.pushes ? -std::log(1.0 - U01(e.rng)) * dr.push_interval_s : 1e30;
 
   const Eigen::Matrix3d R_yaw_T = R_WT(spec.terrain) * Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  if (psi) {
+  if (x) {
+    set_state(e, *x, place_on_ground);
+    e.q_target = x->q;
+  } else if (psi) {
     const Eigen::Matrix3d R_T0W = R_WT(psi->made_on).transpose();
     const Eigen::Matrix3d R = R_yaw_T * R_T0W * psi->quat_WB.normalized().toRotationMatrix();
     place(e, psi->q, R, R_yaw_T * R_T0W * psi->v0, R_yaw_T * R_T0W * psi->w0, lift);
@@ -529,7 +569,7 @@ void VecEnv::Impl::reset_env(Env& e, int index, const ResetSpec& spec, const Fal
   e.sig.friction = friction;
   e.sig.t = 0;
   e.sig.step = 0;
-  e.sig.template_index = psi ? spec.template_index : -1;
+  e.sig.template_index = x ? -3 : psi ? spec.template_index : -1;
   e.sig.blew_up = false;
   for (auto& f : e.force_acc) f.setZero();
   for (auto& f : e.head_torso_force) f.setZero();
@@ -665,8 +705,10 @@ void VecEnv::Impl::extract(Env& e) {
   s.site_contact.fill(false);
   s.num_undesired_contacts = 0;
   s.undesired_contact_mask = 0;
+  s.contact_mask = 0;
   for (int b = 0; b <= kNumJoints; ++b) {
     const auto ub = static_cast<std::size_t>(b);
+    if (e.contact[ub]) s.contact_mask |= 1u << b;
     if (e.contact[ub] && !desired_contact[ub]) {
       ++s.num_undesired_contacts;
       s.undesired_contact_mask |= 1u << b;
@@ -761,7 +803,7 @@ void VecEnv::Impl::push_observation(Env& e, int index, bool fill) {
 }
 
 template <typename T>
-bool VecEnv::Impl::control_step(Env& e, int index, const T* action) {
+bool VecEnv::Impl::control_step(Env& e, int index, const T* action, const Wrench* assist) {
   EnvSignals& s = e.sig;
   bool ok = true;
   for (int j = 0; j < kNumJoints; ++j) ok = ok && std::isfinite(static_cast<double>(action[j]));
@@ -786,11 +828,25 @@ bool VecEnv::Impl::control_step(Env& e, int index, const T* action) {
   using clock = std::chrono::steady_clock;
   const auto t0 = timing ? clock::now() : clock::time_point{};
   double t_contacts = 0;
-  const auto& kp = cfg.gains.kp;
-  const auto& kd = cfg.gains.kd;
+  const auto& kp = e.kp;
+  const auto& kd = e.kd;
+  // A zero wrench is skipped, so it is bit for bit the same as none.
+  const bool push_body = assist != nullptr && (!assist->force_W.isZero(0) || !assist->torque_W.isZero(0));
+  const btVector3 assist_f = push_body ? bt(assist->force_W) : btVector3(0, 0, 0);
+  const btVector3 assist_t = push_body ? bt(assist->torque_W) : btVector3(0, 0, 0);
   for (int sub = 0; sub < cfg.decimation; ++sub) {
     e.mb->clearForcesAndTorques();
     update_limits(e);
+    // Bullet applies link forces at the link frame origin, which is the body's COM here (world frame).
+    if (push_body) {
+      if (assist_body == 0) {
+        e.mb->addBaseForce(assist_f);
+        e.mb->addBaseTorque(assist_t);
+      } else {
+        e.mb->addLinkForce(assist_body - 1, assist_f);
+        e.mb->addLinkTorque(assist_body - 1, assist_t);
+      }
+    }
     for (int j = 0; j < kNumJoints; ++j) {
       const auto uj = static_cast<std::size_t>(j);
       const double q = e.mb->getJointPos(j), qd = e.mb->getJointVel(j);
@@ -824,15 +880,20 @@ bool VecEnv::Impl::control_step(Env& e, int index, const T* action) {
 }
 
 template <typename T>
-void VecEnv::Impl::step_all(const T* actions) {
+void VecEnv::Impl::step_all(const T* actions, const Wrench* assist) {
   UNIRELO_THROW_UNLESS(actions != nullptr, "actions is null");
   const int n = static_cast<int>(envs.size());
+  if (assist)
+    for (int i = 0; i < n; ++i)
+      UNIRELO_THROW_UNLESS(assist[i].force_W.allFinite() && assist[i].torque_W.allFinite(), "assist wrench of env", i,
+                           "not finite");
+  critic_stale = true;
   std::vector<char> blown(static_cast<std::size_t>(n), 0);
   auto body = [&](const tbb::blocked_range<int>& r) {
     for (int i = r.begin(); i < r.end(); ++i) {
       Env& e = *envs[static_cast<std::size_t>(i)];
       e.sig.blew_up = false;
-      if (!control_step(e, i, actions + static_cast<std::size_t>(i) * kNumJoints)) {
+      if (!control_step(e, i, actions + static_cast<std::size_t>(i) * kNumJoints, assist ? assist + i : nullptr)) {
         ResetSpec spec;
         spec.terrain = e.terrain;
         spec.command = e.sig.command;
@@ -897,6 +958,7 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   I.left_foot_body = M.body_index("left_ankle_roll_link");
   I.right_foot_body = M.body_index("right_ankle_roll_link");
   I.torso_body = M.body_index("torso_link");
+  I.assist_body = M.body_index(I.cfg.assist_body);
   // Site groups: which bodies' contact forces add up to which site.
   I.site_of_body.fill(-1);
   auto group = [&](const char* link, Site s) { I.site_of_body[static_cast<std::size_t>(M.body_index(link))] = static_cast<int>(s); };
@@ -950,6 +1012,7 @@ void VecEnv::reset(int env, const ResetSpec& spec) {
   UNIRELO_THROW_UNLESS(spec.command.allFinite(), "command not finite");
   const FallenTemplate* psi = spec.template_index >= 0 ? &impl_->templates[spec.template_index] : nullptr;
   impl_->reset_env(*impl_->envs[static_cast<std::size_t>(env)], env, spec, psi, 0);
+  impl_->critic_stale = true;
 }
 
 void VecEnv::reset_all(const ResetSpec& spec) {
@@ -961,6 +1024,78 @@ void VecEnv::reset_from_template(int env, const ResetSpec& spec, const FallenTem
   UNIRELO_THROW_UNLESS(std::isfinite(lift) && lift >= 0, "lift =", lift);
   impl_->reset_env(*impl_->envs[static_cast<std::size_t>(env)], env, spec, &psi, lift);
   impl_->envs[static_cast<std::size_t>(env)]->sig.template_index = -2;
+  impl_->critic_stale = true;
+}
+
+void VecEnv::reset_to_state(int env, const ResetSpec& spec, const RobotState& x, bool place_on_ground) {
+  UNIRELO_THROW_UNLESS(env >= 0 && env < num_envs(), "env =", env, "num_envs =", num_envs());
+  UNIRELO_THROW_UNLESS(spec.command.allFinite(), "command not finite");
+  const bool finite = x.p_WB.allFinite() && x.quat_WB.coeffs().allFinite() && x.v_WB.allFinite() &&
+                      x.w_WB.allFinite() && std::all_of(x.q.begin(), x.q.end(), [](double v) { return std::isfinite(v); }) &&
+                      std::all_of(x.qd.begin(), x.qd.end(), [](double v) { return std::isfinite(v); });
+  UNIRELO_THROW_UNLESS(finite && x.quat_WB.norm() > 0.5, "robot state not finite or quaternion not unit, |quat| =",
+                       x.quat_WB.norm());
+  impl_->reset_env(*impl_->envs[static_cast<std::size_t>(env)], env, spec, nullptr, 0, &x, place_on_ground);
+  impl_->critic_stale = true;
+}
+
+RobotState VecEnv::state(int env) const {
+  const EnvSignals& s = signals(env);
+  RobotState x;
+  x.p_WB = s.p_WB;
+  x.quat_WB = s.quat_WB;
+  x.v_WB = s.v_WR;
+  x.w_WB = s.w_WR;
+  x.q = s.q;
+  x.qd = s.qd;
+  return x;
+}
+
+void VecEnv::set_gain_scale(int env, double kp_scale, double kd_scale) {
+  UNIRELO_THROW_UNLESS(env >= 0 && env < num_envs(), "env =", env, "num_envs =", num_envs());
+  UNIRELO_THROW_UNLESS(std::isfinite(kp_scale) && std::isfinite(kd_scale) && kp_scale >= 0 && kd_scale >= 0,
+                       "kp_scale =", kp_scale, "kd_scale =", kd_scale);
+  Env& e = *impl_->envs[static_cast<std::size_t>(env)];
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kNumJoints); ++j) {
+    e.kp[j] = kp_scale * impl_->cfg.gains.kp[j];
+    e.kd[j] = kd_scale * impl_->cfg.gains.kd[j];
+  }
+}
+
+const float* VecEnv::critic_observations() const {
+  if (impl_->critic_stale) impl_->fill_critic();
+  return impl_->critic.data();
+}
+
+void VecEnv::Impl::fill_critic() {
+  const std::size_t n = envs.size();
+  critic.resize(n * kCriticObsDim);
+  for (std::size_t i = 0; i < n; ++i) {
+    const EnvSignals& s = envs[i]->sig;
+    float* col = critic.data() + i * kCriticObsDim;
+    std::memcpy(col, obs.data() + i * kObsDim, sizeof(float) * kObsDim);
+    float* p = col + kObsDim;
+    const Eigen::Matrix3d R_BW = s.quat_WB.toRotationMatrix().transpose();
+    auto put3 = [&](int off, const Eigen::Vector3d& v) {
+      for (int k = 0; k < 3; ++k) p[off + k] = static_cast<float>(v[k]);
+    };
+    p[kPrivH] = static_cast<float>(s.h);
+    p[kPrivO] = static_cast<float>(s.o);
+    put3(kPrivVb, R_BW * s.v_WR);
+    put3(kPrivWb, s.w_b);
+    put3(kPrivGb, s.g_b);
+    put3(kPrivCom, R_BW * (s.p_WC - s.p_WB));
+    put3(kPrivComVel, R_BW * s.v_WC);
+    put3(kPrivNormal, R_BW * s.n_W);
+    const double inv_weight = s.mass > 0 ? 1.0 / (s.mass * 9.81) : 0.0;
+    for (int k = 0; k < kNumSites; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      p[kPrivContact + k] = s.site_contact[uk] ? 1.f : 0.f;
+      p[kPrivForce + k] = static_cast<float>(s.n_W.dot(s.f_WS[uk]) * inv_weight);
+    }
+    p[kPrivFriction] = static_cast<float>(s.friction);
+  }
+  critic_stale = false;
 }
 
 void VecEnv::set_command(int env, const Eigen::Vector3d& command) {
@@ -970,8 +1105,10 @@ void VecEnv::set_command(int env, const Eigen::Vector3d& command) {
   s.lib.command = command;
 }
 
-void VecEnv::step(const float* actions) { impl_->step_all(actions); }
-void VecEnv::step(const double* actions) { impl_->step_all(actions); }
+void VecEnv::step(const float* actions) { impl_->step_all(actions, static_cast<const Wrench*>(nullptr)); }
+void VecEnv::step(const double* actions) { impl_->step_all(actions, static_cast<const Wrench*>(nullptr)); }
+void VecEnv::step(const float* actions, const Wrench* assist) { impl_->step_all(actions, assist); }
+void VecEnv::step(const double* actions, const Wrench* assist) { impl_->step_all(actions, assist); }
 
 const EnvSignals& VecEnv::signals(int env) const {
   UNIRELO_THROW_UNLESS(env >= 0 && env < num_envs(), "env =", env, "num_envs =", num_envs());

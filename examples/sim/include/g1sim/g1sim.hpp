@@ -34,6 +34,23 @@ inline constexpr int kObsDim = kHistory * kFrameDim;        // = 480
 /// Offsets of the blocks inside one observation frame.
 inline constexpr int kObsQ = 0, kObsQd = 29, kObsGb = 58, kObsWb = 61, kObsPrevAction = 64, kObsCommand = 93;
 
+/// Privileged (critic) block appended to the actor observation by VecEnv::critic_observations(),
+/// computed from the noise-free signals of the current step (no delay). Offsets are relative to the
+/// start of the block (row kObsDim of a critic column); "base frame" is the pelvis frame B.
+inline constexpr int kPrivH = 0;             ///< h, terrain-relative base height [m].
+inline constexpr int kPrivO = 1;             ///< o = n_Wᵀ z_B.
+inline constexpr int kPrivVb = 2;            ///< R_WBᵀ v_WB, pelvis origin velocity (3) [m/s].
+inline constexpr int kPrivWb = 5;            ///< R_WBᵀ w_WB, pelvis angular velocity (3) [rad/s].
+inline constexpr int kPrivGb = 8;            ///< R_WBᵀ (0, 0, -1), unit gravity direction (3).
+inline constexpr int kPrivCom = 11;          ///< R_WBᵀ (p_WC − p_WB), CoM relative to the pelvis (3) [m].
+inline constexpr int kPrivComVel = 14;       ///< R_WBᵀ v_WC (3) [m/s].
+inline constexpr int kPrivNormal = 17;       ///< R_WBᵀ n_W (3).
+inline constexpr int kPrivContact = 20;      ///< site_contact[k] as 0/1, k in Site order (11).
+inline constexpr int kPrivForce = 31;        ///< n_Wᵀ f_WS[k] / (mass · 9.81), Site order (11).
+inline constexpr int kPrivFriction = 42;     ///< friction coefficient of this episode.
+inline constexpr int kPrivilegedDim = 43;
+inline constexpr int kCriticObsDim = kObsDim + kPrivilegedDim;  // = 523
+
 using JointArray = std::array<double, kNumJoints>;
 
 /// Unitree joint names in motor order ("left_hip_pitch_joint", ...).
@@ -147,6 +164,8 @@ struct SimConfig {
   /// A joint's limit constraint is in the solver only while the joint is within
   /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
   double limit_margin = 0.1;
+  /// Body the assistive wrench of VecEnv::step(actions, assist) acts on (a URDF link name).
+  std::string assist_body = "torso_link";
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
   bool log_blowups = true;      ///< print one line per blow-up to stderr.
 };
@@ -190,6 +209,21 @@ struct ResetSpec {
   double yaw = 0;            ///< heading of the base about n_W at reset [rad].
 };
 
+/// An external wrench in world frame W acting at the centre of mass of one body.
+struct Wrench {
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   ///< [N].
+  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();  ///< about the body's COM [N m].
+};
+
+/// The robot's generalised state: what VecEnv::reset_to_state sets and VecEnv::state reads.
+struct RobotState {
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();               ///< pelvis origin.
+  Eigen::Quaterniond quat_WB = Eigen::Quaterniond::Identity();  ///< pelvis orientation.
+  Eigen::Vector3d v_WB = Eigen::Vector3d::Zero();               ///< pelvis origin velocity (world).
+  Eigen::Vector3d w_WB = Eigen::Vector3d::Zero();               ///< pelvis angular velocity (world).
+  JointArray q{}, qd{};                                         ///< joint positions / velocities.
+};
+
 /// Privileged per-env signals, world frame, SI units, refreshed after every control step (and reset).
 struct EnvSignals {
   // joint space (motor order)
@@ -231,6 +265,7 @@ struct EnvSignals {
   /// Terrain contacts of bodies that are neither feet nor hands (hips, knees, torso, ...) this step.
   int num_undesired_contacts = 0;
   std::uint32_t undesired_contact_mask = 0;         ///< bit b = body b (0 = pelvis, j + 1 = child of joint j).
+  std::uint32_t contact_mask = 0;                   ///< every body touching terrain this step (same bits).
   int num_contact_points = 0;                       ///< robot-terrain contact points in the last substep.
 
   // bookkeeping
@@ -240,7 +275,7 @@ struct EnvSignals {
   bool fallen = false;       ///< o < 0.5 or h < 0.3 (a quick heuristic; the library has its own tests).
   bool timed_out = false;    ///< t ≥ episode_seconds.
   bool blew_up = false;      ///< this env was reset after a blow-up during the last step.
-  int template_index = -1;   ///< what it was reset from (-1 standing, -2 reset_from_template).
+  int template_index = -1;   ///< what it was reset from (-1 standing, -2 reset_from_template, -3 reset_to_state).
   int delay_steps = 0;       ///< sampled communication delay of this episode.
 
   /// The library's view. num_joints = 29 and its joint pointers point into this struct (so copy-
@@ -287,6 +322,30 @@ class VecEnv {
   void step(const float* actions);
   /// Same with double actions.
   void step(const double* actions);
+  /// Same, with an assistive wrench per env on SimConfig::assist_body, applied at every physics
+  /// substep: `assist` is nullptr (none) or num_envs wrenches. A zero wrench is the same as none
+  /// (bit for bit). @throws std::invalid_argument if a wrench is not finite.
+  void step(const float* actions, const Wrench* assist);
+  void step(const double* actions, const Wrench* assist);
+
+  /// The robot state of env now (as in signals(env); the terrain contacts are signals().contact_mask).
+  [[nodiscard]] RobotState state(int env) const;
+  /// Everything reset() does (terrain, domain randomization, command, history fill; spec.template_index
+  /// is ignored), then sets the robot state x instead of a pose. With place_on_ground the robot is
+  /// shifted vertically as reset() places templates (lowest collision point 0.5 mm above the surface;
+  /// x, y, orientation, velocities kept). The PD target becomes x.q.
+  /// @throws std::invalid_argument if env is out of range or x is not finite.
+  void reset_to_state(int env, const ResetSpec& spec, const RobotState& x, bool place_on_ground);
+
+  /// Scales env's PD gains: kp_j → kp_scale · kp_j, kd_j → kd_scale · kd_j (default 1, 1). Kept across
+  /// resets until changed. The armature floor keeps using the unscaled SimConfig gains.
+  /// @throws std::invalid_argument if env is out of range or a scale is negative or not finite.
+  void set_gain_scale(int env, double kp_scale, double kd_scale);
+
+  /// kCriticObsDim × num_envs, column-major float, one column per env: rows 0..kObsDim-1 are the
+  /// actor observation (same bytes as observations()), then the privileged block (kPriv*). Computed
+  /// on the first call after a step or reset; the pointer stays valid for the VecEnv's lifetime.
+  [[nodiscard]] const float* critic_observations() const;
 
   [[nodiscard]] const EnvSignals& signals(int env) const;
   /// kObsDim × num_envs, column-major float. Within a column the newest frame comes FIRST
