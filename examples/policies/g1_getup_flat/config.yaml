@@ -34,7 +34,7 @@ reward:
   collision_after_upright: true
 policy:
   actor_hidden: [256, 128]
-  critic_hidden: [256, 128]
+  critic_hidden: [256, 128]   # 512-256-128 in the paper; sized for 2 CPU cores
   init_std: 0.5
   privileged_critic: true     # aid: asymmetric actor-critic
 ppo:
@@ -42,7 +42,7 @@ ppo:
   clip: 0.2
   gamma: 0.99
   lam: 0.95
-  epochs: 5
+  epochs: 4
   minibatches: 4
   entropy_coef: 0.003
   value_coef: 1.0
@@ -50,9 +50,9 @@ ppo:
   schedule: adaptive
   desired_kl: 0.01
 amp:
-  disc_hidden: [256, 128]
+  disc_hidden: [128, 64]
   disc_lr: 1.0e-4
-  batch: 512
+  batch: 256
   updates: 4
   replay_capacity: 32768
 command:
@@ -63,7 +63,7 @@ command:
 run:
   seed: 1
   iterations: 60000
-  steps_per_env: 24
+  steps_per_env: 32
   threads: 1
   checkpoint_every: 200
   checkpoint_replay: false    # lean checkpoint: the replay buffer is refilled after resume

@@ -37,7 +37,7 @@ class AssistSchedule {
     return w;
   }
 
-  /// Outcome of one assisted (non-standing) episode.
+  /// Outcome of one assisted (non-standing) episode: stood up and stayed up.
   void report(bool success) {
     if (!active()) return;
     ++n_;

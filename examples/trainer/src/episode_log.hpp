@@ -25,11 +25,13 @@ class EpisodeLog {
  public:
   static constexpr std::size_t kRecent = 100;
 
-  void push(const std::string& label, double ret, int len, bool success) {
+  /// `success`: the stable-upright condition was reached; `kept_up`: and not lost again before the
+  /// episode ended (what the per-label rates report).
+  void push(const std::string& label, double ret, int len, bool success, bool kept_up) {
     capped(returns_, ret);
     capped(lengths_, len);
     capped(success_, success ? 1 : 0);
-    capped(by_label_[label], success ? 1 : 0);
+    capped(by_label_[label], kept_up ? 1 : 0);
   }
   /// Seconds a standing start stayed up: steps before the first fallen(h, o) of its (h, o) trace.
   void push_upright(const std::vector<double>& ho, double dt) {
@@ -41,7 +43,7 @@ class EpisodeLog {
   [[nodiscard]] double mean_return() const { return mean(returns_); }
   [[nodiscard]] double mean_length() const { return mean(lengths_); }
   [[nodiscard]] double mean_upright() const { return mean(upright_); }
-  /// Success rate of the last 100 episodes that started as `label` (NaN if none).
+  /// Share of the last 100 episodes started as `label` that stood up and stayed up (NaN if none).
   [[nodiscard]] double success(const std::string& label) const {
     const auto it = by_label_.find(label);
     return it == by_label_.end() ? std::nan("") : mean(it->second);

@@ -74,14 +74,14 @@ EpisodeStart StartPolicy::draw_evaluation(Rng& rng) const {
   return s;
 }
 
-void StartPolicy::report(const EpisodeStart& s, bool success, double episode_return) {
+void StartPolicy::report(const EpisodeStart& s, bool stood, bool kept_up, double episode_return) {
   if (s.kind == StartKind::kTemplate) {
-    sampler_->update(s.cell, success, episode_return);
+    sampler_->update(s.cell, stood, episode_return);
     return;
   }
   if (s.kind != StartKind::kClip) return;
   ++window_n_;
-  window_success_ += success ? 1 : 0;
+  window_success_ += kept_up ? 1 : 0;
   if (window_n_ < cfg_.start.window) return;
   const double rate = static_cast<double>(window_success_) / window_n_;
   if (rate >= cfg_.start.promote)

@@ -35,8 +35,11 @@ class StartPolicy {
   /// An evaluation start: template and terrain uniform, the same standing share as training, no
   /// clip starts (they are a training aid), the command as in training.
   EpisodeStart draw_evaluation(Rng& rng) const;
-  /// The episode's outcome: template starts update TPP; clip starts feed the phase curriculum.
-  void report(const EpisodeStart& start, bool success, double episode_return);
+  /// The episode's outcome: template starts update TPP with `stood` (the paper's success: the
+  /// stable-upright condition was reached); clip starts feed the phase curriculum with `kept_up`
+  /// (stood and did not fall again before the episode ended — a start next to standing reaches
+  /// the hold at once, so reaching it alone would promote a policy that then falls).
+  void report(const EpisodeStart& start, bool stood, bool kept_up, double episode_return);
 
   /// Report label of a start: "standing", the template's posture ("prone", ...), or "clip".
   [[nodiscard]] std::string label(const EpisodeStart& s) const;

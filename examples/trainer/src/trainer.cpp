@@ -286,9 +286,10 @@ std::vector<double> Trainer::Impl::iterate() {
       const auto& ep = episodes[ue];
       if (!res.blew_up[ue]) {
         const bool success = tracker[ue].stood();
-        starts->report(ep.start, success, ep.ret);
-        if (ep.start.kind != StartKind::kStanding) assist.report(success);
-        log.push(starts->label(ep.start), ep.ret, ep.len, success);
+        const bool kept_up = success && !tracker[ue].fell();
+        starts->report(ep.start, success, kept_up, ep.ret);
+        if (ep.start.kind != StartKind::kStanding) assist.report(kept_up);
+        log.push(starts->label(ep.start), ep.ret, ep.len, success, kept_up);
         if (ep.start.kind == StartKind::kStanding) log.push_upright(ep.ho, env->control_dt());
         ++finished;
         finished_success += success ? 1 : 0;

@@ -76,7 +76,7 @@ TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
   EpisodeStart clip;
   clip.kind = StartKind::kClip;
   auto window = [&](int successes) {
-    for (int k = 0; k < 4; ++k) p.report(clip, k < successes, 0.0);
+    for (int k = 0; k < 4; ++k) p.report(clip, true, k < successes, 0.0);
   };
   window(3);  // 75 % >= promote: one step down
   EXPECT_NEAR(p.phase_min(), 0.80, 1e-12);
@@ -90,7 +90,7 @@ TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
   EXPECT_NEAR(p.phase_min(), 0.85, 1e-12);  // never above the start
   // template outcomes feed TPP, not the curriculum
   EpisodeStart tmpl;
-  for (int k = 0; k < 40; ++k) p.report(tmpl, true, 1.0);
+  for (int k = 0; k < 40; ++k) p.report(tmpl, true, true, 1.0);
   EXPECT_NEAR(p.phase_min(), 0.85, 1e-12);
   EXPECT_GT(p.sampler().visits(0, 0), 0);
   // state round trip
@@ -158,8 +158,8 @@ TEST(AssistSchedule, WindowByHandAndGeometricDecay) {
 
 TEST(EpisodeLog, SuccessPerLabelOverTheLastHundred) {
   EpisodeLog log;
-  for (int k = 0; k < 150; ++k) log.push("prone", 1.0, 10, k >= 100);  // the last 100: 50 successes
-  for (int k = 0; k < 4; ++k) log.push("side", 2.0, 20, k == 0);
+  for (int k = 0; k < 150; ++k) log.push("prone", 1.0, 10, true, k >= 100);  // the last 100: 50 kept up
+  for (int k = 0; k < 4; ++k) log.push("side", 2.0, 20, k < 2, k == 0);
   EXPECT_DOUBLE_EQ(log.success("prone"), 0.5);
   EXPECT_DOUBLE_EQ(log.success("side"), 0.25);
   EXPECT_TRUE(std::isnan(log.success("supine")));
