@@ -12,7 +12,8 @@ add_library(unirelo_motion STATIC
   src/kinematics.cpp
   src/clip.cpp
   src/amp_obs.cpp
-  src/reference_set.cpp)
+  src/reference_set.cpp
+  src/clip_check.cpp)
 target_include_directories(unirelo_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(unirelo_motion PUBLIC unirelo::unirelo PkgConfig::URDFDOM
                       PRIVATE unirelo_warnings_relaxed)

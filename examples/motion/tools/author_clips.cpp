@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "motion/clip.hpp"
+#include "motion/clip_check.hpp"
 #include "motion/kinematics.hpp"
 
 namespace {
@@ -136,24 +137,7 @@ std::vector<Quaterniond> author_squad_controls(std::vector<Quaterniond>& keys) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Keyframed clips
-
-/// Which body points stay fixed in the horizontal plane during the interval that starts at a key
-/// (the root xy moves to keep them still); kRoot: the root xy follows the keys' xy offsets.
-enum class Anchor { kRoot, kHands, kFeet };
-
-/// A static-plausibility condition solved at a key by tilting the root about the horizontal axis
-/// across its heading: two contact groups at the same height, or the CoM above the feet.
-enum class Balance { kNone, kHandsFeet, kHandsKnees, kComOverFeet };
-
-struct Key {
-  double t = 0.0;
-  Quaterniond R_WB = Quaterniond::Identity();
-  Joints q{};
-  Anchor anchor = Anchor::kRoot;
-  Balance balance = Balance::kNone;
-  Vector2d xy = Vector2d::Zero();  ///< root xy offset, used in kRoot intervals only.
-};
+// Walking clips
 
 Quaterniond author_rot(double yaw, double pitch, double roll_about_spine = 0.0) {
   return Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Vector3d::UnitY()) *
@@ -162,148 +146,7 @@ Quaterniond author_rot(double yaw, double pitch, double roll_about_spine = 0.0) 
 
 class Author {
  public:
-  explicit Author(const motion::Kinematics& kin) : kin_(kin), fk_(kin.make_result()) {
-    hand_[0] = kin.require_link("left_wrist_yaw_link");
-    hand_[1] = kin.require_link("right_wrist_yaw_link");
-    hands_.assign(static_cast<size_t>(kin.num_links()), 0);
-    knees_ = feet_ = hands_;
-    for (int i = 0; i < kin.num_links(); ++i) {
-      const std::string& n = kin.link_name(i);
-      if (n.find("wrist") != std::string::npos || n.find("elbow") != std::string::npos) hands_[static_cast<size_t>(i)] = 1;
-      if (n.find("knee") != std::string::npos) knees_[static_cast<size_t>(i)] = 1;
-    }
-    feet_[static_cast<size_t>(kin.left_foot())] = feet_[static_cast<size_t>(kin.right_foot())] = 1;
-  }
-
-  // Tilts the key's root about the horizontal axis across its heading until its Balance holds.
-  double balance(Key& key) {
-    if (key.balance == Balance::kNone) return 0.0;
-    const Eigen::Matrix3d R = key.R_WB.toRotationMatrix();
-    const auto horiz = [](Vector3d v) { v.z() = 0; return v; };
-    Vector3d d = horiz(R.col(0));
-    if (d.norm() < 0.3) d = horiz(R.col(2));
-    d.normalize();
-    const Vector3d axis = Vector3d::UnitZ().cross(d).normalized();
-    const Vector3d up = Vector3d::UnitZ();
-    const auto f = [&](double delta) {
-      const Quaterniond Rd = Quaterniond(Eigen::AngleAxisd(delta, axis)) * key.R_WB;
-      kin_.forward(Vector3d::Zero(), Rd, key.q.data(), fk_);
-      switch (key.balance) {
-        case Balance::kHandsFeet: return kin_.lowest_height(fk_, up, nullptr, &hands_) - kin_.lowest_height(fk_, up, nullptr, &feet_);
-        case Balance::kHandsKnees: return kin_.lowest_height(fk_, up, nullptr, &hands_) - kin_.lowest_height(fk_, up, nullptr, &knees_);
-        case Balance::kComOverFeet: return d.dot(kin_.com_W(fk_) - 0.5 * (kin_.point_W(fk_, kin_.left_foot(), Vector3d(0.035, 0, 0)) +
-                                                                          kin_.point_W(fk_, kin_.right_foot(), Vector3d(0.035, 0, 0))));
-        case Balance::kNone: break;
-      }
-      return 0.0;
-    };
-    // The sign change nearest to δ = 0 on a grid, refined by bisection.
-    double best = 0.0, best_abs = std::abs(f(0.0));
-    bool bracketed = false;
-    for (int i = 0; i < 50 && !bracketed; ++i) {
-      for (double sgn : {1.0, -1.0}) {
-        const double a = sgn * 0.02 * i, b = sgn * 0.02 * (i + 1);
-        double fa = f(a), fb = f(b);
-        if (std::abs(fb) < best_abs) { best_abs = std::abs(fb); best = b; }
-        if (fa * fb > 0) continue;
-        double lo = a, hi = b;
-        for (int it = 0; it < 40; ++it) {
-          const double mid = 0.5 * (lo + hi), fm = f(mid);
-          if ((fm > 0) == (fa > 0)) { lo = mid; fa = fm; } else { hi = mid; }
-        }
-        best = 0.5 * (lo + hi);
-        bracketed = true;
-        break;
-      }
-    }
-    if (!bracketed) std::fprintf(stderr, "author_clips: balance not bracketed at t=%.2f (|f| %.3f)\n", key.t, best_abs);
-    key.R_WB = Quaterniond(Eigen::AngleAxisd(best, axis)) * key.R_WB;
-    return best;
-  }
-
-  // The horizontal position of an anchor's points (their centroid) for the current fk_.
-  Vector2d anchor_xy(Anchor a) {
-    Vector3d c = Vector3d::Zero();
-    switch (a) {
-      case Anchor::kRoot: return fk_.X_WL[0].translation().head<2>();
-      case Anchor::kHands:
-        for (int s = 0; s < 2; ++s) c += motion::Kinematics::point_W(fk_, hand_[s], Vector3d(0.095, 0, 0));
-        break;
-      case Anchor::kFeet:
-        for (int s = 0; s < 2; ++s)
-          c += motion::Kinematics::point_W(fk_, s == 0 ? kin_.left_foot() : kin_.right_foot(), Vector3d(0.035, 0, -0.035));
-        break;
-    }
-    return 0.5 * c.head<2>();
-  }
-
-  // Puts the body on the ground: root z such that the lowest point is at z = 0.
-  double ground(const Vector2d& xy, const Quaterniond& R, const Joints& q) {
-    kin_.forward(Vector3d(xy.x(), xy.y(), 0.0), R, q.data(), fk_);
-    const double h = kin_.lowest_height(fk_, Vector3d::UnitZ());
-    kin_.forward(Vector3d(xy.x(), xy.y(), -h), R, q.data(), fk_);
-    return -h;
-  }
-
-  motion::MotionClip render(const std::string& name, std::vector<Key> keys) {
-    const size_t n = keys.size();
-    for (Key& k : keys) balance(k);
-    std::vector<double> t(n);
-    for (size_t i = 0; i < n; ++i) t[i] = keys[i].t;
-    std::array<std::vector<double>, motion::kNumJoints> slopes;
-    for (int j = 0; j < motion::kNumJoints; ++j) {
-      std::vector<double> y(n);
-      for (size_t i = 0; i < n; ++i) {
-        const double lo = kin_.q_lower()[static_cast<size_t>(j)], hi = kin_.q_upper()[static_cast<size_t>(j)];
-        keys[i].q[static_cast<size_t>(j)] = std::clamp(keys[i].q[static_cast<size_t>(j)], lo + 0.01, hi - 0.01);
-        y[i] = keys[i].q[static_cast<size_t>(j)];
-      }
-      slopes[static_cast<size_t>(j)] = author_pchip_slopes(t, y);
-    }
-    std::vector<Quaterniond> R(n);
-    for (size_t i = 0; i < n; ++i) R[i] = keys[i].R_WB;
-    const std::vector<Quaterniond> S = author_squad_controls(R);
-
-    const int frames = static_cast<int>(std::lround(t.back() * kFps)) + 1;
-    motion::MotionClip clip;
-    clip.name = name;
-    clip.fps = kFps;
-    clip.resize(frames);
-    Vector2d root_xy = keys[0].xy;
-    size_t interval = n;  // none yet
-    Vector2d ref = Vector2d::Zero();
-    for (int k = 0; k < frames; ++k) {
-      const double tk = std::min(k / kFps, t.back());
-      size_t i = 0;
-      while (i + 2 < n && tk >= t[i + 1]) ++i;
-      const double h = t[i + 1] - t[i];
-      const double u = std::clamp((tk - t[i]) / h, 0.0, 1.0);
-      Joints q{};
-      for (size_t j = 0; j < q.size(); ++j)
-        q[j] = author_hermite(keys[i].q[j], keys[i + 1].q[j], slopes[j][i], slopes[j][i + 1], h, u);
-      const Quaterniond Rk =
-          R[i].slerp(u, R[i + 1]).slerp(2 * u * (1 - u), S[i].slerp(u, S[i + 1])).normalized();
-      const Anchor a = keys[i].anchor;
-      kin_.forward(Vector3d(root_xy.x(), root_xy.y(), 0.0), Rk, q.data(), fk_);
-      if (i != interval) {
-        interval = i;
-        ref = a == Anchor::kRoot ? Vector2d(root_xy - keys[i].xy) : anchor_xy(a);
-      }
-      if (a == Anchor::kRoot) {
-        const Vector2d off = keys[i].xy + (3 * u * u - 2 * u * u * u) * (keys[i + 1].xy - keys[i].xy);
-        root_xy = ref + off;
-      } else {
-        root_xy += ref - anchor_xy(a);
-      }
-      const double z = ground(root_xy, Rk, q);
-      clip.p_WR.col(k) = Vector3d(root_xy.x(), root_xy.y(), z);
-      Eigen::Vector4d c = Rk.coeffs();
-      if (k > 0 && c.dot(clip.quat_WR.col(k - 1)) < 0) c = -c;
-      clip.quat_WR.col(k) = c;
-      for (int j = 0; j < motion::kNumJoints; ++j) clip.q(j, k) = q[static_cast<size_t>(j)];
-    }
-    return clip;
-  }
+  explicit Author(const motion::Kinematics& kin) : kin_(kin), fk_(kin.make_result()) {}
 
   // ---------------------------------------------------------------------------------------------
   // Walking by leg IK.
@@ -468,146 +311,558 @@ class Author {
  private:
   const motion::Kinematics& kin_;
   motion::FkResult fk_;
-  std::array<int, 2> hand_{};
-  std::vector<char> hands_, knees_, feet_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Get-ups: keyframes solved by whole-body damped-least-squares IK.
+//
+// A key gives a time, a nominal pose (joints + root orientation, hand-written), the set of body
+// contacts that carry load, and the contacts the CoM has to lie over. Pass 1 solves every key in
+// turn: contacts that were already down at the previous key keep their floor position (no sliding),
+// new ones only have to touch the floor, nothing may go below it, and the CoM is pulled inside the
+// support hull by a margin. Pass 2 interpolates the solved keys (monotone Hermite for joints and
+// root position, squad for the root orientation) and re-solves every frame with the contacts that
+// persist over its interval, the no-penetration rows and, unless the interval is flagged dynamic,
+// the CoM-in-support row; the result is then grounded (lowest point at z = 0).
+
+/// Contacts: bit flags. A contact is a set of point rows on one link: "z rows" put link points at a
+/// height (their sphere radius: the surface touches z = 0), one "xy reference" point is held still
+/// in the horizontal plane while the contact persists.
+enum ContactBit : unsigned {
+  kHandL = 1u << 0, kHandR = 1u << 1, kKneeL = 1u << 2, kKneeR = 1u << 3,
+  kToeL = 1u << 4, kToeR = 1u << 5, kHeelL = 1u << 6, kHeelR = 1u << 7,
+};
+constexpr unsigned kHands = kHandL | kHandR, kKnees = kKneeL | kKneeR, kToes = kToeL | kToeR;
+constexpr unsigned kFeet = kToes | kHeelL | kHeelR;
+constexpr int kNumContacts = 8;
+/// Sentinel of Key::com_over: the CoM must lie over the natural support (collision points near the floor).
+constexpr unsigned kNaturalSupport = ~0u;
+
+struct ContactDef {
+  int link = -1;
+  Vector3d xy_ref_L = Vector3d::Zero();
+  std::vector<std::pair<Vector3d, double>> z_rows;  ///< (point in link frame, target height).
+};
+
+struct GetupState {
+  Vector3d p = Vector3d::Zero();
+  Quaterniond R = Quaterniond::Identity();
+  Joints q{};
+};
+
+struct GetupKey {
+  double t = 0.0;
+  Quaterniond R_nominal = Quaterniond::Identity();
+  Joints q_nominal{};
+  unsigned contacts = 0;              ///< contacts down at this key.
+  unsigned com_over = kNaturalSupport;  ///< support the CoM must lie over at this key.
+  double com_margin = 0.04;           ///< required depth of the CoM inside that hull [m].
+  bool dynamic = false;               ///< the interval starting here is fast (a roll): no CoM row.
+  bool rest = false;                  ///< the trunk and legs also lie on the floor (their lowest point at z = 0).
+  Vector2d root_shift = Vector2d::Zero();  ///< nominal root xy displacement from the previous key.
+  double w_root_xy = 0.02;            ///< weight of the nominal root xy (rolls: strong).
+  // Filled by pass 1.
+  GetupState solved;
+  std::array<Vector2d, kNumContacts> contact_xy{};
+};
+
+struct GetupTask {
+  unsigned contacts = 0;   ///< contacts with z rows.
+  unsigned pinned = 0;     ///< subset whose xy reference is held at contact_xy.
+  bool rest = false;       ///< row: lowest point of everything but the arms at z = 0.
+  std::array<Vector2d, kNumContacts> contact_xy{};
+  bool com = true;
+  unsigned com_over = kNaturalSupport;
+  double com_margin = 0.02;
+  GetupState nominal;
+  double w_q = 0.1, w_R = 0.3, w_xy = 0.02, w_z = 0.0;
+};
+
+class GetupAuthor {
+ public:
+  explicit GetupAuthor(const motion::Kinematics& kin) : kin_(kin), fk_(kin.make_result()) {
+    const auto def = [&](const char* link, Vector3d ref, std::vector<std::pair<Vector3d, double>> rows) {
+      ContactDef d;
+      d.link = kin.require_link(link);
+      d.xy_ref_L = ref;
+      d.z_rows = std::move(rows);
+      return d;
+    };
+    // Palm: the wrist_yaw capsule (radius 3 cm, axis = link x from 0 to 0.1 m) lying flat.
+    // Knee: the upper end sphere of the shin capsule (radius 4 cm). Toe / heel: the sole spheres
+    // (radius 1.5 cm) of the ankle_roll link.
+    for (int s = 0; s < 2; ++s) {
+      const double y = s == 0 ? 1.0 : -1.0;
+      const std::string side = s == 0 ? "left_" : "right_";
+      contacts_[static_cast<size_t>(0 + s)] =
+          def((side + "wrist_yaw_link").c_str(), Vector3d(0.05, 0, 0), {{Vector3d(0.0, 0, 0), 0.03}, {Vector3d(0.1, 0, 0), 0.03}});
+      contacts_[static_cast<size_t>(2 + s)] =
+          def((side + "knee_link").c_str(), Vector3d(0.005, 0, -0.02), {{Vector3d(0.005, 0, -0.02), 0.04}});
+      contacts_[static_cast<size_t>(4 + s)] = def((side + "ankle_roll_link").c_str(), Vector3d(0.12, 0, -0.02),
+                                                  {{Vector3d(0.12, 0.03 * y, -0.02), 0.015}, {Vector3d(0.12, -0.03 * y, -0.02), 0.015}});
+      contacts_[static_cast<size_t>(6 + s)] = def((side + "ankle_roll_link").c_str(), Vector3d(-0.05, 0, -0.02),
+                                                  {{Vector3d(-0.05, 0.025, -0.02), 0.015}, {Vector3d(-0.05, -0.025, -0.02), 0.015}});
+    }
+    // One mask per link that has colliders (for the no-penetration rows).
+    for (int l = 0; l < kin.num_links(); ++l) {
+      bool has = false;
+      for (const motion::Collider& c : kin.colliders()) has = has || c.link == l;
+      if (!has) continue;
+      std::vector<char> m(static_cast<size_t>(kin.num_links()), 0);
+      m[static_cast<size_t>(l)] = 1;
+      link_masks_.push_back(std::move(m));
+    }
+    rest_mask_.assign(static_cast<size_t>(kin.num_links()), 1);
+    for (int l = 0; l < kin.num_links(); ++l) {
+      const std::string& nm = kin.link_name(l);
+      if (nm.find("elbow") != std::string::npos || nm.find("wrist") != std::string::npos) rest_mask_[static_cast<size_t>(l)] = 0;
+    }
+    // Joint bounds: the URDF limits less 0.02 rad; hip pitch and knee also within ±2.05 rad of the
+    // policy's default pose (q_default: hip pitch −0.1, knee 0.3), i.e. |a| ≤ 8.2 at action scale 0.25.
+    for (size_t j = 0; j < lo_.size(); ++j) {
+      lo_[j] = kin.q_lower()[j] + 0.02;
+      hi_[j] = kin.q_upper()[j] - 0.02;
+    }
+    for (size_t b : {size_t{0}, size_t{6}}) {
+      lo_[b + 0] = std::max(lo_[b + 0], -0.1 - 2.05);
+      hi_[b + 3] = std::min(hi_[b + 3], 0.3 + 2.05);
+    }
+  }
+
+  const motion::Kinematics& kin() const { return kin_; }
+
+  void forward(const GetupState& s) { kin_.forward(s.p, s.R, s.q.data(), fk_); }
+
+  Vector3d contact_ref_W(int c) const {
+    const ContactDef& d = contacts_[static_cast<size_t>(c)];
+    return motion::Kinematics::point_W(fk_, d.link, d.xy_ref_L);
+  }
+
+  // The xy of the support the CoM has to lie over, for the current fk_.
+  void support_xy(unsigned over, std::vector<Vector2d>& pts) {
+    pts.clear();
+    if (over == kNaturalSupport) {
+      const double low = kin_.lowest_height(fk_, Vector3d::UnitZ());
+      motion::collision_points_W(kin_, fk_, pts3_);
+      for (const Vector3d& p : pts3_)
+        if (p.z() - low < 0.015) pts.push_back(p.head<2>());
+      return;
+    }
+    for (int c = 0; c < kNumContacts; ++c) {
+      if (!(over & (1u << c))) continue;
+      const ContactDef& d = contacts_[static_cast<size_t>(c)];
+      for (const auto& row : d.z_rows) pts.push_back(motion::Kinematics::point_W(fk_, d.link, row.first).head<2>());
+    }
+  }
+
+  // Gauss-Newton with Levenberg damping on the weighted rows of `task`; numeric Jacobian.
+  GetupState solve(GetupState s, const GetupTask& task, int iterations) {
+    constexpr int n = 6 + motion::kNumJoints;
+    std::vector<Vector2d> sup, hull;
+    for (int it = 0; it < iterations; ++it) {
+      forward(s);
+      // Row set frozen for this iteration: penetrating links, the CoM target.
+      std::vector<size_t> pen;
+      for (size_t m = 0; m < link_masks_.size(); ++m)
+        if (kin_.lowest_height(fk_, Vector3d::UnitZ(), nullptr, &link_masks_[m]) < 0.0) pen.push_back(m);
+      // With contacts down the floor is at z = 0; without, the body is grounded afterwards, so
+      // penetration is measured from the current lowest point only if no contact holds it.
+      if (!task.contacts) pen.clear();  // no contact holds the body: it is grounded afterwards
+      bool com_row = false;
+      Vector2d com_target = Vector2d::Zero();
+      if (task.com) {
+        support_xy(task.com_over, sup);
+        motion::convex_hull_2d(sup, hull);
+        const Vector2d c = kin_.com_W(fk_).head<2>();
+        const double d = motion::signed_hull_distance(hull, c);
+        if (std::isfinite(d) && d > -task.com_margin && !hull.empty()) {
+          Vector2d centroid = Vector2d::Zero();
+          for (const Vector2d& h : hull) centroid += h;
+          centroid /= static_cast<double>(hull.size());
+          const Vector2d dir = (centroid - c).normalized();
+          com_target = c + std::min(d + task.com_margin, (centroid - c).norm()) * dir;
+          com_row = true;
+        }
+      }
+      const auto measure = [&](const GetupState& x, Eigen::VectorXd& m) {
+        forward(x);
+        std::vector<double> v;
+        v.reserve(80);
+        for (int c = 0; c < kNumContacts; ++c) {
+          if (!(task.contacts & (1u << c))) continue;
+          const ContactDef& d = contacts_[static_cast<size_t>(c)];
+          if (task.pinned & (1u << c)) {
+            const Vector3d r = motion::Kinematics::point_W(fk_, d.link, d.xy_ref_L);
+            v.push_back(r.x());
+            v.push_back(r.y());
+          }
+          for (const auto& row : d.z_rows) v.push_back(motion::Kinematics::point_W(fk_, d.link, row.first).z());
+        }
+        for (size_t m2 : pen) v.push_back(kin_.lowest_height(fk_, Vector3d::UnitZ(), nullptr, &link_masks_[m2]));
+        if (task.rest) v.push_back(kin_.lowest_height(fk_, Vector3d::UnitZ(), nullptr, &rest_mask_));
+        if (com_row) {
+          const Vector3d c = kin_.com_W(fk_);
+          v.push_back(c.x());
+          v.push_back(c.y());
+        }
+        for (double qj : x.q) v.push_back(qj);
+        const Vector3d r = author_log(x.R * task.nominal.R.conjugate());
+        for (int a = 0; a < 3; ++a) v.push_back(r[a]);
+        for (int a = 0; a < 3; ++a) v.push_back(x.p[a]);
+        m = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+      };
+      // Targets and weights in the same order.
+      std::vector<double> tv, wv;
+      for (int c = 0; c < kNumContacts; ++c) {
+        if (!(task.contacts & (1u << c))) continue;
+        const ContactDef& d = contacts_[static_cast<size_t>(c)];
+        if (task.pinned & (1u << c)) {
+          tv.push_back(task.contact_xy[static_cast<size_t>(c)].x());
+          tv.push_back(task.contact_xy[static_cast<size_t>(c)].y());
+          wv.push_back(10.0);
+          wv.push_back(10.0);
+        }
+        for (const auto& row : d.z_rows) {
+          tv.push_back(row.second);
+          wv.push_back(10.0);
+        }
+      }
+      for (size_t i = 0; i < pen.size(); ++i) {
+        tv.push_back(0.0);
+        wv.push_back(10.0);
+      }
+      if (task.rest) {
+        tv.push_back(0.0);
+        wv.push_back(10.0);
+      }
+      if (com_row) {
+        tv.push_back(com_target.x());
+        tv.push_back(com_target.y());
+        wv.push_back(5.0);
+        wv.push_back(5.0);
+      }
+      for (double qj : task.nominal.q) {
+        tv.push_back(qj);
+        wv.push_back(task.w_q);
+      }
+      for (int a = 0; a < 3; ++a) {
+        tv.push_back(0.0);
+        wv.push_back(task.w_R);
+      }
+      for (int a = 0; a < 3; ++a) {
+        tv.push_back(task.nominal.p[a]);
+        wv.push_back(a < 2 ? task.w_xy : task.w_z);
+      }
+      Eigen::VectorXd m0, m1;
+      measure(s, m0);
+      const Eigen::VectorXd t = Eigen::Map<Eigen::VectorXd>(tv.data(), static_cast<Eigen::Index>(tv.size()));
+      const Eigen::VectorXd w = Eigen::Map<Eigen::VectorXd>(wv.data(), static_cast<Eigen::Index>(wv.size()));
+      const Eigen::VectorXd e = t - m0;
+      Eigen::MatrixXd J(m0.size(), n);
+      constexpr double kEps = 1e-6;
+      for (int c = 0; c < n; ++c) {
+        GetupState x = s;
+        if (c < 3) x.p[c] += kEps;
+        else if (c < 6) x.R = author_exp(kEps * Vector3d::Unit(c - 3)) * x.R;
+        else x.q[static_cast<size_t>(c - 6)] += kEps;
+        measure(x, m1);
+        J.col(c) = (m1 - m0) / kEps;
+      }
+      const Eigen::MatrixXd Jw = w.asDiagonal() * J;
+      Eigen::MatrixXd A = Jw.transpose() * Jw;
+      A.diagonal().array() += 1e-4;
+      const Eigen::VectorXd dx = A.ldlt().solve(Jw.transpose() * (w.asDiagonal() * e));
+      s.p += dx.head<3>();
+      s.R = (author_exp(dx.segment<3>(3)) * s.R).normalized();
+      for (size_t j = 0; j < s.q.size(); ++j)
+        s.q[j] = std::clamp(s.q[j] + dx[static_cast<Eigen::Index>(6 + j)], lo_[j], hi_[j]);
+      if (dx.norm() < 1e-7) break;
+    }
+    return s;
+  }
+
+  // Lowest point to z = 0 by a vertical shift of the root.
+  void ground(GetupState& s) {
+    forward(s);
+    s.p.z() -= kin_.lowest_height(fk_, Vector3d::UnitZ());
+  }
+
+  // Pass 1: solves the keys in order.
+  void solve_keys(std::vector<GetupKey>& keys) {
+    GetupState prev;
+    prev.p = Vector3d(0, 0, 0.2);
+    for (size_t i = 0; i < keys.size(); ++i) {
+      GetupKey& k = keys[i];
+      const unsigned before = i > 0 ? keys[i - 1].contacts : 0u;
+      GetupTask task;
+      task.contacts = k.contacts;
+      task.pinned = k.contacts & before;
+      if (i > 0) task.contact_xy = keys[i - 1].contact_xy;
+      task.com_over = k.com_over;
+      task.com_margin = k.com_margin;
+      task.rest = k.rest;
+      task.nominal.q = k.q_nominal;
+      task.nominal.R = k.R_nominal;
+      task.nominal.p = prev.p + Vector3d(k.root_shift.x(), k.root_shift.y(), 0.0);
+      task.w_xy = i == 0 ? 1.0 : k.w_root_xy;
+      task.w_q = 0.15;
+      task.w_R = 0.4;
+      GetupState s = task.nominal;
+      if (i > 0) {
+        s.p = task.nominal.p;
+        // Start from the previous solution's joints blended to the nominal (a closer initial guess).
+        for (size_t j = 0; j < s.q.size(); ++j) s.q[j] = 0.5 * (prev.q[j] + k.q_nominal[j]);
+      }
+      for (int round = 0; round < 3; ++round) {
+        s = solve(s, task, 40);
+        if (!k.contacts) ground(s);
+      }
+      forward(s);
+      k.solved = s;
+      k.contact_xy = task.contact_xy;
+      for (int c = 0; c < kNumContacts; ++c)
+        if (k.contacts & (1u << c)) k.contact_xy[static_cast<size_t>(c)] = contact_ref_W(c).head<2>();
+      prev = s;
+    }
+  }
+
+  // Pass 2: interpolate, re-solve per frame, ground.
+  motion::MotionClip render(const std::string& name, std::vector<GetupKey>& keys) {
+    solve_keys(keys);
+    const size_t n = keys.size();
+    std::vector<double> t(n);
+    for (size_t i = 0; i < n; ++i) t[i] = keys[i].t;
+    std::array<std::vector<double>, motion::kNumJoints + 3> slopes;
+    for (size_t j = 0; j < slopes.size(); ++j) {
+      std::vector<double> y(n);
+      for (size_t i = 0; i < n; ++i)
+        y[i] = j < 3 ? keys[i].solved.p[static_cast<Eigen::Index>(j)] : keys[i].solved.q[j - 3];
+      slopes[j] = author_pchip_slopes(t, y);
+    }
+    std::vector<Quaterniond> R(n);
+    for (size_t i = 0; i < n; ++i) R[i] = keys[i].solved.R;
+    const std::vector<Quaterniond> S = author_squad_controls(R);
+
+    const int frames = static_cast<int>(std::lround(t.back() * kFps)) + 1;
+    motion::MotionClip clip;
+    clip.name = name;
+    clip.fps = kFps;
+    clip.resize(frames);
+    GetupState last;
+    for (int k = 0; k < frames; ++k) {
+      const double tk = std::min(k / kFps, t.back());
+      size_t i = 0;
+      while (i + 2 < n && tk >= t[i + 1]) ++i;
+      const double h = t[i + 1] - t[i];
+      const double u = std::clamp((tk - t[i]) / h, 0.0, 1.0);
+      GetupState s;
+      const GetupState &a = keys[i].solved, &b = keys[i + 1].solved;
+      for (size_t j = 0; j < slopes.size(); ++j) {
+        const double y0 = j < 3 ? a.p[static_cast<Eigen::Index>(j)] : a.q[j - 3];
+        const double y1 = j < 3 ? b.p[static_cast<Eigen::Index>(j)] : b.q[j - 3];
+        const double y = author_hermite(y0, y1, slopes[j][i], slopes[j][i + 1], h, u);
+        if (j < 3) s.p[static_cast<Eigen::Index>(j)] = y;
+        else s.q[j - 3] = y;
+      }
+      s.R = R[i].slerp(u, R[i + 1]).slerp(2 * u * (1 - u), S[i].slerp(u, S[i + 1])).normalized();
+      GetupTask task;
+      task.contacts = task.pinned = keys[i].contacts & keys[i + 1].contacts;
+      task.contact_xy = keys[i].contact_xy;
+      task.com = !keys[i].dynamic;
+      task.rest = keys[i].rest && keys[i + 1].rest;
+      task.com_over = kNaturalSupport;
+      task.com_margin = 0.025;
+      task.nominal = s;
+      task.w_q = 1.0;
+      task.w_R = 1.0;
+      task.w_xy = 0.3;
+      task.w_z = task.contacts ? 0.0 : 0.3;
+      if (u > 0.0 && u < 1.0) {
+        s = solve(s, task, 12);
+      } else {
+        s = u <= 0.0 ? a : b;
+      }
+      ground(s);
+      clip.p_WR.col(k) = s.p;
+      Eigen::Vector4d c = s.R.coeffs();
+      if (k > 0 && c.dot(clip.quat_WR.col(k - 1)) < 0) c = -c;
+      clip.quat_WR.col(k) = c;
+      for (int j = 0; j < motion::kNumJoints; ++j) clip.q(j, k) = s.q[static_cast<size_t>(j)];
+      last = s;
+    }
+    return clip;
+  }
+
+ private:
+  const motion::Kinematics& kin_;
+  motion::FkResult fk_;
+  std::array<ContactDef, kNumContacts> contacts_;
+  std::vector<std::vector<char>> link_masks_;
+  std::vector<char> rest_mask_;
+  std::vector<Vector3d> pts3_;
+  Joints lo_{}, hi_{};
 };
 
 // ---------------------------------------------------------------------------------------------
 // Get-up keyframes. Orientation: R = Rz(yaw) Ry(pitch) Rz(spin); prone = pitch +π/2 (chest down,
 // head toward +x after yaw 0), supine = pitch −π/2, side lying = spin ±π/2 about the spine.
 
-// From prone (lying face down, arms along the body) to standing; times from t0, heading `yaw`.
-void author_prone_to_stand(std::vector<Key>& keys, double t0, double yaw) {
-  const double h = M_PI / 2;
-  auto add = [&](double dt, double pitch, const AuthorPose& p, Anchor a, Balance b = Balance::kNone) {
-    Key k;
-    k.balance = b;
-    k.t = t0 + dt;
-    k.R_WB = author_rot(yaw, pitch);
-    k.q = p.q;
-    k.anchor = a;
-    if (!keys.empty()) k.xy = keys.back().xy;
-    keys.push_back(k);
-  };
-  AuthorPose lying, elbows, hands, push, crouch, squat, half, stand;
-  lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
-  elbows.legs(0.0, 0.05, 0.05, 0.1).arms(0.5, 0.7, 0.3);             // elbows bend up and out
-  hands.legs(0.0, 0.08, 0.1, 0.2).arms(0.5, 0.35, -0.5);             // palms under the shoulders
-  push.legs(-0.5, 0.1, 1.0, 0.3).arms(-0.6, 0.25, 0.6).waist(0, 0, 0.2);    // push up, knees draw in
-  crouch.legs(-2.0, 0.25, 2.3, -0.2).arms(-1.4, 0.2, 1.4).waist(0, 0, 0.3);  // feet under the hips, hands down
-  squat.legs(-1.9, 0.2, 2.2, -0.75).arms(-1.0, 0.2, 1.2).waist(0, 0, 0.2);   // hands lifted, weight on the feet
-  half.legs(-1.0, 0.1, 1.35, -0.55).arms(-0.4, 0.2, 1.2).waist(0, 0, 0.1);
-  stand.legs(-0.1, 0.0, 0.3, -0.2).arms(0.2, 0.2, 1.2);
-  add(0.0, h, lying, Anchor::kRoot);
-  add(0.5, h, lying, Anchor::kRoot);
-  add(0.9, h, elbows, Anchor::kRoot);
-  add(1.3, h, hands, Anchor::kHands, Balance::kHandsFeet);
-  add(2.2, h - 0.45, push, Anchor::kHands, Balance::kHandsKnees);
-  add(2.7, h - 0.52, push.mix(crouch, 0.5), Anchor::kHands, Balance::kHandsFeet);
-  add(3.2, h - 0.6, crouch, Anchor::kFeet, Balance::kHandsFeet);
-  add(4.1, 0.75, squat, Anchor::kFeet, Balance::kComOverFeet);
-  add(5.0, 0.35, half, Anchor::kFeet, Balance::kComOverFeet);
-  add(5.9, 0.0, stand, Anchor::kFeet, Balance::kComOverFeet);
-  add(6.6, 0.0, stand, Anchor::kFeet, Balance::kComOverFeet);
-}
-
 struct AuthoredGetup {
   motion::MotionClip clip;
-  double squat_time = 0.0;  ///< end of the recovery phase (hands leave the ground).
-  double crouch_time = 0.0; ///< start of the transition phase.
+  double hands_off_time = 0.0;   ///< end of the recovery phase (hands leave the ground).
+  double kneel_time = 0.0;       ///< start of the transition phase (the kneel-sit, toes tucked).
+  std::vector<std::pair<double, std::string>> key_poses;  ///< (time, pose name) with their loaded bodies.
+  std::vector<std::vector<std::string>> key_bodies;
 };
 
-AuthoredGetup author_getup(Author& au, const std::string& name, const std::string& start) {
-  std::vector<Key> keys;
-  double t = 0.0, yaw = 0.0;
-  AuthorPose lying;
-  lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
-  const auto key = [&](double tt, const Quaterniond& R, const AuthorPose& p, Vector2d xy = Vector2d::Zero()) {
-    Key k;
-    k.t = tt;
-    k.R_WB = R;
-    k.q = p.q;
-    k.xy = xy;
+// Keys of the prone get-up from the chest-down lying pose on, heading `yaw`, times from t0.
+// Hands → push-up on hands and knees → kneel-sit with toes tucked → squat with hands down →
+// squat → stand.
+void author_prone_keys(std::vector<GetupKey>& keys, double t0, double yaw, bool with_lying) {
+  const double h = M_PI / 2;
+  const auto add = [&](double dt, double pitch, const AuthorPose& p, unsigned contacts, unsigned com_over) {
+    GetupKey k;
+    k.t = t0 + dt;
+    k.R_nominal = author_rot(yaw, pitch);
+    k.q_nominal = p.q;
+    k.contacts = contacts;
+    k.com_over = com_over;
     keys.push_back(k);
   };
-  if (start == "supine") {
-    // Face up; roll over the left shoulder onto the chest, then the prone get-up (heading π).
-    // A log roll over the right shoulder: arms stay along the body, the top leg leads.
-    AuthorPose tuck, side, spread;
-    tuck.legs(-0.2, 0.1, 0.4, 0.1).arm(0, -0.3, 0.1, 1.3).arm(1, 0.0, 0.05, 1.4);
-    side.leg(0, -0.6, 0.1, 0.8, 0.1).leg(1, -0.2, 0.05, 0.3, 0.1).arm(0, -0.4, 0.05, 1.3).arm(1, 0.0, 0.0, 1.4);
-    spread = lying;
-    key(0.0, author_rot(0, -M_PI / 2), lying);
-    key(0.5, author_rot(0, -M_PI / 2), lying);
-    key(1.2, author_rot(0, -M_PI / 2, -0.5), tuck, Vector2d(0, 0.03));
-    key(2.0, author_rot(0, -M_PI / 2, -M_PI / 2), side, Vector2d(0, 0.12));
-    key(2.8, author_rot(0, -M_PI / 2, -M_PI), spread, Vector2d(0, 0.25));
-    t = 2.8;
+  AuthorPose lying, hands, push, fours, kneel, squat_hands, squat, half, stand;
+  lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
+  hands.legs(0.0, 0.05, 0.1, 0.2).arms(0.4, 0.35, -0.6);                  // palms beside the chest
+  push.legs(-0.4, 0.08, 0.6, 0.1).arms(-0.4, 0.25, -0.6).waist(0, 0, 0.0);  // push up, knees start under
+  fours.legs(-1.4, 0.1, 1.6, -0.2).arms(-1.3, 0.2, -0.4);                  // hands and knees
+  kneel.legs(-1.9, 0.1, 2.3, -0.6).arms(-1.6, 0.2, -0.3).waist(0, 0, 0.3); // hips back, toes tucked
+  squat_hands.legs(-2.0, 0.15, 2.2, -0.75).arms(-1.5, 0.2, 0.0).waist(0, 0, 0.4);  // feet flat, hands down
+  squat.legs(-1.9, 0.15, 2.2, -0.8).arms(-1.0, 0.2, 0.5).waist(0, 0, 0.3);
+  half.legs(-1.0, 0.1, 1.4, -0.55).arms(-0.4, 0.2, 0.8).waist(0, 0, 0.1);
+  stand.legs(-0.1, 0.0, 0.3, -0.2).arms(0.2, 0.2, 1.2);
+  if (with_lying) {
+    add(0.0, h, lying, 0, kNaturalSupport);
+    add(0.3, h, lying, 0, kNaturalSupport);
+  }
+  add(0.7, h, hands, kHands, kNaturalSupport);
+  keys.back().rest = true;
+  add(1.3, h - 0.5, push, kHands | kKnees, kHands | kKnees);
+  add(1.9, h - 0.1, fours, kHands | kKnees | kToes, kHands | kKnees);
+  add(2.5, 0.7, kneel, kHands | kKnees | kToes, kHands | kToes);
+  add(3.1, 0.7, squat_hands, kHands | kFeet, kFeet);
+  add(3.6, 0.7, squat, kFeet, kFeet);
+  add(4.3, 0.3, half, kFeet, kFeet);
+  add(5.0, 0.0, stand, kFeet, kFeet);
+  add(5.4, 0.0, stand, kFeet, kFeet);
+}
+
+AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::string& start) {
+  std::vector<GetupKey> keys;
+  AuthorPose lying;
+  lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
+  double t0 = 0.0, yaw = 0.0;
+  const auto roll_key = [&](double t, double spin, const AuthorPose& p, double shift, bool dynamic) {
+    GetupKey k;
+    k.t = t;
+    k.R_nominal = author_rot(0.0, -M_PI / 2, spin);  // face up, head toward +x, then about the spine
+    k.q_nominal = p.q;
+    k.dynamic = dynamic;
+    // Rolling without slipping on a body of ≈ 11 cm radius: the root moves sideways (world −y for
+    // a roll toward the right side) by r Δθ.
+    k.root_shift = Vector2d(0.0, -shift);
+    k.w_root_xy = 1.0;
+    keys.push_back(k);
+  };
+  if (start == "supine" || start == "side") {
+    // A log roll over the right side: the left (top) leg and arm lead across the body.
+    AuthorPose tuck, side, over;
+    tuck.leg(0, -0.6, 0.0, 0.7, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.9, -0.1, 0.6).arm(1, 0.0, 0.1, 1.2);
+    side.leg(0, -0.9, 0.0, 1.0, 0.0).leg(1, -0.2, 0.05, 0.4, 0.0).arm(0, -1.3, -0.2, 0.4).arm(1, -0.2, 0.1, 1.2);
+    over.leg(0, -0.4, 0.05, 0.5, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.4, 0.2, 0.4).arm(1, 0.0, 0.2, 1.3);
+    const double r = 0.11;
+    if (start == "supine") {
+      roll_key(0.0, 0.0, lying, 0.0, false);
+      roll_key(0.3, 0.0, lying, 0.0, false);
+      roll_key(0.8, -0.5, tuck, r * 0.5, true);
+      roll_key(1.3, -M_PI / 2, side, r * (M_PI / 2 - 0.5), true);
+      t0 = 1.3;
+    } else {
+      roll_key(0.0, -M_PI / 2, side, 0.0, false);
+      roll_key(0.3, -M_PI / 2, side, 0.0, false);
+      t0 = 0.3;
+      keys.back().dynamic = true;
+    }
+    roll_key(t0 + 0.5, -2.4, over, r * (2.4 - M_PI / 2), true);
+    roll_key(t0 + 0.9, -M_PI, lying, r * (M_PI - 2.4), false);
+    // -π spin about the spine = prone with heading π.
     yaw = M_PI;
-  } else if (start == "side") {
-    // Lying on the left side, head toward +y; roll forward onto the chest (heading π/2).
-    // Curled on the left side, arms along the body; roll forward onto the chest.
-    AuthorPose curl, spread;
-    curl.leg(0, -0.5, 0.05, 0.8, 0.1).leg(1, -0.3, 0.1, 0.5, 0.1).arm(0, 0.0, 0.0, 1.4).arm(1, -0.4, 0.1, 1.3);
-    spread = lying;
-    key(0.0, Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Vector3d::UnitX())), curl);
-    key(0.5, Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Vector3d::UnitX())), curl);
-    key(1.4, author_rot(M_PI / 2, M_PI / 2), spread, Vector2d(0.1, 0));
-    t = 1.4;
-    yaw = M_PI / 2;
+    t0 += 0.9 - 0.3;  // the prone keys' lying hold (0.3 s) is replaced by the roll's last key
+    author_prone_keys(keys, t0, yaw, false);
+  } else {
+    author_prone_keys(keys, 0.0, 0.0, true);
   }
-  const size_t n0 = keys.size();
-  std::vector<Key> prone;
-  author_prone_to_stand(prone, t, yaw);
-  for (size_t i = 0; i < prone.size(); ++i) {
-    if (n0 > 0 && i == 0) continue;  // the roll's last key is the prone lying pose
-    if (n0 > 0) prone[i].xy = keys.back().xy;
-    keys.push_back(prone[i]);
-  }
-  if (n0 > 0) keys[n0 - 1].anchor = Anchor::kRoot;
   AuthoredGetup g;
-  g.crouch_time = t + 3.2;
-  g.squat_time = t + 4.1;
+  // Key times of the prone part (relative to its own t0): kneel at 2.5, squat with hands at 3.1,
+  // hands off at 3.6.
+  g.kneel_time = t0 + 2.5;
+  g.hands_off_time = t0 + 3.6;
+  g.key_poses = {{t0 + 1.3, "push_up"}, {t0 + 1.9, "hands_knees"}, {t0 + 2.5, "kneel"}, {t0 + 3.1, "squat_hands"}, {t0 + 3.6, "squat"}};
+  g.key_bodies = {{"left_hand", "right_hand", "left_knee", "right_knee"},
+                  {"left_hand", "right_hand", "left_knee", "right_knee", "left_foot", "right_foot"},
+                  {"left_hand", "right_hand", "left_knee", "right_knee", "left_foot", "right_foot"},
+                  {"left_hand", "right_hand", "left_foot", "right_foot"},
+                  {"left_foot", "right_foot"}};
   g.clip = au.render(name, keys);
   return g;
 }
 
-void author_report(Author& au, const motion::MotionClip& c) {
-  const motion::Kinematics& kin = au.kin();
-  double min_low = 1e9, max_low = -1e9, worst_margin = 1e9;
-  for (int k = 0; k < c.num_frames(); ++k) {
-    Eigen::VectorXd q = c.q.col(k);
-    kin.forward(c.p_WR.col(k), c.orientation(k), q.data(), au.fk());
-    const double h = kin.lowest_height(au.fk(), Vector3d::UnitZ());
-    min_low = std::min(min_low, h);
-    max_low = std::max(max_low, h);
-    for (int j = 0; j < motion::kNumJoints; ++j)
-      worst_margin = std::min({worst_margin, q[j] - kin.q_lower()[static_cast<size_t>(j)], kin.q_upper()[static_cast<size_t>(j)] - q[j]});
+// The check of docs/motions.md for one clip: CoM vs support hull, penetration, chest, limits,
+// and the heights of the load-bearing bodies at the key poses.
+void author_check_report(const motion::Kinematics& kin, const motion::MotionClip& c,
+                         const std::vector<motion::KeyPoseProbe>& probes) {
+  const motion::ClipCheck r = motion::check_clip(kin, c);
+  std::printf("%-13s %4d fr %5.2f s  CoM outside hull: %5.1f %% of frames, %5.1f %% of %3d slow (%5.1f %% > 2 cm)  "
+              "worst %+.3f m (slow %+.3f)  penetration %.4f m  float %.4f m  chest down max %+.2f  limit excess %.3f\n",
+              c.name.c_str(), c.num_frames(), c.duration(), 100 * r.frac_outside, 100 * r.frac_outside_slow, r.slow_frames,
+              100 * r.frac_outside_slow_tol, r.worst_distance, r.worst_distance_slow, r.max_penetration, r.max_float,
+              r.max_chest_down, r.max_joint_excess);
+  motion::FkResult fk = kin.make_result();
+  for (const motion::KeyPoseProbe& p : probes) {
+    if (p.clip != c.name + ".csv" || p.frame >= c.num_frames()) continue;
+    const Eigen::VectorXd q = c.q.col(p.frame);
+    kin.forward(c.p_WR.col(p.frame), c.orientation(p.frame), q.data(), fk);
+    std::printf("    %-12s frame %3d:", p.pose.c_str(), p.frame);
+    for (const std::string& b : p.bodies) std::printf(" %s %.3f", b.c_str(), motion::body_height(kin, fk, motion::body_group_links(kin, b)));
+    std::printf("\n");
   }
-  std::printf("%-16s %4d frames %5.2f s  lowest z [%+.4f, %+.4f]  limit margin %.3f  root travel (%.2f, %.2f)\n",
-              c.name.c_str(), c.num_frames(), c.duration(), min_low, max_low, worst_margin,
-              c.p_WR(0, c.num_frames() - 1) - c.p_WR(0, 0), c.p_WR(1, c.num_frames() - 1) - c.p_WR(1, 0));
 }
 
-// Heights of hands, knees, toes and heels at a few instants (to tune keyframes).
-void author_contacts(Author& au, const motion::MotionClip& c, double every) {
-  const motion::Kinematics& kin = au.kin();
-  const int lh = kin.require_link("left_wrist_yaw_link"), lk = kin.require_link("left_knee_link");
-  // "knee": the front of the knee joint.
-  for (double t = 0; t <= c.duration() + 1e-9; t += every) {
-    const int k = std::min(c.num_frames() - 1, static_cast<int>(std::lround(t * c.fps)));
-    Eigen::VectorXd q = c.q.col(k);
-    kin.forward(c.p_WR.col(k), c.orientation(k), q.data(), au.fk());
-    const auto& fk = au.fk();
-    const double hand = motion::Kinematics::point_W(fk, lh, Vector3d(0.095, 0, 0)).z();
-    const double knee = motion::Kinematics::point_W(fk, lk, Vector3d(0.05, 0, 0)).z();
-    const double toe = motion::Kinematics::point_W(fk, kin.left_foot(), Vector3d(0.12, 0, -0.035)).z();
-    const double heel = motion::Kinematics::point_W(fk, kin.left_foot(), Vector3d(-0.05, 0, -0.035)).z();
-    const Vector3d com = kin.com_W(fk);
-    std::printf("  t=%4.1f root z %.3f  hand %.3f knee %.3f toe %.3f heel %.3f  com (%.2f %.2f %.2f) foot x %.2f\n", t,
-                c.p_WR(2, k), hand, knee, toe, heel, com.x(), com.y(), com.z(),
-                motion::Kinematics::point_W(fk, kin.left_foot(), Vector3d(0.035, 0, 0)).x());
+// Joint-space reach of a clip: max |q − q_default| / 0.25 at hip pitch and knee (the policy action).
+double author_max_action(const motion::MotionClip& c) {
+  double a = 0.0;
+  for (int k = 0; k < c.num_frames(); ++k)
+    for (int b : {0, 6}) {
+      a = std::max(a, std::abs(c.q(b, k) + 0.1) / 0.25);
+      a = std::max(a, std::abs(c.q(b + 3, k) - 0.3) / 0.25);
+    }
+  return a;
+}
+
+// Prints the check of every clip of `dir` named in its manifest (and keyposes.txt if present).
+int author_check_dir(const motion::Kinematics& kin, const std::string& dir) {
+  const std::string kp = dir + "/keyposes.txt";
+  const std::vector<motion::KeyPoseProbe> probes =
+      std::filesystem::exists(kp) ? motion::load_key_poses(kp) : std::vector<motion::KeyPoseProbe>{};
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".csv") names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  for (const std::string& n : names) {
+    motion::MotionClip c = motion::load_lafan_g1_csv(dir + "/" + n, kFps);
+    c.name = n.substr(0, n.size() - 4);
+    author_check_report(kin, c, probes);
+    std::printf("    max |a| at hip pitch / knee (q_default + 0.25 a): %.1f\n", author_max_action(c));
   }
+  return 0;
 }
 
 }  // namespace
@@ -615,6 +870,7 @@ void author_contacts(Author& au, const motion::MotionClip& c, double every) {
 int main(int argc, char** argv) {
   std::string urdf = UNIRELO_G1_URDF_DEFAULT;
   std::string out = UNIRELO_MOTION_DATA_DIR_DEFAULT;
+  std::string check_dir;
   bool report = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -622,16 +878,20 @@ int main(int argc, char** argv) {
       urdf = argv[++i];
     } else if (a == "--out" && i + 1 < argc) {
       out = argv[++i];
+    } else if (a == "--check" && i + 1 < argc) {
+      check_dir = argv[++i];
     } else if (a == "--report") {
       report = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--urdf PATH] [--out DIR] [--report]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--urdf PATH] [--out DIR] [--report] | [--urdf PATH] --check DIR\n", argv[0]);
       return 2;
     }
   }
   try {
     const motion::Kinematics kin = motion::Kinematics::from_urdf_file(urdf);
+    if (!check_dir.empty()) return author_check_dir(kin, check_dir);
     Author au(kin);
+    GetupAuthor gu(kin);
     std::filesystem::create_directories(out);
     std::string manifest =
         "# Reference motions for the three AMP discriminators (see docs/motions.md).\n"
@@ -642,17 +902,33 @@ int main(int argc, char** argv) {
         "branch frame 1 recovery transition\n"
         "branch seq 5 transition recovery\n"
         "branch gait 10 locomotion transition\n\n";
+    std::string keyposes =
+        "# Key poses of the get-up clips and the bodies that carry load there (written by author_clips;\n"
+        "# read by the clip check, see docs/motions.md).\n"
+        "#   <csv> <source frame> <pose> <body>...\n";
     const auto frame_of = [](double t) { return static_cast<int>(std::lround(t * kFps)); };
+    std::vector<motion::KeyPoseProbe> probes;
+    std::vector<motion::MotionClip> written;
     for (const char* start : {"prone", "supine", "side"}) {
       const std::string name = std::string("getup_") + start;
-      const AuthoredGetup g = author_getup(au, name, start);
+      const AuthoredGetup g = author_getup(gu, name, start);
       motion::write_lafan_g1_csv(g.clip, out + "/" + name + ".csv");
-      author_report(au, g.clip);
-      if (report) author_contacts(au, g.clip, 0.5);
+      written.push_back(g.clip);
       const int last = g.clip.num_frames() - 1;
-      manifest += "clip " + name + ".csv recovery 30 0 " + std::to_string(frame_of(g.squat_time)) + "\n";
-      manifest += "clip " + name + ".csv transition 30 " + std::to_string(frame_of(g.crouch_time)) + " " +
+      manifest += "clip " + name + ".csv recovery 30 0 " + std::to_string(frame_of(g.hands_off_time)) + "\n";
+      manifest += "clip " + name + ".csv transition 30 " + std::to_string(frame_of(g.kneel_time)) + " " +
                   std::to_string(last) + "\n";
+      for (size_t p = 0; p < g.key_poses.size(); ++p) {
+        motion::KeyPoseProbe probe;
+        probe.clip = name + ".csv";
+        probe.frame = frame_of(g.key_poses[p].first);
+        probe.pose = g.key_poses[p].second;
+        probe.bodies = g.key_bodies[p];
+        keyposes += probe.clip + " " + std::to_string(probe.frame) + " " + probe.pose;
+        for (const std::string& b : probe.bodies) keyposes += " " + b;
+        keyposes += "\n";
+        probes.push_back(probe);
+      }
     }
     struct WalkSpec {
       const char* name;
@@ -669,18 +945,24 @@ int main(int argc, char** argv) {
       w.steps = s.steps;
       const motion::MotionClip c = au.walk(s.name, w);
       motion::write_lafan_g1_csv(c, out + "/" + std::string(s.name) + ".csv");
-      author_report(au, c);
-      if (report) author_contacts(au, c, 0.5);
+      written.push_back(c);
       manifest += std::string("clip ") + s.name + ".csv locomotion 30\n";
       // Standing still → first steps is a transition too.
       manifest += std::string("clip ") + s.name + ".csv transition 30 0 " +
                   std::to_string(frame_of(w.stand + 2 * w.step_time)) + "\n";
     }
-    std::FILE* f = std::fopen((out + "/manifest.txt").c_str(), "w");
-    if (!f) throw std::runtime_error(out + "/manifest.txt: cannot write");
-    std::fputs(manifest.c_str(), f);
-    std::fclose(f);
-    std::printf("wrote %s/manifest.txt\n", out.c_str());
+    for (const auto& [file, text] : {std::pair<std::string, std::string>{"manifest.txt", manifest}, {"keyposes.txt", keyposes}}) {
+      std::FILE* f = std::fopen((out + "/" + file).c_str(), "w");
+      if (!f) throw std::runtime_error(out + "/" + file + ": cannot write");
+      std::fputs(text.c_str(), f);
+      std::fclose(f);
+    }
+    std::printf("wrote %zu clips, %s/manifest.txt and keyposes.txt\n", written.size(), out.c_str());
+    if (report)
+      for (const motion::MotionClip& c : written) {
+        author_check_report(kin, c, probes);
+        std::printf("    max |a| at hip pitch / knee (q_default + 0.25 a): %.1f\n", author_max_action(c));
+      }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "author_clips: %s\n", e.what());
     return 1;
