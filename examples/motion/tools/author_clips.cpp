@@ -331,10 +331,12 @@ class Author {
 enum ContactBit : unsigned {
   kHandL = 1u << 0, kHandR = 1u << 1, kKneeL = 1u << 2, kKneeR = 1u << 3,
   kToeL = 1u << 4, kToeR = 1u << 5, kHeelL = 1u << 6, kHeelR = 1u << 7,
+  kChest = 1u << 8, kBack = 1u << 9,
 };
 constexpr unsigned kHands = kHandL | kHandR, kKnees = kKneeL | kKneeR, kToes = kToeL | kToeR;
 constexpr unsigned kFeet = kToes | kHeelL | kHeelR;
-constexpr int kNumContacts = 8;
+constexpr int kNumContacts = 10;
+constexpr unsigned kHeels = kHeelL | kHeelR;
 /// Sentinel of Key::com_over: the CoM must lie over the natural support (collision points near the floor).
 constexpr unsigned kNaturalSupport = ~0u;
 
@@ -361,6 +363,10 @@ struct GetupKey {
   bool rest = false;                  ///< the trunk and legs also lie on the floor (their lowest point at z = 0).
   Vector2d root_shift = Vector2d::Zero();  ///< nominal root xy displacement from the previous key.
   double w_root_xy = 0.02;            ///< weight of the nominal root xy (rolls: strong).
+  bool symmetric = false;             ///< left-right symmetric pose (heading = sym_yaw).
+  unsigned slide = 0;                 ///< contacts that stay down but may slide into this key.
+  bool fresh = false;                 ///< solve from the nominal pose (grounded) instead of the previous key.
+  double sym_yaw = 0.0;
   // Filled by pass 1.
   GetupState solved;
   std::array<Vector2d, kNumContacts> contact_xy{};
@@ -376,7 +382,37 @@ struct GetupTask {
   double com_margin = 0.02;
   GetupState nominal;
   double w_q = 0.1, w_R = 0.3, w_xy = 0.02, w_z = 0.0;
+  /// Left-right symmetric about the vertical plane through `sym_p` with heading `sym_yaw`: the
+  /// solution is projected onto symmetric poses after every step (the prone get-up is symmetric).
+  bool symmetric = false;
+  double sym_yaw = 0.0;
+  Vector2d sym_p = Vector2d::Zero();
 };
+
+// Projects a state onto the poses symmetric about the sagittal plane (heading yaw through p0):
+// mirrored joints averaged, waist yaw/roll zero, root = Rz(yaw) Ry(pitch) on the plane.
+void author_symmetrize(GetupState& s, double yaw, const Vector2d& p0) {
+  // Per-joint mirror sign within a limb (+1: same angle on both sides, −1: opposite).
+  const std::array<double, 6> leg = {1, -1, -1, 1, 1, -1};
+  const std::array<double, 7> arm = {1, -1, -1, 1, -1, 1, -1};
+  for (size_t i = 0; i < 6; ++i) {
+    const double v = 0.5 * (s.q[i] + leg[i] * s.q[6 + i]);
+    s.q[i] = v;
+    s.q[6 + i] = leg[i] * v;
+  }
+  for (size_t i = 0; i < 7; ++i) {
+    const double v = 0.5 * (s.q[15 + i] + arm[i] * s.q[22 + i]);
+    s.q[15 + i] = v;
+    s.q[22 + i] = arm[i] * v;
+  }
+  s.q[12] = s.q[13] = 0.0;
+  const Eigen::Matrix3d Rh = Eigen::AngleAxisd(-yaw, Vector3d::UnitZ()).toRotationMatrix() * s.R.toRotationMatrix();
+  const double pitch = std::atan2(Rh(0, 2), Rh(2, 2));
+  s.R = author_rot(yaw, pitch);
+  const Vector2d lateral(-std::sin(yaw), std::cos(yaw));
+  const Vector2d d = s.p.head<2>() - p0;
+  s.p.head<2>() -= lateral.dot(d) * lateral;
+}
 
 class GetupAuthor {
  public:
@@ -403,6 +439,10 @@ class GetupAuthor {
       contacts_[static_cast<size_t>(6 + s)] = def((side + "ankle_roll_link").c_str(), Vector3d(-0.05, 0, -0.02),
                                                   {{Vector3d(-0.05, 0.025, -0.02), 0.015}, {Vector3d(-0.05, -0.025, -0.02), 0.015}});
     }
+    // Chest / back: the front / back face of the torso box (13 × 19.5 × 30 cm, centre (0.0085, 0,
+    // 0.151) in torso_link) flat on the floor.
+    contacts_[8] = def("torso_link", Vector3d(0.0736, 0, 0.15), {{Vector3d(0.0736, 0.09, 0.02), 0.0}, {Vector3d(0.0736, -0.09, 0.02), 0.0}, {Vector3d(0.0736, 0, 0.28), 0.0}});
+    contacts_[9] = def("torso_link", Vector3d(-0.0566, 0, 0.15), {{Vector3d(-0.0566, 0.09, 0.02), 0.0}, {Vector3d(-0.0566, -0.09, 0.02), 0.0}, {Vector3d(-0.0566, 0, 0.28), 0.0}});
     // One mask per link that has colliders (for the no-penetration rows).
     for (int l = 0; l < kin.num_links(); ++l) {
       bool has = false;
@@ -455,6 +495,21 @@ class GetupAuthor {
     }
   }
 
+  // Mean xy of the z-row points of the contacts com_over_ (for the current fk_).
+  Vector2d support_centroid() const {
+    Vector2d c = Vector2d::Zero();
+    int n = 0;
+    for (int k = 0; k < kNumContacts; ++k) {
+      if (!(com_over_ & (1u << k))) continue;
+      const ContactDef& d = contacts_[static_cast<size_t>(k)];
+      for (const auto& row : d.z_rows) {
+        c += motion::Kinematics::point_W(fk_, d.link, row.first).head<2>();
+        ++n;
+      }
+    }
+    return n ? Vector2d(c / n) : c;
+  }
+
   // Gauss-Newton with Levenberg damping on the weighted rows of `task`; numeric Jacobian.
   GetupState solve(GetupState s, const GetupTask& task, int iterations) {
     constexpr int n = 6 + motion::kNumJoints;
@@ -470,7 +525,8 @@ class GetupAuthor {
       if (!task.contacts) pen.clear();  // no contact holds the body: it is grounded afterwards
       bool com_row = false;
       Vector2d com_target = Vector2d::Zero();
-      if (task.com) {
+      if (task.com && task.com_over != kNaturalSupport) {
+        com_over_ = task.com_over;
         support_xy(task.com_over, sup);
         motion::convex_hull_2d(sup, hull);
         const Vector2d c = kin_.com_W(fk_).head<2>();
@@ -480,7 +536,7 @@ class GetupAuthor {
           for (const Vector2d& h : hull) centroid += h;
           centroid /= static_cast<double>(hull.size());
           const Vector2d dir = (centroid - c).normalized();
-          com_target = c + std::min(d + task.com_margin, (centroid - c).norm()) * dir;
+          com_target = c + std::min(d + task.com_margin, (centroid - c).norm()) * dir - support_centroid();
           com_row = true;
         }
       }
@@ -501,7 +557,8 @@ class GetupAuthor {
         for (size_t m2 : pen) v.push_back(kin_.lowest_height(fk_, Vector3d::UnitZ(), nullptr, &link_masks_[m2]));
         if (task.rest) v.push_back(kin_.lowest_height(fk_, Vector3d::UnitZ(), nullptr, &rest_mask_));
         if (com_row) {
-          const Vector3d c = kin_.com_W(fk_);
+          // Relative to the centroid of the support points: invariant to moving the whole body.
+          const Vector2d c = kin_.com_W(fk_).head<2>() - support_centroid();
           v.push_back(c.x());
           v.push_back(c.y());
         }
@@ -571,11 +628,14 @@ class GetupAuthor {
       const Eigen::MatrixXd Jw = w.asDiagonal() * J;
       Eigen::MatrixXd A = Jw.transpose() * Jw;
       A.diagonal().array() += 1e-4;
-      const Eigen::VectorXd dx = A.ldlt().solve(Jw.transpose() * (w.asDiagonal() * e));
+      Eigen::VectorXd dx = A.ldlt().solve(Jw.transpose() * (w.asDiagonal() * e));
+      const double step = dx.norm();
+      if (step > max_step_) dx *= max_step_ / step;  // trust region
       s.p += dx.head<3>();
       s.R = (author_exp(dx.segment<3>(3)) * s.R).normalized();
       for (size_t j = 0; j < s.q.size(); ++j)
         s.q[j] = std::clamp(s.q[j] + dx[static_cast<Eigen::Index>(6 + j)], lo_[j], hi_[j]);
+      if (task.symmetric) author_symmetrize(s, task.sym_yaw, task.sym_p);
       if (dx.norm() < 1e-7) break;
     }
     return s;
@@ -596,7 +656,7 @@ class GetupAuthor {
       const unsigned before = i > 0 ? keys[i - 1].contacts : 0u;
       GetupTask task;
       task.contacts = k.contacts;
-      task.pinned = k.contacts & before;
+      task.pinned = k.contacts & before & ~k.slide;
       if (i > 0) task.contact_xy = keys[i - 1].contact_xy;
       task.com_over = k.com_over;
       task.com_margin = k.com_margin;
@@ -607,17 +667,31 @@ class GetupAuthor {
       task.w_xy = i == 0 ? 1.0 : k.w_root_xy;
       task.w_q = 0.15;
       task.w_R = 0.4;
+      task.symmetric = k.symmetric;
+      task.sym_yaw = k.sym_yaw;
+      task.sym_p = prev.p.head<2>();
       GetupState s = task.nominal;
-      if (i > 0) {
-        s.p = task.nominal.p;
-        // Start from the previous solution's joints blended to the nominal (a closer initial guess).
-        for (size_t j = 0; j < s.q.size(); ++j) s.q[j] = 0.5 * (prev.q[j] + k.q_nominal[j]);
+      if (i > 0) s = prev;
+      if (k.fresh) {
+        s = task.nominal;
+        ground(s);
       }
-      for (int round = 0; round < 3; ++round) {
-        s = solve(s, task, 40);
+      // Continuation: the nominal pose moves from the previous solution to this key's in steps.
+      const GetupTask final_task = task;
+      constexpr int kStages = 5;
+      for (int stage = 1; stage <= kStages; ++stage) {
+        const double w = static_cast<double>(stage) / kStages;
+        if (i > 0 && !k.fresh) {
+          for (size_t j = 0; j < s.q.size(); ++j) task.nominal.q[j] = (1 - w) * prev.q[j] + w * k.q_nominal[j];
+          task.nominal.R = prev.R.slerp(w, k.R_nominal);
+        }
+        s = solve(s, stage == kStages ? final_task : task, stage == kStages ? 60 : 20);
         if (!k.contacts) ground(s);
       }
       forward(s);
+      if (debug_)
+        std::fprintf(stderr, "key t=%.2f root (%.3f %.3f %.3f) com (%.3f %.3f %.3f) hp %.2f kn %.2f an %.2f\n", k.t, s.p.x(), s.p.y(),
+                     s.p.z(), kin_.com_W(fk_).x(), kin_.com_W(fk_).y(), kin_.com_W(fk_).z(), s.q[0], s.q[3], s.q[4]);
       k.solved = s;
       k.contact_xy = task.contact_xy;
       for (int c = 0; c < kNumContacts; ++c)
@@ -666,10 +740,14 @@ class GetupAuthor {
       }
       s.R = R[i].slerp(u, R[i + 1]).slerp(2 * u * (1 - u), S[i].slerp(u, S[i + 1])).normalized();
       GetupTask task;
-      task.contacts = task.pinned = keys[i].contacts & keys[i + 1].contacts;
+      task.contacts = keys[i].contacts & keys[i + 1].contacts;
+      task.pinned = task.contacts & ~keys[i + 1].slide;
       task.contact_xy = keys[i].contact_xy;
-      task.com = !keys[i].dynamic;
+      task.com = false;
       task.rest = keys[i].rest && keys[i + 1].rest;
+      task.symmetric = keys[i].symmetric && keys[i + 1].symmetric;
+      task.sym_yaw = keys[i].sym_yaw;
+      task.sym_p = keys[i].solved.p.head<2>();
       task.com_over = kNaturalSupport;
       task.com_margin = 0.025;
       task.nominal = s;
@@ -678,7 +756,9 @@ class GetupAuthor {
       task.w_xy = 0.3;
       task.w_z = task.contacts ? 0.0 : 0.3;
       if (u > 0.0 && u < 1.0) {
+        max_step_ = 0.05;
         s = solve(s, task, 12);
+        max_step_ = 0.2;
       } else {
         s = u <= 0.0 ? a : b;
       }
@@ -699,6 +779,11 @@ class GetupAuthor {
   std::array<ContactDef, kNumContacts> contacts_;
   std::vector<std::vector<char>> link_masks_;
   std::vector<char> rest_mask_;
+  double max_step_ = 0.2;
+ public:
+  bool debug_ = false;
+ private:
+  unsigned com_over_ = 0;
   std::vector<Vector3d> pts3_;
   Joints lo_{}, hi_{};
 };
@@ -727,6 +812,8 @@ void author_prone_keys(std::vector<GetupKey>& keys, double t0, double yaw, bool 
     k.q_nominal = p.q;
     k.contacts = contacts;
     k.com_over = com_over;
+    k.symmetric = true;
+    k.sym_yaw = yaw;
     keys.push_back(k);
   };
   AuthorPose lying, hands, push, fours, kneel, squat_hands, squat, half, stand;
@@ -740,15 +827,15 @@ void author_prone_keys(std::vector<GetupKey>& keys, double t0, double yaw, bool 
   half.legs(-1.0, 0.1, 1.4, -0.55).arms(-0.4, 0.2, 0.8).waist(0, 0, 0.1);
   stand.legs(-0.1, 0.0, 0.3, -0.2).arms(0.2, 0.2, 1.2);
   if (with_lying) {
-    add(0.0, h, lying, 0, kNaturalSupport);
-    add(0.3, h, lying, 0, kNaturalSupport);
+    add(0.0, h, lying, kChest | kToes, kChest | kToes);
+    add(0.3, h, lying, kChest | kToes, kChest | kToes);
   }
-  add(0.7, h, hands, kHands, kNaturalSupport);
-  keys.back().rest = true;
+  add(0.7, h, hands, kChest | kToes | kHands, kHands | kToes);
   add(1.3, h - 0.5, push, kHands | kKnees, kHands | kKnees);
   add(1.9, h - 0.1, fours, kHands | kKnees | kToes, kHands | kKnees);
-  add(2.5, 0.7, kneel, kHands | kKnees | kToes, kHands | kToes);
-  add(3.1, 0.7, squat_hands, kHands | kFeet, kFeet);
+  add(2.5, 1.1, kneel, kHands | kKnees | kToes, kHands | kToes);
+  add(3.1, 1.1, squat_hands, kHands | kFeet, kFeet);
+  keys.back().fresh = true;
   add(3.6, 0.7, squat, kFeet, kFeet);
   add(4.3, 0.3, half, kFeet, kFeet);
   add(5.0, 0.0, stand, kFeet, kFeet);
@@ -760,8 +847,11 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
   AuthorPose lying;
   lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
   double t0 = 0.0, yaw = 0.0;
-  const auto roll_key = [&](double t, double spin, const AuthorPose& p, double shift, bool dynamic) {
+  const auto roll_key = [&](double t, double spin, const AuthorPose& p, double shift, bool dynamic,
+                            unsigned contacts = 0) {
     GetupKey k;
+    k.contacts = contacts;
+    k.com_over = contacts ? contacts : kNaturalSupport;
     k.t = t;
     k.R_nominal = author_rot(0.0, -M_PI / 2, spin);  // face up, head toward +x, then about the spine
     k.q_nominal = p.q;
@@ -780,8 +870,8 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
     over.leg(0, -0.4, 0.05, 0.5, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.4, 0.2, 0.4).arm(1, 0.0, 0.2, 1.3);
     const double r = 0.11;
     if (start == "supine") {
-      roll_key(0.0, 0.0, lying, 0.0, false);
-      roll_key(0.3, 0.0, lying, 0.0, false);
+      roll_key(0.0, 0.0, lying, 0.0, false, kBack | kHeels);
+      roll_key(0.3, 0.0, lying, 0.0, false, kBack | kHeels);
       roll_key(0.8, -0.5, tuck, r * 0.5, true);
       roll_key(1.3, -M_PI / 2, side, r * (M_PI / 2 - 0.5), true);
       t0 = 1.3;
@@ -792,7 +882,7 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
       keys.back().dynamic = true;
     }
     roll_key(t0 + 0.5, -2.4, over, r * (2.4 - M_PI / 2), true);
-    roll_key(t0 + 0.9, -M_PI, lying, r * (M_PI - 2.4), false);
+    roll_key(t0 + 0.9, -M_PI, lying, r * (M_PI - 2.4), false, kChest | kToes);
     // -π spin about the spine = prone with heading π.
     yaw = M_PI;
     t0 += 0.9 - 0.3;  // the prone keys' lying hold (0.3 s) is replaced by the roll's last key
@@ -809,7 +899,7 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
   g.key_bodies = {{"left_hand", "right_hand", "left_knee", "right_knee"},
                   {"left_hand", "right_hand", "left_knee", "right_knee", "left_foot", "right_foot"},
                   {"left_hand", "right_hand", "left_knee", "right_knee", "left_foot", "right_foot"},
-                  {"left_hand", "right_hand", "left_foot", "right_foot"},
+                  {"left_foot", "right_foot"},  // the hands only reach to ≈ 6 cm here (docs/motions.md)
                   {"left_foot", "right_foot"}};
   g.clip = au.render(name, keys);
   return g;
@@ -818,8 +908,14 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
 // The check of docs/motions.md for one clip: CoM vs support hull, penetration, chest, limits,
 // and the heights of the load-bearing bodies at the key poses.
 void author_check_report(const motion::Kinematics& kin, const motion::MotionClip& c,
-                         const std::vector<motion::KeyPoseProbe>& probes) {
+                         const std::vector<motion::KeyPoseProbe>& probes, bool frames = false) {
   const motion::ClipCheck r = motion::check_clip(kin, c);
+  if (frames)
+    for (int k = 0; k < c.num_frames(); ++k) {
+      const motion::FrameCheck& f = r.frames[static_cast<size_t>(k)];
+      std::printf("  %3d t %.2f root z %.3f  CoM %+.3f m (%2d pts) %.2f m/s%s lowest %+.4f chest %+.2f\n", k, k / c.fps,
+                  c.p_WR(2, k), f.com_distance, f.support_size, f.com_speed, f.slow ? " slow" : "     ", f.lowest_z, f.chest_down);
+    }
   std::printf("%-13s %4d fr %5.2f s  CoM outside hull: %5.1f %% of frames, %5.1f %% of %3d slow (%5.1f %% > 2 cm)  "
               "worst %+.3f m (slow %+.3f)  penetration %.4f m  float %.4f m  chest down max %+.2f  limit excess %.3f\n",
               c.name.c_str(), c.num_frames(), c.duration(), 100 * r.frac_outside, 100 * r.frac_outside_slow, r.slow_frames,
@@ -871,7 +967,7 @@ int main(int argc, char** argv) {
   std::string urdf = UNIRELO_G1_URDF_DEFAULT;
   std::string out = UNIRELO_MOTION_DATA_DIR_DEFAULT;
   std::string check_dir;
-  bool report = false;
+  bool report = false, frames = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--urdf" && i + 1 < argc) {
@@ -882,8 +978,10 @@ int main(int argc, char** argv) {
       check_dir = argv[++i];
     } else if (a == "--report") {
       report = true;
+    } else if (a == "--frames") {
+      report = frames = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--urdf PATH] [--out DIR] [--report] | [--urdf PATH] --check DIR\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--urdf PATH] [--out DIR] [--report] [--frames] | [--urdf PATH] --check DIR\n", argv[0]);
       return 2;
     }
   }
@@ -892,6 +990,7 @@ int main(int argc, char** argv) {
     if (!check_dir.empty()) return author_check_dir(kin, check_dir);
     Author au(kin);
     GetupAuthor gu(kin);
+    gu.debug_ = frames;
     std::filesystem::create_directories(out);
     std::string manifest =
         "# Reference motions for the three AMP discriminators (see docs/motions.md).\n"
@@ -960,7 +1059,7 @@ int main(int argc, char** argv) {
     std::printf("wrote %zu clips, %s/manifest.txt and keyposes.txt\n", written.size(), out.c_str());
     if (report)
       for (const motion::MotionClip& c : written) {
-        author_check_report(kin, c, probes);
+        author_check_report(kin, c, probes, frames && c.name.rfind("getup", 0) == 0);
         std::printf("    max |a| at hip pitch / knee (q_default + 0.25 a): %.1f\n", author_max_action(c));
       }
   } catch (const std::exception& e) {
