@@ -4,6 +4,7 @@
 // the test at another directory of clips (with its keyposes.txt), e.g. an older set.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 
 #include "motion/clip_check.hpp"
@@ -18,7 +19,7 @@ std::string motion_dir() {
 
 // Thresholds (docs/motions.md).
 constexpr double kMaxPenetration = 0.005;     // [m]
-constexpr double kMaxSlowOutsideFrac = 0.20;  // slow frames with the CoM > 2 cm outside the support hull
+constexpr double kMaxSlowOutsideFrac = 0.10;  // slow frames with the CoM > 2 cm outside the support hull
 constexpr double kMaxKeyBodyHeight = 0.02;    // load-bearing bodies at their key poses [m]
 
 TEST(MotionGetupPlausibility, ShippedGetupsPassTheCheck) {
@@ -34,7 +35,16 @@ TEST(MotionGetupPlausibility, ShippedGetupsPassTheCheck) {
     EXPECT_GT(r.slow_frames, c.num_frames() / 3) << name;
     EXPECT_LE(r.frac_outside_slow_tol, kMaxSlowOutsideFrac) << name;
     EXPECT_GT(r.max_chest_down, 0.9) << name;  // lies (or rolls) face down at some point
-    EXPECT_LE(c.duration(), 7.5) << name;
+    EXPECT_LE(c.duration(), 6.0) << name;  // 4-6 s get-ups
+    // No splits or twisted legs (the contact rows alone would accept them), and the policy's
+    // action |a| = |q − q_default| / 0.25 at hip pitch and knee stays below 10.
+    for (int k = 0; k < c.num_frames(); ++k)
+      for (int b : {0, 6}) {
+        ASSERT_LE(std::abs(c.q(b + 1, k)), 0.6) << name << " frame " << k << " hip roll";
+        ASSERT_LE(std::abs(c.q(b + 2, k)), 0.6) << name << " frame " << k << " hip yaw";
+        ASSERT_LE(std::abs(c.q(b + 0, k) + 0.1) / 0.25, 10.0) << name << " frame " << k << " hip pitch";
+        ASSERT_LE(std::abs(c.q(b + 3, k) - 0.3) / 0.25, 10.0) << name << " frame " << k << " knee";
+      }
     int probed = 0;
     for (const motion::KeyPoseProbe& p : probes) {
       if (p.clip != std::string(name) + ".csv") continue;

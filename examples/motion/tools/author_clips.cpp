@@ -463,10 +463,18 @@ class GetupAuthor {
       lo_[j] = kin.q_lower()[j] + 0.02;
       hi_[j] = kin.q_upper()[j] - 0.02;
     }
+    // Hip yaw within ±0.6 rad: the contact rows alone would accept legs twisted by 100° and more.
     for (size_t b : {size_t{0}, size_t{6}}) {
       lo_[b + 0] = std::max(lo_[b + 0], -0.1 - 2.05);
-      hi_[b + 3] = std::min(hi_[b + 3], 0.3 + 2.05);
+      hi_[b + 3] = std::min(hi_[b + 3], 0.3 + 2.45);  // the kneel-sit needs ≈ 2.7 rad (|a| ≈ 9.6)
+      lo_[b + 2] = std::max(lo_[b + 2], -0.6);
+      hi_[b + 2] = std::min(hi_[b + 2], 0.6);
     }
+    // Hip roll: at most 0.5 rad outward, 0.3 rad inward (no splits).
+    lo_[1] = std::max(lo_[1], -0.3);
+    hi_[1] = std::min(hi_[1], 0.5);
+    lo_[7] = std::max(lo_[7], -0.5);
+    hi_[7] = std::min(hi_[7], 0.3);
   }
 
   const motion::Kinematics& kin() const { return kin_; }
@@ -695,7 +703,10 @@ class GetupAuthor {
       k.solved = s;
       k.contact_xy = task.contact_xy;
       for (int c = 0; c < kNumContacts; ++c)
-        if (k.contacts & (1u << c)) k.contact_xy[static_cast<size_t>(c)] = contact_ref_W(c).head<2>();
+        if (k.contacts & (1u << c)) {
+          k.contact_xy[static_cast<size_t>(c)] = contact_ref_W(c).head<2>();
+          if (debug_) std::fprintf(stderr, "   contact %d at (%.3f %.3f), z %.3f\n", c, contact_ref_W(c).x(), contact_ref_W(c).y(), contact_ref_W(c).z());
+        }
       prev = s;
     }
   }
@@ -755,7 +766,11 @@ class GetupAuthor {
       task.w_R = 1.0;
       task.w_xy = 0.3;
       task.w_z = task.contacts ? 0.0 : 0.3;
-      if (u > 0.0 && u < 1.0) {
+      double change = (a.p - b.p).norm();
+      for (size_t j = 0; j < a.q.size(); ++j) change += std::abs(a.q[j] - b.q[j]);
+      if (change < 1e-3) {
+        s = a;  // a hold: keep the solved key exactly (the clip ends at rest)
+      } else if (u > 0.0 && u < 1.0) {
         max_step_ = 0.05;
         s = solve(s, task, 12);
         max_step_ = 0.2;
@@ -816,13 +831,13 @@ void author_prone_keys(std::vector<GetupKey>& keys, double t0, double yaw, bool 
     k.sym_yaw = yaw;
     keys.push_back(k);
   };
-  AuthorPose lying, hands, push, fours, kneel, squat_hands, squat, half, stand;
+  AuthorPose lying, hands, push, fours, kneel, kneel_sit, squat, half, stand;
   lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
   hands.legs(0.0, 0.05, 0.1, 0.2).arms(0.4, 0.35, -0.6);                  // palms beside the chest
   push.legs(-0.4, 0.08, 0.6, 0.1).arms(-0.4, 0.25, -0.6).waist(0, 0, 0.0);  // push up, knees start under
   fours.legs(-1.4, 0.1, 1.6, -0.2).arms(-1.3, 0.2, -0.4);                  // hands and knees
-  kneel.legs(-1.9, 0.1, 2.3, -0.6).arms(-1.6, 0.2, -0.3).waist(0, 0, 0.3); // hips back, toes tucked
-  squat_hands.legs(-2.0, 0.15, 2.2, -0.75).arms(-1.5, 0.2, 0.0).waist(0, 0, 0.4);  // feet flat, hands down
+  kneel.legs(-1.9, 0.1, 2.6, 0.0).arms(-1.2, 0.2, -0.3).waist(0, 0, 0.3);  // hips back over the heels, toes tucked
+  kneel_sit.legs(-0.8, 0.1, 2.7, 0.0).arms(-0.3, 0.2, 0.8);                // upright on the knees and toes
   squat.legs(-1.9, 0.15, 2.2, -0.8).arms(-1.0, 0.2, 0.5).waist(0, 0, 0.3);
   half.legs(-1.0, 0.1, 1.4, -0.55).arms(-0.4, 0.2, 0.8).waist(0, 0, 0.1);
   stand.legs(-0.1, 0.0, 0.3, -0.2).arms(0.2, 0.2, 1.2);
@@ -833,14 +848,15 @@ void author_prone_keys(std::vector<GetupKey>& keys, double t0, double yaw, bool 
   add(0.7, h, hands, kChest | kToes | kHands, kHands | kToes);
   add(1.3, h - 0.5, push, kHands | kKnees, kHands | kKnees);
   add(1.9, h - 0.1, fours, kHands | kKnees | kToes, kHands | kKnees);
-  add(2.5, 1.1, kneel, kHands | kKnees | kToes, kHands | kToes);
-  add(3.1, 1.1, squat_hands, kHands | kFeet, kFeet);
-  keys.back().fresh = true;
-  add(3.6, 0.7, squat, kFeet, kFeet);
+  add(2.5, 0.9, kneel, kKnees | kToes, kKnees | kToes);  // the hands leave as the hips sit back
+  add(3.0, 0.2, kneel_sit, kKnees | kToes, kKnees | kToes);
+  add(3.6, 0.5, squat, kFeet, kFeet);
   add(4.3, 0.3, half, kFeet, kFeet);
   add(5.0, 0.0, stand, kFeet, kFeet);
   add(5.4, 0.0, stand, kFeet, kFeet);
 }
+
+constexpr double kGetupPace = 0.8;
 
 AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::string& start) {
   std::vector<GetupKey> keys;
@@ -851,7 +867,7 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
                             unsigned contacts = 0) {
     GetupKey k;
     k.contacts = contacts;
-    k.com_over = contacts ? contacts : kNaturalSupport;
+    k.com_over = contacts & ~(kKneeL | kHandL) ? contacts : kNaturalSupport;
     k.t = t;
     k.R_nominal = author_rot(0.0, -M_PI / 2, spin);  // face up, head toward +x, then about the spine
     k.q_nominal = p.q;
@@ -863,26 +879,33 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
     keys.push_back(k);
   };
   if (start == "supine" || start == "side") {
-    // A log roll over the right side: the left (top) leg and arm lead across the body.
+    // A log roll over the right side. On the side the top (left) knee and hand are put down in
+    // front of the body (the "recovery position": a wide support), and the body rolls over them
+    // onto the chest.
     AuthorPose tuck, side, over;
-    tuck.leg(0, -0.6, 0.0, 0.7, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.9, -0.1, 0.6).arm(1, 0.0, 0.1, 1.2);
-    side.leg(0, -0.9, 0.0, 1.0, 0.0).leg(1, -0.2, 0.05, 0.4, 0.0).arm(0, -1.3, -0.2, 0.4).arm(1, -0.2, 0.1, 1.2);
-    over.leg(0, -0.4, 0.05, 0.5, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.4, 0.2, 0.4).arm(1, 0.0, 0.2, 1.3);
+    tuck.leg(0, -0.7, -0.1, 0.8, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.9, -0.1, 0.6).arm(1, 0.0, 0.1, 1.2);
+    side.leg(0, -1.4, -0.2, 1.4, 0.0).leg(1, -0.2, 0.05, 0.4, 0.0).arm(0, -1.4, -0.4, 0.2).arm(1, -0.2, 0.1, 1.2);
+    over.leg(0, -1.0, 0.0, 1.1, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.6, 0.1, -0.2).arm(1, 0.0, 0.2, 1.3);
     const double r = 0.11;
+    const unsigned side_support = kKneeL | kHandL;
     if (start == "supine") {
       roll_key(0.0, 0.0, lying, 0.0, false, kBack | kHeels);
       roll_key(0.3, 0.0, lying, 0.0, false, kBack | kHeels);
       roll_key(0.8, -0.5, tuck, r * 0.5, true);
-      roll_key(1.3, -M_PI / 2, side, r * (M_PI / 2 - 0.5), true);
+      roll_key(1.3, -M_PI / 2, side, r * (M_PI / 2 - 0.5), true, side_support);
       t0 = 1.3;
     } else {
-      roll_key(0.0, -M_PI / 2, side, 0.0, false);
-      roll_key(0.3, -M_PI / 2, side, 0.0, false);
+      roll_key(0.0, -M_PI / 2, side, 0.0, false, side_support);
+      roll_key(0.3, -M_PI / 2, side, 0.0, false, side_support);
       t0 = 0.3;
-      keys.back().dynamic = true;
     }
-    roll_key(t0 + 0.5, -2.4, over, r * (2.4 - M_PI / 2), true);
-    roll_key(t0 + 0.9, -M_PI, lying, r * (M_PI - 2.4), false, kChest | kToes);
+    keys.back().dynamic = true;
+    roll_key(t0 + 0.5, -2.4, over, r * (2.4 - M_PI / 2), true, side_support);
+    // Face down, the top arm and leg still spread out from the roll (they come back over the
+    // body's side, not under it).
+    AuthorPose spread = lying;
+    spread.leg(0, -0.3, 0.2, 0.4, 0.0).arm(0, -0.3, 1.0, 0.0);
+    roll_key(t0 + 0.9, -M_PI, spread, r * (M_PI - 2.4), false, kChest | kToes);
     // -π spin about the spine = prone with heading π.
     yaw = M_PI;
     t0 += 0.9 - 0.3;  // the prone keys' lying hold (0.3 s) is replaced by the roll's last key
@@ -894,13 +917,19 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
   // Key times of the prone part (relative to its own t0): kneel at 2.5, squat with hands at 3.1,
   // hands off at 3.6.
   g.kneel_time = t0 + 2.5;
-  g.hands_off_time = t0 + 3.6;
-  g.key_poses = {{t0 + 1.3, "push_up"}, {t0 + 1.9, "hands_knees"}, {t0 + 2.5, "kneel"}, {t0 + 3.1, "squat_hands"}, {t0 + 3.6, "squat"}};
+  g.hands_off_time = t0 + 3.0;
+  g.key_poses = {{t0 + 1.3, "push_up"}, {t0 + 1.9, "hands_knees"}, {t0 + 2.5, "kneel"}, {t0 + 3.0, "kneel_sit"}, {t0 + 3.6, "squat"}};
   g.key_bodies = {{"left_hand", "right_hand", "left_knee", "right_knee"},
                   {"left_hand", "right_hand", "left_knee", "right_knee", "left_foot", "right_foot"},
-                  {"left_hand", "right_hand", "left_knee", "right_knee", "left_foot", "right_foot"},
-                  {"left_foot", "right_foot"},  // the hands only reach to ≈ 6 cm here (docs/motions.md)
+                  {"left_knee", "right_knee", "left_foot", "right_foot"},
+                  {"left_knee", "right_knee", "left_foot", "right_foot"},
                   {"left_foot", "right_foot"}};
+  // All key times are authored at a comfortable pace and compressed by kGetupPace into the 4-6 s
+  // of learned get-ups (HoST, HumanUP: ≈ 2-5 s); the poses do not depend on the timing.
+  for (GetupKey& k : keys) k.t *= kGetupPace;
+  g.kneel_time *= kGetupPace;
+  g.hands_off_time *= kGetupPace;
+  for (auto& kp : g.key_poses) kp.first *= kGetupPace;
   g.clip = au.render(name, keys);
   return g;
 }
