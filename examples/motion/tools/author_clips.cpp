@@ -1,13 +1,18 @@
 // author_clips — writes the default reference clips of examples/data/motions/ (LAFAN1-G1 CSV layout,
-// 30 fps) and their manifest: get-ups from prone, supine and side lying, and forward walks.
+// 30 fps), their manifest and keyposes.txt: get-ups from prone, supine and side lying, and walks.
 //
-// Get-ups are keyframed (joint angles, root orientation, a support "anchor"), interpolated with
-// monotone cubic Hermite splines (joints; no overshoot, so keyframes inside the joint limits keep
-// every frame inside) and squad (root orientation). Walks are generated from foot and pelvis
-// trajectories by damped-least-squares leg IK. In every frame the root height is set by FK of the
-// model so that the lowest collision point touches z = 0.
+// Get-ups are keyframes solved by whole-body damped-least-squares IK on the model's own kinematics
+// (designated contacts on the floor without sliding, no penetration, CoM inside the support hull),
+// interpolated with monotone cubic Hermite splines (joints, root position) and squad (root
+// orientation) and re-solved frame by frame. Walks are generated from foot and pelvis trajectories
+// by damped-least-squares leg IK. In every frame the root height is set by FK of the model so that
+// the lowest collision point touches z = 0.
 //
-// Usage: author_clips [--urdf PATH] [--out DIR] [--report]
+// Usage: author_clips [--urdf PATH] [--out DIR] [--report] [--frames]
+//        author_clips [--urdf PATH] --check DIR [--frames]
+//   --report  prints the clip check (docs/motions.md) of every clip written;
+//   --frames  also prints it frame by frame for the get-ups, and the solved keys;
+//   --check   checks the clips already in DIR (and DIR/keyposes.txt if present), writes nothing.
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -364,8 +369,6 @@ struct GetupKey {
   Vector2d root_shift = Vector2d::Zero();  ///< nominal root xy displacement from the previous key.
   double w_root_xy = 0.02;            ///< weight of the nominal root xy (rolls: strong).
   bool symmetric = false;             ///< left-right symmetric pose (heading = sym_yaw).
-  unsigned slide = 0;                 ///< contacts that stay down but may slide into this key.
-  bool fresh = false;                 ///< solve from the nominal pose (grounded) instead of the previous key.
   double sym_yaw = 0.0;
   // Filled by pass 1.
   GetupState solved;
@@ -664,7 +667,7 @@ class GetupAuthor {
       const unsigned before = i > 0 ? keys[i - 1].contacts : 0u;
       GetupTask task;
       task.contacts = k.contacts;
-      task.pinned = k.contacts & before & ~k.slide;
+      task.pinned = k.contacts & before;
       if (i > 0) task.contact_xy = keys[i - 1].contact_xy;
       task.com_over = k.com_over;
       task.com_margin = k.com_margin;
@@ -680,16 +683,12 @@ class GetupAuthor {
       task.sym_p = prev.p.head<2>();
       GetupState s = task.nominal;
       if (i > 0) s = prev;
-      if (k.fresh) {
-        s = task.nominal;
-        ground(s);
-      }
       // Continuation: the nominal pose moves from the previous solution to this key's in steps.
       const GetupTask final_task = task;
       constexpr int kStages = 5;
       for (int stage = 1; stage <= kStages; ++stage) {
         const double w = static_cast<double>(stage) / kStages;
-        if (i > 0 && !k.fresh) {
+        if (i > 0) {
           for (size_t j = 0; j < s.q.size(); ++j) task.nominal.q[j] = (1 - w) * prev.q[j] + w * k.q_nominal[j];
           task.nominal.R = prev.R.slerp(w, k.R_nominal);
         }
@@ -733,7 +732,6 @@ class GetupAuthor {
     clip.name = name;
     clip.fps = kFps;
     clip.resize(frames);
-    GetupState last;
     for (int k = 0; k < frames; ++k) {
       const double tk = std::min(k / kFps, t.back());
       size_t i = 0;
@@ -751,8 +749,7 @@ class GetupAuthor {
       }
       s.R = R[i].slerp(u, R[i + 1]).slerp(2 * u * (1 - u), S[i].slerp(u, S[i + 1])).normalized();
       GetupTask task;
-      task.contacts = keys[i].contacts & keys[i + 1].contacts;
-      task.pinned = task.contacts & ~keys[i + 1].slide;
+      task.contacts = task.pinned = keys[i].contacts & keys[i + 1].contacts;
       task.contact_xy = keys[i].contact_xy;
       task.com = false;
       task.rest = keys[i].rest && keys[i + 1].rest;
@@ -783,7 +780,6 @@ class GetupAuthor {
       if (k > 0 && c.dot(clip.quat_WR.col(k - 1)) < 0) c = -c;
       clip.quat_WR.col(k) = c;
       for (int j = 0; j < motion::kNumJoints; ++j) clip.q(j, k) = s.q[static_cast<size_t>(j)];
-      last = s;
     }
     return clip;
   }
@@ -815,9 +811,10 @@ struct AuthoredGetup {
   std::vector<std::vector<std::string>> key_bodies;
 };
 
-// Keys of the prone get-up from the chest-down lying pose on, heading `yaw`, times from t0.
-// Hands → push-up on hands and knees → kneel-sit with toes tucked → squat with hands down →
-// squat → stand.
+// Keys of the prone get-up from the chest-down lying pose on, heading `yaw`, times from t0 (before
+// the pace factor): palms beside the chest → push-up on hands and knees → hands and knees with the
+// toes tucked → hips sit back, hands off (knees and toes) → upright kneel-sit → squat on flat feet →
+// stand. Left-right symmetric.
 void author_prone_keys(std::vector<GetupKey>& keys, double t0, double yaw, bool with_lying) {
   const double h = M_PI / 2;
   const auto add = [&](double dt, double pitch, const AuthorPose& p, unsigned contacts, unsigned com_over) {
@@ -973,7 +970,7 @@ double author_max_action(const motion::MotionClip& c) {
 }
 
 // Prints the check of every clip of `dir` named in its manifest (and keyposes.txt if present).
-int author_check_dir(const motion::Kinematics& kin, const std::string& dir) {
+int author_check_dir(const motion::Kinematics& kin, const std::string& dir, bool frames) {
   const std::string kp = dir + "/keyposes.txt";
   const std::vector<motion::KeyPoseProbe> probes =
       std::filesystem::exists(kp) ? motion::load_key_poses(kp) : std::vector<motion::KeyPoseProbe>{};
@@ -984,7 +981,7 @@ int author_check_dir(const motion::Kinematics& kin, const std::string& dir) {
   for (const std::string& n : names) {
     motion::MotionClip c = motion::load_lafan_g1_csv(dir + "/" + n, kFps);
     c.name = n.substr(0, n.size() - 4);
-    author_check_report(kin, c, probes);
+    author_check_report(kin, c, probes, frames);
     std::printf("    max |a| at hip pitch / knee (q_default + 0.25 a): %.1f\n", author_max_action(c));
   }
   return 0;
@@ -1016,7 +1013,7 @@ int main(int argc, char** argv) {
   }
   try {
     const motion::Kinematics kin = motion::Kinematics::from_urdf_file(urdf);
-    if (!check_dir.empty()) return author_check_dir(kin, check_dir);
+    if (!check_dir.empty()) return author_check_dir(kin, check_dir, frames);
     Author au(kin);
     GetupAuthor gu(kin);
     gu.debug_ = frames;
