@@ -805,8 +805,8 @@ class GetupAuthor {
 
 struct AuthoredGetup {
   motion::MotionClip clip;
-  double hands_off_time = 0.0;   ///< end of the recovery phase (hands leave the ground).
-  double kneel_time = 0.0;       ///< start of the transition phase (the kneel-sit, toes tucked).
+  double hands_off_time = 0.0;   ///< end of the recovery phase (the upright kneel-sit: hands off, knees and toes down).
+  double kneel_time = 0.0;       ///< start of the transition phase (hips sit back, the hands leave the floor).
   std::vector<std::pair<double, std::string>> key_poses;  ///< (time, pose name) with their loaded bodies.
   std::vector<std::vector<std::string>> key_bodies;
 };
