@@ -732,6 +732,7 @@ class GetupAuthor {
     clip.name = name;
     clip.fps = kFps;
     clip.resize(frames);
+    GetupState prev_solved, prev_nominal, prev_nominal_next;
     for (int k = 0; k < frames; ++k) {
       const double tk = std::min(k / kFps, t.back());
       size_t i = 0;
@@ -759,22 +760,35 @@ class GetupAuthor {
       task.com_over = kNaturalSupport;
       task.com_margin = 0.025;
       task.nominal = s;
-      task.w_q = 1.0;
+      // The root follows the interpolated keys closely; the limbs absorb the contact corrections.
+      task.w_q = 0.3;
       task.w_R = 1.0;
-      task.w_xy = 0.3;
-      task.w_z = task.contacts ? 0.0 : 0.3;
+      task.w_xy = 5.0;
+      task.w_z = 5.0;
+      prev_nominal_next = s;
       double change = (a.p - b.p).norm();
       for (size_t j = 0; j < a.q.size(); ++j) change += std::abs(a.q[j] - b.q[j]);
       if (change < 1e-3) {
         s = a;  // a hold: keep the solved key exactly (the clip ends at rest)
       } else if (u > 0.0 && u < 1.0) {
+        // Warm start from the previous frame's solution moved by the change of the interpolated
+        // state (keeps consecutive frames on the same IK branch), regularized to the interpolation.
+        GetupState init = s;
+        if (k > 0) {
+          init.p = prev_solved.p + (s.p - prev_nominal.p);
+          init.R = (s.R * prev_nominal.R.conjugate() * prev_solved.R).normalized();
+          for (size_t j = 0; j < init.q.size(); ++j)
+            init.q[j] = std::clamp(prev_solved.q[j] + (s.q[j] - prev_nominal.q[j]), lo_[j], hi_[j]);
+        }
         max_step_ = 0.05;
-        s = solve(s, task, 12);
+        s = solve(init, task, 12);
         max_step_ = 0.2;
       } else {
         s = u <= 0.0 ? a : b;
       }
       ground(s);
+      prev_solved = s;
+      prev_nominal = prev_nominal_next;
       clip.p_WR.col(k) = s.p;
       Eigen::Vector4d c = s.R.coeffs();
       if (k > 0 && c.dot(clip.quat_WR.col(k - 1)) < 0) c = -c;
