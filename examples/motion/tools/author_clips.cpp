@@ -326,9 +326,10 @@ class Author {
 // turn: contacts that were already down at the previous key keep their floor position (no sliding),
 // new ones only have to touch the floor, nothing may go below it, and the CoM is pulled inside the
 // support hull by a margin. Pass 2 interpolates the solved keys (monotone Hermite for joints and
-// root position, squad for the root orientation) and re-solves every frame with the contacts that
-// persist over its interval, the no-penetration rows and, unless the interval is flagged dynamic,
-// the CoM-in-support row; the result is then grounded (lowest point at z = 0).
+// root position, squad for the root orientation) and re-solves every frame, warm-started from the
+// previous one, with the contacts that persist over its interval held in place and the
+// no-penetration rows (no CoM row: the keys place the CoM, the clip check measures every frame);
+// the result is then grounded (lowest point at z = 0).
 
 /// Contacts: bit flags. A contact is a set of point rows on one link: "z rows" put link points at a
 /// height (their sphere radius: the surface touches z = 0), one "xy reference" point is held still
@@ -342,7 +343,7 @@ constexpr unsigned kHands = kHandL | kHandR, kKnees = kKneeL | kKneeR, kToes = k
 constexpr unsigned kFeet = kToes | kHeelL | kHeelR;
 constexpr int kNumContacts = 10;
 constexpr unsigned kHeels = kHeelL | kHeelR;
-/// Sentinel of Key::com_over: the CoM must lie over the natural support (collision points near the floor).
+/// Sentinel of GetupKey::com_over: no CoM row (the body lies on the floor; grounding decides).
 constexpr unsigned kNaturalSupport = ~0u;
 
 struct ContactDef {
@@ -364,7 +365,6 @@ struct GetupKey {
   unsigned contacts = 0;              ///< contacts down at this key.
   unsigned com_over = kNaturalSupport;  ///< support the CoM must lie over at this key.
   double com_margin = 0.04;           ///< required depth of the CoM inside that hull [m].
-  bool dynamic = false;               ///< the interval starting here is fast (a roll): no CoM row.
   bool rest = false;                  ///< the trunk and legs also lie on the floor (their lowest point at z = 0).
   Vector2d root_shift = Vector2d::Zero();  ///< nominal root xy displacement from the previous key.
   double w_root_xy = 0.02;            ///< weight of the nominal root xy (rolls: strong).
@@ -492,13 +492,6 @@ class GetupAuthor {
   // The xy of the support the CoM has to lie over, for the current fk_.
   void support_xy(unsigned over, std::vector<Vector2d>& pts) {
     pts.clear();
-    if (over == kNaturalSupport) {
-      const double low = kin_.lowest_height(fk_, Vector3d::UnitZ());
-      motion::collision_points_W(kin_, fk_, pts3_);
-      for (const Vector3d& p : pts3_)
-        if (p.z() - low < 0.015) pts.push_back(p.head<2>());
-      return;
-    }
     for (int c = 0; c < kNumContacts; ++c) {
       if (!(over & (1u << c))) continue;
       const ContactDef& d = contacts_[static_cast<size_t>(c)];
@@ -752,13 +745,11 @@ class GetupAuthor {
       GetupTask task;
       task.contacts = task.pinned = keys[i].contacts & keys[i + 1].contacts;
       task.contact_xy = keys[i].contact_xy;
-      task.com = false;
+      task.com = false;  // see the header comment
       task.rest = keys[i].rest && keys[i + 1].rest;
       task.symmetric = keys[i].symmetric && keys[i + 1].symmetric;
       task.sym_yaw = keys[i].sym_yaw;
       task.sym_p = keys[i].solved.p.head<2>();
-      task.com_over = kNaturalSupport;
-      task.com_margin = 0.025;
       task.nominal = s;
       // The root follows the interpolated keys closely; the limbs absorb the contact corrections.
       task.w_q = 0.3;
@@ -809,7 +800,6 @@ class GetupAuthor {
   bool debug_ = false;
  private:
   unsigned com_over_ = 0;
-  std::vector<Vector3d> pts3_;
   Joints lo_{}, hi_{};
 };
 
@@ -874,15 +864,13 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
   AuthorPose lying;
   lying.legs(0.0, 0.05, 0.05, 0.0).arms(0.0, 0.15, 1.4);
   double t0 = 0.0, yaw = 0.0;
-  const auto roll_key = [&](double t, double spin, const AuthorPose& p, double shift, bool dynamic,
-                            unsigned contacts = 0) {
+  const auto roll_key = [&](double t, double spin, const AuthorPose& p, double shift, unsigned contacts = 0) {
     GetupKey k;
     k.contacts = contacts;
     k.com_over = contacts & ~(kKneeL | kHandL) ? contacts : kNaturalSupport;
     k.t = t;
     k.R_nominal = author_rot(0.0, -M_PI / 2, spin);  // face up, head toward +x, then about the spine
     k.q_nominal = p.q;
-    k.dynamic = dynamic;
     // Rolling without slipping on a body of ≈ 11 cm radius: the root moves sideways (world −y for
     // a roll toward the right side) by r Δθ.
     k.root_shift = Vector2d(0.0, -shift);
@@ -890,9 +878,8 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
     keys.push_back(k);
   };
   if (start == "supine" || start == "side") {
-    // A log roll over the right side. On the side the top (left) knee and hand are put down in
-    // front of the body (the "recovery position": a wide support), and the body rolls over them
-    // onto the chest.
+    // A log roll over the right side. On the side the top (left) hand is put down in front of the
+    // chest and the top knee comes down in front as the body turns over them onto the chest.
     AuthorPose tuck, side, over;
     tuck.leg(0, -0.7, -0.1, 0.8, 0.0).leg(1, -0.1, 0.05, 0.2, 0.0).arm(0, -0.9, -0.1, 0.6).arm(1, 0.0, 0.1, 1.2);
     side.leg(0, -1.4, -0.2, 1.4, 0.0).leg(1, -0.2, 0.05, 0.4, 0.0).arm(0, -1.4, -0.4, 0.2).arm(1, -0.2, 0.1, 1.2);
@@ -900,23 +887,22 @@ AuthoredGetup author_getup(GetupAuthor& au, const std::string& name, const std::
     const double r = 0.11;
     const unsigned side_support = kKneeL | kHandL;
     if (start == "supine") {
-      roll_key(0.0, 0.0, lying, 0.0, false, kBack | kHeels);
-      roll_key(0.3, 0.0, lying, 0.0, false, kBack | kHeels);
-      roll_key(0.8, -0.5, tuck, r * 0.5, true);
-      roll_key(1.3, -M_PI / 2, side, r * (M_PI / 2 - 0.5), true, side_support);
+      roll_key(0.0, 0.0, lying, 0.0, kBack | kHeels);
+      roll_key(0.3, 0.0, lying, 0.0, kBack | kHeels);
+      roll_key(0.8, -0.5, tuck, r * 0.5);
+      roll_key(1.3, -M_PI / 2, side, r * (M_PI / 2 - 0.5), side_support);
       t0 = 1.3;
     } else {
-      roll_key(0.0, -M_PI / 2, side, 0.0, false, side_support);
-      roll_key(0.3, -M_PI / 2, side, 0.0, false, side_support);
+      roll_key(0.0, -M_PI / 2, side, 0.0, side_support);
+      roll_key(0.3, -M_PI / 2, side, 0.0, side_support);
       t0 = 0.3;
     }
-    keys.back().dynamic = true;
-    roll_key(t0 + 0.5, -2.4, over, r * (2.4 - M_PI / 2), true, side_support);
+    roll_key(t0 + 0.5, -2.4, over, r * (2.4 - M_PI / 2), side_support);
     // Face down, the top arm and leg still spread out from the roll (they come back over the
     // body's side, not under it).
     AuthorPose spread = lying;
     spread.leg(0, -0.3, 0.2, 0.4, 0.0).arm(0, -0.3, 1.0, 0.0);
-    roll_key(t0 + 0.9, -M_PI, spread, r * (M_PI - 2.4), false, kChest | kToes);
+    roll_key(t0 + 0.9, -M_PI, spread, r * (M_PI - 2.4), kChest | kToes);
     // -π spin about the spine = prone with heading π.
     yaw = M_PI;
     t0 += 0.9 - 0.3;  // the prone keys' lying hold (0.3 s) is replaced by the roll's last key
