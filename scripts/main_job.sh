@@ -50,6 +50,14 @@ if "$UNIRELO" --help 2>/dev/null | grep -qE "^ +eval"; then
   "$UNIRELO" eval --policy "trained=$RESULTS/policy/policy.pt" untrained --terrains flat \
       --seeds 1 --trials 4 --horizon 6 --threads 2 --out "$RESULTS/eval" || echo "(evaluation failed; see above)"
   /usr/bin/python3 "$ROOT/scripts/plot_eval.py" "$RESULTS/eval" || echo "(evaluation plots failed)"
+  # The shipped get-up policy (examples/policies/g1_getup_flat, docs/getup.md): a few fallen-start
+  # trials on flat ground, no training aids, so a new user sees what the long run reached.
+  SHIPPED="$ROOT/examples/policies/g1_getup_flat/policy.pt"
+  if [[ -s "$SHIPPED" ]]; then
+    echo "== evaluating the shipped get-up policy ($SHIPPED)"
+    "$UNIRELO" eval --policy "getup=$SHIPPED" --terrains flat --postures prone,supine,side \
+        --seeds 1 --trials 4 --horizon 10 --threads 2 --out "$RESULTS/eval_getup" || echo "(shipped-policy evaluation failed)"
+  fi
 fi
 
 echo "== plotting"
