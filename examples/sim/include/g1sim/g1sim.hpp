@@ -224,67 +224,84 @@ struct RobotState {
   JointArray q{}, qd{};                                         ///< joint positions / velocities.
 };
 
-/// Privileged per-env signals, world frame, SI units, refreshed after every control step (and reset).
-struct EnvSignals {
+/// Simulator-only per-env signals (what the library's StepSignals does not carry), world frame, SI.
+struct SimSignals {
   // joint space (motor order)
   JointArray q{}, qd{}, tau{};           ///< positions, velocities, applied torque (PD+damping, last substep).
   JointArray action{}, prev_action{};    ///< a_t and a_{t-1} (raw policy output, unscaled).
   JointArray q_target{};                 ///< PD target q* of the last control step.
   JointArray q_lower{}, q_upper{};       ///< soft limits (0.9 of the URDF range about its centre).
 
-  // base, CoM
+  // base, CoM (the pelvis velocities are StepSignals::v_WR / w_WR: R, the library's "root", is B)
   Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();   ///< pelvis origin.
   Eigen::Quaterniond quat_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_WR = Eigen::Vector3d::Zero();   ///< pelvis origin velocity.
-  Eigen::Vector3d w_WR = Eigen::Vector3d::Zero();   ///< pelvis angular velocity (world).
   Eigen::Vector3d w_b = Eigen::Vector3d::Zero();    ///< pelvis angular velocity in the base frame.
   Eigen::Vector3d g_b = Eigen::Vector3d(0, 0, -1);  ///< unit gravity direction in the base frame.
-  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();   ///< whole-body CoM.
   Eigen::Vector3d v_WC = Eigen::Vector3d::Zero();   ///< whole-body CoM velocity.
   double mass = 0;                                  ///< total (randomized) mass [kg].
 
   // terrain
-  unirelo::Terrain terrain = unirelo::Terrain::kFlat;
-  Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();   ///< local normal under the robot (gravel: LS plane fit).
   double terrain_height_under_base = 0;             ///< surface height z below the pelvis origin.
-  double h = 0;                                     ///< terrain-relative base height along n_W.
-  double o = 1;                                     ///< uprightness n_Wᵀ z_B.
   double friction = 1;                              ///< terrain friction of this episode.
 
-  // feet / support
-  /// Sole corners (sphere bottoms): left foot then right foot, each ordered heel(+y), heel(-y),
-  /// toe(+y), toe(-y) in the foot frame.
-  std::array<Eigen::Vector3d, 8> p_WFc{};
-  std::array<bool, 8> corner_active{};              ///< corner within 4 mm of the surface (along n) and its foot touches.
-  std::array<Eigen::Vector3d, 2> v_WF{};            ///< left/right foot (ankle_roll origin) velocity.
-  std::array<double, 2> knee{};                     ///< left/right knee angle q[3], q[9].
-  std::array<Eigen::Vector3d, kNumSites> p_WS{};    ///< support-site positions.
-  std::array<Eigen::Vector3d, kNumSites> f_WS{};    ///< world contact force on each site group [N].
+  // support
   std::array<bool, kNumSites> site_contact{};       ///< any terrain contact in the site's group.
   std::array<Eigen::Vector3d, kNumKeyBodies> p_WK{};  ///< key-body positions.
-  /// Terrain contacts of bodies that are neither feet nor hands (hips, knees, torso, ...) this step.
-  int num_undesired_contacts = 0;
   std::uint32_t undesired_contact_mask = 0;         ///< bit b = body b (0 = pelvis, j + 1 = child of joint j).
   std::uint32_t contact_mask = 0;                   ///< every body touching terrain this step (same bits).
   int num_contact_points = 0;                       ///< robot-terrain contact points in the last substep.
 
   // bookkeeping
-  Eigen::Vector3d command = Eigen::Vector3d::Zero();
   double t = 0;              ///< time since reset [s].
   int step = 0;              ///< control steps since reset.
-  bool fallen = false;       ///< o < 0.5 or h < 0.3 (a quick heuristic; the library has its own tests).
+  bool fallen = false;       ///< o < 0.5 or h < 0.35 (a quick heuristic; the library has its own tests).
   bool timed_out = false;    ///< t ≥ episode_seconds.
   bool blew_up = false;      ///< this env was reset after a blow-up during the last step.
   int template_index = -1;   ///< what it was reset from (-1 standing, -2 reset_from_template, -3 reset_to_state).
   int delay_steps = 0;       ///< sampled communication delay of this episode.
+};
 
-  /// The library's view. num_joints = 29 and its joint pointers point into this struct (so copy-
-  /// constructing an EnvSignals would leave them dangling: use VecEnv::signals by reference).
-  unirelo::StepSignals<double> lib;
+/// Privileged per-env signals, refreshed after every control step (and reset): the library's
+/// StepSignals<double> — one copy of every quantity it defines (terrain, n_W, h, o, R_WB, p_WC,
+/// v_WR, w_WR, sole corners, sites p_WS / f_WS (the first kNumSites of them), v_WF, knee, command,
+/// num_undesired_contacts) — plus the simulator's own SimSignals. The library's joint pointers point
+/// at the JointArrays of the same object (re-seated by copy and assignment, so copies are safe);
+/// `q`, `qd`, ... name the arrays.
+struct EnvSignals : unirelo::StepSignals<double>, SimSignals {
+  using SimSignals::q;
+  using SimSignals::qd;
+  using SimSignals::tau;
+  using SimSignals::action;
+  using SimSignals::prev_action;
+  using SimSignals::q_lower;
+  using SimSignals::q_upper;
 
-  EnvSignals() = default;
-  EnvSignals(const EnvSignals&) = delete;
-  EnvSignals& operator=(const EnvSignals&) = delete;
+  /// This object seen as the library's type (kept for call sites written against the former
+  /// separate copy; new code can pass an EnvSignals wherever a StepSignals<double> is expected).
+  const unirelo::StepSignals<double>& lib;
+
+  EnvSignals() : lib(*this) { point_joints(); }
+  EnvSignals(const EnvSignals& o) : unirelo::StepSignals<double>(o), SimSignals(o), lib(*this) { point_joints(); }
+  EnvSignals& operator=(const EnvSignals& o) {
+    unirelo::StepSignals<double>::operator=(o);
+    SimSignals::operator=(o);
+    point_joints();
+    return *this;
+  }
+  ~EnvSignals() = default;
+
+ private:
+  void point_joints() {
+    auto& L = static_cast<unirelo::StepSignals<double>&>(*this);
+    L.num_joints = kNumJoints;
+    L.q = SimSignals::q.data();
+    L.qd = SimSignals::qd.data();
+    L.tau = SimSignals::tau.data();
+    L.action = SimSignals::action.data();
+    L.prev_action = SimSignals::prev_action.data();
+    L.q_lower = SimSignals::q_lower.data();
+    L.q_upper = SimSignals::q_upper.data();
+  }
 };
 
 class VecEnv {
