@@ -11,6 +11,7 @@
 
 #include "g1sim/physics.hpp"
 #include "model.hpp"
+#include "unirelo/metrics.hpp"
 
 namespace g1sim::detail {
 
@@ -31,6 +32,7 @@ struct TaskModel {
   std::array<bool, kNumBodies> desired_contact{};     // feet and hands
   int torso_body = 0, left_foot_body = 0, right_foot_body = 0, assist_body = 0;
   double head_split_z = 0.32;  // torso-frame z above which a torso contact is a head contact
+  unirelo::UprightCondition<double> fall_rule{};  // EnvSignals::fallen: h < h_fall or o < o_fall
   bool timing = false;
 };
 

@@ -254,7 +254,9 @@ struct SimSignals {
   // bookkeeping
   double t = 0;              ///< time since reset [s].
   int step = 0;              ///< control steps since reset.
-  bool fallen = false;       ///< o < 0.5 or h < 0.35 (a quick heuristic; the library has its own tests).
+  /// The library's fall rule, unirelo::UprightCondition defaults: h < h_fall (0.40 m) or o < o_fall
+  /// (0.5), non-finite h or o included (as the trainer and the evaluator judge falls).
+  bool fallen = false;
   bool timed_out = false;    ///< t ≥ episode_seconds.
   bool blew_up = false;      ///< this env was reset after a blow-up during the last step.
   int template_index = -1;   ///< what it was reset from (-1 standing, -2 reset_from_template, -3 reset_to_state).
