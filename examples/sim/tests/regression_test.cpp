@@ -1,7 +1,8 @@
 // regression_test.cpp — a golden trajectory hash: the simulator's trajectories must not change
 // when its code is reorganised. 16 envs (prone, supine, side template and standing, each on the four
 // terrains) with full domain randomization step 100 control steps under a fixed random action
-// sequence; the positions and velocities (and, separately, the observations) are hashed bit for bit.
+// sequence; the positions and velocities, the observations and (separately) every signal but the
+// fall flag are hashed bit for bit.
 //
 // The expected values were recorded from the code before the task/physics split. If a change is
 // *meant* to alter trajectories, say so in the commit and record the new values (the test prints
@@ -32,7 +33,59 @@ struct Fnv1a {
     }
   }
   void add(const Eigen::Vector3d& v) { add(v.data(), sizeof(double) * 3); }
+  void add_scalar(double x) { add(&x, sizeof x); }
+  void add_int(long x) { add(&x, sizeof x); }
 };
+
+// Every signal the reward pipeline and the recorders read, except `fallen` (its rule changed on
+// purpose), through both the simulator's names and the library's view.
+void hash_signals(Fnv1a& h, const EnvSignals& s) {
+  const unirelo::StepSignals<double>& L = s.lib;
+  const std::size_t joints = sizeof(double) * kNumJoints;
+  h.add(s.tau.data(), joints);
+  h.add(s.q_target.data(), joints);
+  h.add(s.action.data(), joints);
+  h.add(s.prev_action.data(), joints);
+  for (const Eigen::Vector3d* v : {&s.w_b, &s.g_b, &s.p_WC, &s.v_WC}) h.add(*v);
+  h.add_scalar(s.mass);
+  h.add(s.n_W);
+  for (double x : {s.terrain_height_under_base, s.h, s.o, s.friction}) h.add_scalar(x);
+  for (std::size_t c = 0; c < 8; ++c) {
+    h.add(s.p_WFc[c]);
+    h.add_int(s.corner_active[c]);
+    h.add(L.p_WFc[c]);
+    h.add_int(L.corner_active[c]);
+  }
+  for (std::size_t f = 0; f < 2; ++f) {
+    h.add(s.v_WF[f]);
+    h.add_scalar(s.knee[f]);
+    h.add(L.v_WF[f]);
+    h.add_scalar(L.knee[f]);
+  }
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kNumSites); ++k) {
+    h.add(s.p_WS[k]);
+    h.add(s.f_WS[k]);
+    h.add_int(s.site_contact[k]);
+    h.add(L.p_WS[k]);
+    h.add(L.f_WS[k]);
+  }
+  for (const auto& p : s.p_WK) h.add(p);
+  for (long x : {static_cast<long>(s.num_undesired_contacts), static_cast<long>(s.undesired_contact_mask),
+                 static_cast<long>(s.contact_mask), static_cast<long>(s.num_contact_points), static_cast<long>(s.step)})
+    h.add_int(x);
+  h.add_scalar(s.t);
+  for (long x : {static_cast<long>(s.timed_out), static_cast<long>(s.blew_up), static_cast<long>(s.template_index),
+                 static_cast<long>(s.delay_steps)})
+    h.add_int(x);
+  h.add(L.R_WB.data(), sizeof(double) * 9);
+  h.add(L.g_W);
+  h.add_scalar(L.h);
+  h.add_scalar(L.o);
+  for (const Eigen::Vector3d* v : {&L.p_WC, &L.v_WR, &L.w_WR, &L.command}) h.add(*v);
+  for (long x : {static_cast<long>(L.num_sites), static_cast<long>(L.num_corners), static_cast<long>(L.num_undesired_contacts)})
+    h.add_int(x);
+  for (const double* a : {L.q, L.qd, L.tau, L.action, L.prev_action, L.q_lower, L.q_upper}) h.add(a, joints);
+}
 
 int first_template(const TemplateSet& t, Posture p) {
   for (int i = 0; i < t.size(); ++i)
@@ -43,7 +96,7 @@ int first_template(const TemplateSet& t, Posture p) {
 }
 
 struct Hashes {
-  std::uint64_t state = 0, obs = 0;
+  std::uint64_t state = 0, obs = 0, signals = 0;
   int blowups = 0;
 };
 
@@ -69,7 +122,7 @@ Hashes run_golden() {
   std::mt19937_64 rng(77);
   std::uniform_real_distribution<float> U(-1.5f, 1.5f);
   std::vector<float> a(static_cast<std::size_t>(kNumJoints * c.num_envs));
-  Fnv1a hs, ho;
+  Fnv1a hs, ho, hg;
   for (int k = 0; k < 100; ++k) {
     for (auto& x : a) x = U(rng);
     env.step(a.data());
@@ -81,21 +134,27 @@ Hashes run_golden() {
       hs.add(s.w_WR);
       hs.add(s.q.data(), sizeof(double) * kNumJoints);
       hs.add(s.qd.data(), sizeof(double) * kNumJoints);
+      hash_signals(hg, s);
     }
     ho.add(env.observations(), sizeof(float) * kObsDim * static_cast<std::size_t>(c.num_envs));
   }
-  return {hs.h, ho.h, env.blowups()};
+  return {hs.h, ho.h, hg.h, env.blowups()};
 }
 
 TEST(G1Golden, TrajectoryHashUnchanged) {
-  // Recorded from the code before the task/physics split (commit "test: golden trajectory hash").
+  // Recorded from the code before the task/physics split: state and observations from the code the
+  // test was added to, signals from the get-up hooks commit (the first with contact_mask) by the
+  // same hashing compiled against that commit's sources.
   constexpr std::uint64_t kStateHash = 0x69ce4038e0219a32ULL;
   constexpr std::uint64_t kObsHash = 0x4d4badb37bb6913bULL;
+  constexpr std::uint64_t kSignalsHash = 0xb7616311b919bb27ULL;
   const Hashes h = run_golden();
-  std::printf("state hash 0x%016llx, observation hash 0x%016llx, blow-ups %d\n",
-              static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs), h.blowups);
+  std::printf("state hash 0x%016llx, observation hash 0x%016llx, signals hash 0x%016llx, blow-ups %d\n",
+              static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs),
+              static_cast<unsigned long long>(h.signals), h.blowups);
   EXPECT_EQ(h.state, kStateHash);
   EXPECT_EQ(h.obs, kObsHash);
+  EXPECT_EQ(h.signals, kSignalsHash);
 }
 
 TEST(G1Golden, RunTwiceSameHash) {
@@ -103,6 +162,7 @@ TEST(G1Golden, RunTwiceSameHash) {
   const Hashes a = run_golden(), b = run_golden();
   EXPECT_EQ(a.state, b.state);
   EXPECT_EQ(a.obs, b.obs);
+  EXPECT_EQ(a.signals, b.signals);
 }
 
 }  // namespace
