@@ -105,7 +105,8 @@ int main(int argc, char** argv) {
     for (int k = 0; k < steps; ++k) env.step(actions.data());
     for (int i = 0; i < cfg.num_envs; ++i) {
       const auto& s = env.signals(i);
-      if (s.blew_up || s.v_WR.norm() > 0.05 || s.w_WR.norm() > 0.3) {
+      const g1sim::RobotState x = env.state(i);
+      if (s.blew_up || x.v_WB.norm() > 0.05 || x.w_WB.norm() > 0.3) {
         ++rejected_moving;
         continue;
       }
@@ -124,12 +125,12 @@ int main(int argc, char** argv) {
       }
       ++n;
       g1sim::FallenTemplate t;
-      t.q = s.q;
+      t.q = x.q;
       t.g_b = s.g_b;
       t.theta_rel = std::acos(std::clamp(s.o, -1.0, 1.0));
-      t.v0 = s.v_WR;
-      t.w0 = s.w_WR;
-      t.quat_WB = s.quat_WB;
+      t.v0 = x.v_WB;
+      t.w0 = x.w_WB;
+      t.quat_WB = x.quat_WB;
       t.posture = p;
       t.made_on = xi;
       set.items.push_back(t);
