@@ -1,6 +1,9 @@
 // Tests for unirelo/sampler.hpp: Eq. (12) plasticity, Eq. (13) weights and draw frequencies,
-// sum-tree vs linear scan, generator reference values, determinism, exact save/load, corrupt input.
+// the free functions over plain statistics (by hand, against an independent formula, bit-identical to
+// the sampler), sum-tree vs linear scan, determinism, exact save/load, corrupt and hostile input.
 #include "unirelo/sampler.hpp"
+
+#include <Eigen/Core>
 
 #include <gtest/gtest.h>
 
@@ -109,37 +112,6 @@ double sampler_chi2(const std::vector<long>& counts, const std::vector<double>& 
 }
 
 // ------------------------------------------------------------------------------------------------
-
-TEST(SamplerRng, SplitMixAndXoshiroReferenceValues) {
-  // SplitMix64(0) first output; xoshiro256** from state {1,2,3,4} (first two outputs are derivable
-  // by hand: rotl(2·5, 7)·9 = 11520, then s1 becomes 0), values cross-checked with a Python model.
-  unirelo::SplitMix64 sm(0);
-  EXPECT_EQ(sm.next(), 0xE220A8397B1DCDAFull);
-  EXPECT_EQ(sm.next(), 0x6E789E6AA1B965F4ull);
-  Xoshiro256ss x(0);
-  x.set_state({1, 2, 3, 4});
-  EXPECT_EQ(x.next(), 11520ull);
-  EXPECT_EQ(x.next(), 0ull);
-  EXPECT_EQ(x.next(), 1509978240ull);
-  EXPECT_EQ(x.next(), 1215971899390074240ull);
-  Xoshiro256ss y(42);
-  EXPECT_EQ(y.next(), 0x15780B2E0C2EC716ull);
-  EXPECT_EQ(y.next(), 0x6104D9866D113A7Eull);
-  EXPECT_EQ(y.next(), 0xAE17533239E499A1ull);
-  EXPECT_THROW(x.set_state({0, 0, 0, 0}), std::invalid_argument);
-}
-
-TYPED_TEST(SamplerTest, UniformVariateRangeAndGrid) {
-  using S = TypeParam;
-  Xoshiro256ss r(3);
-  const S grid = static_cast<S>(std::ldexp(1.0, std::numeric_limits<S>::digits));
-  for (int i = 0; i < 100000; ++i) {
-    const S u = r.uniform01<S>();
-    ASSERT_GE(u, S(0));
-    ASSERT_LT(u, S(1));
-    ASSERT_EQ(std::floor(u * grid), u * grid);  // exactly k · 2^-digits
-  }
-}
 
 TYPED_TEST(SamplerTest, ConstructorRejectsBadSizesAndParams) {
   using S = TypeParam;
@@ -663,6 +635,240 @@ TYPED_TEST(SamplerTest, DrawsAndUpdatesDoNotAllocate) {
   EXPECT_GT(unirelo_test::allocation_count(), before);
   EXPECT_EQ(probe.size(), std::size_t(64));
   EXPECT_GT(acc, 0);
+}
+
+// ---- Eq. (12)-(13) free functions ----------------------------------------------------------------
+
+TYPED_TEST(SamplerTest, PlasticityFunctionByHand) {
+  using S = TypeParam;
+  using V = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  // {0, 1, 0.5, 0.5}: mean 1/2, deviations ±1/2, 0, 0 → (1/4 + 1/4) / 4 = 1/8.
+  V p(4);
+  p << S(0), S(1), S(0.5), S(0.5);
+  EXPECT_EQ(unirelo::tpp_plasticity(p), S(0.125));
+  // Extremes reach the documented maximum 1/4; equal entries give 0; K = 0 gives 0.
+  V e(2);
+  e << S(0), S(1);
+  EXPECT_EQ(unirelo::tpp_plasticity(e), S(0.25));
+  EXPECT_EQ(unirelo::tpp_plasticity(V::Constant(5, S(0.3))), S(0));
+  EXPECT_EQ(unirelo::tpp_plasticity(V(0)), S(0));
+  // {0.2, 0.4, 0.9}: mean 0.5, (0.09 + 0.01 + 0.16) / 3 = 0.26 / 3.
+  V q(3);
+  q << S(0.2), S(0.4), S(0.9);
+  EXPECT_NEAR(static_cast<double>(unirelo::tpp_plasticity(q)), 0.26 / 3, 1e-6);
+  V n(2);
+  n << S(0.5), std::numeric_limits<S>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(unirelo::tpp_plasticity(n)));
+}
+
+TYPED_TEST(SamplerTest, PriorityFunctionByHandAndOnHostileInput) {
+  using S = TypeParam;
+  const TppParams<S> p;  // λ_v = 1, λ_i = 4, λ_u = 1, floor 0.01, value_unvisited 0
+  // 1·(1 − 0.25) + 4·0.125 + 1·(3 + 1)^{-1/2} = 0.75 + 0.5 + 0.5.
+  EXPECT_EQ(unirelo::tpp_priority(S(0.25), S(0.125), S(3), p), S(1.75));
+  // Nothing left to learn: V̂ = 1, I = 0, N → ∞ leaves only the floor.
+  const S inf = std::numeric_limits<S>::infinity();
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(unirelo::tpp_priority(S(1), S(0), inf, p), p.floor_weight);
+  // Clipping: V̂ ∉ [0, 1], I ∉ [0, 1/4], N < 0 read as the nearest valid value.
+  EXPECT_EQ(unirelo::tpp_priority(S(-3), S(0), S(0), p), unirelo::tpp_priority(S(0), S(0), S(0), p));
+  EXPECT_EQ(unirelo::tpp_priority(S(7), S(9), S(-2), p), unirelo::tpp_priority(S(1), S(0.25), S(0), p));
+  // NaN: V̂ → value_unvisited, I → 0, N → 0.
+  TppParams<S> q;
+  q.value_unvisited = S(0.6);
+  EXPECT_EQ(unirelo::tpp_priority(nan, nan, nan, q), unirelo::tpp_priority(S(0.6), S(0), S(0), q));
+  // Uniform ablation: 1 for every input.
+  q.mode = SamplerMode::kUniform;
+  EXPECT_EQ(unirelo::tpp_priority(nan, S(0.2), S(5), q), S(1));
+  // Property: finite and within [floor, λ_v + λ_i/4 + λ_u + floor] over a grid of hostile inputs.
+  const S vals[] = {-inf, -S(1e30), S(-1), S(0), S(0.1), S(0.25), S(0.5), S(1), S(2), S(1e30), inf, nan};
+  const S hi = p.lambda_v + p.lambda_i / S(4) + p.lambda_u + p.floor_weight;
+  for (S v : vals)
+    for (S i : vals)
+      for (S n : vals) {
+        const S w = unirelo::tpp_priority(v, i, n, p);
+        ASSERT_TRUE(std::isfinite(w) && w >= p.floor_weight && w <= hi) << v << " " << i << " " << n << " → " << w;
+      }
+}
+
+TYPED_TEST(SamplerTest, NormalizedReturnByHandAndNearOverflow) {
+  using S = TypeParam;
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(3), S(2), S(6)), S(0.25));
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(-10), S(2), S(6)), S(0));
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(10), S(2), S(6)), S(1));
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(3), S(4), S(4)), S(0.5));   // degenerate range
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(3), S(6), S(2)), S(0.5));   // lo > hi
+  const S inf = std::numeric_limits<S>::infinity();
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(unirelo::tpp_normalized_return(nan, S(0), S(1)), S(0.5));
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(0.3), -inf, S(1)), S(0.5));
+  EXPECT_EQ(unirelo::tpp_normalized_return(inf, S(0), S(1)), S(1));
+  EXPECT_EQ(unirelo::tpp_normalized_return(-inf, S(0), S(1)), S(0));
+  // hi − lo overflows: the ratio is still exact where it is representable, by hand.
+  const S big = std::numeric_limits<S>::max();
+  EXPECT_EQ(unirelo::tpp_normalized_return(S(0), -big, big), S(0.5));
+  EXPECT_EQ(unirelo::tpp_normalized_return(big / S(2), -big, big), S(0.75));
+  EXPECT_EQ(unirelo::tpp_normalized_return(-big, -big, big), S(0));
+  EXPECT_EQ(unirelo::tpp_normalized_return(big, -big, big), S(1));
+  // Against long double over a sweep of near-overflow ranges.
+  for (int a = 1; a <= 9; ++a)
+    for (int b = 1; b <= 9; ++b) {
+      const S lo = -(big / S(10)) * S(a), hi = (big / S(10)) * S(b), r = (big / S(20)) * S(b - a);
+      const long double ref = (static_cast<long double>(r) - lo) / (static_cast<long double>(hi) - lo);
+      ASSERT_NEAR(static_cast<double>(unirelo::tpp_normalized_return(r, lo, hi)), static_cast<double>(ref), 1e-6)
+          << a << " " << b;
+    }
+}
+
+// Independent Eq. (12)-(13) for a K×J table, straight from the paper's formula in double.
+inline std::vector<double> sampler_ref_table(const std::vector<double>& p_hat, const std::vector<double>& v_hat,
+                                             const std::vector<double>& n, int K, int J, double lv, double li,
+                                             double lu, double floor_w) {
+  std::vector<double> w(p_hat.size());
+  for (int j = 0; j < J; ++j) {
+    double sum = 0, sum_sq = 0;
+    for (int xi = 0; xi < K; ++xi) {
+      sum += p_hat[static_cast<std::size_t>(j * K + xi)];
+      sum_sq += p_hat[static_cast<std::size_t>(j * K + xi)] * p_hat[static_cast<std::size_t>(j * K + xi)];
+    }
+    const double var = sum_sq / K - (sum / K) * (sum / K);
+    for (int xi = 0; xi < K; ++xi) {
+      const auto c = static_cast<std::size_t>(j * K + xi);
+      w[c] = std::max(lv * (1 - v_hat[c]) + li * var + lu * std::pow(n[c] + 1, -0.5), floor_w);
+    }
+  }
+  return w;
+}
+
+TYPED_TEST(SamplerTest, TableFunctionsMatchIndependentFormula) {
+  using S = TypeParam;
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  constexpr int K = 4, J = 9;
+  Xoshiro256ss rng(77);
+  std::vector<S> p_hat(K * J), v_hat(K * J);
+  std::vector<std::int64_t> visits(K * J);
+  std::vector<double> pd(K * J), vd(K * J), nd(K * J);
+  for (std::size_t c = 0; c < p_hat.size(); ++c) {
+    p_hat[c] = rng.uniform01<S>();
+    v_hat[c] = rng.uniform01<S>();
+    visits[c] = static_cast<std::int64_t>(rng.next() % 500);
+    pd[c] = p_hat[c];
+    vd[c] = v_hat[c];
+    nd[c] = static_cast<double>(visits[c]);
+  }
+  TppParams<S> p;
+  p.lambda_v = S(0.8);
+  p.lambda_i = S(3.5);
+  p.lambda_u = S(1.2);
+  p.floor_weight = S(0.2);
+  const auto ref = sampler_ref_table(pd, vd, nd, K, J, p.lambda_v, p.lambda_i, p.lambda_u, p.floor_weight);
+  // Maps over flat [J][K] buffers (cell (j, ξ) at j·K + ξ), int64 counts.
+  const Eigen::Map<const Mat> P(p_hat.data(), K, J), V(v_hat.data(), K, J);
+  const Eigen::Map<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic>> N(visits.data(), K, J);
+  Mat w(K, J), prob(K, J);
+  const S total = unirelo::tpp_priorities(P, V, N, p, w);
+  unirelo::tpp_probabilities(P, V, N, p, prob);
+  double ref_total = 0;
+  for (double x : ref) ref_total += x;
+  EXPECT_NEAR(static_cast<double>(total), ref_total, 1e-5 * ref_total);
+  for (int j = 0; j < J; ++j)
+    for (int xi = 0; xi < K; ++xi) {
+      const double r = ref[static_cast<std::size_t>(j * K + xi)];
+      EXPECT_NEAR(static_cast<double>(w(xi, j)), r, 2e-6 * r) << j << "," << xi;
+      EXPECT_NEAR(static_cast<double>(prob(xi, j)), r / ref_total, 2e-6) << j << "," << xi;
+      EXPECT_GT(prob(xi, j), S(0));
+    }
+  EXPECT_NEAR(static_cast<double>(prob.sum()), 1.0, 1e-5);
+  // Writing into a Map over a caller buffer works the same.
+  std::vector<S> out(K * J);
+  Eigen::Map<Mat> W(out.data(), K, J);
+  EXPECT_EQ(unirelo::tpp_priorities(P, V, N, p, W), total);
+  for (int c = 0; c < K * J; ++c) EXPECT_EQ(out[static_cast<std::size_t>(c)], w(c % K, c / K));
+  // Boundary checks: shapes, empty table, parameters.
+  Mat small(K, J - 1), empty(0, 0);
+  EXPECT_THROW(unirelo::tpp_priorities(P, V, N, p, small), std::invalid_argument);
+  EXPECT_THROW(unirelo::tpp_priorities(P, V.leftCols(J - 1), N, p, w), std::invalid_argument);
+  EXPECT_THROW(unirelo::tpp_priorities(P, V, N.topRows(K - 1), p, w), std::invalid_argument);
+  EXPECT_THROW(unirelo::tpp_priorities(empty, empty, empty, p, empty), std::invalid_argument);
+  TppParams<S> bad = p;
+  bad.lambda_v = S(-1);
+  EXPECT_THROW(unirelo::tpp_probabilities(P, V, N, bad, prob), std::invalid_argument);
+}
+
+TYPED_TEST(SamplerTest, SamplerWeightsAreTheFreeFunctionsOfItsStatistics) {
+  using S = TypeParam;
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  for (auto norm : {ReturnNormalization::kRunningMinMax, ReturnNormalization::kFixed}) {
+    TppParams<S> p;
+    p.normalization = norm;
+    p.return_min = S(5);
+    p.return_max = S(40);
+    TppSampler<S> s(30, 4, p, 4);
+    sampler_fill(s, 3000, 8);
+    Mat P(4, 30), V(4, 30), N(4, 30), w(4, 30);
+    for (int j = 0; j < 30; ++j)
+      for (int xi = 0; xi < 4; ++xi) {
+        P(xi, j) = s.success_probability(j, xi);
+        V(xi, j) = s.normalized_value(j, xi);
+        N(xi, j) = static_cast<S>(s.visits(j, xi));
+      }
+    (void)unirelo::tpp_priorities(P, V, N, p, w);
+    for (int j = 0; j < 30; ++j) {
+      ASSERT_EQ(s.plasticity(j), unirelo::tpp_plasticity(P.col(j))) << j;
+      for (int xi = 0; xi < 4; ++xi) ASSERT_EQ(s.weight(j, xi), w(xi, j)) << j << "," << xi;  // bit for bit
+    }
+  }
+}
+
+TYPED_TEST(SamplerTest, ParamsThatCouldOverflowTheTotalWeightAreRejected) {
+  using S = TypeParam;
+  TppParams<S> p;
+  p.lambda_u = std::numeric_limits<S>::max() / S(4);
+  EXPECT_THROW(TppSampler<S>(2, 4, p), std::invalid_argument);
+  p.lambda_u = S(1e20);  // 1e20 · 2^24 ≈ 1.7e27 is finite for float too
+  EXPECT_NO_THROW(TppSampler<S>(2, 4, p));
+}
+
+// Returns at ±max: R − R̄ overflows. Before the overflow-safe moving average this produced R̄ = ±inf,
+// then NaN weights (draws stuck on the last cell) and a state that load() rejected.
+TYPED_TEST(SamplerTest, HugeReturnsKeepWeightsFiniteAndTheStateReloadable) {
+  using S = TypeParam;
+  const S big = std::numeric_limits<S>::max();
+  for (auto norm : {ReturnNormalization::kRunningMinMax, ReturnNormalization::kFixed}) {
+    TppParams<S> p;
+    p.normalization = norm;
+    TppSampler<S> s(6, 4, p, 21);
+    const S hostile[] = {big, -big, S(0.9) * big, -big, big, S(1), -S(0.5) * big};
+    int k = 0;
+    for (int round = 0; round < 40; ++round)
+      for (int j = 0; j < 6; ++j)
+        for (int xi = 0; xi < 4; ++xi) s.update(TppCell{j, xi}, (round + j) % 3 == 0, hostile[k++ % 7]);
+    double total = 0;
+    for (int j = 0; j < 6; ++j)
+      for (int xi = 0; xi < 4; ++xi) {
+        ASSERT_TRUE(std::isfinite(s.mean_return(j, xi))) << j << "," << xi;
+        const S v = s.normalized_value(j, xi);
+        ASSERT_TRUE(v >= S(0) && v <= S(1)) << v;
+        const S w = s.weight(j, xi);
+        ASSERT_TRUE(std::isfinite(w) && w >= p.floor_weight) << w;
+        total += static_cast<double>(s.probability(j, xi));
+      }
+    EXPECT_NEAR(total, 1.0, 1e-5);
+    EXPECT_TRUE(std::isfinite(s.total_weight()));
+    // Draws reach every cell (24 cells, weights within a factor ~600 of each other).
+    std::vector<int> hits(24, 0);
+    for (int i = 0; i < 40000; ++i) {
+      const TppCell c = s.sample();
+      ++hits[static_cast<std::size_t>(c.template_index * 4 + c.terrain_index)];
+    }
+    for (int c = 0; c < 24; ++c) EXPECT_GT(hits[static_cast<std::size_t>(c)], 0) << "cell " << c;
+    // The state reloads and continues identically.
+    std::ostringstream os;
+    s.save(os);
+    std::istringstream is(os.str());
+    TppSampler<S> t = TppSampler<S>::load(is);
+    for (int i = 0; i < 200; ++i) ASSERT_EQ(s.sample(), t.sample()) << i;
+  }
 }
 
 }  // namespace

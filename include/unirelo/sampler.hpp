@@ -1,7 +1,8 @@
 // unirelo/sampler.hpp — terrain-pose plasticity-aware initialization (TPP, Sec. III-D): the
-// plasticity score I_j of Eq. (12) and the sampling distribution P(j, ξ) of Eq. (13), with an
-// O(log n) sum-tree sampler, a portable seeded generator and exact state serialization.
-// Eigen-free apart from core.hpp; not a per-step kernel (called once per episode / reset).
+// plasticity score I_j of Eq. (12) and the sampling distribution P(j, ξ) of Eq. (13) as free
+// functions over plain per-cell statistics (for any simulator), and TppSampler built on them: an
+// O(log n) sum tree, the seeded generator of random.hpp and exact state serialization.
+// Eigen/Core only; not a per-step kernel (called once per episode / reset).
 #pragma once
 
 #include <algorithm>
@@ -18,82 +19,9 @@
 #include <vector>
 
 #include "unirelo/core.hpp"
+#include "unirelo/random.hpp"
 
 namespace unirelo {
-
-// =================================================================================================
-// Portable random generator
-// =================================================================================================
-
-/// SplitMix64 (Steele, Lea, Flood 2014): one 64-bit state word, used here only to expand a user
-/// seed into the four state words of Xoshiro256ss. `next()` adds the golden-ratio increment
-/// 0x9E3779B97F4A7C15 and returns a bijective mix of the new state.
-class SplitMix64 {
- public:
-  explicit constexpr SplitMix64(std::uint64_t seed) noexcept : state_(seed) {}
-  constexpr std::uint64_t next() noexcept {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-
- private:
-  std::uint64_t state_;
-};
-
-/// xoshiro256** 1.0 (Blackman & Vigna 2018), period 2^256 − 1. Its output depends only on integer
-/// arithmetic, so a seed gives the same stream with every compiler and standard library (unlike the
-/// std:: distributions). Seeding: the four state words are four SplitMix64(seed) outputs (never all
-/// zero, since SplitMix64 is a bijection of distinct counters).
-class Xoshiro256ss {
- public:
-  using State = std::array<std::uint64_t, 4>;
-
-  explicit Xoshiro256ss(std::uint64_t seed = 0) noexcept {
-    SplitMix64 sm(seed);
-    for (auto& w : s_) w = sm.next();
-  }
-
-  [[nodiscard]] std::uint64_t next() noexcept {
-    const std::uint64_t result = rotl(s_[1] * 5u, 7) * 9u;
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-
-  /// Uniform variate in [0, 1) with the full mantissa of `Scalar` (top 53 bits for double, top 24
-  /// for float), i.e. exactly k · 2^-53 (resp. k · 2^-24) for an integer k.
-  template <typename Scalar>
-  [[nodiscard]] Scalar uniform01() noexcept {
-    static_assert(std::is_floating_point_v<Scalar>, "uniform01 needs a floating-point type");
-    constexpr int kBits = std::numeric_limits<Scalar>::digits;  // 24 or 53 (64 for long double)
-    constexpr int kUse = kBits < 64 ? kBits : 63;
-    const std::uint64_t k = next() >> (64 - kUse);
-    return static_cast<Scalar>(k) * static_cast<Scalar>(std::ldexp(1.0L, -kUse));
-  }
-
-  [[nodiscard]] const State& state() const noexcept { return s_; }
-  /// @throws std::invalid_argument if all four words are zero (the generator's one fixed point).
-  void set_state(const State& s) {
-    UNIRELO_THROW_UNLESS(s[0] != 0 || s[1] != 0 || s[2] != 0 || s[3] != 0, "all-zero xoshiro state");
-    s_ = s;
-  }
-
-  friend bool operator==(const Xoshiro256ss& a, const Xoshiro256ss& b) noexcept { return a.s_ == b.s_; }
-  friend bool operator!=(const Xoshiro256ss& a, const Xoshiro256ss& b) noexcept { return !(a == b); }
-
- private:
-  static constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept {
-    return (x << k) | (x >> (64 - k));
-  }
-  State s_{};
-};
 
 // =================================================================================================
 // Parameters
@@ -155,6 +83,10 @@ struct TppCell {
   friend bool operator!=(const TppCell& a, const TppCell& b) noexcept { return !(a == b); }
 };
 
+/// Most cells J·K accepted by the TPP functions and by TppSampler (2^24). Together with the bound on
+/// the parameters checked by validation it keeps Σ w finite (see tpp_priority()).
+inline constexpr std::int64_t kTppMaxCells = std::int64_t(1) << 24;
+
 namespace detail {
 
 template <typename Scalar>
@@ -168,6 +100,12 @@ inline void tpp_validate_params(const TppParams<Scalar>& p) {
   UNIRELO_THROW_UNLESS(p.value_unvisited >= Scalar(0) && p.value_unvisited <= Scalar(1),
                        "value_unvisited =", p.value_unvisited);
   UNIRELO_THROW_UNLESS(finite(p.floor_weight) && p.floor_weight > Scalar(0), "floor_weight =", p.floor_weight);
+  // Every weight is ≤ λ_v + λ_i/4 + λ_u + w_floor (see tpp_priority), so this bound keeps the sum
+  // over kTppMaxCells cells, and with it every node of the sampler's sum tree, finite.
+  const Scalar max_weight = p.lambda_v + p.lambda_i / Scalar(4) + p.lambda_u + p.floor_weight;
+  UNIRELO_THROW_UNLESS(finite(max_weight * static_cast<Scalar>(kTppMaxCells)),
+                       "lambda_v + lambda_i/4 + lambda_u + floor_weight =", max_weight,
+                       "would overflow the total weight of", kTppMaxCells, "cells");
   UNIRELO_THROW_UNLESS(p.normalization == ReturnNormalization::kRunningMinMax ||
                            p.normalization == ReturnNormalization::kFixed,
                        "normalization =", static_cast<int>(p.normalization));
@@ -177,6 +115,18 @@ inline void tpp_validate_params(const TppParams<Scalar>& p) {
     UNIRELO_THROW_UNLESS(finite(p.return_min) && finite(p.return_max) && p.return_min < p.return_max,
                          "return_min =", p.return_min, "return_max =", p.return_max);
   }
+}
+
+// One moving-average step m + r (x − m), r ∈ (0, 1]. When x − m overflows (finite values of opposite
+// sign near ±max) it is evaluated as the convex combination (1 − r) m + r x and kept within
+// [min(m, x), max(m, x)], so finite inputs always give a finite result. The ordinary path is unchanged
+// (bit for bit), so statistics saved by earlier versions evolve identically.
+template <typename Scalar>
+[[nodiscard]] inline Scalar tpp_ema(Scalar m, Scalar x, Scalar r) noexcept {
+  const Scalar d = x - m;
+  if (std::isfinite(d)) return m + r * d;
+  const Scalar y = (Scalar(1) - r) * m + r * x;
+  return std::clamp(y, std::min(m, x), std::max(m, x));
 }
 
 // Raw-bit text encoding of floats: exact, locale-free (libstdc++ cannot read std::hexfloat back).
@@ -269,6 +219,145 @@ inline Scalar tpp_read_scalar(std::istream& is, const char* field) {
 }  // namespace detail
 
 // =================================================================================================
+// Eq. (12)-(13) on plain per-cell statistics (TppSampler is built on these)
+// =================================================================================================
+
+/// Eq. (12) for one template j: the population variance of its K terrain success probabilities,
+///   I_j = Var_ξ p̂_{j,ξ} = (1/K) Σ_ξ (p̂_{j,ξ} − p̄_j)²,   p̄_j = (1/K) Σ_ξ p̂_{j,ξ},
+/// computed in two passes (mean, then squared deviations), coefficient by coefficient in ξ order.
+/// `p_hat_j` is any Eigen vector expression of length K (e.g. column j of a K × J table, or a Map
+/// over a simulator's buffer). p̂ ∈ [0, 1] gives I_j ∈ [0, 1/4]. K = 0 gives 0; NaN entries
+/// propagate. Never throws, never allocates.
+template <typename Derived>
+[[nodiscard]] typename Derived::Scalar tpp_plasticity(const Eigen::MatrixBase<Derived>& p_hat_j) noexcept {
+  using Scalar = typename Derived::Scalar;
+  const Eigen::Index k = p_hat_j.size();
+  if (k == 0) return Scalar(0);
+  Scalar mean = Scalar(0);
+  for (Eigen::Index i = 0; i < k; ++i) mean += p_hat_j.coeff(i);
+  mean /= static_cast<Scalar>(k);
+  Scalar var = Scalar(0);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const Scalar d = p_hat_j.coeff(i) - mean;
+    var += d * d;
+  }
+  return var / static_cast<Scalar>(k);
+}
+
+/// V̂ of a visited cell (the "normalized moving-average return" of Eq. (13)): its moving-average
+/// return R̄ mapped to [0, 1] by a return range [R_lo, R_hi],
+///   V̂ = clamp((R̄ − R_lo) / (R_hi − R_lo), 0, 1),
+/// and V̂ = 1/2 when the range is degenerate, R_hi − R_lo ≤ ε · max(1, |R_lo|, |R_hi|) with
+/// ε = Constants::epsilon() (also for R_lo > R_hi, a non-finite bound or a NaN R̄: no information).
+/// Overflow-safe: when R_hi − R_lo overflows (bounds near ±max), R̄, R_lo and R_hi are first divided
+/// by max(|R_lo|, |R_hi|), which leaves the ratio unchanged. R̄ = ±∞ gives 1 / 0. The result is in
+/// [0, 1] for every input. Never throws, never allocates.
+template <typename Scalar>
+[[nodiscard]] inline Scalar tpp_normalized_return(Scalar mean_return, Scalar return_lo, Scalar return_hi) noexcept {
+  const Scalar half = Scalar(0.5);
+  if (!(std::isfinite(return_lo) && std::isfinite(return_hi)) || std::isnan(mean_return)) return half;
+  Scalar scale = std::max({Scalar(1), std::abs(return_lo), std::abs(return_hi)});
+  Scalar range = return_hi - return_lo;
+  Scalar num = mean_return - return_lo;
+  if (!std::isfinite(range)) {
+    // |R_lo|, |R_hi| ≥ max/2 here, so s ≥ 1 and every scaled difference is at most 2 in magnitude.
+    const Scalar s = std::max(std::abs(return_lo), std::abs(return_hi));
+    range = return_hi / s - return_lo / s;
+    num = mean_return / s - return_lo / s;
+    scale = Scalar(1);
+  }
+  if (!(range > Constants<Scalar>::epsilon() * scale)) return half;
+  const Scalar v = num / range;  // ±∞ when R̄ is far outside a small range; never NaN
+  return v < Scalar(0) ? Scalar(0) : (v > Scalar(1) ? Scalar(1) : v);
+}
+
+/// Eq. (13) weight of one cell (j, ξ), before normalization:
+///   kTpp:     w_{j,ξ} = max(λ_v (1 − V̂_{j,ξ}) + λ_i I_j + λ_u (N_{j,ξ} + 1)^{-1/2}, w_floor),
+///   kUniform: w_{j,ξ} = 1 (the "w/o TPP Init." ablation).
+/// Inputs are read within their ranges: V̂ clipped to [0, 1] (NaN → params.value_unvisited, an
+/// unknown value), I_j clipped to [0, 1/4] (NaN → 0), N clipped to [0, ∞) (NaN → 0; +∞ makes the
+/// exploration term 0). Hence every term is bounded and, for parameters that pass TppSampler's
+/// validation, w is finite and in [w_floor, λ_v + λ_i/4 + λ_u + w_floor] for every input.
+/// `params` is not validated here (see tpp_priorities for the checked entry point).
+/// Never throws, never allocates.
+template <typename Scalar>
+[[nodiscard]] inline Scalar tpp_priority(Scalar v_hat, Scalar plasticity, Scalar visits,
+                                         const TppParams<Scalar>& params) noexcept {
+  if (params.mode == SamplerMode::kUniform) return Scalar(1);
+  const Scalar v = std::isnan(v_hat) ? params.value_unvisited
+                                     : (v_hat < Scalar(0) ? Scalar(0) : (v_hat > Scalar(1) ? Scalar(1) : v_hat));
+  const Scalar i = plasticity > Scalar(0) ? (plasticity < Scalar(0.25) ? plasticity : Scalar(0.25)) : Scalar(0);
+  const Scalar n = visits > Scalar(0) ? visits : Scalar(0);  // NaN → 0
+  const Scalar explore = Scalar(1) / std::sqrt(n + Scalar(1));
+  const Scalar raw = params.lambda_v * (Scalar(1) - v) + params.lambda_i * i + params.lambda_u * explore;
+  return std::max(raw, params.floor_weight);
+}
+
+namespace detail {
+
+template <typename DP, typename DV, typename DN, typename DW>
+void tpp_check_table(const Eigen::MatrixBase<DP>& p_hat, const Eigen::MatrixBase<DV>& v_hat,
+                     const Eigen::MatrixBase<DN>& visits, const Eigen::MatrixBase<DW>& out) {
+  const Eigen::Index k = p_hat.rows(), j = p_hat.cols();
+  UNIRELO_THROW_UNLESS(k >= 1 && j >= 1 && k * j <= kTppMaxCells, "table K x J =", k, "x", j, "max cells =",
+                       kTppMaxCells);
+  UNIRELO_THROW_UNLESS(v_hat.rows() == k && v_hat.cols() == j, "v_hat is", v_hat.rows(), "x", v_hat.cols(),
+                       "expected", k, "x", j);
+  UNIRELO_THROW_UNLESS(visits.rows() == k && visits.cols() == j, "visits is", visits.rows(), "x", visits.cols(),
+                       "expected", k, "x", j);
+  UNIRELO_THROW_UNLESS(out.rows() == k && out.cols() == j, "output is", out.rows(), "x", out.cols(), "expected", k,
+                       "x", j);
+}
+
+}  // namespace detail
+
+/// Eq. (12)-(13) over a whole table of plain per-cell statistics, for a simulator that keeps its own
+/// statistics instead of using TppSampler. Layout: K × J, one column per template j, one row per
+/// terrain ξ; with column-major storage, cell (j, ξ) is element j·K + ξ of the buffer (the
+/// row-major cell order of TppSampler), so an Eigen::Map over a flat [J][K] array fits directly.
+///   p_hat   p̂_{j,ξ} ∈ [0, 1], empirical recovery-success probability (enters I_j, Eq. 12);
+///   v_hat   V̂_{j,ξ} ∈ [0, 1], normalized moving-average return (see tpp_normalized_return);
+///   visits  N_{j,ξ} ≥ 0, visit counts of any arithmetic type (converted to the output Scalar).
+/// Writes w_{j,ξ} = tpp_priority(V̂_{j,ξ}, I_j, N_{j,ξ}) into `weights` (K × J, may be a Map or a
+/// block; it is not resized) and returns Σ w, which is finite and ≥ J·K·w_floor > 0.
+/// Does not allocate.
+/// @throws std::invalid_argument if the table is empty or has more than kTppMaxCells cells, the
+///         shapes differ, or params are out of range (the checks of TppSampler's constructor).
+template <typename DP, typename DV, typename DN, typename DW>
+typename DW::Scalar tpp_priorities(const Eigen::MatrixBase<DP>& p_hat, const Eigen::MatrixBase<DV>& v_hat,
+                                   const Eigen::MatrixBase<DN>& visits,
+                                   const TppParams<typename DW::Scalar>& params,
+                                   const Eigen::MatrixBase<DW>& weights) {
+  using Scalar = typename DW::Scalar;
+  detail::tpp_check_table(p_hat, v_hat, visits, weights);
+  detail::tpp_validate_params(params);
+  auto& w = const_cast<Eigen::MatrixBase<DW>&>(weights);  // Eigen's idiom for writable expressions
+  Scalar total = Scalar(0);
+  for (Eigen::Index j = 0; j < p_hat.cols(); ++j) {
+    const Scalar i_j = static_cast<Scalar>(tpp_plasticity(p_hat.col(j)));
+    for (Eigen::Index xi = 0; xi < p_hat.rows(); ++xi) {
+      w(xi, j) = tpp_priority(static_cast<Scalar>(v_hat(xi, j)), i_j, static_cast<Scalar>(visits(xi, j)), params);
+      total += w(xi, j);
+    }
+  }
+  return total;
+}
+
+/// The sampling distribution of Eq. (13): P(j, ξ) = w_{j,ξ} / Σ w, with w from tpp_priorities
+/// (same inputs and layout). The entries of `probabilities` are positive and sum to one (up to
+/// rounding). `probabilities` may alias none of the inputs. Does not allocate.
+/// @throws std::invalid_argument as tpp_priorities.
+template <typename DP, typename DV, typename DN, typename DW>
+void tpp_probabilities(const Eigen::MatrixBase<DP>& p_hat, const Eigen::MatrixBase<DV>& v_hat,
+                       const Eigen::MatrixBase<DN>& visits, const TppParams<typename DW::Scalar>& params,
+                       const Eigen::MatrixBase<DW>& probabilities) {
+  using Scalar = typename DW::Scalar;
+  const Scalar total = tpp_priorities(p_hat, v_hat, visits, params, probabilities);
+  auto& pr = const_cast<Eigen::MatrixBase<DW>&>(probabilities);
+  pr /= total;
+}
+
+// =================================================================================================
 // Sampler
 // =================================================================================================
 
@@ -278,7 +367,9 @@ inline Scalar tpp_read_scalar(std::istream& is, const char* field) {
 /// p̂_{j,ξ} and the moving-average return R̄_{j,ξ} (both with rate max(β, 1/N), see TppParams), and
 ///   Eq. (12)  I_j = Var_ξ p̂_{j,ξ} = (1/K) Σ_ξ (p̂_{j,ξ} − p̄_j)²      (population variance)
 ///   Eq. (13)  w_{j,ξ} = max(λ_v (1 − V̂_{j,ξ}) + λ_i I_j + λ_u (N_{j,ξ} + 1)^{-1/2}, w_floor),
-///             P(j, ξ) = w_{j,ξ} / Σ w.
+///             P(j, ξ) = w_{j,ξ} / Σ w,
+/// evaluated by the free functions tpp_plasticity, tpp_normalized_return and tpp_priority above (the
+/// same code a simulator with its own statistics calls through tpp_priorities / tpp_probabilities).
 ///
 /// Weights live in an implicit complete binary sum tree (leaves = cells in row-major order
 /// c = j·K + ξ, padded with zero leaves to a power of two). Every internal node is recomputed as
@@ -295,7 +386,7 @@ class TppSampler {
   using Cell = TppCell;
   using Params = TppParams<Scalar>;
   static constexpr int kFormatVersion = 1;
-  static constexpr std::int64_t kMaxCells = std::int64_t(1) << 24;
+  static constexpr std::int64_t kMaxCells = kTppMaxCells;
 
   /// @throws std::invalid_argument if num_templates < 1, num_terrains < 1, J·K > 2^24, or any
   ///         parameter is out of its documented range (negative or non-finite λ, β ∉ (0, 1], ...).
@@ -344,7 +435,9 @@ class TppSampler {
 
   /// Reports the outcome of one episode started from `cell`: N += 1; with r = max(β, 1/N),
   /// p̂ ← p̂ + r (1[success] − p̂), R̄ ← R̄ + r (R − R̄); then I_j and the K weights of template j are
-  /// recomputed (all weights if the running return range widened).
+  /// recomputed (all weights if the running return range widened). Any finite return is accepted, up
+  /// to ±max: if R − R̄ overflows, R̄ is updated as the convex combination (1 − r) R̄ + r R, so R̄, V̂
+  /// and every weight stay finite and the state always reloads.
   /// @throws std::invalid_argument if the cell is out of range or episode_return is not finite.
   void update(const Cell& cell, bool success, Scalar episode_return) {
     check_cell(cell.template_index, cell.terrain_index);
@@ -355,7 +448,7 @@ class TppSampler {
     const Scalar r = std::max(params_.ema_rate, inv_n);
     p_hat_[c] += r * ((success ? Scalar(1) : Scalar(0)) - p_hat_[c]);
     p_hat_[c] = std::clamp(p_hat_[c], Scalar(0), Scalar(1));
-    mean_return_[c] = visits_[c] == 1 ? episode_return : mean_return_[c] + r * (episode_return - mean_return_[c]);
+    mean_return_[c] = visits_[c] == 1 ? episode_return : detail::tpp_ema(mean_return_[c], episode_return, r);
 
     bool widened = false;
     if (!has_range_) {
@@ -576,18 +669,10 @@ class TppSampler {
     return static_cast<std::size_t>(j) * static_cast<std::size_t>(K_) + static_cast<std::size_t>(xi);
   }
 
-  // Two-pass population variance of p̂_{j,·} (Eq. (12)).
+  // Eq. (12) over p̂_{j,·}.
   void recompute_plasticity(int j) {
-    const std::size_t base = index(j, 0);
-    Scalar mean = Scalar(0);
-    for (int xi = 0; xi < K_; ++xi) mean += p_hat_[base + static_cast<std::size_t>(xi)];
-    mean /= static_cast<Scalar>(K_);
-    Scalar var = Scalar(0);
-    for (int xi = 0; xi < K_; ++xi) {
-      const Scalar d = p_hat_[base + static_cast<std::size_t>(xi)] - mean;
-      var += d * d;
-    }
-    plasticity_[static_cast<std::size_t>(j)] = var / static_cast<Scalar>(K_);
+    const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> row(p_hat_.data() + index(j, 0), K_);
+    plasticity_[static_cast<std::size_t>(j)] = tpp_plasticity(row);
   }
 
   [[nodiscard]] Scalar value_of(std::size_t c) const noexcept {
@@ -601,18 +686,14 @@ class TppSampler {
       lo = range_lo_;
       hi = range_hi_;
     }
-    const Scalar scale = std::max({Scalar(1), std::abs(lo), std::abs(hi)});
-    if (!(hi - lo > Constants<Scalar>::epsilon() * scale)) return Scalar(0.5);
-    return std::clamp((mean_return_[c] - lo) / (hi - lo), Scalar(0), Scalar(1));
+    return tpp_normalized_return(mean_return_[c], lo, hi);
   }
 
+  // Eq. (13) (tpp_priority; 1 in uniform mode).
   [[nodiscard]] Scalar compute_weight(int j, int xi) const noexcept {
-    if (params_.mode == SamplerMode::kUniform) return Scalar(1);
     const std::size_t c = index(j, xi);
-    const Scalar explore = Scalar(1) / std::sqrt(static_cast<Scalar>(visits_[c]) + Scalar(1));
-    const Scalar raw = params_.lambda_v * (Scalar(1) - value_of(c)) +
-                       params_.lambda_i * plasticity_[static_cast<std::size_t>(j)] + params_.lambda_u * explore;
-    return std::max(raw, params_.floor_weight);
+    return tpp_priority(value_of(c), plasticity_[static_cast<std::size_t>(j)], static_cast<Scalar>(visits_[c]),
+                        params_);
   }
 
   void set_leaf(std::size_t c, Scalar w) noexcept {

@@ -15,5 +15,6 @@
 #include "unirelo/feasibility.hpp"
 #include "unirelo/pipeline.hpp"
 
+#include "unirelo/random.hpp"
 #include "unirelo/sampler.hpp"
 #include "unirelo/metrics.hpp"
