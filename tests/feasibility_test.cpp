@@ -1,5 +1,6 @@
 // Tests for unirelo/feasibility.hpp: load criterion, contact redundancy, ζ, knee error, slip,
-// downhill drift and R_feas (Eq. 7-8) against hand computations.
+// downhill drift and R_feas (Eq. 7-8) against hand computations; the scalar R_feas form against the
+// signals path (bit for bit) and the paper's formula.
 #include "unirelo/feasibility.hpp"
 
 #include <gtest/gtest.h>
@@ -237,6 +238,86 @@ TYPED_TEST(FeasibilityTest, FeasibilityRewardByHand) {
     EXPECT_NEAR(r.feas, S(feas), tol<S>() * 10);
     // The frame-taking overload gives the same.
     EXPECT_EQ(unirelo::feasibility(s, f, margin, p).feas, r.feas);
+  }
+}
+
+TYPED_TEST(FeasibilityTest, ScalarFeasibilityRewardByHand) {
+  using S = TypeParam;
+  FeasibilityParams<S> p;
+  p.w_c = S(0.5);
+  p.w_m = S(5);
+  p.w_k = S(2);
+  p.w_s = S(3);
+  p.w_d = S(4);
+  unirelo::FeasibilityRewardInputs<S> in;
+  in.zeta = S(0.25);
+  in.n_c = 3;
+  in.margin = S(0.04);
+  in.knee_err = S(0.1);
+  in.slip = S(0.05);
+  in.down = S(0.5);
+  // 0.75·0.5·log 4 + 0.25·(5·0.04 − 2·0.1 − 3·0.05 − 4·0.5) = 0.375 log 4 + 0.25·(−2.15).
+  const double slope = 0.375 * std::log(4.0) - 0.5375;
+  const double flat = 0.375 * std::log(4.0) + 0.25 * (0.2 - 0.2 - 0.15);
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kSlope10, p), S(slope), tol<S>() * 10);
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kSlope15, p), S(slope), tol<S>() * 10);
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kFlat, p), S(flat), tol<S>() * 10);
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kGravel, p), S(flat), tol<S>() * 10);
+  // χ_ξ = 0 ignores e^down entirely, even a NaN or infinite one; on a slope it propagates.
+  in.down = std::numeric_limits<S>::infinity();
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kFlat, p), S(flat), tol<S>() * 10);
+  in.down = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kGravel, p), S(flat), tol<S>() * 10);
+  EXPECT_TRUE(std::isnan(unirelo::feasibility_reward(in, Terrain::kSlope10, p)));
+  // Limits: ζ = 0 is w_c log(1 + n^c) whatever the rest; negative n^c reads as 0.
+  in.down = S(0.5);
+  in.zeta = S(0);
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kSlope10, p), S(0.5 * std::log(4.0)), tol<S>());
+  in.n_c = -5;
+  EXPECT_EQ(unirelo::feasibility_reward(in, Terrain::kSlope10, p), S(0));
+  // ζ = 1 is the stability part alone.
+  in.zeta = S(1);
+  EXPECT_NEAR(unirelo::feasibility_reward(in, Terrain::kFlat, p), S(0.2 - 0.2 - 0.15), tol<S>());
+  // NaN margin propagates.
+  in.margin = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(unirelo::feasibility_reward(in, Terrain::kFlat, p)));
+}
+
+TYPED_TEST(FeasibilityTest, ScalarFeasibilityRewardIsWhatTheSignalsPathReturns) {
+  using S = TypeParam;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  FeasibilityParams<S> p;
+  for (int trial = 0; trial < 500; ++trial) {
+    StepSignals<S> s = zeroed<S>();
+    s.terrain = static_cast<Terrain>(trial % unirelo::kNumTerrains);
+    s.n_W = Vec3<S>(S(0.2 * u(rng)), S(0.2 * u(rng)), S(1));
+    const TangentFrame<S> f = unirelo::make_tangent_frame<S>(s.n_W);
+    s.h = S(0.5 + 0.4 * u(rng));
+    s.o = S(0.6 + 0.4 * u(rng));
+    s.knee = {S(0.5 + u(rng)), S(0.5 + u(rng))};
+    s.num_sites = 6;
+    for (int j = 0; j < 6; ++j) s.f_WS[static_cast<std::size_t>(j)] = f.n * S(40 + 40 * u(rng));
+    s.v_WF[0] = Vec3<S>(S(u(rng)), S(u(rng)), S(u(rng)));
+    s.v_WF[1] = Vec3<S>(S(u(rng)), S(u(rng)), S(u(rng)));
+    s.v_WR = Vec3<S>(S(u(rng)), S(u(rng)), S(u(rng)));
+    const S margin = S(0.1 * u(rng));
+    const auto r = unirelo::feasibility(s, f, margin, p);
+    unirelo::FeasibilityRewardInputs<S> in;
+    in.zeta = r.zeta;
+    in.n_c = r.n_c;
+    in.margin = margin;
+    in.knee_err = r.knee_err;
+    in.slip = r.slip;
+    in.down = r.down;
+    ASSERT_EQ(unirelo::feasibility_reward(in, s.terrain, p), r.feas) << trial;  // bit for bit
+    // and, independently, the paper's formula in double.
+    const double chi = unirelo::is_inclined(s.terrain) ? 1 : 0;
+    const double z = r.zeta;
+    const double ref = (1 - z) * static_cast<double>(p.w_c) * std::log(1.0 + r.n_c) +
+                       z * (static_cast<double>(p.w_m) * margin - static_cast<double>(p.w_k) * r.knee_err -
+                            static_cast<double>(p.w_s) * r.slip - chi * static_cast<double>(p.w_d) * r.down);
+    ASSERT_NEAR(static_cast<double>(r.feas), ref, 1e-5 * (1 + std::abs(ref))) << trial;
   }
 }
 

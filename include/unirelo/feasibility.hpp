@@ -1,6 +1,7 @@
 // unirelo/feasibility.hpp — support-feasibility assessment of Sec. III-C: load-bearing contacts and
 // contact redundancy n^c, the transition weight ζ, the knee error, foot slip and downhill drift
-// (Eq. 7), and the support-feasibility reward R^feas (Eq. 8). Eigen only (no CGAL).
+// (Eq. 7), and the support-feasibility reward R^feas (Eq. 8), both from StepSignals and as a scalar
+// function of the plain quantities. Eigen only (no CGAL).
 #pragma once
 
 #include <Eigen/Core>
@@ -157,10 +158,38 @@ template <typename Scalar>
   return drift > Scalar(0) ? drift : Scalar(0);
 }
 
-/// R^feas of Eq. (8):
-///   (1 − ζ) w_c log(1 + n^c) + ζ (w_m m^sup − w_k e^knee − w_s e_slip − χ_ξ w_d e^down),
-/// with χ_ξ = is_inclined(ξ). `frame` must be make_tangent_frame(s.n_W) (the pipeline computes it
-/// once); `margin` is support_margin(...).margin. All terms are filled into the result.
+/// The plain per-step quantities R^feas (Eq. 8) is made of, named so that a simulator without
+/// StepSignals can fill them from its own computation (a struct rather than six positional scalars,
+/// which are easy to swap unnoticed: several share units). Zero-initialized.
+template <typename Scalar>
+struct FeasibilityRewardInputs {
+  Scalar zeta = Scalar(0);      ///< ζ_t ∈ [0, 1] (see zeta()).
+  int n_c = 0;                  ///< contact redundancy n^c ≥ 0 (see contact_redundancy()).
+  Scalar margin = Scalar(0);    ///< signed support margin m^sup [m] (support_margin(...).margin).
+  Scalar knee_err = Scalar(0);  ///< e^knee [rad²] (see knee_error()).
+  Scalar slip = Scalar(0);      ///< e_slip [m²/s²] (see slip_error()).
+  Scalar down = Scalar(0);      ///< e^down [m/s] before χ_ξ (see downhill_drift()).
+};
+
+/// R^feas of Eq. (8) from the plain quantities:
+///   R^feas = (1 − ζ) w_c log(1 + n^c) + ζ (w_m m^sup − w_k e^knee − w_s e_slip − χ_ξ w_d e^down),
+/// with χ_ξ = is_inclined(ξ) (so e^down does not enter on flat ground and gravel, even when NaN).
+/// Units: w_m m^sup, w_k e^knee, w_s e_slip and w_d e^down are dimensionless with the weights' units
+/// of FeasibilityParams. A negative n^c is read as 0 (no load-bearing contact); NaN in the other
+/// inputs propagates (a broken signal must not look like a feasible state). The feasibility() overloads
+/// below compute their `feas` with this function. Never throws, never allocates.
+template <typename Scalar>
+[[nodiscard]] inline Scalar feasibility_reward(const FeasibilityRewardInputs<Scalar>& in, Terrain xi,
+                                               const FeasibilityParams<Scalar>& p) noexcept {
+  const Scalar n_c = static_cast<Scalar>(in.n_c > 0 ? in.n_c : 0);
+  const Scalar down = is_inclined(xi) ? p.w_d * in.down : Scalar(0);
+  return (Scalar(1) - in.zeta) * p.w_c * std::log1p(n_c) +
+         in.zeta * (p.w_m * in.margin - p.w_k * in.knee_err - p.w_s * in.slip - down);
+}
+
+/// Every term of Sec. III-C for one env and R^feas of Eq. (8) (see feasibility_reward), from the
+/// step signals. `frame` must be make_tangent_frame(s.n_W) (the pipeline computes it once);
+/// `margin` is support_margin(...).margin. All terms are filled into the result.
 template <typename Scalar>
 [[nodiscard]] FeasibilityResult<Scalar> feasibility(const StepSignals<Scalar>& s, const TangentFrame<Scalar>& frame,
                                                     Scalar margin, const FeasibilityParams<Scalar>& p) noexcept {
@@ -170,9 +199,14 @@ template <typename Scalar>
   r.knee_err = knee_error(s.knee, s.terrain, p);
   r.slip = slip_error(s, frame, p);
   r.down = downhill_drift(frame, s.g_W, s.v_WR);
-  const Scalar chi = is_inclined(s.terrain) ? Scalar(1) : Scalar(0);
-  r.feas = (Scalar(1) - r.zeta) * p.w_c * std::log1p(static_cast<Scalar>(r.n_c)) +
-           r.zeta * (p.w_m * margin - p.w_k * r.knee_err - p.w_s * r.slip - chi * p.w_d * r.down);
+  FeasibilityRewardInputs<Scalar> in;
+  in.zeta = r.zeta;
+  in.n_c = r.n_c;
+  in.margin = margin;
+  in.knee_err = r.knee_err;
+  in.slip = r.slip;
+  in.down = r.down;
+  r.feas = feasibility_reward(in, s.terrain, p);
   return r;
 }
 
