@@ -34,7 +34,14 @@ void BM_energy_progress(benchmark::State& state) {
   for (auto _ : state) {
     for (std::size_t k = 0; k < n; ++k) {
       const unirelo::Terrain xi = static_cast<unirelo::Terrain>(k & 3u);
-      const auto e = unirelo::recovery_errors(in.margin[k], in.knee[k], in.slip[k], in.h[k], in.o[k], in.down[k], xi, p);
+      unirelo::RecoveryErrorInputs<S> ei;
+      ei.margin = in.margin[k];
+      ei.knee_err = in.knee[k];
+      ei.slip = in.slip[k];
+      ei.h = in.h[k];
+      ei.o = in.o[k];
+      ei.down = in.down[k];
+      const auto e = unirelo::recovery_errors(ei, xi, p);
       alpha[k] = unirelo::progress(unirelo::recovery_energy(e, p), p);
     }
     benchmark::DoNotOptimize(alpha.data());

@@ -1,6 +1,6 @@
 // Tests for unirelo/energy.hpp: error vector and energy (Eq. 9) by hand, progress α (Eq. 10):
 // range, monotonicity, viable ⇔ α == 1 exactly, hostile input; TCG reward and the potential
-// tracker's telescoping property and first-step rules.
+// tracker's telescoping property, first-step rules and overflow; the named error inputs.
 #include "unirelo/energy.hpp"
 
 #include <gtest/gtest.h>
@@ -21,6 +21,19 @@ class EnergyTest : public ::testing::Test {
 using Scalars = ::testing::Types<float, double>;
 TYPED_TEST_SUITE(EnergyTest, Scalars);
 
+// Named inputs of recovery_errors in the order of the error vector (margin, knee, slip, h, o, down).
+template <typename S>
+unirelo::RecoveryErrorInputs<S> errs(S margin, S knee_err, S slip, S h, S o, S down) {
+  unirelo::RecoveryErrorInputs<S> in;
+  in.margin = margin;
+  in.knee_err = knee_err;
+  in.slip = slip;
+  in.h = h;
+  in.o = o;
+  in.down = down;
+  return in;
+}
+
 TYPED_TEST(EnergyTest, ErrorsAndEnergyByHand) {
   using S = TypeParam;
   EnergyParams<S> p;
@@ -30,7 +43,7 @@ TYPED_TEST(EnergyTest, ErrorsAndEnergyByHand) {
   p.h_star = S(0.7);
   p.o_star = S(0.9);
   // margin -0.03 → deficit 0.05; knee 0.1; slip 0.2; h 0.5 → 0.2; o 0.4 → 0.5; down 0.3 on a slope.
-  const auto e = recovery_errors(S(-0.03), S(0.1), S(0.2), S(0.5), S(0.4), S(0.3), Terrain::kSlope15, p);
+  const auto e = recovery_errors(errs<S>(S(-0.03), S(0.1), S(0.2), S(0.5), S(0.4), S(0.3)), Terrain::kSlope15, p);
   const S t = this->tol();
   EXPECT_NEAR(e[kErrMargin], S(0.05), t);
   EXPECT_NEAR(e[kErrKnee], S(0.1), t);
@@ -42,16 +55,16 @@ TYPED_TEST(EnergyTest, ErrorsAndEnergyByHand) {
   EXPECT_NEAR(recovery_energy(e, p), S(5.95), S(8) * t);
   // Same state on flat ground / gravel: no downhill entry (χ_ξ = 0), even for NaN drift.
   for (Terrain xi : {Terrain::kFlat, Terrain::kGravel}) {
-    const auto ef = recovery_errors(S(-0.03), S(0.1), S(0.2), S(0.5), S(0.4), std::numeric_limits<S>::quiet_NaN(), xi, p);
+    const auto ef = recovery_errors(errs<S>(S(-0.03), S(0.1), S(0.2), S(0.5), S(0.4), std::numeric_limits<S>::quiet_NaN()), xi, p);
     EXPECT_EQ(ef[kErrDown], S(0));
     EXPECT_NEAR(recovery_energy(ef, p), S(4.15), S(8) * t);
   }
-  EXPECT_NEAR(recovery_errors(S(0), S(0), S(0), S(1), S(1), S(0.25), Terrain::kSlope10, p)[kErrDown], S(0.25), t);
+  EXPECT_NEAR(recovery_errors(errs<S>(S(0), S(0), S(0), S(1), S(1), S(0.25)), Terrain::kSlope10, p)[kErrDown], S(0.25), t);
   // Deficits are one-sided: a state beyond every target has zero error.
-  const auto e0 = recovery_errors(S(0.05), S(0), S(0), S(0.8), S(1), S(-0.5), Terrain::kSlope10, p);
+  const auto e0 = recovery_errors(errs<S>(S(0.05), S(0), S(0), S(0.8), S(1), S(-0.5)), Terrain::kSlope10, p);
   EXPECT_EQ(e0, (Eigen::Matrix<S, 6, 1>::Zero()));
   // Negative knee/slip inputs are clamped; NaN inputs propagate.
-  const auto en = recovery_errors(std::numeric_limits<S>::quiet_NaN(), S(-1), S(-1), S(1), S(1), S(0), Terrain::kFlat, p);
+  const auto en = recovery_errors(errs<S>(std::numeric_limits<S>::quiet_NaN(), S(-1), S(-1), S(1), S(1), S(0)), Terrain::kFlat, p);
   EXPECT_TRUE(std::isnan(en[kErrMargin]));
   EXPECT_EQ(en[kErrKnee], S(0));
   EXPECT_EQ(en[kErrSlip], S(0));
@@ -130,9 +143,9 @@ TYPED_TEST(EnergyTest, DefaultsRankG1States) {
   // at α = 0, kneeling/sitting lies in between.
   using S = TypeParam;
   const EnergyParams<S> p;
-  const S stand = recovery_energy(recovery_errors(S(0.05), S(0), S(0.01), S(0.76), S(0.99), S(0), Terrain::kFlat, p), p);
-  const S kneel = recovery_energy(recovery_errors(S(-0.05), S(0.2), S(0), S(0.45), S(0.9), S(0), Terrain::kFlat, p), p);
-  const S prone = recovery_energy(recovery_errors(S(-0.4), S(0.5), S(0), S(0.12), S(0.05), S(0), Terrain::kFlat, p), p);
+  const S stand = recovery_energy(recovery_errors(errs<S>(S(0.05), S(0), S(0.01), S(0.76), S(0.99), S(0)), Terrain::kFlat, p), p);
+  const S kneel = recovery_energy(recovery_errors(errs<S>(S(-0.05), S(0.2), S(0), S(0.45), S(0.9), S(0)), Terrain::kFlat, p), p);
+  const S prone = recovery_energy(recovery_errors(errs<S>(S(-0.4), S(0.5), S(0), S(0.12), S(0.05), S(0)), Terrain::kFlat, p), p);
   EXPECT_EQ(progress(stand, p), S(1));
   EXPECT_GT(progress(kneel, p), S(0));
   EXPECT_LT(progress(kneel, p), S(1));
@@ -198,6 +211,56 @@ TYPED_TEST(EnergyTest, PotentialFirstStepRules) {
   EXPECT_EQ(tracker.step(0, S(1), S(2), S(1)), S(0));
   EXPECT_EQ(tracker.step(1, S(9), S(2), S(1)), S(2));
   EXPECT_THROW(PotentialTracker<S>(0), std::invalid_argument);
+}
+
+TYPED_TEST(EnergyTest, EachNamedInputFeedsItsOwnEntry) {
+  // A swapped field would move a value to another entry: set one field at a time away from its
+  // zero-error value and check that exactly its entry changes, by the hand-computed amount.
+  using S = TypeParam;
+  EnergyParams<S> p;
+  RecoveryErrorInputs<S> zero;  // an error-free state on a slope
+  zero.margin = p.m_star;
+  zero.h = p.h_star;
+  zero.o = p.o_star;
+  ASSERT_EQ(recovery_errors(zero, Terrain::kSlope10, p), (Eigen::Matrix<S, 6, 1>::Zero()));
+  const S t = this->tol();
+  for (int field = 0; field < 6; ++field) {
+    RecoveryErrorInputs<S> in = zero;
+    switch (field) {
+      case kErrMargin: in.margin = p.m_star - S(0.125); break;
+      case kErrKnee: in.knee_err = S(0.125); break;
+      case kErrSlip: in.slip = S(0.125); break;
+      case kErrHeight: in.h = p.h_star - S(0.125); break;
+      case kErrUpright: in.o = p.o_star - S(0.125); break;
+      case kErrDown: in.down = S(0.125); break;
+    }
+    const auto e = recovery_errors(in, Terrain::kSlope10, p);
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], i == field ? S(0.125) : S(0), t) << field << " " << i;
+  }
+}
+
+TYPED_TEST(EnergyTest, PotentialTrackerNeverReturnsInfinity) {
+  // Finite energies whose potential overflows (λ E ≥ max) used to give ±inf; the tracker returns 0
+  // for a non-finite potential, like for a non-finite energy, and keeps tracking.
+  using S = TypeParam;
+  const S big = std::numeric_limits<S>::max();
+  PotentialTracker<S> tracker(1);
+  tracker.reset(0, big);
+  EXPECT_EQ(tracker.step(0, S(0), S(2), S(0.99)), S(0));   // 2·max overflows
+  EXPECT_EQ(tracker.previous(0), S(0));
+  EXPECT_EQ(tracker.step(0, big, S(2), S(0.99)), S(0));    // 2·(0 − 0.99 max) overflows
+  EXPECT_EQ(tracker.previous(0), big);
+  EXPECT_EQ(tracker.step(0, S(1), S(2), S(3)), S(0));      // 2·(max − 3·1) overflows
+  // A representable result is still returned as is, even from huge energies.
+  tracker.reset(0, big);
+  EXPECT_EQ(tracker.step(0, big, S(0.5), S(1)), S(0));     // 0.5 (max − max) = 0 exactly
+  tracker.reset(0, big / S(4));
+  EXPECT_EQ(tracker.step(0, S(0), S(2), S(0.99)), big / S(2));
+  // λ or γ non-finite: 0, never NaN or inf.
+  tracker.reset(0, S(1));
+  EXPECT_EQ(tracker.step(0, S(2), std::numeric_limits<S>::infinity(), S(0.99)), S(0));
+  EXPECT_EQ(tracker.step(0, S(2), S(1), std::numeric_limits<S>::quiet_NaN()), S(0));
+  EXPECT_EQ(tracker.step(0, S(3), S(1), S(1)), S(-1));     // tracking resumed from E = 2
 }
 
 }  // namespace

@@ -52,6 +52,18 @@ template <typename Scalar>
 }
 }  // namespace detail
 
+/// The plain quantities the error vector e_ξ is made of, by name (six positional scalars of mixed
+/// units were too easy to swap). Zero-initialized; fill each field.
+template <typename Scalar>
+struct RecoveryErrorInputs {
+  Scalar margin = Scalar(0);    ///< signed support margin m^sup [m] (Eq. 6).
+  Scalar knee_err = Scalar(0);  ///< e^knee [rad²] (Sec. III-C).
+  Scalar slip = Scalar(0);      ///< e_slip [m²/s²] (Eq. 7).
+  Scalar h = Scalar(0);         ///< terrain-relative base height h_ξ [m].
+  Scalar o = Scalar(0);         ///< uprightness o = n_Wᵀ z_B [-].
+  Scalar down = Scalar(0);      ///< e^down [m/s] before χ_ξ (Eq. 7).
+};
+
 /// The six-entry non-negative error vector e_ξ of Sec. III-C (inputs of Eq. 9):
 ///   e = [ [m*-m]_+, e_knee, e_slip, [h*-h]_+, [o*-o]_+, χ_ξ e_down ]ᵀ.
 /// `knee_err`, `slip`, `down` are the (non-negative) quantities of Eqs. (7)-(8) computed elsewhere;
@@ -59,16 +71,15 @@ template <typename Scalar>
 /// `down` is (χ_ξ = 0, even for NaN). A NaN input propagates to its entry (so E is NaN, α = 0 and the
 /// state is not viable) instead of being read as "no error".
 template <typename Scalar>
-[[nodiscard]] inline Eigen::Matrix<Scalar, 6, 1> recovery_errors(Scalar margin, Scalar knee_err, Scalar slip,
-                                                                 Scalar h, Scalar o, Scalar down, Terrain xi,
+[[nodiscard]] inline Eigen::Matrix<Scalar, 6, 1> recovery_errors(const RecoveryErrorInputs<Scalar>& in, Terrain xi,
                                                                  const EnergyParams<Scalar>& p) noexcept {
   Eigen::Matrix<Scalar, 6, 1> e;
-  e[kErrMargin] = detail::pos_part(p.m_star - margin);
-  e[kErrKnee] = detail::pos_part(knee_err);
-  e[kErrSlip] = detail::pos_part(slip);
-  e[kErrHeight] = detail::pos_part(p.h_star - h);
-  e[kErrUpright] = detail::pos_part(p.o_star - o);
-  e[kErrDown] = is_inclined(xi) ? detail::pos_part(down) : Scalar(0);
+  e[kErrMargin] = detail::pos_part(p.m_star - in.margin);
+  e[kErrKnee] = detail::pos_part(in.knee_err);
+  e[kErrSlip] = detail::pos_part(in.slip);
+  e[kErrHeight] = detail::pos_part(p.h_star - in.h);
+  e[kErrUpright] = detail::pos_part(p.o_star - in.o);
+  e[kErrDown] = is_inclined(xi) ? detail::pos_part(in.down) : Scalar(0);
   return e;
 }
 
@@ -132,7 +143,8 @@ struct TcgParams {
 /// makes the first step return λ(E0 - γE1), so an episode with γ = 1 telescopes to λ(E0 - E_T).
 /// reset(env) — or a non-finite E0 — marks the previous energy unknown: the first step after it
 /// returns 0 and only records E1. A non-finite E_new returns 0 and leaves the previous energy
-/// unknown, so one bad step cannot produce two huge potential rewards.
+/// unknown, so one bad step cannot produce two huge potential rewards. step() never returns inf or
+/// NaN (an overflowing potential is 0, see step()).
 template <typename Scalar>
 class PotentialTracker {
  public:
@@ -152,13 +164,16 @@ class PotentialTracker {
   void reset(int env) noexcept { reset(env, std::numeric_limits<Scalar>::quiet_NaN()); }
 
   /// λ(E_prev - γ E_new), or 0 when E_prev is unknown or E_new is not finite; then stores E_new.
+  /// The result is always finite: a potential that is not (finite energies whose λ(E_prev − γE_new)
+  /// overflows, or a non-finite λ or γ) also returns 0, the same "no shaping this step" as for an
+  /// unknown energy; E_new is still stored when it is finite.
   [[nodiscard]] Scalar step(int env, Scalar e_new, Scalar lambda_pot, Scalar gamma) noexcept {
     UNIRELO_ASSERT(env >= 0 && env < num_envs());
     Scalar& prev = prev_[static_cast<std::size_t>(env)];
     const bool known = std::isfinite(prev) && std::isfinite(e_new);
     const Scalar out = known ? energy_potential(prev, e_new, lambda_pot, gamma) : Scalar(0);
     prev = std::isfinite(e_new) ? e_new : std::numeric_limits<Scalar>::quiet_NaN();
-    return out;
+    return std::isfinite(out) ? out : Scalar(0);
   }
   [[nodiscard]] Scalar step(int env, Scalar e_new, const TcgParams<Scalar>& p) noexcept {
     return step(env, e_new, p.lambda_pot, p.gamma);

@@ -229,8 +229,14 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
   out.down = fr.down;
 
   // Energy and progress (Eq. 9-10).
-  const Eigen::Matrix<Scalar, 6, 1> e =
-      recovery_errors(sup.margin, fr.knee_err, fr.slip, s.h, s.o, fr.down, s.terrain, p.energy);
+  RecoveryErrorInputs<Scalar> ei;
+  ei.margin = sup.margin;
+  ei.knee_err = fr.knee_err;
+  ei.slip = fr.slip;
+  ei.h = s.h;
+  ei.o = s.o;
+  ei.down = fr.down;
+  const Eigen::Matrix<Scalar, 6, 1> e = recovery_errors(ei, s.terrain, p.energy);
   for (int i = 0; i < 6; ++i) out.errors[static_cast<std::size_t>(i)] = e[i];
   out.energy = recovery_energy(e, p.energy);
   out.alpha = progress(out.energy, p.energy);
