@@ -138,6 +138,28 @@ TYPED_TEST(AmpTest, DiscriminatorObjectiveValueAndGradient) {
   }
 }
 
+TYPED_TEST(AmpTest, LossesAcceptAPlainNullptrForOptionalBuffers) {
+  // Scalar is deduced from φ only, so the optional weight / gradient arguments take `nullptr`
+  // without a cast; the value is the one computed with a gradient buffer, bit for bit.
+  using S = TypeParam;
+  const S phi[3] = {S(0.5), S(-2), S(1)};
+  const S w[3] = {S(1), S(0.5), S(0.25)};
+  S g[3] = {S(7), S(7), S(7)};
+  // (1/3)[1·1.5² + 0.5·(−1)² + 0.25·2²] = (2.25 + 0.5 + 1) / 3 = 1.25.
+  const S with_grad = lsq_policy_loss(phi, w, 3, g);
+  EXPECT_NEAR(with_grad, S(1.25), this->tol());
+  EXPECT_EQ(lsq_policy_loss(phi, w, 3, nullptr), with_grad);
+  EXPECT_NEAR(g[1], S(2) * S(0.5) * S(-1) / S(3), this->tol());  // the buffer version did write
+  // Both optional: plain LSGAN, (2.25 + 1 + 4) / 3.
+  EXPECT_NEAR(lsq_policy_loss(phi, nullptr, 3, nullptr), S(7.25) / S(3), this->tol());
+  // (1/3)[0.25 + 9 + 0] for the reference term.
+  EXPECT_NEAR(lsq_reference_loss(phi, 3, nullptr), S(9.25) / S(3), this->tol());
+  const LsqLoss<S> l = lsq_discriminator_loss(phi, 3, phi, nullptr, 3, nullptr, nullptr);
+  EXPECT_NEAR(l.total, S(9.25) / S(3) + S(7.25) / S(3), this->tol());
+  const LsqLoss<S> lw = lsq_discriminator_loss(phi, 3, phi, w, 3, nullptr, nullptr);
+  EXPECT_EQ(lw.policy, with_grad);
+}
+
 TYPED_TEST(AmpTest, PolicyMeanDividesByBatchSizeNotWeightSum) {
   using S = TypeParam;
   // Two samples, weights 1 and 0: (1/N) Σ w (φ+1)² = (1/2)(2²) = 2, not 4 (which Σw would give).

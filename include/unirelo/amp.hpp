@@ -66,11 +66,11 @@ struct LsqLoss {
 
 /// Reference part of the LSGAN AMP objective (unweighted, as the paper states):
 ///   L_ref = (1/N) Σ_k (φ_k - 1)²,   ∂L_ref/∂φ_k = 2(φ_k - 1)/N.
-/// `grad` (length n) may be nullptr. n == 0 → 0 and nothing written. Non-finite φ propagate into
+/// `grad` (length n) may be nullptr (a plain `nullptr` is accepted). n == 0 → 0 and nothing written. Non-finite φ propagate into
 /// the value and gradient on purpose (masking a diverged discriminator would hide the fault).
 /// Hot kernel: no throw, no allocation (n < 0 is treated as 0).
 template <typename Scalar>
-[[nodiscard]] inline Scalar lsq_reference_loss(const Scalar* phi, int n, Scalar* grad) noexcept {
+[[nodiscard]] inline Scalar lsq_reference_loss(const Scalar* phi, int n, detail::NonDeduced<Scalar>* grad) noexcept {
   if (n <= 0) return Scalar(0);
   const Scalar inv_n = Scalar(1) / static_cast<Scalar>(n);
   Scalar sum = Scalar(0);
@@ -89,11 +89,12 @@ template <typename Scalar>
 /// is rare in the buffer gets a proportionally small policy term — that is exactly the
 /// specialization the gates are meant to produce. (Dividing by Σ w would give each branch the same
 /// policy-term scale regardless of how much of the buffer belongs to its phase.)
-/// `weight == nullptr` means all weights 1 (plain LSGAN). `grad` may be nullptr. n ≤ 0 → 0.
+/// `weight == nullptr` means all weights 1 (plain LSGAN). `grad` may be nullptr, and then no gradient
+/// is computed; both accept a plain `nullptr` (Scalar is deduced from `phi` only). n ≤ 0 → 0.
 /// Non-finite inputs propagate (see lsq_reference_loss()).
 template <typename Scalar>
-[[nodiscard]] inline Scalar lsq_policy_loss(const Scalar* phi, const Scalar* weight, int n,
-                                            Scalar* grad) noexcept {
+[[nodiscard]] inline Scalar lsq_policy_loss(const Scalar* phi, const detail::NonDeduced<Scalar>* weight, int n,
+                                            detail::NonDeduced<Scalar>* grad) noexcept {
   if (n <= 0) return Scalar(0);
   const Scalar inv_n = Scalar(1) / static_cast<Scalar>(n);
   Scalar sum = Scalar(0);
@@ -110,9 +111,10 @@ template <typename Scalar>
 /// policy batch of n_pi samples with weights w). Gradient buffers may be nullptr.
 template <typename Scalar>
 [[nodiscard]] inline LsqLoss<Scalar> lsq_discriminator_loss(const Scalar* phi_ref, int n_ref,
-                                                            const Scalar* phi_pi, const Scalar* w_pi,
-                                                            int n_pi, Scalar* grad_ref,
-                                                            Scalar* grad_pi) noexcept {
+                                                            const Scalar* phi_pi,
+                                                            const detail::NonDeduced<Scalar>* w_pi, int n_pi,
+                                                            detail::NonDeduced<Scalar>* grad_ref,
+                                                            detail::NonDeduced<Scalar>* grad_pi) noexcept {
   LsqLoss<Scalar> out;
   out.reference = lsq_reference_loss(phi_ref, n_ref, grad_ref);
   out.policy = lsq_policy_loss(phi_pi, w_pi, n_pi, grad_pi);

@@ -61,6 +61,15 @@ using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
 
 namespace detail {
 
+/// `T` in a non-deduced context (std::type_identity_t of C++20): lets optional pointer arguments
+/// take a plain `nullptr` while Scalar is deduced from the other arguments.
+template <typename T>
+struct TypeIdentity {
+  using type = T;
+};
+template <typename T>
+using NonDeduced = typename TypeIdentity<T>::type;
+
 // Cold, out-of-line throw path so the always-on checks cost one predictable branch in hot code.
 [[noreturn]] inline __attribute__((noinline, cold)) void throw_invalid_argument(const char* file, int line,
                                                                               const char* cond,
