@@ -1,4 +1,5 @@
-// Tests for unirelo/support.hpp: tangent frame (Eq. 6 projection) and signed support margin.
+// Tests for unirelo/support.hpp: tangent frame (Eq. 6 projection) and signed support margin against
+// brute force, for any number of corners/sites (both hull paths, bit-identical), and hostile frames.
 #include "unirelo/support.hpp"
 
 #include <CGAL/convex_hull_2.h>
@@ -6,6 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
 #include <limits>
 #include <random>
 #include <vector>
@@ -465,25 +470,207 @@ TYPED_TEST(SupportTest, MarginIsInvariantToTranslationAndRigidMotionInThePlane) 
   }
 }
 
-TYPED_TEST(SupportTest, CountsAreClampedToCapacity) {
+// Any number of points: simulators report many contacts per foot. Beyond kMaxSupportPoints the
+// kernel walks the hull without a buffer; both paths are checked against brute force, including the
+// half-plane form of the inside margin, and against each other bit for bit.
+
+// Inside margin as the distance to every half-plane of the hull: min over the hull edges of the
+// signed distance of c to the edge line (edges from brute force as in ref_margin).
+long double ref_halfplane_margin(const std::vector<RefPt>& pts, RefPt c) {
+  long double d = std::numeric_limits<long double>::infinity();
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      if (pts[i].x == pts[j].x && pts[i].y == pts[j].y) continue;
+      bool edge = true;
+      for (std::size_t k = 0; k < pts.size() && edge; ++k)
+        if (ref_cross(pts[i], pts[j], pts[k]) < 0) edge = false;
+      if (!edge) continue;
+      const long double len = std::hypot(pts[j].x - pts[i].x, pts[j].y - pts[i].y);
+      d = std::min(d, ref_cross(pts[i], pts[j], c) / len);
+    }
+  return d;
+}
+
+TYPED_TEST(SupportTest, ManyCornersAndSitesMatchBruteForce) {
   using S = TypeParam;
-  const TangentFrame<S> f = unirelo::make_tangent_frame<S>(Vec3<S>::UnitZ());
-  std::vector<Vec3<S>> pts(40, Vec3<S>(5, 5, 0));
-  bool act[40];
-  for (int i = 0; i < 40; ++i) act[i] = true;
-  pts[0] = {0, 0, 0};
+  std::mt19937 rng(909);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  std::uniform_int_distribution<int> corner_count(9, 64);
+  std::uniform_int_distribution<int> site_count(17, 48);
+  std::bernoulli_distribution coin(0.6);
+  SupportParams<S> params;
+  int inside_cases = 0, outside_cases = 0, walked = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    Vec3<S> n = random_unit<S>(rng);
+    if (n.z() < 0) n = -n;
+    const TangentFrame<S> f = unirelo::make_tangent_frame<S>(n);
+    const RefBasis basis = ref_basis(f.n.template cast<double>(), rng);
+    const int nc = corner_count(rng);
+    const int ns = trial % 2 == 0 ? site_count(rng) : 0;
+    std::vector<Vec3<S>> corners(static_cast<std::size_t>(nc)), sites(static_cast<std::size_t>(std::max(ns, 1)));
+    std::unique_ptr<bool[]> act(new bool[static_cast<std::size_t>(nc)]), sact(new bool[sites.size()]);
+    std::vector<RefPt> ref;
+    const bool duplicates = trial % 5 == 0;
+    for (int i = 0; i < nc; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      corners[ui] = duplicates && i > 0 && coin(rng) ? corners[ui - 1] : Eigen::Vector3d(u(rng), u(rng), u(rng)).cast<S>();
+      act[ui] = coin(rng);
+      if (act[ui]) ref.push_back(ref_project(basis, corners[ui]));
+    }
+    for (int j = 0; j < ns; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      sites[uj] = Eigen::Vector3d(u(rng), u(rng), u(rng)).cast<S>();
+      sact[uj] = coin(rng);
+      if (sact[uj]) ref.push_back(ref_project(basis, sites[uj]));
+    }
+    const Vec3<S> com = Eigen::Vector3d(0.5 * u(rng), 0.5 * u(rng), u(rng) + 0.7).cast<S>();
+    const SupportResult<S> r =
+        unirelo::support_margin(f, corners.data(), act.get(), nc, com, params, sites.data(), sact.get(), ns);
+    const RefPt c = ref_project(basis, com);
+    const long double expect = ref_margin(ref, c, static_cast<long double>(params.empty_margin), 1e-12L);
+    ASSERT_NEAR(static_cast<double>(r.margin), static_cast<double>(expect), static_cast<double>(tol<S>()))
+        << "trial " << trial << " points " << ref.size();
+    ASSERT_EQ(r.num_points, static_cast<int>(ref.size())) << trial;  // every active point counts
+    walked += nc + ns > unirelo::kMaxSupportPoints ? 1 : 0;
+    if (r.inside) {
+      ++inside_cases;
+      ASSERT_NEAR(static_cast<double>(r.margin), static_cast<double>(ref_halfplane_margin(ref, c)),
+                  static_cast<double>(tol<S>()))
+          << trial;
+    } else {
+      ++outside_cases;
+    }
+  }
+  EXPECT_GT(walked, 300);       // most go through the hull walk, the rest (9..24 points) through the buffer
+  EXPECT_GT(inside_cases, 100);
+  EXPECT_GT(outside_cases, 100);
+  // The old capacity clamp would have dropped these: 3 near points, then far points 8.. and sites 16..
+  const TangentFrame<S> flat = unirelo::make_tangent_frame<S>(Vec3<S>::UnitZ());
+  std::vector<Vec3<S>> pts(40, Vec3<S>(0, 0, 0));
+  bool all[40];
+  for (bool& a : all) a = true;
   pts[1] = {1, 0, 0};
   pts[2] = {0, 1, 0};
-  for (int i = 3; i < 8; ++i) pts[static_cast<std::size_t>(i)] = pts[0];
-  // Points 8.. (far away) are beyond kMaxFootCorners and must be ignored.
-  const auto r = unirelo::support_margin(f, pts.data(), act, 40, Vec3<S>(S(0.2), S(0.2), 0));
-  EXPECT_EQ(r.num_points, unirelo::kMaxFootCorners);
-  EXPECT_EQ(r.num_hull_vertices, 3);
-  EXPECT_NEAR(r.margin, S(0.2), tol<S>());
-  // Sites are clamped to kMaxSupportSites.
-  const auto rs = unirelo::support_margin(f, pts.data(), act, 3, Vec3<S>(S(0.2), S(0.2), 0), SupportParams<S>{},
-                                          pts.data(), act, 40);
-  EXPECT_EQ(rs.num_points, 3 + unirelo::kMaxSupportSites);
+  pts[39] = {1, 1, 0};  // squares the triangle: CoM (0.2, 0.7) is now inside with margin 0.2
+  const auto sq = unirelo::support_margin(flat, pts.data(), all, 40, Vec3<S>(S(0.2), S(0.7), 0));
+  EXPECT_EQ(sq.num_points, 40);
+  EXPECT_EQ(sq.num_hull_vertices, 4);
+  EXPECT_TRUE(sq.inside);
+  EXPECT_NEAR(sq.margin, S(0.2), tol<S>());
+  const auto tri = unirelo::support_margin(flat, pts.data(), all, 3, Vec3<S>(S(0.2), S(0.7), 0), params,
+                                           pts.data(), all, 40);
+  EXPECT_EQ(tri.num_points, 43);
+  EXPECT_EQ(tri.num_hull_vertices, 4);
+  EXPECT_NEAR(tri.margin, S(0.2), tol<S>());
+}
+
+TYPED_TEST(SupportTest, HullWalkEqualsBufferedPathBitForBit) {
+  // Up to kMaxSupportPoints points both paths apply; they must agree exactly, also with exact
+  // duplicates and collinear points (dyadic grid on a flat frame) and on tilted frames.
+  using S = TypeParam;
+  std::mt19937 rng(4242);
+  std::uniform_int_distribution<int> grid(-3, 3);
+  std::uniform_int_distribution<int> count(0, 12);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  std::bernoulli_distribution coin(0.7);
+  SupportParams<S> params;
+  int shapes[4] = {0, 0, 0, 0};  // hull sizes 0, 1, 2, ≥ 3
+  for (int trial = 0; trial < 6000; ++trial) {
+    const bool on_grid = trial % 2 == 0;
+    const TangentFrame<S> f = unirelo::make_tangent_frame<S>(on_grid ? Vec3<S>::UnitZ() : random_unit<S>(rng));
+    const int nc = count(rng), ns = count(rng);
+    std::array<Vec3<S>, 12> corners = zero_points<S, 12>(), sites = zero_points<S, 12>();
+    std::array<bool, 12> act{}, sact{};
+    const int spread = trial % 7;  // 0: everything on one point, 1: on one line
+    auto make = [&]() -> Vec3<S> {
+      if (spread == 0) return Vec3<S>(S(0.125), S(-0.25), 0);
+      if (on_grid) {
+        const int g = grid(rng);
+        if (spread == 1) return Vec3<S>(S(g) / 8, S(g) / 16, S(grid(rng)) / 64);
+        return Vec3<S>(S(g) / 8, S(grid(rng)) / 8, S(grid(rng)) / 64);
+      }
+      return Eigen::Vector3d(u(rng), u(rng), u(rng)).cast<S>();
+    };
+    for (int i = 0; i < nc; ++i) {
+      corners[static_cast<std::size_t>(i)] = make();
+      act[static_cast<std::size_t>(i)] = coin(rng);
+    }
+    for (int j = 0; j < ns; ++j) {
+      sites[static_cast<std::size_t>(j)] = make();
+      sact[static_cast<std::size_t>(j)] = coin(rng);
+    }
+    const Vec3<S> com = on_grid ? Vec3<S>(S(grid(rng)) / 16, S(grid(rng)) / 16, S(0.5))
+                                : Vec3<S>(Eigen::Vector3d(0.3 * u(rng), 0.3 * u(rng), 0.7).cast<S>());
+    const auto a = unirelo::detail::support_margin_impl(f, corners.data(), act.data(), nc, com, params, sites.data(),
+                                                        sact.data(), ns, false);
+    const auto b = unirelo::detail::support_margin_impl(f, corners.data(), act.data(), nc, com, params, sites.data(),
+                                                        sact.data(), ns, true);
+    ASSERT_EQ(std::memcmp(&a.margin, &b.margin, sizeof a.margin), 0) << trial << ": " << a.margin << " vs " << b.margin;
+    ASSERT_EQ(a.num_points, b.num_points) << trial;
+    ASSERT_EQ(a.num_hull_vertices, b.num_hull_vertices) << trial;
+    ASSERT_EQ(a.inside, b.inside) << trial;
+    ++shapes[std::min(a.num_hull_vertices, 3)];
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(shapes[k], 30) << "hull size " << k;
+}
+
+TYPED_TEST(SupportTest, ArrayOverloadRejectsMoreCornersThanTheArrayHolds) {
+  using S = TypeParam;
+  const TangentFrame<S> f = unirelo::make_tangent_frame<S>(Vec3<S>::UnitZ());
+  auto p = zero_points<S, 8>();
+  std::array<bool, 8> a{};
+  try {
+    (void)unirelo::support_margin(f, p, a, 9, Vec3<S>(0, 0, 1));
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("num_points = 9"), std::string::npos) << what;
+    EXPECT_NE(what.find("hold 8"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW((void)unirelo::support_margin(f, p, a, 8, Vec3<S>(0, 0, 1)));
+}
+
+TYPED_TEST(SupportTest, UnusableCallerFrameGivesFiniteMarginAndFlag) {
+  // A caller-built frame with NaN used to feed NaN coordinates to CGAL's predicates, whose
+  // assertion aborted the process inside this noexcept function.
+  using S = TypeParam;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const S inf = std::numeric_limits<S>::infinity();
+  SupportParams<S> params;
+  params.empty_margin = S(-0.5);
+  std::array<Vec3<S>, 4> p = zero_points<S, 4>();
+  p[1] = {1, 0, 0};
+  p[2] = {1, 1, 0};
+  p[3] = {0, 1, 0};
+  const std::array<bool, 4> a{true, true, true, true};
+  const Vec3<S> com(S(0.5), S(0.5), S(0.8));
+  const TangentFrame<S> good = unirelo::make_tangent_frame<S>(Vec3<S>::UnitZ());
+  const auto ok = unirelo::support_margin(good, p, a, 4, com, params);
+  EXPECT_FALSE(ok.invalid_frame);
+  EXPECT_NEAR(ok.margin, S(0.5), tol<S>());
+  for (int which = 0; which < 6; ++which) {
+    TangentFrame<S> f = good;
+    switch (which) {
+      case 0: f.t1.x() = nan; break;
+      case 1: f.t2.z() = nan; break;
+      case 2: f.t1 = Vec3<S>(inf, 0, 0); break;
+      case 3: f.t2 = Vec3<S>(0, -inf, 0); break;
+      case 4: f.t1 = Vec3<S>(S(3), 0, 0); break;            // squared norm 9 > kSupportMaxAxisSq
+      case 5: f.t2 = Vec3<S>(0, S(1e30), S(1e30)); break;    // would overflow projected coordinates
+    }
+    for (bool walk : {false, true}) {
+      const auto r = unirelo::detail::support_margin_impl(f, p.data(), a.data(), 4, com, params,
+                                                          static_cast<const Vec3<S>*>(nullptr), nullptr, 0, walk);
+      EXPECT_TRUE(r.invalid_frame) << which;
+      EXPECT_EQ(r.margin, S(-0.5)) << which;
+      EXPECT_FALSE(r.inside);
+      EXPECT_EQ(r.num_hull_vertices, 0);
+    }
+  }
+  // A slightly non-unit but finite frame is still used.
+  TangentFrame<S> loose = good;
+  loose.t1 *= S(1.01);
+  EXPECT_FALSE(unirelo::support_margin(loose, p, a, 4, com, params).invalid_frame);
 }
 
 TYPED_TEST(SupportTest, ValidateRejectsBadParams) {

@@ -206,6 +206,10 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
   const TangentFrame<Scalar> frame = make_tangent_frame<Scalar>(s.n_W);
 
   // Support margin (Eq. 6) over the active foot corners, optionally with load-bearing non-foot sites.
+  // StepSignals stores at most kMaxFootCorners corners, so a larger count cannot point at data: it is
+  // read as the array size (support_margin itself takes any count; a simulator with more contacts
+  // per foot calls it on its own buffers).
+  const int nc = std::min(std::max(s.num_corners, 0), kMaxFootCorners);
   SupportResult<Scalar> sup;
   if (p.support.include_nonfoot_sites) {
     std::array<bool, kMaxSupportSites> site_on{};
@@ -213,10 +217,10 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
     for (int j = 2; j < ns; ++j)
       site_on[static_cast<std::size_t>(j)] =
           load_bearing(s.f_WS[static_cast<std::size_t>(j)], frame.n, p.feasibility.f_n_min);
-    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), s.num_corners, s.p_WC, p.support,
-                         s.p_WS.data(), site_on.data(), ns);
+    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), nc, s.p_WC, p.support, s.p_WS.data(),
+                         site_on.data(), ns);
   } else {
-    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), s.num_corners, s.p_WC, p.support);
+    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), nc, s.p_WC, p.support);
   }
   out.margin = sup.margin;
 

@@ -44,7 +44,7 @@ struct StepSignals {
   Vec3<Scalar> w_WR = Vec3<Scalar>::Zero();       ///< root (base) angular velocity.
 
   // --- support -------------------------------------------------------------------------------
-  int num_corners = 0;                            ///< foot-contact corners reported (≤ kMaxFootCorners).
+  int num_corners = 0;                            ///< foot-contact corners reported (≤ kMaxFootCorners; the pipeline reads at most the array).
   std::array<Vec3<Scalar>, kMaxFootCorners> p_WFc = detail::zero_vec3_array<Scalar, kMaxFootCorners>();   ///< corner positions.
   std::array<bool, kMaxFootCorners> corner_active{};   ///< corner in contact (set 𝒞_t).
   int num_sites = 0;                              ///< support sites reported (≤ kMaxSupportSites).

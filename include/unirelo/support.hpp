@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "unirelo/core.hpp"
 #include "unirelo/detail/tangent_frame.hpp"
@@ -54,10 +56,20 @@ struct SupportResult {
   int num_points = 0;          ///< valid active points that entered the hull (after NaN/huge filtering).
   int num_hull_vertices = 0;   ///< vertices of the strictly convex hull (duplicates/collinear removed).
   bool inside = false;         ///< hull is a proper polygon (≥ 3 vertices) and the CoM lies in it (boundary included).
+  /// The tangent frame was unusable (an axis t1/t2 with a non-finite entry or a squared norm above
+  /// kSupportMaxAxisSq): nothing was projected, margin = params.empty_margin.
+  bool invalid_frame = false;
 };
 
-/// Most points the kernel accepts: every foot corner plus every support site.
+/// Size of support_margin's internal point buffer: every foot corner plus every support site of
+/// StepSignals. Inputs with more points (e.g. a simulator reporting every contact of a foot) are
+/// handled too, by a buffer-free hull walk (see support_margin); this is not a limit.
 inline constexpr int kMaxSupportPoints = kMaxFootCorners + kMaxSupportSites;
+
+/// Largest squared norm support_margin accepts for a tangent axis t1 or t2 (an orthonormal frame has
+/// 1; the slack admits an approximately normalized caller-built frame, and the bound keeps every
+/// projected coordinate finite).
+inline constexpr double kSupportMaxAxisSq = 4.0;
 
 namespace detail {
 
@@ -68,6 +80,9 @@ using SupportPoint2 = SupportKernel::Point_2;
 // the exponent range seen by CGAL's exact fallback, so its multiprecision numbers stay in their
 // inline storage (no allocation), and changes the geometry by at most 1e-12 m.
 inline constexpr double kSupportFlushToZero = 1e-12;
+// Projected coordinates beyond this magnitude are dropped with the point (only reachable with an
+// enormous max_abs_coordinate): it keeps every product in the distance formulas finite.
+inline constexpr double kSupportMaxPlanar = 1e100;
 
 template <typename Scalar>
 [[nodiscard]] inline bool support_point_valid(const Vec3<Scalar>& p, Scalar max_abs) noexcept {
@@ -87,9 +102,46 @@ template <typename Scalar>
   return std::sqrt(px * px + py * py);
 }
 
-// Andrew's monotone chain on CGAL's exact predicates, writing the strictly convex hull (ccw, no
-// duplicates, no collinear vertices) into `hull`. `pts` is sorted in place. Returns the vertex count
-// (0 for n == 0, 1 if all points coincide, 2 if all are collinear). Allocation-free.
+template <typename Scalar>
+[[nodiscard]] inline bool support_axis_ok(const Vec3<Scalar>& t) noexcept {
+  const Eigen::Vector3d d = t.template cast<double>();
+  return d.allFinite() && d.squaredNorm() <= kSupportMaxAxisSq;
+}
+
+// The valid active points of one support_margin call, projected on the tangent plane relative to
+// the CoM: Π_ξ(p) − Π_ξ(p_WC) in the (t1, t2) basis, computed in double and flushed near zero.
+template <typename Scalar>
+struct SupportPointSet {
+  const Vec3<Scalar>* points;
+  const bool* active;
+  int num_points;  // ≥ 0, 0 when points/active is null
+  const Vec3<Scalar>* sites;
+  const bool* site_active;
+  int num_sites;  // ≥ 0, 0 when sites/site_active is null
+  Eigen::Vector3d c, t1, t2;
+  Scalar max_abs;
+
+  // Calls f(point) for every valid active point, corners first, in input order.
+  template <typename F>
+  void for_each(F&& f) const {
+    const auto visit = [&](const Vec3<Scalar>& p) {
+      if (!support_point_valid(p, max_abs)) return;
+      const Eigen::Vector3d d = p.template cast<double>() - c;
+      const double u = t1.dot(d), v = t2.dot(d);
+      if (!(std::abs(u) <= kSupportMaxPlanar && std::abs(v) <= kSupportMaxPlanar)) return;
+      f(SupportPoint2(support_flush(u), support_flush(v)));
+    };
+    for (int i = 0; i < num_points; ++i)
+      if (active[i]) visit(points[i]);
+    for (int j = 0; j < num_sites; ++j)
+      if (site_active[j]) visit(sites[j]);
+  }
+};
+
+// Andrew's monotone chain on CGAL's exact predicates, writing the strictly convex hull (ccw from the
+// lexicographically smallest point, no duplicates, no collinear vertices) into `hull`. `pts` is
+// sorted in place. Returns the vertex count (0 for n == 0, 1 if all points coincide, 2 if all are
+// collinear). Allocation-free.
 //
 // Why not CGAL::convex_hull_2 / ch_graham_andrew: in CGAL 5.5 every 2-D hull function allocates
 // (ch_graham_andrew copies its input into a std::vector and keeps its stack in another; akl_toussaint,
@@ -122,13 +174,154 @@ template <std::size_t N, std::size_t M>
   return k - 1;  // the last point repeats the first
 }
 
+// Signed distance of the origin (the projected CoM) to the hull, accumulated edge by edge over the
+// ccw edges (a, b) of a strictly convex hull with ≥ 3 vertices: the origin is inside unless it is
+// strictly right of an edge; inside, the margin is the distance to the nearest edge line, outside
+// minus the distance to the nearest edge segment.
+struct SupportEdgeAccumulator {
+  bool inside = true;
+  double best_line = std::numeric_limits<double>::infinity();
+  double best_segment = std::numeric_limits<double>::infinity();
+
+  void edge(const SupportPoint2& a, const SupportPoint2& b) noexcept {
+    if (CGAL::orientation(a, b, SupportPoint2(0.0, 0.0)) == CGAL::RIGHT_TURN) inside = false;
+    // Distance from the origin to the edge's supporting line: cross(b − a, o − a) / ‖b − a‖.
+    const double ex = b.x() - a.x(), ey = b.y() - a.y();
+    best_line = std::min(best_line, std::max(0.0, (ex * (-a.y()) - ey * (-a.x())) / std::sqrt(ex * ex + ey * ey)));
+    best_segment = std::min(best_segment, support_origin_segment_distance(a.x(), a.y(), b.x(), b.y()));
+  }
+  [[nodiscard]] double margin() const noexcept { return inside ? best_line : -best_segment; }
+};
+
+// Margin of a degenerate hull: one vertex (−distance to it) or two (−distance to the segment).
+[[nodiscard]] inline double support_degenerate_margin(int k, const SupportPoint2& h0, const SupportPoint2& h1) noexcept {
+  if (k == 1) return -std::sqrt(h0.x() * h0.x() + h0.y() * h0.y());
+  return -support_origin_segment_distance(h0.x(), h0.y(), h1.x(), h1.y());
+}
+
+// Buffered path: the points are copied into a fixed array and hulled by support_hull. Needs
+// at most kMaxSupportPoints points.
+template <typename Scalar>
+inline void support_margin_buffered(const SupportPointSet<Scalar>& set, SupportResult<Scalar>& r, double& margin) noexcept {
+  std::array<SupportPoint2, kMaxSupportPoints> pts;
+  int n = 0;
+  set.for_each([&](const SupportPoint2& q) { pts[static_cast<std::size_t>(n++)] = q; });
+  r.num_points = n;
+  std::array<SupportPoint2, 2 * kMaxSupportPoints + 1> hull;
+  const int k = support_hull(pts, n, hull);
+  r.num_hull_vertices = k;
+  if (k == 0) return;
+  if (k <= 2) {
+    margin = support_degenerate_margin(k, hull[0], hull[1]);
+    return;
+  }
+  SupportEdgeAccumulator acc;
+  for (int i = 0; i < k; ++i) acc.edge(hull[static_cast<std::size_t>(i)], hull[static_cast<std::size_t>((i + 1) % k)]);
+  r.inside = acc.inside;
+  margin = acc.margin();
+}
+
+// Buffer-free path for any number of points: gift wrapping (Jarvis march) over the point set, which
+// is re-read (re-projected) once per hull vertex, O(n·h) time, O(1) memory. Same exact predicates,
+// same start vertex (lexicographic minimum) and same ccw order as support_hull, so the hull, every
+// edge and therefore the margin are identical to the buffered path's, bit for bit.
+template <typename Scalar>
+inline void support_margin_walk(const SupportPointSet<Scalar>& set, SupportResult<Scalar>& r, double& margin) noexcept {
+  const auto less_xy = SupportKernel().less_xy_2_object();
+  int n = 0;
+  SupportPoint2 start;
+  set.for_each([&](const SupportPoint2& q) {
+    if (n++ == 0 || less_xy(q, start)) start = q;
+  });
+  r.num_points = n;
+  if (n == 0) return;
+  SupportEdgeAccumulator acc;
+  SupportPoint2 cur = start, second = start;
+  int k = 0;
+  while (true) {
+    // Next ccw vertex: the candidate no point lies strictly right of; among collinear ones the
+    // farthest, so no vertex is collinear with its neighbours.
+    bool have = false;
+    SupportPoint2 next;
+    set.for_each([&](const SupportPoint2& q) {
+      if (q == cur) return;
+      if (!have) {
+        next = q;
+        have = true;
+        return;
+      }
+      const CGAL::Orientation o = CGAL::orientation(cur, next, q);
+      if (o == CGAL::RIGHT_TURN || (o == CGAL::COLLINEAR && CGAL::collinear_are_ordered_along_line(cur, next, q)))
+        next = q;
+    });
+    if (!have) break;  // every point coincides with `cur`
+    if (k == 0) second = next;
+    ++k;
+    acc.edge(cur, next);
+    cur = next;
+    // Exact predicates make the walk return to `start` after h ≤ n steps; the cap is only a guard.
+    if (cur == start || k > n) break;
+  }
+  if (k == 0) k = 1;  // no edge: every point coincides with `start`
+  r.num_hull_vertices = k;
+  if (k <= 2) {
+    margin = support_degenerate_margin(k, start, second);
+    return;
+  }
+  r.inside = acc.inside;
+  margin = acc.margin();
+}
+
+// double → Scalar without overflowing to ±inf (only reachable for float with absurd coordinates).
+template <typename Scalar>
+[[nodiscard]] inline Scalar support_to_scalar(double m) noexcept {
+  const double lim = static_cast<double>(std::numeric_limits<Scalar>::max());
+  return static_cast<Scalar>(m > lim ? lim : (m < -lim ? -lim : m));
+}
+
+// The kernel behind support_margin; `walk` selects the buffer-free path (tests compare the two).
+template <typename Scalar>
+[[nodiscard]] SupportResult<Scalar> support_margin_impl(const TangentFrame<Scalar>& frame, const Vec3<Scalar>* points,
+                                                        const bool* active, int num_points, const Vec3<Scalar>& p_WC,
+                                                        const SupportParams<Scalar>& params, const Vec3<Scalar>* sites,
+                                                        const bool* site_active, int num_sites, bool walk) noexcept {
+  SupportResult<Scalar> r;
+  r.margin = params.empty_margin;
+  if (!support_axis_ok(frame.t1) || !support_axis_ok(frame.t2)) {
+    r.invalid_frame = true;
+    return r;
+  }
+  SupportPointSet<Scalar> set{points,
+                              active,
+                              points != nullptr && active != nullptr ? std::max(num_points, 0) : 0,
+                              sites,
+                              site_active,
+                              sites != nullptr && site_active != nullptr ? std::max(num_sites, 0) : 0,
+                              p_WC.template cast<double>(),
+                              frame.t1.template cast<double>(),
+                              frame.t2.template cast<double>(),
+                              params.max_abs_coordinate};
+  if (!support_point_valid(p_WC, params.max_abs_coordinate)) {
+    set.for_each([&](const SupportPoint2&) { ++r.num_points; });  // reported, as documented
+    return r;
+  }
+  double margin = static_cast<double>(params.empty_margin);
+  if (walk) {
+    support_margin_walk(set, r, margin);
+  } else {
+    support_margin_buffered(set, r, margin);
+  }
+  r.margin = support_to_scalar<Scalar>(margin);
+  return r;
+}
+
 }  // namespace detail
 
 /// Signed support margin of Eq. (6), m^sup = sdist(Π_ξ(p_WC), conv(Π_ξ(𝒞_t))).
 ///
-/// The active points (foot corners with `active[i]`, plus optional extra sites with
-/// `site_active[j]`) and the CoM are projected onto the tangent plane of `frame`, the strictly convex
-/// hull of the projected points is built with CGAL's exact predicates, and
+/// The active points (foot corners with `active[i]`, i < num_points, plus optional extra sites with
+/// `site_active[j]`, j < num_sites) and the CoM are projected onto the tangent plane of `frame`, the
+/// strictly convex hull of the projected points is built with CGAL's exact predicates, and
 /// - proper polygon (≥ 3 hull vertices): margin = +distance from the projected CoM to the nearest
 ///   edge when inside (0 on the boundary), −Euclidean distance to the polygon when outside;
 /// - all points coincide (1 vertex): margin = −distance to that point;
@@ -136,92 +329,46 @@ template <std::size_t N, std::size_t M>
 ///   region has no interior, so the margin is never positive;
 /// - no valid active point: margin = params.empty_margin, num_hull_vertices = 0;
 /// - invalid CoM (non-finite or beyond max_abs_coordinate): margin = params.empty_margin,
-///   num_hull_vertices = 0, inside = false.
-/// Points with a non-finite coordinate or one beyond params.max_abs_coordinate are ignored. Counts
-/// beyond the capacities (kMaxFootCorners points, kMaxSupportSites sites) are clamped; negative
-/// counts are 0; null arrays mean "none". The geometry runs in double for both scalar types
-/// (coordinates relative to the CoM, so the result is translation-invariant to rounding); the
-/// predicates are exact, the distances are ordinary floating point.
-/// Never throws, never allocates, never calls a virtual function.
+///   num_hull_vertices = 0, inside = false;
+/// - unusable frame (t1 or t2 with a non-finite entry, or squared norm above kSupportMaxAxisSq):
+///   margin = params.empty_margin, invalid_frame = true, nothing else computed. (A NaN frame used to
+///   reach CGAL's predicates with NaN coordinates, whose assertion terminated the program.)
+/// Points with a non-finite coordinate or one beyond params.max_abs_coordinate are ignored.
+///
+/// Counts: any number of points and sites is used — a simulator may pass every contact it reports
+/// per foot (MuJoCo gives many). Up to kMaxSupportPoints points in total the hull is built in a fixed
+/// stack buffer (O(n log n)); above that, by a buffer-free gift-wrapping walk over the input
+/// (O(n·h), h the hull size, O(1) memory) that yields the identical hull and margin. We chose this over
+/// a caller-supplied buffer (one more argument on every call, for a case the walk handles) and over
+/// rejecting large counts (the contact count is the simulator's, not the caller's, choice).
+/// Negative counts are 0; null arrays mean "none".
+///
+/// The geometry runs in double for both scalar types (coordinates relative to the CoM, so the result
+/// is translation-invariant to rounding); the predicates are exact, the distances are ordinary
+/// floating point. Never throws, never allocates, never calls a virtual function.
 template <typename Scalar>
 [[nodiscard]] SupportResult<Scalar> support_margin(const TangentFrame<Scalar>& frame, const Vec3<Scalar>* points,
                                                    const bool* active, int num_points, const Vec3<Scalar>& p_WC,
                                                    const SupportParams<Scalar>& params = {},
                                                    const Vec3<Scalar>* sites = nullptr,
                                                    const bool* site_active = nullptr, int num_sites = 0) noexcept {
-  SupportResult<Scalar> r;
-  r.margin = params.empty_margin;
-  const Scalar max_abs = params.max_abs_coordinate;
-
-  std::array<detail::SupportPoint2, kMaxSupportPoints> pts;
-  int n = 0;
-  const Eigen::Vector3d c = p_WC.template cast<double>();
-  const Eigen::Vector3d t1 = frame.t1.template cast<double>();
-  const Eigen::Vector3d t2 = frame.t2.template cast<double>();
-  auto add = [&](const Vec3<Scalar>& p) {
-    if (!detail::support_point_valid(p, max_abs)) return;
-    const Eigen::Vector3d d = p.template cast<double>() - c;
-    pts[static_cast<std::size_t>(n++)] = detail::SupportPoint2(detail::support_flush(t1.dot(d)), detail::support_flush(t2.dot(d)));
-  };
-  if (points != nullptr && active != nullptr) {
-    const int m = std::min(num_points, kMaxFootCorners);
-    for (int i = 0; i < m; ++i)
-      if (active[i]) add(points[i]);
-  }
-  if (sites != nullptr && site_active != nullptr) {
-    const int m = std::min(num_sites, kMaxSupportSites);
-    for (int j = 0; j < m; ++j)
-      if (site_active[j]) add(sites[j]);
-  }
-  r.num_points = n;
-  if (!detail::support_point_valid(p_WC, max_abs)) return r;
-
-  std::array<detail::SupportPoint2, 2 * kMaxSupportPoints + 1> hull;
-  const int k = detail::support_hull(pts, n, hull);
-  r.num_hull_vertices = k;
-  if (k == 0) return r;
-  const detail::SupportPoint2 origin(0.0, 0.0);
-  if (k == 1) {
-    r.margin = static_cast<Scalar>(-std::sqrt(hull[0].x() * hull[0].x() + hull[0].y() * hull[0].y()));
-    return r;
-  }
-  if (k == 2) {
-    r.margin = static_cast<Scalar>(-detail::support_origin_segment_distance(hull[0].x(), hull[0].y(), hull[1].x(), hull[1].y()));
-    return r;
-  }
-  bool inside = true;
-  for (int i = 0; i < k && inside; ++i) {
-    const auto& a = hull[static_cast<std::size_t>(i)];
-    const auto& b = hull[static_cast<std::size_t>((i + 1) % k)];
-    if (CGAL::orientation(a, b, origin) == CGAL::RIGHT_TURN) inside = false;
-  }
-  double best = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < k; ++i) {
-    const auto& a = hull[static_cast<std::size_t>(i)];
-    const auto& b = hull[static_cast<std::size_t>((i + 1) % k)];
-    double d;
-    if (inside) {
-      // Distance from the origin to the edge's supporting line: cross(b − a, o − a) / ‖b − a‖.
-      const double ex = b.x() - a.x(), ey = b.y() - a.y();
-      d = std::max(0.0, (ex * (-a.y()) - ey * (-a.x())) / std::sqrt(ex * ex + ey * ey));
-    } else {
-      d = detail::support_origin_segment_distance(a.x(), a.y(), b.x(), b.y());
-    }
-    best = std::min(best, d);
-  }
-  r.inside = inside;
-  r.margin = static_cast<Scalar>(inside ? best : -best);
-  return r;
+  const std::int64_t total = std::int64_t(points != nullptr && active != nullptr ? std::max(num_points, 0) : 0) +
+                             (sites != nullptr && site_active != nullptr ? std::max(num_sites, 0) : 0);
+  return detail::support_margin_impl(frame, points, active, num_points, p_WC, params, sites, site_active, num_sites,
+                                     total > kMaxSupportPoints);
 }
 
-/// Convenience overload on std::array buffers (e.g. the StepSignals arrays).
+/// Convenience overload on std::array buffers (e.g. the StepSignals arrays): the first num_points
+/// entries (negative → 0) of `points` / `active`.
+/// @throws std::invalid_argument if num_points > N (more points claimed than the array holds).
 template <typename Scalar, std::size_t N>
 [[nodiscard]] SupportResult<Scalar> support_margin(const TangentFrame<Scalar>& frame,
                                                    const std::array<Vec3<Scalar>, N>& points,
                                                    const std::array<bool, N>& active, int num_points,
                                                    const Vec3<Scalar>& p_WC,
-                                                   const SupportParams<Scalar>& params = {}) noexcept {
-  return support_margin(frame, points.data(), active.data(), std::min(num_points, static_cast<int>(N)), p_WC, params);
+                                                   const SupportParams<Scalar>& params = {}) {
+  UNIRELO_THROW_UNLESS(num_points <= static_cast<int>(N), "num_points =", num_points, "but the arrays hold", N);
+  return support_margin(frame, points.data(), active.data(), num_points, p_WC, params);
 }
 
 }  // namespace unirelo
