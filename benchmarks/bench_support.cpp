@@ -1,8 +1,9 @@
 // Benchmarks for unirelo/support.hpp: tangent frame and signed support margin (Eq. 6) for 8 foot
-// corners, and for 8 corners + 6 non-foot sites.
+// corners, for 8 corners + 6 non-foot sites, and for 16..256 reported contacts (the hull walk).
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -73,6 +74,36 @@ void BM_support_margin_corners_sites(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 
+// A simulator reporting every contact of both soles: range(0) points (above kMaxSupportPoints the
+// kernel takes its buffer-free hull walk), scattered over two soles, so the hull stays small.
+template <typename S>
+void BM_support_margin_many_contacts(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::mt19937 rng(6u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr std::size_t kCases = 64;
+  std::vector<std::vector<unirelo::Vec3<S>>> pts(kCases, std::vector<unirelo::Vec3<S>>(n));
+  std::vector<unirelo::Vec3<S>> com(kCases);
+  for (std::size_t c = 0; c < kCases; ++c) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double foot = i % 2 == 0 ? 0.1 : -0.1;
+      pts[c][i] = Eigen::Vector3d(0.08 * u(rng) + 0.03, foot + 0.03 * u(rng), 0.005 * u(rng)).cast<S>();
+    }
+    com[c] = Eigen::Vector3d(0.05 + 0.08 * u(rng), 0.08 * u(rng), 0.6).cast<S>();
+  }
+  const std::unique_ptr<bool[]> active(new bool[n]);
+  for (std::size_t i = 0; i < n; ++i) active[i] = true;
+  const auto frame = unirelo::make_tangent_frame<S>(unirelo::Vec3<S>::UnitZ());
+  const unirelo::SupportParams<S> p;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t c = k++ % kCases;
+    auto r = unirelo::support_margin(frame, pts[c].data(), active.get(), static_cast<int>(n), com[c], p);
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
 template <typename S>
 void BM_support_tangent_frame(benchmark::State& state) {
   const auto pool = support_bench_pool<S>(256);
@@ -88,6 +119,8 @@ BENCHMARK_TEMPLATE(BM_support_margin_corners, float);
 BENCHMARK_TEMPLATE(BM_support_margin_corners, double);
 BENCHMARK_TEMPLATE(BM_support_margin_corners_sites, float);
 BENCHMARK_TEMPLATE(BM_support_margin_corners_sites, double);
+BENCHMARK_TEMPLATE(BM_support_margin_many_contacts, float)->RangeMultiplier(2)->Range(16, 256);
+BENCHMARK_TEMPLATE(BM_support_margin_many_contacts, double)->RangeMultiplier(2)->Range(16, 256);
 BENCHMARK_TEMPLATE(BM_support_tangent_frame, float);
 BENCHMARK_TEMPLATE(BM_support_tangent_frame, double);
 

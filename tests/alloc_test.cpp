@@ -103,11 +103,11 @@ TYPED_TEST(AllocTest, HotPathsDoNotAllocate) {
   mixed[5] = Vec3<S>(std::numeric_limits<S>::quiet_NaN(), 0, 0);
   mixed[6] = Vec3<S>(std::numeric_limits<S>::infinity(), 0, 0);
   // More points than the kernel's buffer (a simulator's per-contact report): the buffer-free hull walk.
-  std::vector<Vec3<S>> many(60);
-  std::array<bool, 60> many_on;
+  std::vector<Vec3<S>> many(200);
+  std::array<bool, 200> many_on;
   many_on.fill(true);
-  for (int i = 0; i < 60; ++i)
-    many[static_cast<std::size_t>(i)] = Vec3<S>(S(0.3) * std::cos(S(0.1) * S(i)), S(0.2) * std::sin(S(0.1) * S(i)), 0);
+  for (int i = 0; i < 200; ++i)
+    many[static_cast<std::size_t>(i)] = Vec3<S>(S(0.3) * std::cos(S(0.031) * S(i)), S(0.2) * std::sin(S(0.031) * S(i)), 0);
 
   // Warm-up (first calls may touch lazily initialized state, e.g. in the standard library).
   unirelo::evaluate_batch(signals.data(), 0, n, tracker, p, om);
@@ -184,7 +184,7 @@ TYPED_TEST(AllocTest, HotPathsDoNotAllocate) {
       }
     }
     sink += static_cast<double>(
-        unirelo::support_margin(flat, many.data(), many_on.data(), 60, Vec3<S>(S(0.05), 0, 1)).margin);
+        unirelo::support_margin(flat, many.data(), many_on.data(), 200, Vec3<S>(S(0.05), 0, 1)).margin);
   }
   EXPECT_EQ(w.count(), 0) << "allocations in hot paths";
   EXPECT_TRUE(std::isfinite(sink));

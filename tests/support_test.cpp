@@ -470,7 +470,7 @@ TYPED_TEST(SupportTest, MarginIsInvariantToTranslationAndRigidMotionInThePlane) 
   }
 }
 
-// Any number of points: simulators report many contacts per foot. Beyond kMaxSupportPoints the
+// Any number of points: simulators report many contacts per foot. Beyond kSupportBufferPoints the
 // kernel walks the hull without a buffer; both paths are checked against brute force, including the
 // half-plane form of the inside margin, and against each other bit for bit.
 
@@ -495,17 +495,18 @@ TYPED_TEST(SupportTest, ManyCornersAndSitesMatchBruteForce) {
   using S = TypeParam;
   std::mt19937 rng(909);
   std::uniform_real_distribution<double> u(-0.4, 0.4);
-  std::uniform_int_distribution<int> corner_count(9, 64);
+  std::uniform_int_distribution<int> corner_count(9, 64), many_count(130, 190);
   std::uniform_int_distribution<int> site_count(17, 48);
   std::bernoulli_distribution coin(0.6);
   SupportParams<S> params;
   int inside_cases = 0, outside_cases = 0, walked = 0;
-  for (int trial = 0; trial < 600; ++trial) {
+  constexpr int kTrials = 400, kWalkTrials = 30;  // the last ones exceed the buffer
+  for (int trial = 0; trial < kTrials; ++trial) {
     Vec3<S> n = random_unit<S>(rng);
     if (n.z() < 0) n = -n;
     const TangentFrame<S> f = unirelo::make_tangent_frame<S>(n);
     const RefBasis basis = ref_basis(f.n.template cast<double>(), rng);
-    const int nc = corner_count(rng);
+    const int nc = trial >= kTrials - kWalkTrials ? many_count(rng) : corner_count(rng);
     const int ns = trial % 2 == 0 ? site_count(rng) : 0;
     std::vector<Vec3<S>> corners(static_cast<std::size_t>(nc)), sites(static_cast<std::size_t>(std::max(ns, 1)));
     std::unique_ptr<bool[]> act(new bool[static_cast<std::size_t>(nc)]), sact(new bool[sites.size()]);
@@ -531,7 +532,7 @@ TYPED_TEST(SupportTest, ManyCornersAndSitesMatchBruteForce) {
     ASSERT_NEAR(static_cast<double>(r.margin), static_cast<double>(expect), static_cast<double>(tol<S>()))
         << "trial " << trial << " points " << ref.size();
     ASSERT_EQ(r.num_points, static_cast<int>(ref.size())) << trial;  // every active point counts
-    walked += nc + ns > unirelo::kMaxSupportPoints ? 1 : 0;
+    walked += nc + ns > unirelo::kSupportBufferPoints ? 1 : 0;
     if (r.inside) {
       ++inside_cases;
       ASSERT_NEAR(static_cast<double>(r.margin), static_cast<double>(ref_halfplane_margin(ref, c)),
@@ -541,31 +542,31 @@ TYPED_TEST(SupportTest, ManyCornersAndSitesMatchBruteForce) {
       ++outside_cases;
     }
   }
-  EXPECT_GT(walked, 300);       // most go through the hull walk, the rest (9..24 points) through the buffer
+  EXPECT_GE(walked, kWalkTrials);
   EXPECT_GT(inside_cases, 100);
   EXPECT_GT(outside_cases, 100);
-  // The old capacity clamp would have dropped these: 3 near points, then far points 8.. and sites 16..
+  // The old capacity clamp (8 corners, 16 sites) would have dropped the last point, which squares the triangle.
   const TangentFrame<S> flat = unirelo::make_tangent_frame<S>(Vec3<S>::UnitZ());
-  std::vector<Vec3<S>> pts(40, Vec3<S>(0, 0, 0));
-  bool all[40];
+  std::vector<Vec3<S>> pts(200, Vec3<S>(0, 0, 0));  // more than kSupportBufferPoints: the walk
+  bool all[200];
   for (bool& a : all) a = true;
   pts[1] = {1, 0, 0};
   pts[2] = {0, 1, 0};
-  pts[39] = {1, 1, 0};  // squares the triangle: CoM (0.2, 0.7) is now inside with margin 0.2
-  const auto sq = unirelo::support_margin(flat, pts.data(), all, 40, Vec3<S>(S(0.2), S(0.7), 0));
-  EXPECT_EQ(sq.num_points, 40);
+  pts[199] = {1, 1, 0};  // squares the triangle: CoM (0.2, 0.7) is now inside with margin 0.2
+  const auto sq = unirelo::support_margin(flat, pts.data(), all, 200, Vec3<S>(S(0.2), S(0.7), 0));
+  EXPECT_EQ(sq.num_points, 200);
   EXPECT_EQ(sq.num_hull_vertices, 4);
   EXPECT_TRUE(sq.inside);
   EXPECT_NEAR(sq.margin, S(0.2), tol<S>());
   const auto tri = unirelo::support_margin(flat, pts.data(), all, 3, Vec3<S>(S(0.2), S(0.7), 0), params,
-                                           pts.data(), all, 40);
-  EXPECT_EQ(tri.num_points, 43);
+                                           pts.data(), all, 200);
+  EXPECT_EQ(tri.num_points, 203);
   EXPECT_EQ(tri.num_hull_vertices, 4);
   EXPECT_NEAR(tri.margin, S(0.2), tol<S>());
 }
 
 TYPED_TEST(SupportTest, HullWalkEqualsBufferedPathBitForBit) {
-  // Up to kMaxSupportPoints points both paths apply; they must agree exactly, also with exact
+  // Up to kSupportBufferPoints points both paths apply; they must agree exactly, also with exact
   // duplicates and collinear points (dyadic grid on a flat frame) and on tilted frames.
   using S = TypeParam;
   std::mt19937 rng(4242);

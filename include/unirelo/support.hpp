@@ -61,10 +61,13 @@ struct SupportResult {
   bool invalid_frame = false;
 };
 
-/// Size of support_margin's internal point buffer: every foot corner plus every support site of
-/// StepSignals. Inputs with more points (e.g. a simulator reporting every contact of a foot) are
-/// handled too, by a buffer-free hull walk (see support_margin); this is not a limit.
+/// Every foot corner plus every support site of StepSignals. support_margin itself takes more.
 inline constexpr int kMaxSupportPoints = kMaxFootCorners + kMaxSupportSites;
+
+/// Points support_margin hulls in its stack buffer (≈ 6 KB of stack); larger inputs, e.g. a simulator
+/// reporting every contact of a foot, take a buffer-free hull walk instead (see support_margin).
+/// This is a performance threshold, not a limit.
+inline constexpr int kSupportBufferPoints = 128;
 
 /// Largest squared norm support_margin accepts for a tangent axis t1 or t2 (an orthonormal frame has
 /// 1; the slack admits an approximately normalized caller-built frame, and the bound keeps every
@@ -200,14 +203,14 @@ struct SupportEdgeAccumulator {
 }
 
 // Buffered path: the points are copied into a fixed array and hulled by support_hull. Needs
-// at most kMaxSupportPoints points.
+// at most kSupportBufferPoints points.
 template <typename Scalar>
 inline void support_margin_buffered(const SupportPointSet<Scalar>& set, SupportResult<Scalar>& r, double& margin) noexcept {
-  std::array<SupportPoint2, kMaxSupportPoints> pts;
+  std::array<SupportPoint2, kSupportBufferPoints> pts;
   int n = 0;
   set.for_each([&](const SupportPoint2& q) { pts[static_cast<std::size_t>(n++)] = q; });
   r.num_points = n;
-  std::array<SupportPoint2, 2 * kMaxSupportPoints + 1> hull;
+  std::array<SupportPoint2, 2 * kSupportBufferPoints + 1> hull;
   const int k = support_hull(pts, n, hull);
   r.num_hull_vertices = k;
   if (k == 0) return;
@@ -336,8 +339,8 @@ template <typename Scalar>
 /// Points with a non-finite coordinate or one beyond params.max_abs_coordinate are ignored.
 ///
 /// Counts: any number of points and sites is used — a simulator may pass every contact it reports
-/// per foot (MuJoCo gives many). Up to kMaxSupportPoints points in total the hull is built in a fixed
-/// stack buffer (O(n log n)); above that, by a buffer-free gift-wrapping walk over the input
+/// per foot (MuJoCo gives many). Up to kSupportBufferPoints points in total the hull is built in a
+/// fixed stack buffer (O(n log n)); above that, by a buffer-free gift-wrapping walk over the input
 /// (O(n·h), h the hull size, O(1) memory) that yields the identical hull and margin. We chose this over
 /// a caller-supplied buffer (one more argument on every call, for a case the walk handles) and over
 /// rejecting large counts (the contact count is the simulator's, not the caller's, choice).
@@ -355,7 +358,7 @@ template <typename Scalar>
   const std::int64_t total = std::int64_t(points != nullptr && active != nullptr ? std::max(num_points, 0) : 0) +
                              (sites != nullptr && site_active != nullptr ? std::max(num_sites, 0) : 0);
   return detail::support_margin_impl(frame, points, active, num_points, p_WC, params, sites, site_active, num_sites,
-                                     total > kMaxSupportPoints);
+                                     total > kSupportBufferPoints);
 }
 
 /// Convenience overload on std::array buffers (e.g. the StepSignals arrays): the first num_points
