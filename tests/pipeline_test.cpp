@@ -472,6 +472,33 @@ TYPED_TEST(PipelineTest, ColumnRoundTripAndRowLayout) {
   EXPECT_EQ(r.viable, b.viable);
 }
 
+TYPED_TEST(PipelineTest, ReadColumnIsSafeOnColumnsNotWrittenByWriteColumn) {
+  // The count row used to be cast to int directly: NaN or a huge value was undefined behaviour (and
+  // gave INT_MIN on x86), and a NaN "viable" row read as viable.
+  using S = TypeParam;
+  using B = RewardBreakdown<S>;
+  S col[B::kRows];
+  for (S& x : col) x = S(0);
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const S inf = std::numeric_limits<S>::infinity();
+  const struct {
+    S in;
+    int out;
+  } cases[] = {{nan, 0}, {-nan, 0}, {-inf, 0}, {S(-3), 0}, {S(0), 0}, {S(2.9999), 3}, {S(3), 3}, {S(3.4), 3},
+               {S(1e9), 1000000000}, {S(3e9), std::numeric_limits<int>::max()}, {S(1e30), std::numeric_limits<int>::max()},
+               {inf, std::numeric_limits<int>::max()}};
+  for (const auto& c : cases) {
+    col[B::kRowNumContacts] = c.in;
+    EXPECT_EQ(B::read_column(col).n_c, c.out) << c.in;
+  }
+  col[B::kRowViable] = nan;
+  EXPECT_FALSE(B::read_column(col).viable);
+  col[B::kRowViable] = S(1);
+  EXPECT_TRUE(B::read_column(col).viable);
+  col[B::kRowViable] = S(0);
+  EXPECT_FALSE(B::read_column(col).viable);
+}
+
 TYPED_TEST(PipelineTest, TwoThreadsOnDisjointRangesEqualSerial) {
   using S = TypeParam;
   constexpr int kRows = unirelo::kRewardRows;

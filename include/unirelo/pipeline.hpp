@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "unirelo/amp.hpp"
 #include "unirelo/core.hpp"
@@ -149,10 +150,13 @@ struct RewardBreakdown {
   }
 
   /// Inverse of write_column (n_c and viable are recovered exactly: they were stored as small ints).
+  /// A column that did not come from write_column is read safely: n_c is the count row rounded to
+  /// the nearest integer and clamped to [0, INT_MAX], with NaN → 0 (a NaN cast to int would be
+  /// undefined behaviour); viable is true only for a value above 1/2 (so NaN → false, as is_viable).
   [[nodiscard]] static RewardBreakdown read_column(const Scalar* col) noexcept {
     RewardBreakdown b;
     b.margin = col[kRowMargin];
-    b.n_c = static_cast<int>(col[kRowNumContacts]);
+    b.n_c = count_from(col[kRowNumContacts]);
     b.zeta = col[kRowZeta];
     b.knee_err = col[kRowKneeErr];
     b.slip = col[kRowSlip];
@@ -160,7 +164,7 @@ struct RewardBreakdown {
     for (int i = 0; i < 6; ++i) b.errors[static_cast<std::size_t>(i)] = col[kRowErrors + i];
     b.energy = col[kRowEnergy];
     b.alpha = col[kRowAlpha];
-    b.viable = col[kRowViable] != Scalar(0);
+    b.viable = col[kRowViable] > Scalar(0.5);
     b.feas = col[kRowFeas];
     b.potential = col[kRowPotential];
     b.tcg = col[kRowTcg];
@@ -177,6 +181,15 @@ struct RewardBreakdown {
     b.reg_total = col[kRowRegTotal];
     b.total = col[kRowTotal];
     return b;
+  }
+
+ private:
+  [[nodiscard]] static int count_from(Scalar v) noexcept {
+    if (!(v > Scalar(0))) return 0;  // also NaN
+    // 2^31 is exact in float and double; anything at or above it saturates.
+    if (!(v < Scalar(2147483648.0))) return std::numeric_limits<int>::max();
+    const double r = std::floor(static_cast<double>(v) + 0.5);
+    return r >= 2147483647.0 ? std::numeric_limits<int>::max() : static_cast<int>(r);
   }
 };
 
