@@ -345,7 +345,7 @@ typename DW::Scalar tpp_priorities(const Eigen::MatrixBase<DP>& p_hat, const Eig
 
 /// The sampling distribution of Eq. (13): P(j, ξ) = w_{j,ξ} / Σ w, with w from tpp_priorities
 /// (same inputs and layout). The entries of `probabilities` are positive and sum to one (up to
-/// rounding). `probabilities` may alias none of the inputs. Does not allocate.
+/// rounding). `probabilities` must not alias an input. Does not allocate.
 /// @throws std::invalid_argument as tpp_priorities.
 template <typename DP, typename DV, typename DN, typename DW>
 void tpp_probabilities(const Eigen::MatrixBase<DP>& p_hat, const Eigen::MatrixBase<DV>& v_hat,
