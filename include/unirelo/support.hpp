@@ -186,11 +186,14 @@ struct SupportEdgeAccumulator {
   double best_line = std::numeric_limits<double>::infinity();
   double best_segment = std::numeric_limits<double>::infinity();
 
+  // Distance from the origin to the edge's supporting line, cross(b − a, o − a) / ‖b − a‖, floored at 0.
+  [[nodiscard]] static double line_distance(const SupportPoint2& a, const SupportPoint2& b) noexcept {
+    const double ex = b.x() - a.x(), ey = b.y() - a.y();
+    return std::max(0.0, (ex * (-a.y()) - ey * (-a.x())) / std::sqrt(ex * ex + ey * ey));
+  }
   void edge(const SupportPoint2& a, const SupportPoint2& b) noexcept {
     if (CGAL::orientation(a, b, SupportPoint2(0.0, 0.0)) == CGAL::RIGHT_TURN) inside = false;
-    // Distance from the origin to the edge's supporting line: cross(b − a, o − a) / ‖b − a‖.
-    const double ex = b.x() - a.x(), ey = b.y() - a.y();
-    best_line = std::min(best_line, std::max(0.0, (ex * (-a.y()) - ey * (-a.x())) / std::sqrt(ex * ex + ey * ey)));
+    if (inside) best_line = std::min(best_line, line_distance(a, b));  // unused once outside
     best_segment = std::min(best_segment, support_origin_segment_distance(a.x(), a.y(), b.x(), b.y()));
   }
   [[nodiscard]] double margin() const noexcept { return inside ? best_line : -best_segment; }
@@ -202,15 +205,16 @@ struct SupportEdgeAccumulator {
   return -support_origin_segment_distance(h0.x(), h0.y(), h1.x(), h1.y());
 }
 
-// Buffered path: the points are copied into a fixed array and hulled by support_hull. Needs
-// at most kSupportBufferPoints points.
-template <typename Scalar>
+// Buffered path: the points are copied into a fixed array of N and hulled by support_hull; needs at
+// most N points. Two passes over the hull (inside test, then one kind of distance) as in
+// SupportEdgeAccumulator, which gives the same values.
+template <std::size_t N, typename Scalar>
 inline void support_margin_buffered(const SupportPointSet<Scalar>& set, SupportResult<Scalar>& r, double& margin) noexcept {
-  std::array<SupportPoint2, kSupportBufferPoints> pts;
+  std::array<SupportPoint2, N> pts;
   int n = 0;
   set.for_each([&](const SupportPoint2& q) { pts[static_cast<std::size_t>(n++)] = q; });
   r.num_points = n;
-  std::array<SupportPoint2, 2 * kSupportBufferPoints + 1> hull;
+  std::array<SupportPoint2, 2 * N + 1> hull;
   const int k = support_hull(pts, n, hull);
   r.num_hull_vertices = k;
   if (k == 0) return;
@@ -218,10 +222,21 @@ inline void support_margin_buffered(const SupportPointSet<Scalar>& set, SupportR
     margin = support_degenerate_margin(k, hull[0], hull[1]);
     return;
   }
-  SupportEdgeAccumulator acc;
-  for (int i = 0; i < k; ++i) acc.edge(hull[static_cast<std::size_t>(i)], hull[static_cast<std::size_t>((i + 1) % k)]);
-  r.inside = acc.inside;
-  margin = acc.margin();
+  const SupportPoint2 origin(0.0, 0.0);
+  bool inside = true;
+  for (int i = 0; i < k && inside; ++i)
+    if (CGAL::orientation(hull[static_cast<std::size_t>(i)], hull[static_cast<std::size_t>((i + 1) % k)], origin) ==
+        CGAL::RIGHT_TURN)
+      inside = false;
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < k; ++i) {
+    const auto& a = hull[static_cast<std::size_t>(i)];
+    const auto& b = hull[static_cast<std::size_t>((i + 1) % k)];
+    best = std::min(best, inside ? SupportEdgeAccumulator::line_distance(a, b)
+                                 : support_origin_segment_distance(a.x(), a.y(), b.x(), b.y()));
+  }
+  r.inside = inside;
+  margin = inside ? best : -best;
 }
 
 // Buffer-free path for any number of points: gift wrapping (Jarvis march) over the point set, which
@@ -282,12 +297,13 @@ template <typename Scalar>
   return static_cast<Scalar>(m > lim ? lim : (m < -lim ? -lim : m));
 }
 
-// The kernel behind support_margin; `walk` selects the buffer-free path (tests compare the two).
+// The kernel behind support_margin. Inputs above kSupportBufferPoints points take the buffer-free
+// walk; `force_walk` sends smaller ones there too (tests compare the two paths).
 template <typename Scalar>
 [[nodiscard]] SupportResult<Scalar> support_margin_impl(const TangentFrame<Scalar>& frame, const Vec3<Scalar>* points,
                                                         const bool* active, int num_points, const Vec3<Scalar>& p_WC,
                                                         const SupportParams<Scalar>& params, const Vec3<Scalar>* sites,
-                                                        const bool* site_active, int num_sites, bool walk) noexcept {
+                                                        const bool* site_active, int num_sites, bool force_walk) noexcept {
   SupportResult<Scalar> r;
   r.margin = params.empty_margin;
   if (!support_axis_ok(frame.t1) || !support_axis_ok(frame.t2)) {
@@ -309,10 +325,13 @@ template <typename Scalar>
     return r;
   }
   double margin = static_cast<double>(params.empty_margin);
-  if (walk) {
+  const std::int64_t total = std::int64_t(set.num_points) + set.num_sites;
+  if (force_walk || total > kSupportBufferPoints) {
     support_margin_walk(set, r, margin);
+  } else if (total <= kMaxSupportPoints) {
+    support_margin_buffered<static_cast<std::size_t>(kMaxSupportPoints)>(set, r, margin);  // StepSignals-sized
   } else {
-    support_margin_buffered(set, r, margin);
+    support_margin_buffered<static_cast<std::size_t>(kSupportBufferPoints)>(set, r, margin);
   }
   r.margin = support_to_scalar<Scalar>(margin);
   return r;
@@ -355,10 +374,8 @@ template <typename Scalar>
                                                    const SupportParams<Scalar>& params = {},
                                                    const Vec3<Scalar>* sites = nullptr,
                                                    const bool* site_active = nullptr, int num_sites = 0) noexcept {
-  const std::int64_t total = std::int64_t(points != nullptr && active != nullptr ? std::max(num_points, 0) : 0) +
-                             (sites != nullptr && site_active != nullptr ? std::max(num_sites, 0) : 0);
   return detail::support_margin_impl(frame, points, active, num_points, p_WC, params, sites, site_active, num_sites,
-                                     total > kSupportBufferPoints);
+                                     false);
 }
 
 /// Convenience overload on std::array buffers (e.g. the StepSignals arrays): the first num_points
