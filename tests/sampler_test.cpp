@@ -621,6 +621,12 @@ TYPED_TEST(SamplerTest, DrawsAndUpdatesDoNotAllocate) {
   sampler_fill(s, 2000, 4);
   s.update({0, 0}, true, S(-1e6));  // widen the range once so the loop below stays inside it
   s.update({0, 1}, true, S(1e6));
+  // The free functions over caller buffers do not allocate either.
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  std::vector<S> stats(3 * 400, S(0.5)), out(400);
+  const Eigen::Map<const Mat> P(stats.data(), 4, 100), V(stats.data() + 400, 4, 100), N(stats.data() + 800, 4, 100);
+  Eigen::Map<Mat> W(out.data(), 4, 100);
+  const TppParams<S> params;
   const long before = unirelo_test::allocation_count();
   int acc = 0;
   for (int i = 0; i < 10000; ++i) {
@@ -628,7 +634,13 @@ TYPED_TEST(SamplerTest, DrawsAndUpdatesDoNotAllocate) {
     acc += c.template_index;
     s.update(c, i % 2 == 0, S(i % 100));
   }
+  S total = S(0);
+  for (int i = 0; i < 100; ++i) {
+    total += unirelo::tpp_priorities(P, V, N, params, W);
+    unirelo::tpp_probabilities(P, V, N, params, W);
+  }
   EXPECT_EQ(unirelo_test::allocation_count(), before);
+  EXPECT_GT(total, S(0));
   // The counter is live: a real allocation is seen.
   volatile std::size_t n_alloc = 64;
   std::vector<int> probe(n_alloc);
