@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "unirelo/amp.hpp"
 #include "unirelo/core.hpp"
@@ -149,10 +150,13 @@ struct RewardBreakdown {
   }
 
   /// Inverse of write_column (n_c and viable are recovered exactly: they were stored as small ints).
+  /// A column that did not come from write_column is read safely: n_c is the count row rounded to
+  /// the nearest integer and clamped to [0, INT_MAX], with NaN → 0 (a NaN cast to int would be
+  /// undefined behaviour); viable is true only for a value above 1/2 (so NaN → false, as is_viable).
   [[nodiscard]] static RewardBreakdown read_column(const Scalar* col) noexcept {
     RewardBreakdown b;
     b.margin = col[kRowMargin];
-    b.n_c = static_cast<int>(col[kRowNumContacts]);
+    b.n_c = count_from(col[kRowNumContacts]);
     b.zeta = col[kRowZeta];
     b.knee_err = col[kRowKneeErr];
     b.slip = col[kRowSlip];
@@ -160,7 +164,7 @@ struct RewardBreakdown {
     for (int i = 0; i < 6; ++i) b.errors[static_cast<std::size_t>(i)] = col[kRowErrors + i];
     b.energy = col[kRowEnergy];
     b.alpha = col[kRowAlpha];
-    b.viable = col[kRowViable] != Scalar(0);
+    b.viable = col[kRowViable] > Scalar(0.5);
     b.feas = col[kRowFeas];
     b.potential = col[kRowPotential];
     b.tcg = col[kRowTcg];
@@ -177,6 +181,15 @@ struct RewardBreakdown {
     b.reg_total = col[kRowRegTotal];
     b.total = col[kRowTotal];
     return b;
+  }
+
+ private:
+  [[nodiscard]] static int count_from(Scalar v) noexcept {
+    if (!(v > Scalar(0))) return 0;  // also NaN
+    // 2^31 is exact in float and double; anything at or above it saturates.
+    if (!(v < Scalar(2147483648.0))) return std::numeric_limits<int>::max();
+    const double r = std::floor(static_cast<double>(v) + 0.5);
+    return r >= 2147483647.0 ? std::numeric_limits<int>::max() : static_cast<int>(r);
   }
 };
 
@@ -206,6 +219,10 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
   const TangentFrame<Scalar> frame = make_tangent_frame<Scalar>(s.n_W);
 
   // Support margin (Eq. 6) over the active foot corners, optionally with load-bearing non-foot sites.
+  // StepSignals stores at most kMaxFootCorners corners, so a larger count cannot point at data: it is
+  // read as the array size (support_margin itself takes any count; a simulator with more contacts
+  // per foot calls it on its own buffers).
+  const int nc = std::min(std::max(s.num_corners, 0), kMaxFootCorners);
   SupportResult<Scalar> sup;
   if (p.support.include_nonfoot_sites) {
     std::array<bool, kMaxSupportSites> site_on{};
@@ -213,10 +230,10 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
     for (int j = 2; j < ns; ++j)
       site_on[static_cast<std::size_t>(j)] =
           load_bearing(s.f_WS[static_cast<std::size_t>(j)], frame.n, p.feasibility.f_n_min);
-    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), s.num_corners, s.p_WC, p.support,
-                         s.p_WS.data(), site_on.data(), ns);
+    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), nc, s.p_WC, p.support, s.p_WS.data(),
+                         site_on.data(), ns);
   } else {
-    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), s.num_corners, s.p_WC, p.support);
+    sup = support_margin(frame, s.p_WFc.data(), s.corner_active.data(), nc, s.p_WC, p.support);
   }
   out.margin = sup.margin;
 
@@ -229,8 +246,14 @@ void evaluate_with_potential(const StepSignals<Scalar>& s, Scalar potential, con
   out.down = fr.down;
 
   // Energy and progress (Eq. 9-10).
-  const Eigen::Matrix<Scalar, 6, 1> e =
-      recovery_errors(sup.margin, fr.knee_err, fr.slip, s.h, s.o, fr.down, s.terrain, p.energy);
+  RecoveryErrorInputs<Scalar> ei;
+  ei.margin = sup.margin;
+  ei.knee_err = fr.knee_err;
+  ei.slip = fr.slip;
+  ei.h = s.h;
+  ei.o = s.o;
+  ei.down = fr.down;
+  const Eigen::Matrix<Scalar, 6, 1> e = recovery_errors(ei, s.terrain, p.energy);
   for (int i = 0; i < 6; ++i) out.errors[static_cast<std::size_t>(i)] = e[i];
   out.energy = recovery_energy(e, p.energy);
   out.alpha = progress(out.energy, p.energy);
