@@ -47,8 +47,8 @@ ppo:
   entropy_coef: 0.003
   value_coef: 1.0
   max_grad_norm: 1.0
-  schedule: adaptive
-  desired_kl: 0.01
+  schedule: fixed             # paper's 3e-4; the adaptive schedule (KL 0.01) drove the lr to its 1e-5
+  desired_kl: 0.01            # floor within 300 iterations with the 480-input history (docs/getup.md)
 amp:
   disc_hidden: [128, 64]
   disc_lr: 1.0e-4
