@@ -1,8 +1,8 @@
 // assist.hpp — HoST's assistive upward force on the torso as a training aid (AssistConfig): a
 // vertical pull F_z = s · F · w(h) with the curriculum scale s and a height window w that is 1 below
 // full_height and falls linearly to 0 at off_height, so a standing robot is never held up. The scale
-// shrinks geometrically whenever the success rate of the last `window` assisted episodes passes
-// `promote`, and is 0 for good once under min_scale. Never applied in evaluation. Torch-free.
+// shrinks geometrically whenever the success rate of the last `window` fallen-template episodes
+// passes `promote`, and is 0 for good once under min_scale. Never applied in evaluation. Torch-free.
 #pragma once
 
 #include <algorithm>
@@ -37,7 +37,7 @@ class AssistSchedule {
     return w;
   }
 
-  /// Outcome of one assisted (non-standing) episode: stood up and stayed up.
+  /// Outcome of one fallen-template episode: stood up and stayed up.
   void report(bool success) {
     if (!active()) return;
     ++n_;

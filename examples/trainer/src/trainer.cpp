@@ -288,7 +288,9 @@ std::vector<double> Trainer::Impl::iterate() {
         const bool success = tracker[ue].stood();
         const bool kept_up = success && !tracker[ue].fell();
         starts->report(ep.start, success, kept_up, ep.ret);
-        if (ep.start.kind != StartKind::kStanding) assist.report(kept_up);
+        // The pull is for rising from lying: only fallen-template starts decide when it shrinks
+        // (clip starts near standing succeed without it and would switch it off too early).
+        if (ep.start.kind == StartKind::kTemplate) assist.report(kept_up);
         log.push(starts->label(ep.start), ep.ret, ep.len, success, kept_up);
         if (ep.start.kind == StartKind::kStanding) log.push_upright(ep.ho, env->control_dt());
         ++finished;

@@ -98,8 +98,9 @@ struct StartConfig {
 
 /// HoST's assistive upward force on the torso (a training aid; never in evaluation): F_z = scale ·
 /// force while the pelvis is below full_height, fading linearly to 0 at off_height, so standing
-/// balance is never assisted. The scale starts at 1 and shrinks by `decay` whenever the success rate
-/// of the last `window` fallen/clip episodes passes `promote`.
+/// balance is never assisted. The scale starts at 1 and shrinks by `decay` whenever the share of the
+/// last `window` fallen-template episodes that stood up and stayed up passes `promote` (clip starts
+/// do not count: near standing they succeed without the pull).
 struct AssistConfig {
   double force = 0.0;            ///< peak force [N] (0 = off, the paper). HoST: ~60 % of body weight.
   double full_height = 0.45;     ///< h below which the full force acts [m].
