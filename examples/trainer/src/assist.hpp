@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 
 #include "trainer/config.hpp"
@@ -35,6 +36,14 @@ class AssistSchedule {
     Wrench w;
     w.force_W[2] = scale_ * cfg_.force * window(h);
     return w;
+  }
+
+  /// Sets the curriculum scale to s ∈ (0, 1] and starts a new decision window (assist.rearm: a run
+  /// whose pull was spent before its fallen starts rose gets it back on resume). No-op when force is 0.
+  void rearm(double s) {
+    if (!(s > 0 && s <= 1)) throw std::invalid_argument("assist rearm scale " + std::to_string(s) + " not in (0, 1]");
+    scale_ = cfg_.force > 0 ? s : 0.0;
+    n_ = ok_ = 0;
   }
 
   /// Outcome of one fallen-template episode: stood up and stayed up.

@@ -247,6 +247,7 @@ const Registry& registry() {
     reg_double(r, "start.promote", [](TrainConfig& c) -> auto& { return c.start.promote; }, 0, 1);
     reg_double(r, "start.demote", [](TrainConfig& c) -> auto& { return c.start.demote; }, 0, 1);
     reg_int(r, "start.window", [](TrainConfig& c) -> auto& { return c.start.window; }, 1, 1000000);
+    reg_double(r, "start.phase_band", [](TrainConfig& c) -> auto& { return c.start.phase_band; }, 1e-3, 1);
     reg_double(r, "assist.force", [](TrainConfig& c) -> auto& { return c.assist.force; }, 0, 2000);
     reg_double(r, "assist.full_height", [](TrainConfig& c) -> auto& { return c.assist.full_height; }, 0, 2);
     reg_double(r, "assist.off_height", [](TrainConfig& c) -> auto& { return c.assist.off_height; }, 0, 2);
@@ -254,6 +255,7 @@ const Registry& registry() {
     reg_double(r, "assist.promote", [](TrainConfig& c) -> auto& { return c.assist.promote; }, 0, 1);
     reg_int(r, "assist.window", [](TrainConfig& c) -> auto& { return c.assist.window; }, 1, 1000000);
     reg_double(r, "assist.min_scale", [](TrainConfig& c) -> auto& { return c.assist.min_scale; }, 0, 1);
+    reg_double(r, "assist.rearm", [](TrainConfig& c) -> auto& { return c.assist.rearm; }, 0, 1);
     return r;
   }();
   return reg;

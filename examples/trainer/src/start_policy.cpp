@@ -54,7 +54,7 @@ EpisodeStart StartPolicy::draw(Rng& rng, std::uint64_t seed_word) {
   } else if (cfg_.start.clip_fraction > 0 && rng.uniform01<double>() < cfg_.start.clip_fraction) {
     s.kind = StartKind::kClip;
     s.request.clip = static_cast<int>(rng_below(rng, static_cast<std::uint64_t>(num_clips_)));
-    s.request.phase = rng_uniform(rng, phase_min_, 1.0);
+    s.request.phase = rng_uniform(rng, phase_min_, std::min(1.0, phase_min_ + cfg_.start.phase_band));
   }
   s.request.command = draw_command(rng);
   s.request.seed = seed_word;

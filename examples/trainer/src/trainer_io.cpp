@@ -88,6 +88,10 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
   for (auto& x : st) x = r.pod<std::uint64_t>();
   assist.load(r);
   if (!r.done()) r.fail("trailing bytes");
+  if (cfg.assist.rearm > 0) {  // one-shot: applied to this load, then gone from the saved config
+    assist.rearm(cfg.assist.rearm);
+    cfg.assist.rearm = 0;
+  }
   if (!(iter >= 0 && steps >= 0 && std::isfinite(wall) && std::isfinite(lr) && lr > 0)) r.fail("counters out of range");
   rng.set_state(st);
   ppo->set_lr(lr);

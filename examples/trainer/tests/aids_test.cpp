@@ -3,6 +3,7 @@
 // aid that is off must draw nothing and change nothing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "assist.hpp"
@@ -60,6 +61,37 @@ TEST(StartPolicy, ClipStartsDrawPhasesAboveTheCurriculumFloor) {
     EXPECT_EQ(p.label(s), "clip");
   }
   EXPECT_NEAR(static_cast<double>(clips) / n, 0.5, 0.03);  // binomial sd 0.008
+}
+
+TEST(StartPolicy, PhaseBandKeepsDrawsNearTheFloor) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  cfg.start.clip_fraction = 1.0;
+  cfg.start.phase_min = 0.5;
+  cfg.start.phase_band = 0.2;
+  StartPolicy p(cfg, env);
+  Rng r(11);
+  double lo = 1, hi = 0, sum = 0;
+  int n = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const auto s = p.draw(r, r.next());
+    ASSERT_EQ(s.kind, StartKind::kClip);
+    lo = std::min(lo, s.request.phase);
+    hi = std::max(hi, s.request.phase);
+    sum += s.request.phase;
+    ++n;
+  }
+  EXPECT_GE(lo, 0.5);
+  EXPECT_LE(hi, 0.7);
+  EXPECT_GT(hi, 0.69);                  // the band is used up to its top
+  EXPECT_NEAR(sum / n, 0.6, 0.005);     // uniform on [0.5, 0.7]: sd of the mean 0.0009
+  cfg.start.phase_min = 0.9;            // a band past the clip's end is cut at phase 1
+  StartPolicy q(cfg, env);
+  for (int k = 0; k < 500; ++k) {
+    const auto s = q.draw(r, r.next());
+    EXPECT_GE(s.request.phase, 0.9);
+    EXPECT_LE(s.request.phase, 1.0);
+  }
 }
 
 TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
@@ -151,7 +183,18 @@ TEST(AssistSchedule, WindowByHandAndGeometricDecay) {
   a.report(true);  // 0.125 < min_scale: off for good
   EXPECT_FALSE(a.active());
   EXPECT_DOUBLE_EQ(a.wrench(0.1).force_W[2], 0.0);
+  a.rearm(0.5);  // a spent pull comes back with a fresh window
+  EXPECT_TRUE(a.active());
+  EXPECT_DOUBLE_EQ(a.scale(), 0.5);
+  EXPECT_DOUBLE_EQ(a.wrench(0.1).force_W[2], 100.0);
+  a.report(true);  // the window restarted: one report decides nothing
+  EXPECT_DOUBLE_EQ(a.scale(), 0.5);
+  EXPECT_THROW(a.rearm(0.0), std::invalid_argument);
+  EXPECT_THROW(a.rearm(1.5), std::invalid_argument);
+  EXPECT_THROW(a.rearm(std::nan("")), std::invalid_argument);
   AssistSchedule off(AssistConfig{});
+  off.rearm(1.0);  // no force configured: stays off
+  EXPECT_FALSE(off.active());
   EXPECT_FALSE(off.active());
   EXPECT_DOUBLE_EQ(off.wrench(0.1).force_W[2], 0.0);
 }

@@ -88,6 +88,31 @@ TEST(TrainerResume, BitIdenticalToUninterrupted) {
   EXPECT_EQ(a->env_steps(), c->env_steps());
 }
 
+TEST(TrainerResume, AssistRearmAppliesOnceAndIsNotSaved) {
+  const std::string dir = test_dir("rearm");
+  auto cfg = tiny();
+  cfg.assist.force = 100;
+  cfg.assist.window = 1000;  // no decision during the test: the scale moves only by rearm
+  auto a = make_trainer(cfg);
+  const auto& cols = a->log_columns();
+  const auto col = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "assist_scale") - cols.begin());
+  ASSERT_LT(col, cols.size());
+  EXPECT_DOUBLE_EQ(a->run_iteration()[col], 1.0);
+  a->save_checkpoint(dir + "/ck.bin");
+  auto rearmed = checkpoint_config(dir + "/ck.bin");
+  EXPECT_EQ(rearmed.assist.rearm, 0.0);
+  rearmed.assist.rearm = 0.25;
+  auto b = make_trainer(rearmed);
+  b->load_checkpoint(dir + "/ck.bin");
+  EXPECT_EQ(b->config().assist.rearm, 0.0);  // cleared once applied
+  EXPECT_DOUBLE_EQ(b->run_iteration()[col], 0.25);
+  b->save_checkpoint(dir + "/ck2.bin");
+  EXPECT_EQ(checkpoint_config(dir + "/ck2.bin").assist.rearm, 0.0);
+  auto c = make_trainer(checkpoint_config(dir + "/ck2.bin"));  // a later resume keeps the saved scale
+  c->load_checkpoint(dir + "/ck2.bin");
+  EXPECT_DOUBLE_EQ(c->run_iteration()[col], 0.25);
+}
+
 TEST(TrainerSeams, IdentityGradientReducerIsBitIdenticalAndSeesEveryNetwork) {
   const auto cfg = tiny();
   auto a = make_trainer(cfg);

@@ -94,6 +94,8 @@ struct StartConfig {
   double promote = 0.8;          ///< success rate (clip starts, last `window` episodes) to lower phase_min.
   double demote = 0.3;           ///< success rate under which phase_min goes back up one step.
   int window = 64;               ///< clip-start episodes per curriculum decision.
+  double phase_band = 1.0;       ///< clip phases are drawn from [phase_min, min(1, phase_min + band)]
+                                 ///< (1 = up to the clip's end; smaller keeps draws near the floor).
 };
 
 /// HoST's assistive upward force on the torso (a training aid; never in evaluation): F_z = scale ·
@@ -109,6 +111,8 @@ struct AssistConfig {
   double promote = 0.6;          ///< success rate that triggers a decay.
   int window = 64;               ///< episodes per decision.
   double min_scale = 0.02;       ///< below this the force switches off for good.
+  double rearm = 0.0;            ///< one-shot, on resume: set the scale to this (0 = keep the
+                                 ///< checkpoint's); cleared once applied, so it is not saved.
 };
 
 struct TppConfig {
