@@ -6,6 +6,14 @@ find_package(Torch REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json REQUIRED)
+# Data-parallel training over MPI (docs/scaling.md): on by default when CMake finds MPI. Only MPI's
+# C API is used (from C++: the CXX component without the deprecated C++ bindings).
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
+option(UNIRELO_WITH_MPI "Build the trainer's MPI communicator (mpirun -np K unirelo train)" ${MPI_CXX_FOUND})
+if(UNIRELO_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "UNIRELO_WITH_MPI is ON but CMake found no MPI (Debian: libopenmpi-dev openmpi-bin)")
+endif()
 
 add_library(unirelo_rl STATIC
   src/config.cpp
@@ -18,7 +26,8 @@ add_library(unirelo_rl STATIC
   src/evaluate.cpp
   src/trainer_io.cpp
   src/export.cpp
-  src/fake_env.cpp)
+  src/fake_env.cpp
+  src/comm.cpp)
 target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(unirelo_rl PUBLIC cxx_std_17)
 target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
@@ -28,6 +37,11 @@ target_link_libraries(unirelo_rl INTERFACE ${TORCH_LIBRARIES} yaml-cpp ${CMAKE_D
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
   target_sources(unirelo_rl PRIVATE src/library_reward.cpp)
   target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_PIPELINE=1)
+endif()
+if(UNIRELO_WITH_MPI)
+  target_sources(unirelo_rl PRIVATE src/comm_mpi.cpp)
+  target_link_libraries(unirelo_rl PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(unirelo_rl PUBLIC UNIRELO_TRAINER_HAS_MPI=1)
 endif()
 set_target_properties(unirelo_rl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -78,6 +92,27 @@ if(UNIRELO_BUILD_TESTS)
                                                         UNIRELO_PYTHON3="/usr/bin/python3")
   add_test(NAME trainer_train_test COMMAND trainer_train_test)
   set_tests_properties(trainer_core_test trainer_aids_test trainer_train_test PROPERTIES LABELS "trainer" TIMEOUT 600)
+  # The communicator's unit tests: one process (serial), and two ranks under mpirun.
+  add_executable(trainer_comm_test tests/comm_test.cpp)
+  target_link_libraries(trainer_comm_test PRIVATE unirelo_rl GTest::gtest unirelo_warnings_relaxed)
+  target_include_directories(trainer_comm_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  add_test(NAME trainer_comm_test COMMAND trainer_comm_test)
+  set_tests_properties(trainer_comm_test PROPERTIES LABELS "trainer" TIMEOUT 120)
+  if(UNIRELO_WITH_MPI)
+    set(UNIRELO_MPIRUN ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe)
+    add_test(NAME trainer_comm_mpi_test COMMAND ${UNIRELO_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:trainer_comm_test>)
+    # The `unirelo` program under mpirun -np 1/2 (fake env exact checks, faults, bad input, G1 smoke).
+    add_executable(trainer_mpi_test tests/mpi_test.cpp)
+    target_link_libraries(trainer_mpi_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
+    target_compile_definitions(trainer_mpi_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                               UNIRELO_CLI="$<TARGET_FILE:unirelo_cli>" UNIRELO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    if(UNIRELO_TRAINER_HAS_G1)
+      target_compile_definitions(trainer_mpi_test PRIVATE UNIRELO_MPI_TEST_G1=1)
+    endif()
+    add_dependencies(trainer_mpi_test unirelo_cli)
+    add_test(NAME trainer_mpi_test COMMAND trainer_mpi_test)
+    set_tests_properties(trainer_comm_mpi_test trainer_mpi_test PROPERTIES LABELS "mpi;trainer" TIMEOUT 900 RUN_SERIAL ON)
+  endif()
 endif()
 
 if(UNIRELO_BUILD_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/trainer/CMakeLists.txt)

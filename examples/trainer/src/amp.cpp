@@ -103,17 +103,32 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
                                                      g_ref.data(), g_pol.data());
       std::vector<float> d_gp(static_cast<std::size_t>(B) * H * D_);
       const float gp = unirelo::gradient_penalty(gi.data_ptr<float>(), B, H * D_, static_cast<float>(w_gp_), d_gp.data());
-      if (!std::isfinite(l.total) || !std::isfinite(gp)) {
+      const bool finite = std::isfinite(l.total) && std::isfinite(gp);
+      if (!finite && !collective_) {
         ++skipped;
         continue;
       }
-      // Surrogate whose gradient is the library's: Σ (∂L/∂Φ) Φ + Σ (∂L_gp/∂∇Φ) ∇Φ.
-      auto surrogate = (blob(g_ref.data(), B, 1).squeeze(1) * phi_ref).sum() +
-                       (blob(g_pol.data(), B, 1).squeeze(1) * phi_pol).sum() +
-                       (blob(d_gp.data(), B, H * D_) * grad_in).sum();
       opt_[ui]->zero_grad();
-      surrogate.backward();
+      if (finite) {
+        // Surrogate whose gradient is the library's: Σ (∂L/∂Φ) Φ + Σ (∂L_gp/∂∇Φ) ∇Φ.
+        auto surrogate = (blob(g_ref.data(), B, 1).squeeze(1) * phi_ref).sum() +
+                         (blob(g_pol.data(), B, 1).squeeze(1) * phi_pol).sum() +
+                         (blob(d_gp.data(), B, H * D_) * grad_in).sum();
+        surrogate.backward();
+      } else {
+        poison_gradients(disc_[ui]->parameters());
+      }
       reduce_gradients(disc_[ui]->parameters(), reduce_);
+      if (collective_) {
+        bool ok_grads = true;
+        for (const auto& p : disc_[ui]->parameters())
+          if (p.grad().defined() && !torch::isfinite(p.grad()).all().item<bool>()) ok_grads = false;
+        if (!ok_grads) {
+          ++skipped;
+          opt_[ui]->zero_grad();
+          continue;
+        }
+      }
       opt_[ui]->step();
       s_ref += pr.mean().item<double>();
       s_pol += pp.mean().item<double>();
@@ -151,7 +166,7 @@ void AmpLearner::save(Sections& s, bool with_replay) const {
   }
 }
 
-void AmpLearner::load(const Sections& s, const std::string& path) {
+void AmpLearner::load(const Sections& s, const std::string& path, bool with_history) {
   try {
     for (int i = 0; i < 3; ++i) {
       if (horizon_[static_cast<std::size_t>(i)] == 0) continue;
@@ -165,12 +180,14 @@ void AmpLearner::load(const Sections& s, const std::string& path) {
   norm_.load(rn, D_);
   ByteReader rh(section(s, "amp_history", path), "checkpoint " + path + " section 'amp_history'");
   const auto hist = rh.vec<float>();
-  if (!rh.done() || hist.size() != static_cast<std::size_t>(N_) * kMaxHorizon * D_)
-    rh.fail("history does not match num_envs " + std::to_string(N_));
-  for (int e = 0; e < N_; ++e) {
-    const float* w0 = hist.data() + static_cast<std::size_t>(e) * kMaxHorizon * D_;
-    history_->reset(e, w0);
-    for (int k = 1; k < kMaxHorizon; ++k) history_->push(e, w0 + static_cast<std::size_t>(k) * D_);
+  if (with_history) {
+    if (!rh.done() || hist.size() != static_cast<std::size_t>(N_) * kMaxHorizon * D_)
+      rh.fail("history does not match num_envs " + std::to_string(N_));
+    for (int e = 0; e < N_; ++e) {
+      const float* w0 = hist.data() + static_cast<std::size_t>(e) * kMaxHorizon * D_;
+      history_->reset(e, w0);
+      for (int k = 1; k < kMaxHorizon; ++k) history_->push(e, w0 + static_cast<std::size_t>(k) * D_);
+    }
   }
   replay_ = ReplayBuffer(cfg_.replay_capacity, kMaxHorizon * D_);
   const auto it = s.find("replay");

@@ -49,13 +49,21 @@ class AmpLearner {
   /// {mean Φ_ref, mean Φ_pol, loss, gp} (NaN for unused branches); `skipped` counts non-finite steps.
   std::array<double, 12> update(ReferenceSource& refs, std::uint64_t seed, int& skipped);
 
-  void set_gradient_reducer(GradientReducer r) { reduce_ = std::move(r); }
+  /// `collective`: data-parallel mode, where every rank must take part in every step's all-reduce:
+  /// a rank whose loss is not finite sends NaN gradients, and a non-finite reduced gradient makes
+  /// every rank skip the step.
+  void set_gradient_reducer(GradientReducer r, bool collective = false) {
+    reduce_ = std::move(r);
+    collective_ = collective;
+  }
 
   /// Checkpoint sections: disc<i>, disc_optimizer<i>, amp_norm, amp_history and, when
   /// `with_replay`, replay (a lean checkpoint refills it from new rollouts after resume).
   void save(Sections& s, bool with_replay) const;
+  /// `with_history`: restore each env's window history (false when the checkpoint was written with
+  /// another number of envs per process; restarted envs begin new histories).
   /// @throws std::runtime_error naming `path` and the section on any mismatch.
-  void load(const Sections& s, const std::string& path);
+  void load(const Sections& s, const std::string& path, bool with_history = true);
 
   /// Parameters of the used discriminators, flattened (tests compare these).
   void append_parameters(std::vector<float>& out) const;
@@ -73,6 +81,7 @@ class AmpLearner {
   std::unique_ptr<unirelo::AmpHistory<float>> history_;
   std::vector<float> frame_, window_;
   GradientReducer reduce_;
+  bool collective_ = false;
 };
 
 }  // namespace trainer

@@ -6,11 +6,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 #include "trainer/checkpoint.hpp"
+#include "trainer/comm.hpp"
 #include "trainer/fake_env.hpp"
 #ifdef UNIRELO_TRAINER_HAS_G1
 #include "trainer/g1_backend.hpp"
@@ -18,20 +21,64 @@
 
 namespace trainer {
 
-std::unique_ptr<Trainer> make_trainer(const TrainConfig& cfg) {
+namespace {
+
+/// The trainer on `cfg` with the env, reference and reward built from `env_cfg` (a rank's share).
+std::unique_ptr<Trainer> build_trainer(const TrainConfig& cfg, const TrainConfig& env_cfg) {
   if (cfg.env.backend == "fake") {
     const int mode = cfg.variant == Variant::kHardGated ? 1 : (cfg.variant == Variant::kSingleScale ? 2 : 0);
-    return std::make_unique<Trainer>(cfg, std::make_unique<FakeEnv>(cfg.env.num_envs, 6, cfg.run.seed),
-                                     std::make_unique<FakeReference>(6),
-                                     std::make_unique<FakeReward>(cfg.env.num_envs, cfg.amp.rho >= 0 ? cfg.amp.rho : 1.0, mode));
+    const int n = env_cfg.env.num_envs;
+    return std::make_unique<Trainer>(cfg, std::make_unique<FakeEnv>(n, 6, env_cfg.run.seed), std::make_unique<FakeReference>(6),
+                                     std::make_unique<FakeReward>(n, cfg.amp.rho >= 0 ? cfg.amp.rho : 1.0, mode));
   }
 #ifdef UNIRELO_TRAINER_HAS_G1
-  G1Parts parts = make_g1_parts(cfg);
+  G1Parts parts = make_g1_parts(env_cfg);
   return std::make_unique<Trainer>(cfg, std::move(parts.env), std::move(parts.refs), std::move(parts.reward));
 #else
   throw std::runtime_error("env.backend 'g1' is not available in this build (configure with "
                            "-DUNIRELO_EXAMPLE_PARTS=\"motion;sim;trainer\" once the library pipeline exists)");
 #endif
+}
+
+}  // namespace
+
+TrainConfig rank_env_config(const TrainConfig& cfg, int rank, int ranks) {
+  const int n = cfg.env.num_envs;
+  if (ranks > n)
+    throw CollectiveError(std::to_string(ranks) + " ranks but env.num_envs is " + std::to_string(n) +
+                          ": every rank needs at least one env (start at most " + std::to_string(n) +
+                          " ranks, or raise env.num_envs; it counts the envs of the whole job)");
+  if (n % ranks != 0)
+    throw CollectiveError("env.num_envs " + std::to_string(n) + " does not split evenly over " + std::to_string(ranks) +
+                          " ranks (it counts the envs of the whole job; use a multiple of " + std::to_string(ranks) + ")");
+  TrainConfig local = cfg;
+  local.env.num_envs = n / ranks;
+  local.run.seed = rank_seed(cfg.run.seed, rank);
+  const long samples = static_cast<long>(local.env.num_envs) * cfg.run.steps_per_env;
+  if (samples < cfg.ppo.minibatches)
+    throw CollectiveError("key 'ppo.minibatches': " + std::to_string(cfg.ppo.minibatches) + " minibatches but each of the " +
+                          std::to_string(ranks) + " ranks collects " + std::to_string(samples) + " samples per iteration");
+  return local;
+}
+
+std::unique_ptr<Trainer> make_trainer(const TrainConfig& cfg, Comm* comm) {
+  if (comm == nullptr || comm->size() <= 1) return build_trainer(cfg, cfg);
+  auto tr = build_trainer(cfg, rank_env_config(cfg, comm->rank(), comm->size()));
+  tr->set_comm(comm);
+  return tr;
+}
+
+void check_same_config(const TrainConfig& cfg, Comm& comm) {
+  if (comm.size() <= 1) return;
+  const std::string mine = to_yaml(cfg);
+  const std::string root = comm.broadcast(mine, 0);
+  const bool same = fnv1a64(mine.data(), mine.size()) == fnv1a64(root.data(), root.size()) && mine == root;
+  const auto verdicts = comm.gather_all(same ? std::string() : config_difference(mine, root), 0);
+  std::string msg;
+  for (std::size_t r = 0; r < verdicts.size(); ++r)
+    if (!verdicts[r].empty()) msg += (msg.empty() ? "" : "; ") + std::string("rank ") + std::to_string(r) + ": " + verdicts[r];
+  if (!msg.empty())
+    throw CollectiveError("the ranks were given different configs (" + msg + "); every rank must train the same config");
 }
 
 namespace {
@@ -90,11 +137,72 @@ nlohmann::json eval_json(const EvalSummary& e) {
           {"success_by_start", by_start_json(e)}};
 }
 
+/// Fault drill for the data-parallel tests: UNIRELO_FAULT="<rank>:<iteration>" makes that rank
+/// throw after that iteration.
+void fault_drill(int rank, int iteration) {
+  const char* f = std::getenv("UNIRELO_FAULT");
+  if (f == nullptr) return;
+  int r = -1, it = -1;
+  if (std::sscanf(f, "%d:%d", &r, &it) == 2 && r == rank && it == iteration)
+    throw std::runtime_error("fault drill (UNIRELO_FAULT=" + std::string(f) + ") after iteration " + std::to_string(iteration));
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+/// Per-iteration cost figures of a data-parallel run (medians written to <out>/parallel.json).
+struct ParallelStats {
+  std::vector<double> iter_s, steps_per_s, comm_s[Comm::kChannels], bytes, calls;
+  CommStats last[Comm::kChannels];
+  void sample(const Comm& c, double iteration_s, double sps) {
+    iter_s.push_back(iteration_s);
+    steps_per_s.push_back(sps);
+    double b = 0, n = 0;
+    for (int k = 0; k < Comm::kChannels; ++k) {
+      const auto& s = c.stats(k);
+      comm_s[k].push_back(s.seconds - last[k].seconds);
+      b += static_cast<double>(s.bytes - last[k].bytes);
+      n += static_cast<double>(s.calls - last[k].calls);
+      last[k] = s;
+    }
+    bytes.push_back(b);
+    calls.push_back(n);
+  }
+  nlohmann::json json(const Comm& c, const TrainConfig& cfg) const {
+    // the first iteration (warm-up: allocation, first checkpoint) is left out when there are more
+    auto tail = [this](const std::vector<double>& v) {
+      return v.size() > 1 ? std::vector<double>(v.begin() + 1, v.end()) : v;
+    };
+    const double it = median(tail(iter_s)), c0 = median(tail(comm_s[0])), c1 = median(tail(comm_s[1]));
+    return {{"ranks", c.size()},
+            {"communicator", c.name()},
+            {"envs_per_rank", cfg.env.num_envs / c.size()},
+            {"iterations_measured", static_cast<int>(tail(iter_s).size())},
+            {"median_iteration_s", it},
+            {"median_env_steps_per_s", median(tail(steps_per_s))},
+            {"median_comm_s_rollout_and_ppo", c0},
+            {"median_comm_s_discriminators", c1},
+            {"comm_share_rollout_and_ppo", it > 0 ? c0 / it : NAN},
+            {"median_bytes_per_iteration", median(tail(bytes))},
+            {"median_collectives_per_iteration", median(tail(calls))},
+            {"note", "per rank; comm seconds include waiting for the slowest rank; the discriminator channel "
+                     "overlaps the PPO update (its own thread)"}};
+  }
+};
+
 }  // namespace
 
-int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::string& resume_checkpoint) {
-  std::filesystem::create_directories(out_dir);
-  auto tr = make_trainer(cfg);
+int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::string& resume_checkpoint, Comm* comm) {
+  // Data parallel: every rank trains, rank 0 alone writes (log, checkpoints, summary, progress).
+  const bool writer = comm == nullptr || comm->rank() == 0;
+  const int rank = comm ? comm->rank() : 0;
+  if (comm) check_same_config(cfg, *comm);
+  if (writer) std::filesystem::create_directories(out_dir);
+  auto tr = make_trainer(cfg, comm);
   const std::uint64_t eval_seed = cfg.run.seed * 7919 + 1;
   nlohmann::json summary;
   const std::string summary_path = out_dir + "/summary.json";
@@ -103,8 +211,8 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     std::ifstream sf(summary_path);
     if (sf) summary = nlohmann::json::parse(sf, nullptr, false);
     if (summary.is_discarded()) summary = nlohmann::json::object();
-    std::fprintf(stderr, "[unirelo] resumed %s at iteration %d\n", resume_checkpoint.c_str(), tr->iteration());
-  } else {
+    if (writer) std::fprintf(stderr, "[unirelo] resumed %s at iteration %d\n", resume_checkpoint.c_str(), tr->iteration());
+  } else if (writer) {
     std::ofstream(out_dir + "/config.yaml") << to_yaml(cfg);
     // The untrained policy is kept so that, after training, both policies are evaluated under the
     // SAME final discriminators and reward (the style reward of an untrained discriminator is not
@@ -113,9 +221,12 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   }
   const std::string csv_path = out_dir + "/train_log.csv";
   const bool fresh_csv = resume_checkpoint.empty() || !std::filesystem::exists(csv_path);
-  std::ofstream csv(csv_path, fresh_csv ? std::ios::trunc : std::ios::app);
-  if (!csv) throw std::runtime_error(csv_path + ": cannot open for writing");
-  if (fresh_csv) {
+  std::ofstream csv;
+  if (writer) {
+    csv.open(csv_path, fresh_csv ? std::ios::trunc : std::ios::app);
+    if (!csv) throw std::runtime_error(csv_path + ": cannot open for writing");
+  }
+  if (writer && fresh_csv) {
     const auto& cols = tr->log_columns();
     for (std::size_t i = 0; i < cols.size(); ++i) csv << (i ? "," : "") << cols[i];
     csv << "\n";
@@ -135,10 +246,13 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   // the first iteration where it exists vs at the end.
   double first_ret = NAN, last_ret = NAN, first_alpha = NAN, last_alpha = NAN;
   int first_it = -1;
+  ParallelStats pstats;
   while (tr->iteration() < cfg.run.iterations) {
     const auto row = tr->run_iteration();
     const int it = tr->iteration();
-    if (it % cfg.run.log_every == 0 || it == cfg.run.iterations) {
+    if (comm) pstats.sample(*comm, tr->last_timing().total, row[c_sps]);
+    fault_drill(rank, it);
+    if (writer && (it % cfg.run.log_every == 0 || it == cfg.run.iterations)) {
       for (std::size_t i = 0; i < row.size(); ++i) {
         if (i) csv << ",";
         if (std::isfinite(row[i])) {
@@ -159,16 +273,22 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
       last_ret = row[c_epret];
       last_alpha = row[c_alpha];
     }
-    if (cfg.run.progress) {
+    if (writer && cfg.run.progress) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el,
                start_success_text(cols, row));
     }
-    if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) tr->save_checkpoint(ckpt);
+    if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) {
+      tr->verify_ranks_agree();  // data parallel: every rank holds rank 0's learning state
+      if (writer) tr->save_checkpoint(ckpt);
+    }
   }
-  if (cfg.run.progress) std::fprintf(stderr, "\n");
-  if (tr->iteration() == start) tr->save_checkpoint(ckpt);
-  if (cfg.run.eval_episodes > 0) {
+  if (writer && cfg.run.progress) std::fprintf(stderr, "\n");
+  if (writer && tr->iteration() == start) tr->save_checkpoint(ckpt);
+  if (writer && comm && (comm->size() > 1 || std::string(comm->name()) == "mpi"))
+    std::ofstream(out_dir + "/parallel.json") << pstats.json(*comm, cfg).dump(2) << "\n";
+  // Evaluation runs on rank 0's envs alone (no collectives); the other ranks are done.
+  if (writer && cfg.run.eval_episodes > 0) {
     std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
     summary["trained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
     summary["trained_stochastic"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed, true));

@@ -34,10 +34,13 @@ class EpisodeLog {
     capped(by_label_[label], kept_up ? 1 : 0);
   }
   /// Seconds a standing start stayed up: steps before the first fallen(h, o) of its (h, o) trace.
-  void push_upright(const std::vector<double>& ho, double dt) {
+  void push_upright(const std::vector<double>& ho, double dt) { push_upright_seconds(upright_seconds(ho, dt)); }
+  /// The same with the seconds already measured (outcomes merged from other ranks).
+  void push_upright_seconds(double s) { capped(upright_, s); }
+  [[nodiscard]] static double upright_seconds(const std::vector<double>& ho, double dt) {
     std::size_t k = 0;
     while (k + 1 < ho.size() && !fallen(ho[k], ho[k + 1])) k += 2;
-    capped(upright_, static_cast<double>(k / 2) * dt);
+    return static_cast<double>(k / 2) * dt;
   }
 
   [[nodiscard]] double mean_return() const { return mean(returns_); }

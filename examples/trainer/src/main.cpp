@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "trainer/app.hpp"
+#include "trainer/comm.hpp"
 #include "trainer/config.hpp"
 #include "trainer/trainer.hpp"
 
@@ -40,6 +41,23 @@ int spawn_and_wait(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun/srun: one rank of a data-parallel job; otherwise a plain single process.
+  std::unique_ptr<trainer::Comm> comm;
+  try {
+    comm = trainer::make_comm(&argc, &argv);
+  } catch (const trainer::CollectiveError& e) {  // every rank raised it: one message, a plain exit
+    if (comm->rank() == 0) std::fprintf(stderr, "unirelo: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    if (comm->size() > 1) {  // the other ranks may wait in a collective: end the whole job now
+      std::fprintf(stderr, "\nunirelo: error on rank %d of %d: %s\nunirelo: stopping every rank\n", comm->rank(),
+                   comm->size(), e.what());
+      std::fflush(stderr);
+      comm->abort(1);
+    }
+    std::fprintf(stderr, "unirelo: error: %s\n", e.what());
+    return 1;
+  }
   CLI::App app{"unirelo: UniReLo reference trainer (PPO + gated multi-scale AMP, TCG, TPP)"};
   app.require_subcommand(1);
 
@@ -85,7 +103,7 @@ int main(int argc, char** argv) {
     if (*train) {
       auto cfg = trainer::load_config(config_path);
       for (const auto& s : sets) trainer::apply_override(cfg, s);
-      return trainer::run_training(cfg, out_dir, "");
+      return trainer::run_training(cfg, out_dir, "", comm.get());
     }
     if (*resume) {
       auto cfg = trainer::checkpoint_config(checkpoint);
@@ -94,7 +112,7 @@ int main(int argc, char** argv) {
         const auto slash = checkpoint.find_last_of('/');
         out_dir = slash == std::string::npos ? "." : checkpoint.substr(0, slash);
       }
-      return trainer::run_training(cfg, out_dir, checkpoint);
+      return trainer::run_training(cfg, out_dir, checkpoint, comm.get());
     }
     if (*exp) {
       trainer::export_policy(checkpoint, export_out);
@@ -117,7 +135,16 @@ int main(int argc, char** argv) {
 #ifdef UNIRELO_TRAINER_HAS_EVAL
     if (*eval) return unirelo::eval::run_eval(eval_opts);
 #endif
+  } catch (const trainer::CollectiveError& e) {  // every rank raised it: one message, a plain exit
+    if (comm->rank() == 0) std::fprintf(stderr, "unirelo: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
+    if (comm->size() > 1) {  // the other ranks may wait in a collective: end the whole job now
+      std::fprintf(stderr, "\nunirelo: error on rank %d of %d: %s\nunirelo: stopping every rank\n", comm->rank(),
+                   comm->size(), e.what());
+      std::fflush(stderr);
+      comm->abort(1);
+    }
     std::fprintf(stderr, "unirelo: error: %s\n", e.what());
     return 1;
   }

@@ -61,6 +61,16 @@ void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientRe
   }
 }
 
+void poison_gradients(const std::vector<torch::Tensor>& params) {
+  torch::NoGradGuard ng;
+  for (auto p : params) {
+    if (p.grad().defined())
+      p.mutable_grad().fill_(std::nanf(""));
+    else
+      p.mutable_grad() = torch::full_like(p, std::nanf(""));
+  }
+}
+
 std::string module_bytes(const torch::nn::Module& m) {
   torch::serialize::OutputArchive ar;
   m.save(ar);

@@ -38,6 +38,9 @@ using GradientReducer = std::function<void(float* data, std::size_t count)>;
 
 /// Applies `reduce` to the gradients of `params` through one flat buffer (no-op when null).
 void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientReducer& reduce);
+/// Sets every gradient of `params` to NaN (defining it if needed): a rank that has no valid
+/// gradient still takes part in the all-reduce, and the NaN makes every rank skip the step.
+void poison_gradients(const std::vector<torch::Tensor>& params);
 
 [[nodiscard]] std::string module_bytes(const torch::nn::Module& m);
 void module_load(torch::nn::Module& m, const std::string& bytes);

@@ -74,10 +74,12 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
         kl_v = kl.item<double>();
       }
       const double lv = loss.item<double>();
-      if (!std::isfinite(lv)) {
+      const bool finite_loss = std::isfinite(lv);
+      if (!finite_loss && !average_kl_) {
         warn("non-finite PPO loss: minibatch skipped");
         continue;
       }
+      if (average_kl_) kl_v = average_kl_(finite_loss ? kl_v : std::nan(""));
       if (cfg_.schedule == "adaptive" && std::isfinite(kl_v)) {
         if (kl_v > 2.0 * cfg_.desired_kl)
           set_lr(std::max(1e-5, lr_ / 1.5));
@@ -85,7 +87,12 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
           set_lr(std::min(1e-2, lr_ * 1.5));
       }
       opt_->zero_grad();
-      loss.backward();
+      if (finite_loss) {
+        loss.backward();
+      } else {
+        warn("non-finite PPO loss: minibatch skipped on every rank");
+        poison_gradients(ac_->parameters());
+      }
       reduce_gradients(ac_->parameters(), reduce_);
       bool grads_ok = true;
       for (const auto& p : ac_->parameters())

@@ -27,6 +27,10 @@ class PpoUpdate {
   [[nodiscard]] std::string optimizer_bytes() const { return optim_bytes(*opt_); }
   void load_optimizer(const std::string& bytes) { optim_load(*opt_, bytes); }
   void set_gradient_reducer(GradientReducer r) { reduce_ = std::move(r); }
+  /// Data-parallel mode: `average` returns the mean over ranks of each minibatch's KL (for the
+  /// adaptive learning rate and the log). Every rank then takes part in every minibatch's
+  /// collectives: a rank whose loss is not finite sends NaN gradients, so all ranks skip that step.
+  void set_kl_averager(std::function<double(double)> average) { average_kl_ = std::move(average); }
   std::function<void(const std::string&)> warn = [](const std::string&) {};
 
  private:
@@ -35,6 +39,7 @@ class PpoUpdate {
   std::unique_ptr<torch::optim::Adam> opt_;
   double lr_;
   GradientReducer reduce_;
+  std::function<double(double)> average_kl_;
 };
 
 }  // namespace trainer

@@ -17,10 +17,22 @@
 #include "rollout_storage.hpp"
 #include "start_policy.hpp"
 #include "trainer/checkpoint.hpp"
+#include "trainer/comm.hpp"
 #include "trainer/trainer.hpp"
 #include "unirelo/metrics.hpp"
 
 namespace trainer {
+
+/// A finished (not blown-up) episode as the shared learning state sees it: what the TPP sampler,
+/// the clip curriculum, the assist schedule and the episode log are told. Data-parallel ranks
+/// exchange these every control step and apply all of them in rank order.
+struct EpisodeOutcome {
+  EpisodeStart start;
+  bool stood = false, kept_up = false;
+  double ret = 0;
+  int len = 0;
+  double upright_s = 0;  ///< standing starts: seconds before the first fall
+};
 
 /// Per-env state of the running episode.
 struct Episode {
@@ -64,6 +76,13 @@ struct Trainer::Impl {
   StepObserver observer;
   double sim_seconds = 0;  ///< time inside env->step, summed
 
+  // data parallel (set_comm): null/false = the serial trainer
+  Comm* comm = nullptr;
+  bool dp = false;
+  int rank = 0, ranks = 1;
+  long nonfinite_logged = 0;  ///< the job-wide count of the last log row (what rank 0 saves)
+  long blowups_logged = 0;
+
   // one control step's scratch (act_and_step)
   std::vector<float> obs_buf, critic_buf, act_buf, mu_buf, val_buf, logp_buf, phi_buf;
   std::vector<double> rew_buf, alpha_buf;
@@ -81,6 +100,14 @@ struct Trainer::Impl {
   /// observe → act → env step → rewards (stage 1, AMP frames, Φ, style) for every env. training:
   /// sampled actions, values and log-probs, assist wrenches; otherwise the mean (+ noise if given).
   void act_and_step(bool training, Rng* noise, int step_index);
+  /// Data parallel: merges every rank's observation batch into the normalizers (one all-reduce).
+  void update_norms_merged();
+  /// Tells the learning state about one finished episode (sampler, curricula, log).
+  void apply_outcome(const EpisodeOutcome& o, int& finished, double& finished_success);
+  /// Data parallel: every rank's outcomes of this step, in rank order.
+  std::vector<EpisodeOutcome> merge_outcomes(const std::vector<EpisodeOutcome>& mine);
+  /// Data parallel: the log row's per-rank figures summed/averaged over ranks (in place).
+  void merge_row_sums(std::vector<double>& sums);
   std::vector<double> iterate();
   EvalSummary evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic);
 
@@ -89,7 +116,11 @@ struct Trainer::Impl {
   [[nodiscard]] Sections make_sections() const;
   void load_sections(const Sections& s, const std::string& path);
   [[nodiscard]] std::string state_bytes() const;
-  void load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes);
+  /// `saved_envs`: how many episodes the section holds (the writer's envs per process).
+  void load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes, int saved_envs);
+  /// Hash of the state every rank must hold identically (networks, normalizer, lr, sampler,
+  /// curricula, log, counters).
+  [[nodiscard]] std::uint64_t learning_state_hash() const;
 };
 
 }  // namespace trainer

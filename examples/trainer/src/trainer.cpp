@@ -42,7 +42,8 @@ bool copy_finite(const float* src, float* dst, int dim) {
 void Trainer::Impl::warn(const std::string& what) {
   ++nonfinite;
   if (nonfinite <= 20 || nonfinite % 1000 == 0)
-    std::fprintf(stderr, "\n[unirelo] warning: %s (non-finite event %ld)\n", what.c_str(), nonfinite);
+    std::fprintf(stderr, "\n[unirelo] warning%s: %s (non-finite event %ld)\n",
+                 dp ? (" (rank " + std::to_string(rank) + ")").c_str() : "", what.c_str(), nonfinite);
 }
 
 void Trainer::Impl::init() {
@@ -132,13 +133,97 @@ void Trainer::Impl::observe(bool update_norm) {
     if (privileged)
       copy_finite(env->result().critic(e), critic_buf.data() + static_cast<std::size_t>(e) * critic_dim, critic_dim);
   }
-  if (update_norm) obs_norm.update(obs_buf.data(), num_envs);
+  if (update_norm && dp) update_norms_merged();
+  if (update_norm && !dp) obs_norm.update(obs_buf.data(), num_envs);
   obs_norm.normalize(obs_buf.data(), num_envs);
   if (privileged) {
-    if (update_norm) critic_norm.update(critic_buf.data(), num_envs);
+    if (update_norm && !dp) critic_norm.update(critic_buf.data(), num_envs);
     critic_norm.normalize(critic_buf.data(), num_envs);
   }
 }
+
+void Trainer::Impl::update_norms_merged() {
+  // Per rank: n, n·mean, M2 + n·mean² per dimension (the sums that make the pooled moments).
+  const int d1 = obs_dim, d2 = privileged ? critic_dim : 0;
+  const double n = num_envs;
+  std::vector<double> buf(1 + 2 * static_cast<std::size_t>(d1 + d2)), bm, bm2;
+  buf[0] = n;
+  auto pack = [&](const RunningNorm& norm, const float* x, int d, std::size_t at) {
+    bm.resize(static_cast<std::size_t>(d));
+    bm2.resize(static_cast<std::size_t>(d));
+    norm.batch_moments(x, num_envs, bm.data(), bm2.data());
+    for (int i = 0; i < d; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      buf[at + ui] = n * bm[ui];
+      buf[at + static_cast<std::size_t>(d) + ui] = bm2[ui] + n * bm[ui] * bm[ui];
+    }
+  };
+  auto unpack = [&](RunningNorm& norm, int d, std::size_t at) {
+    const double total = buf[0];
+    bm.resize(static_cast<std::size_t>(d));
+    bm2.resize(static_cast<std::size_t>(d));
+    for (int i = 0; i < d; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      bm[ui] = buf[at + ui] / total;
+      bm2[ui] = std::max(0.0, buf[at + static_cast<std::size_t>(d) + ui] - total * bm[ui] * bm[ui]);
+    }
+    norm.merge(total, bm.data(), bm2.data());
+  };
+  pack(obs_norm, obs_buf.data(), d1, 1);
+  if (d2 > 0) pack(critic_norm, critic_buf.data(), d2, 1 + 2 * static_cast<std::size_t>(d1));
+  comm->sum(buf.data(), buf.size(), 0);
+  unpack(obs_norm, d1, 1);
+  if (d2 > 0) unpack(critic_norm, d2, 1 + 2 * static_cast<std::size_t>(d1));
+}
+
+void Trainer::Impl::apply_outcome(const EpisodeOutcome& o, int& finished, double& finished_success) {
+  starts->report(o.start, o.stood, o.kept_up, o.ret);
+  // The pull is for rising from lying: only fallen-template starts decide when it shrinks
+  // (clip starts near standing succeed without it and would switch it off too early).
+  if (o.start.kind == StartKind::kTemplate) assist.report(o.kept_up);
+  log.push(starts->label(o.start), o.ret, o.len, o.stood, o.kept_up);
+  if (o.start.kind == StartKind::kStanding) log.push_upright_seconds(o.upright_s);
+  ++finished;
+  finished_success += o.stood ? 1 : 0;
+}
+
+std::vector<EpisodeOutcome> Trainer::Impl::merge_outcomes(const std::vector<EpisodeOutcome>& mine) {
+  ByteWriter w;
+  w.pod(static_cast<int>(mine.size()));
+  for (const auto& o : mine) {
+    w.pod(static_cast<int>(o.start.kind));
+    w.pod(o.start.cell.template_index);
+    w.pod(o.start.cell.terrain_index);
+    w.pod(o.start.request.template_index);
+    w.pod(static_cast<std::uint8_t>((o.stood ? 1 : 0) | (o.kept_up ? 2 : 0)));
+    w.pod(o.ret);
+    w.pod(o.len);
+    w.pod(o.upright_s);
+  }
+  std::vector<EpisodeOutcome> all;
+  const auto parts = comm->gather_all(w.take(), 0);
+  for (std::size_t r = 0; r < parts.size(); ++r) {
+    ByteReader rd(parts[r], "episode outcomes of rank " + std::to_string(r));
+    const int n = rd.pod<int>();
+    for (int k = 0; k < n; ++k) {
+      EpisodeOutcome o;
+      o.start.kind = static_cast<StartKind>(rd.pod<int>());
+      o.start.cell.template_index = rd.pod<int>();
+      o.start.cell.terrain_index = rd.pod<int>();
+      o.start.request.template_index = rd.pod<int>();
+      const auto flags = rd.pod<std::uint8_t>();
+      o.stood = (flags & 1) != 0;
+      o.kept_up = (flags & 2) != 0;
+      o.ret = rd.pod<double>();
+      o.len = rd.pod<int>();
+      o.upright_s = rd.pod<double>();
+      all.push_back(o);
+    }
+  }
+  return all;
+}
+
+void Trainer::Impl::merge_row_sums(std::vector<double>& sums) { comm->sum(sums.data(), sums.size(), 0); }
 
 void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
   const int N = num_envs, A = action_dim;
@@ -280,25 +365,38 @@ std::vector<double> Trainer::Impl::iterate() {
       }
       t_inf += seconds_since(t0b);
     }
+    // Finished episodes update the shared learning state. Serial: each at once, then its env
+    // restarts. Data parallel: every rank's outcomes of this step are applied on every rank in rank
+    // order, then the done envs restart from the updated sampler.
+    std::vector<EpisodeOutcome> outcomes;
+    std::vector<int> done_envs;
     for (int e = 0; e < N; ++e) {
       const auto ue = static_cast<std::size_t>(e);
       if (!storage.dones[off + ue]) continue;
       const auto& ep = episodes[ue];
       if (!res.blew_up[ue]) {
-        const bool success = tracker[ue].stood();
-        const bool kept_up = success && !tracker[ue].fell();
-        starts->report(ep.start, success, kept_up, ep.ret);
-        // The pull is for rising from lying: only fallen-template starts decide when it shrinks
-        // (clip starts near standing succeed without it and would switch it off too early).
-        if (ep.start.kind == StartKind::kTemplate) assist.report(kept_up);
-        log.push(starts->label(ep.start), ep.ret, ep.len, success, kept_up);
-        if (ep.start.kind == StartKind::kStanding) log.push_upright(ep.ho, env->control_dt());
-        ++finished;
-        finished_success += success ? 1 : 0;
+        EpisodeOutcome o;
+        o.start = ep.start;
+        o.stood = tracker[ue].stood();
+        o.kept_up = o.stood && !tracker[ue].fell();
+        o.ret = ep.ret;
+        o.len = ep.len;
+        if (ep.start.kind == StartKind::kStanding) o.upright_s = EpisodeLog::upright_seconds(ep.ho, env->control_dt());
+        if (dp)
+          outcomes.push_back(o);
+        else
+          apply_outcome(o, finished, finished_success);
       }
-      restart(e);
+      if (dp)
+        done_envs.push_back(e);
+      else
+        restart(e);
     }
-    steps += N;
+    if (dp) {
+      for (const auto& o : merge_outcomes(outcomes)) apply_outcome(o, finished, finished_success);
+      for (int e : done_envs) restart(e);
+    }
+    steps += static_cast<std::int64_t>(N) * ranks;
   }
 
   // bootstrap values for the last state, GAE, then the two updates side by side
@@ -320,7 +418,7 @@ std::vector<double> Trainer::Impl::iterate() {
   double t_disc = 0;
   int disc_skipped = 0;
   std::exception_ptr disc_error;
-  std::thread disc_thread([&] {
+  auto disc_update = [&] {
     try {
       torch::set_num_threads(std::max(1, cfg.run.threads));  // per-thread setting under OpenMP
       const auto t_disc0 = Clock::now();
@@ -329,16 +427,23 @@ std::vector<double> Trainer::Impl::iterate() {
     } catch (...) {
       disc_error = std::current_exception();
     }
-  });
+  };
+  // Data parallel without MPI_THREAD_MULTIPLE: the two updates' all-reduces must not overlap.
+  const bool concurrent = !dp || comm->concurrent_channels();
+  std::thread disc_thread;
+  if (concurrent) disc_thread = std::thread(disc_update);
   std::vector<double> ppo_stats;
   try {
     ppo_stats = ppo->update(storage, rng);
   } catch (...) {
-    disc_thread.join();
+    if (disc_thread.joinable()) disc_thread.join();
     throw;
   }
   const double t_ppo = seconds_since(t_ppo0);
-  disc_thread.join();
+  if (concurrent)
+    disc_thread.join();
+  else
+    disc_update();
   if (disc_error) std::rethrow_exception(disc_error);
   for (int k = 0; k < disc_skipped; ++k) warn("non-finite discriminator loss: step skipped");
 
@@ -347,10 +452,36 @@ std::vector<double> Trainer::Impl::iterate() {
   wall += dt_iter;
   const double t_sim = sim_seconds - sim_before;
   timing = Timing{t_sim, t_inf - t_sim, t_ppo, t_disc, dt_iter};
-  const long blow_now = env->total_blowups();
-  const double inv = 1.0 / static_cast<double>(storage.samples());
-  std::vector<double> row = {static_cast<double>(iter), static_cast<double>(steps), wall,
-                             static_cast<double>(storage.samples()) / dt_iter, log.mean_return(), log.mean_length(),
+  long blow_now = env->total_blowups();
+  long nonfinite_now = nonfinite;
+  const double samples = static_cast<double>(storage.samples()) * ranks;
+  if (dp) {  // job-wide figures: sums over ranks, per-rank means averaged (NaN entries skipped)
+    std::vector<double> sums = {reward_sum, alpha_sum, gate_sum[0], gate_sum[1], gate_sum[2],
+                                static_cast<double>(blow_now), static_cast<double>(nonfinite)};
+    sums.insert(sums.end(), term_sum.begin(), term_sum.end());
+    for (std::size_t k = 0; k < 4; ++k) sums.push_back(ppo_stats[k]);
+    for (double d : dstats) {
+      sums.push_back(std::isfinite(d) ? d : 0.0);
+      sums.push_back(std::isfinite(d) ? 1.0 : 0.0);
+    }
+    merge_row_sums(sums);
+    std::size_t at = 0;
+    reward_sum = sums[at++];
+    alpha_sum = sums[at++];
+    for (auto& g : gate_sum) g = sums[at++];
+    blow_now = std::lround(sums[at++]);
+    nonfinite_now = std::lround(sums[at++]);
+    for (auto& t : term_sum) t = sums[at++];
+    for (std::size_t k = 0; k < 4; ++k) ppo_stats[k] = sums[at++] / ranks;
+    for (auto& d : dstats) {
+      const double s = sums[at++], c = sums[at++];
+      d = c > 0 ? s / c : std::nan("");
+    }
+    nonfinite_logged = nonfinite_now;
+    blowups_logged = blow_now;
+  }
+  const double inv = 1.0 / samples;
+  std::vector<double> row = {static_cast<double>(iter), static_cast<double>(steps), wall, samples / dt_iter, log.mean_return(), log.mean_length(),
                              reward_sum * inv, alpha_sum * inv, log.mean_upright()};
   for (double s : term_sum) row.push_back(s * inv);
   for (double d : dstats) row.push_back(d);
@@ -367,7 +498,7 @@ std::vector<double> Trainer::Impl::iterate() {
   row.push_back(pmax);
   row.push_back(plast / sm.num_templates());
   row.push_back(static_cast<double>(blow_now));
-  row.push_back(static_cast<double>(nonfinite));
+  row.push_back(static_cast<double>(nonfinite_now));
   row.push_back(timing.sim);
   row.push_back(timing.inference);
   row.push_back(t_ppo);

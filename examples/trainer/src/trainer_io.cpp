@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "runner.hpp"
@@ -39,7 +40,7 @@ std::string Trainer::Impl::state_bytes() const {
   w.pod(iter);
   w.pod(steps);
   w.pod(wall);
-  w.pod(nonfinite);
+  w.pod(dp ? nonfinite_logged : nonfinite);
   w.pod(blowups_seen);
   w.pod(ppo->lr());
   log.save(w);
@@ -58,7 +59,8 @@ std::string Trainer::Impl::state_bytes() const {
   return w.take();
 }
 
-void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes) {
+void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes,
+                                     int saved_envs) {
   ByteReader r(bytes, "checkpoint " + path + " section 'state'");
   iter = r.pod<int>();
   steps = r.pod<std::int64_t>();
@@ -67,7 +69,7 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
   blowups_seen = r.pod<long>();
   const double lr = r.pod<double>();
   log.load(r);
-  std::vector<Episode> eps(static_cast<std::size_t>(num_envs));
+  std::vector<Episode> eps(static_cast<std::size_t>(saved_envs));
   for (auto& ep : eps) {
     ep.ret = r.pod<double>();
     ep.len = r.pod<int>();
@@ -94,6 +96,11 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
   }
   if (!(iter >= 0 && steps >= 0 && std::isfinite(wall) && std::isfinite(lr) && lr > 0)) r.fail("counters out of range");
   rng.set_state(st);
+  if (rank > 0) rng = Rng(rank_seed(st[0] ^ st[1] ^ st[2] ^ st[3], rank));  // the saved stream is rank 0's
+  if (dp) {  // rank 0 saved the job-wide count; the other ranks count anew
+    nonfinite_logged = nonfinite;
+    if (rank > 0) nonfinite = 0;
+  }
   ppo->set_lr(lr);
   if (!restore_episodes) {
     for (int e = 0; e < num_envs; ++e) restart(e);
@@ -119,7 +126,7 @@ std::string list_text(const std::vector<int>& v) {
   return t;
 }
 std::vector<int> dims_of(const Trainer::Impl& m) {
-  return {m.num_envs, m.obs_dim, m.action_dim, m.amp_dim, m.steps_per_env, static_cast<int>(m.cfg.variant),
+  return {m.num_envs * m.ranks,  // job-wide (data parallel: every rank's envs) m.obs_dim, m.action_dim, m.amp_dim, m.steps_per_env, static_cast<int>(m.cfg.variant),
           m.amp->horizon(0), m.amp->horizon(1), m.amp->horizon(2), m.starts->sampler().num_templates(),
           m.starts->sampler().num_terrains(), m.critic_dim};
 }
@@ -142,6 +149,12 @@ Sections Trainer::Impl::make_sections() const {
     critic_norm.save(n2);
     s["critic_norm"] = n2.take();
   }
+  if (dp) {  // who wrote it: per-process sections (episodes, env state, AMP history) are rank 0's
+    ByteWriter p;
+    p.pod(ranks);
+    p.pod(num_envs);
+    s["parallel"] = p.take();
+  }
   s["start"] = starts->save();
   s["state"] = state_bytes();
   s["reward_state"] = reward->save_state();
@@ -154,6 +167,17 @@ Sections Trainer::Impl::make_sections() const {
 }
 
 void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
+  int saved_envs = num_envs * ranks;  // envs per process of the writer (a serial one: all)
+  if (const auto it = s.find("parallel"); it != s.end()) {
+    ByteReader r(it->second, "checkpoint " + path + " section 'parallel'");
+    const int writer_ranks = r.pod<int>();
+    saved_envs = r.pod<int>();
+    if (!r.done() || writer_ranks < 1 || saved_envs < 1) r.fail("malformed");
+  }
+  // Per-process state (episodes, physics, AMP windows) comes back only on rank 0 and only with the
+  // same envs per process; elsewhere envs start new episodes. The learning state is restored on
+  // every rank alike.
+  const bool restore_local = rank == 0 && saved_envs == num_envs;
   {  // dimensions first: a mismatch is reported by name
     ByteReader r(section(s, "dims", path), "checkpoint " + path + " section 'dims'");
     const char* names[] = {"num_envs",     "obs_dim",     "action_dim",    "amp_dim",      "steps_per_env", "variant",
@@ -184,7 +208,7 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
   } catch (const c10::Error& e) {
     throw std::runtime_error("checkpoint " + path + ": network/optimizer state does not load: " + e.what_without_backtrace());
   }
-  amp->load(s, path);
+  amp->load(s, path, saved_envs == num_envs);
   ByteReader r1(section(s, "obs_norm", path), "checkpoint " + path + " section 'obs_norm'");
   obs_norm.load(r1, obs_dim);
   if (privileged) {
@@ -192,13 +216,16 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
     critic_norm.load(r2, critic_dim);
   }
   starts->load(section(s, "start", path), "checkpoint " + path);
-  reward->load_state(section(s, "reward_state", path));
+  if (restore_local) reward->load_state(section(s, "reward_state", path));
   bool env_ok = false;
-  if (section(s, "env_state_valid", path) == "1") env_ok = env->load_state(section(s, "env_state", path));
-  if (!env_ok)
+  if (restore_local && section(s, "env_state_valid", path) == "1") env_ok = env->load_state(section(s, "env_state", path));
+  if (rank == 0 && restore_local && !env_ok)
     std::fprintf(stderr, "[unirelo] note: this environment cannot restore its physics state; every env starts a "
                          "new episode on resume (learning state is restored exactly)\n");
-  load_state_bytes(section(s, "state", path), path, env_ok);
+  if (rank == 0 && saved_envs != num_envs)
+    std::fprintf(stderr, "[unirelo] note: the checkpoint was written with %d envs per process, this run has %d; every "
+                         "env starts a new episode (learning state is restored exactly)\n", saved_envs, num_envs);
+  load_state_bytes(section(s, "state", path), path, env_ok, saved_envs);
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -228,6 +255,73 @@ void Trainer::set_observer(StepObserver observer) { impl_->observer = std::move(
 void Trainer::set_gradient_reducer(GradientHook hook) {
   impl_->ppo->set_gradient_reducer(hook);
   impl_->amp->set_gradient_reducer(hook);
+}
+
+void Trainer::set_comm(Comm* comm) {
+  auto& m = *impl_;
+  if (comm == nullptr || comm->size() <= 1) return;
+  UNIRELO_THROW_UNLESS(m.iter == 0 && !m.dp, "set_comm: call once, before the first iteration");
+  m.comm = comm;
+  m.dp = true;
+  m.rank = comm->rank();
+  m.ranks = comm->size();
+  const float inv = 1.0f / static_cast<float>(m.ranks);
+  // One all-reduce per network and minibatch on its flat gradient buffer, then the mean.
+  auto averager = [comm, inv](int channel) {
+    return [comm, inv, channel](float* g, std::size_t n) {
+      comm->sum(g, n, channel);
+      for (std::size_t i = 0; i < n; ++i) g[i] *= inv;
+    };
+  };
+  m.ppo->set_gradient_reducer(averager(0));
+  m.amp->set_gradient_reducer(averager(1), /*collective=*/true);
+  const double k = m.ranks;
+  m.ppo->set_kl_averager([comm, k](double kl) {
+    comm->sum(&kl, 1, 0);
+    return kl / k;
+  });
+  if (m.rank > 0) {  // own episode stream (rank 0 keeps the serial one); the AMP normalizer was fitted before
+    const auto st = m.rng.state();
+    m.rng = Rng(rank_seed(st[0] ^ st[1] ^ st[2] ^ st[3], m.rank));
+    for (int e = 0; e < m.num_envs; ++e) m.restart(e);
+  }
+}
+
+std::uint64_t Trainer::Impl::learning_state_hash() const {
+  ByteWriter w;
+  const auto& ps = ac->parameters();
+  for (const auto& p : ps) {
+    auto c = p.detach().contiguous();
+    w.vec(std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel()));
+  }
+  std::vector<float> disc;
+  amp->append_parameters(disc);
+  w.vec(disc);
+  obs_norm.save(w);
+  critic_norm.save(w);
+  w.pod(ppo->lr());
+  w.str(starts->save());
+  assist.save(w);
+  log.save(w);
+  w.pod(iter);
+  w.pod(steps);
+  const std::string& b = w.bytes();
+  return fnv1a64(b.data(), b.size());
+}
+
+void Trainer::verify_ranks_agree() {
+  auto& m = *impl_;
+  if (!m.dp) return;
+  const std::uint64_t h = m.learning_state_hash();
+  std::string mine(sizeof h, '\0');
+  std::memcpy(mine.data(), &h, sizeof h);
+  const auto all = m.comm->gather_all(mine, 0);
+  std::string differ;
+  for (std::size_t r = 1; r < all.size(); ++r)
+    if (all[r] != all[0]) differ += " " + std::to_string(r);
+  if (!differ.empty())
+    throw CollectiveError("data-parallel ranks diverged at iteration " + std::to_string(m.iter) +
+                          ": the learning state of rank(s)" + differ + " differs from rank 0's");
 }
 
 void Trainer::save_checkpoint(const std::string& path) const { write_checkpoint_file(path, impl_->make_sections()); }

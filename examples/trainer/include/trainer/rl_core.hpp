@@ -4,6 +4,7 @@
 // compile fast.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -129,18 +130,31 @@ class RunningNorm {
   /// by the caller (the trainer replaces such envs before they reach here).
   void update(const float* x, int n) {
     if (n <= 0) return;
+    std::vector<double> bm(mean_.size()), bm2(mean_.size());
+    batch_moments(x, n, bm.data(), bm2.data());
+    merge(n, bm.data(), bm2.data());
+  }
+
+  /// The batch half of update(): per dimension the mean and Σ (x − mean)² of n ≥ 1 samples.
+  void batch_moments(const float* x, int n, double* bm, double* bm2) const {
     const auto d = mean_.size();
-    std::vector<double> bm(d, 0.0), bm2(d, 0.0);
+    std::fill(bm, bm + d, 0.0);
+    std::fill(bm2, bm2 + d, 0.0);
     for (int k = 0; k < n; ++k)
       for (std::size_t i = 0; i < d; ++i) bm[i] += x[static_cast<std::size_t>(k) * d + i];
-    for (auto& v : bm) v /= n;
+    for (std::size_t i = 0; i < d; ++i) bm[i] /= n;
     for (int k = 0; k < n; ++k)
       for (std::size_t i = 0; i < d; ++i) {
         const double e = x[static_cast<std::size_t>(k) * d + i] - bm[i];
         bm2[i] += e * e;
       }
-    const double na = count_, nb = n, nt = na + nb;
-    for (std::size_t i = 0; i < d; ++i) {
+  }
+
+  /// The merge half of update() (Chan et al.'s parallel formula): folds in a batch of nb > 0 samples
+  /// given its mean and Σ (x − mean)² (data-parallel training merges every rank's batch into one).
+  void merge(double nb, const double* bm, const double* bm2) {
+    const double na = count_, nt = na + nb;
+    for (std::size_t i = 0; i < mean_.size(); ++i) {
       const double delta = bm[i] - mean_[i];
       mean_[i] += delta * nb / nt;
       m2_[i] += bm2[i] + delta * delta * na * nb / nt;

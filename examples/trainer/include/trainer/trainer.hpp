@@ -14,6 +14,8 @@
 
 namespace trainer {
 
+class Comm;
+
 /// Deterministic-policy evaluation (mean action, no learning, no normalizer update).
 struct EvalSummary {
   int episodes = 0;
@@ -105,6 +107,16 @@ class Trainer {
   void set_observer(StepObserver observer);
   /// Gradient reducer for the actor-critic and the discriminators (see GradientHook).
   void set_gradient_reducer(GradientHook hook);
+  /// Data-parallel training over `comm`'s ranks (trainer/comm.hpp; not owned, must outlive the
+  /// trainer). Each rank's env holds its share of the envs and its own seed (see make_trainer); this
+  /// installs the gradient and KL averaging, gives ranks > 0 their own episode stream, and from now
+  /// on merges normalizer moments, episode outcomes and log figures every step, so every rank holds
+  /// the same learning state. Call once, right after construction (before load_checkpoint). Null or
+  /// a one-rank comm: no-op (the serial trainer, bit for bit).
+  void set_comm(Comm* comm);
+  /// Data parallel: compares a hash of the learning state across ranks (a collective). @throws
+  /// CollectiveError on every rank if any rank differs from rank 0. Serial: no-op.
+  void verify_ranks_agree();
 
   struct Impl;
 
