@@ -103,7 +103,7 @@ if(UNIRELO_BUILD_TESTS)
     add_test(NAME trainer_comm_mpi_test COMMAND ${UNIRELO_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:trainer_comm_test>)
     # The `unirelo` program under mpirun -np 1/2 (fake env exact checks, faults, bad input, G1 smoke).
     add_executable(trainer_mpi_test tests/mpi_test.cpp)
-    target_link_libraries(trainer_mpi_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
+    target_link_libraries(trainer_mpi_test PRIVATE unirelo_app GTest::gtest_main unirelo_warnings_relaxed)
     target_compile_definitions(trainer_mpi_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                UNIRELO_CLI="$<TARGET_FILE:unirelo_cli>" UNIRELO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
     if(UNIRELO_TRAINER_HAS_G1)

@@ -45,19 +45,12 @@ int main(int argc, char** argv) {
   std::unique_ptr<trainer::Comm> comm;
   try {
     comm = trainer::make_comm(&argc, &argv);
-  } catch (const trainer::CollectiveError& e) {  // every rank raised it: one message, a plain exit
-    if (comm->rank() == 0) std::fprintf(stderr, "unirelo: error: %s\n", e.what());
-    return 1;
   } catch (const std::exception& e) {
-    if (comm->size() > 1) {  // the other ranks may wait in a collective: end the whole job now
-      std::fprintf(stderr, "\nunirelo: error on rank %d of %d: %s\nunirelo: stopping every rank\n", comm->rank(),
-                   comm->size(), e.what());
-      std::fflush(stderr);
-      comm->abort(1);
-    }
     std::fprintf(stderr, "unirelo: error: %s\n", e.what());
     return 1;
   }
+  trainer::Comm* const world = comm.get();
+  if (world == nullptr) return 1;
   CLI::App app{"unirelo: UniReLo reference trainer (PPO + gated multi-scale AMP, TCG, TPP)"};
   app.require_subcommand(1);
 
@@ -103,7 +96,7 @@ int main(int argc, char** argv) {
     if (*train) {
       auto cfg = trainer::load_config(config_path);
       for (const auto& s : sets) trainer::apply_override(cfg, s);
-      return trainer::run_training(cfg, out_dir, "", comm.get());
+      return trainer::run_training(cfg, out_dir, "", world);
     }
     if (*resume) {
       auto cfg = trainer::checkpoint_config(checkpoint);
@@ -112,7 +105,7 @@ int main(int argc, char** argv) {
         const auto slash = checkpoint.find_last_of('/');
         out_dir = slash == std::string::npos ? "." : checkpoint.substr(0, slash);
       }
-      return trainer::run_training(cfg, out_dir, checkpoint, comm.get());
+      return trainer::run_training(cfg, out_dir, checkpoint, world);
     }
     if (*exp) {
       trainer::export_policy(checkpoint, export_out);
@@ -136,14 +129,14 @@ int main(int argc, char** argv) {
     if (*eval) return unirelo::eval::run_eval(eval_opts);
 #endif
   } catch (const trainer::CollectiveError& e) {  // every rank raised it: one message, a plain exit
-    if (comm->rank() == 0) std::fprintf(stderr, "unirelo: error: %s\n", e.what());
+    if (world->rank() == 0) std::fprintf(stderr, "unirelo: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    if (comm->size() > 1) {  // the other ranks may wait in a collective: end the whole job now
-      std::fprintf(stderr, "\nunirelo: error on rank %d of %d: %s\nunirelo: stopping every rank\n", comm->rank(),
-                   comm->size(), e.what());
+    if (world->size() > 1) {  // the other ranks may wait in a collective: end the whole job now
+      std::fprintf(stderr, "\nunirelo: error on rank %d of %d: %s\nunirelo: stopping every rank\n", world->rank(),
+                   world->size(), e.what());
       std::fflush(stderr);
-      comm->abort(1);
+      world->abort(1);
     }
     std::fprintf(stderr, "unirelo: error: %s\n", e.what());
     return 1;

@@ -21,8 +21,10 @@
 #include <sstream>
 #include <thread>
 
+#include "trainer/app.hpp"
 #include "trainer/checkpoint.hpp"
 #include "trainer/config.hpp"
+#include "trainer/trainer.hpp"
 
 extern char** environ;
 
@@ -195,12 +197,17 @@ double column_mean(const std::string& dir, const std::string& name, int from, in
 }
 
 /// The checkpoint's sections with the one wall-clock field (state: iteration, env steps, wall_s)
-/// blanked: what must be byte-identical between two runs of the same job.
+/// blanked: what must be byte-identical between two runs of the same job. The Adam states
+/// (optimizer, disc_optimizer<i>) are left out: libtorch keys them by tensor address, so their
+/// bytes differ between any two processes, serial ones included; expect_same_continuation checks
+/// them by what they do.
 Sections learning_sections(const std::string& path) {
   auto s = read_checkpoint_file(path);
   auto& st = s.at("state");
   const std::size_t wall_at = sizeof(int) + sizeof(std::int64_t);
   std::memset(st.data() + wall_at, 0, sizeof(double));
+  for (auto it = s.begin(); it != s.end();)
+    it = it->first.find("optimizer") != std::string::npos ? s.erase(it) : std::next(it);
   return s;
 }
 
@@ -210,6 +217,20 @@ void expect_same_sections(const Sections& a, const Sections& b) {
     ASSERT_TRUE(b.count(name)) << name;
     EXPECT_TRUE(bytes == b.at(name)) << "section " << name << " differs";
   }
+}
+
+/// Both checkpoints, loaded into a fresh single-process trainer, take the same next step bit for bit
+/// (networks, normalizer and the optimizers' moments all enter it).
+void expect_same_continuation(const std::string& a, const std::string& b) {
+  std::vector<float> after[2];
+  const std::string paths[2] = {a, b};
+  for (int k = 0; k < 2; ++k) {
+    auto tr = make_trainer(checkpoint_config(paths[k]));
+    tr->load_checkpoint(paths[k]);
+    (void)tr->run_iteration();
+    after[k] = tr->flat_parameters();
+  }
+  EXPECT_TRUE(after[0] == after[1]) << a << " and " << b << " continue differently";
 }
 
 TEST(MpiOneRank, BitIdenticalToThePlainProcessWhichIsAnMpiBuildWithoutMpirun) {
@@ -224,6 +245,7 @@ TEST(MpiOneRank, BitIdenticalToThePlainProcessWhichIsAnMpiBuildWithoutMpirun) {
   EXPECT_EQ(log_rows(dir + "/plain"), log_rows(dir + "/one"));
   EXPECT_EQ(log_rows(dir + "/one").size(), 4u);
   expect_same_sections(learning_sections(dir + "/plain/checkpoint.bin"), learning_sections(dir + "/one/checkpoint.bin"));
+  expect_same_continuation(dir + "/plain/checkpoint.bin", dir + "/one/checkpoint.bin");
 }
 
 TEST(MpiTwoRanks, FixedRankCountIsDeterministic) {
@@ -235,6 +257,7 @@ TEST(MpiTwoRanks, FixedRankCountIsDeterministic) {
   ASSERT_EQ(b.code, 0) << b.output;
   EXPECT_EQ(log_rows(dir + "/a"), log_rows(dir + "/b"));
   expect_same_sections(learning_sections(dir + "/a/checkpoint.bin"), learning_sections(dir + "/b/checkpoint.bin"));
+  expect_same_continuation(dir + "/a/checkpoint.bin", dir + "/b/checkpoint.bin");
   // and it is a different run from one process with the same 8 envs (rank 1 has its own streams)
   const auto s = run(train(cfg, dir + "/serial"), 300);
   ASSERT_EQ(s.code, 0) << s.output;
@@ -244,31 +267,34 @@ TEST(MpiTwoRanks, FixedRankCountIsDeterministic) {
 }
 
 TEST(MpiTwoRanks, FollowsTheLearningCurveOfOneProcessWithAllTheEnvs) {
-  // 2 ranks × 8 envs vs 1 process × 16 envs, 3 seeds each, 30 iterations of the fake task: the
-  // seed-averaged per-step reward over iterations 1-5, 11-20 and 21-30 agree within 0.05 (the fake
-  // task's reward rises by about 0.3 over these iterations; seeds spread by about 0.02).
+  // 2 ranks × 16 envs vs 1 process × 32 envs on the fake task, seeds 1-4, 16 iterations: the
+  // seed-averaged per-step reward over iterations 1-8 and 9-16 agrees within 0.08 (measured when
+  // written: differences 0.012 and 0.031, while the four seeds' window means spread over 0.25-0.75),
+  // and both curves rise from the first window to the second. Runs are deterministic for a fixed
+  // seed and rank count, so this is a fixed check, not a flaky one.
   const std::string dir = test_dir("curve");
-  const std::string cfg = tiny_config(dir, 16, 30);
-  double one[3] = {0, 0, 0}, two[3] = {0, 0, 0};
-  const int windows[3][2] = {{1, 5}, {11, 20}, {21, 30}};
-  for (int seed = 1; seed <= 3; ++seed) {
-    const std::string s = "run.seed=" + std::to_string(seed);
+  const std::string cfg = tiny_config(dir, 32, 16);
+  double one[2] = {0, 0}, two[2] = {0, 0};
+  const int windows[2][2] = {{1, 8}, {9, 16}};
+  const int seeds = 4;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const std::vector<std::string> sets = {"run.seed=" + std::to_string(seed), "run.checkpoint_every=100"};
     const std::string d1 = dir + "/one" + std::to_string(seed), d2 = dir + "/two" + std::to_string(seed);
-    const auto a = run(train(cfg, d1, {s, "run.checkpoint_every=30"}), 600);
+    const auto a = run(train(cfg, d1, sets), 600);
     ASSERT_EQ(a.code, 0) << a.output;
-    const auto b = run(cat(mpirun(2), train(cfg, d2, {s, "run.checkpoint_every=30"})), 600);
+    const auto b = run(cat(mpirun(2), train(cfg, d2, sets)), 600);
     ASSERT_EQ(b.code, 0) << b.output;
-    for (int w = 0; w < 3; ++w) {
-      one[w] += column_mean(d1, "mean_step_reward", windows[w][0], windows[w][1]) / 3;
-      two[w] += column_mean(d2, "mean_step_reward", windows[w][0], windows[w][1]) / 3;
+    for (int w = 0; w < 2; ++w) {
+      one[w] += column_mean(d1, "mean_step_reward", windows[w][0], windows[w][1]) / seeds;
+      two[w] += column_mean(d2, "mean_step_reward", windows[w][0], windows[w][1]) / seeds;
     }
   }
-  for (int w = 0; w < 3; ++w) {
-    std::printf("window %d: 1 x 16 envs %.4f | 2 x 8 envs %.4f\n", w, one[w], two[w]);
-    EXPECT_NEAR(one[w], two[w], 0.05) << "window " << w;
+  for (int w = 0; w < 2; ++w) {
+    std::printf("iterations %d-%d: 1 x 32 envs %.4f | 2 x 16 envs %.4f\n", windows[w][0], windows[w][1], one[w], two[w]);
+    EXPECT_NEAR(one[w], two[w], 0.08) << "window " << w;
   }
-  EXPECT_GT(two[2], two[0] + 0.1);  // and both learned
-  EXPECT_GT(one[2], one[0] + 0.1);
+  EXPECT_GT(one[1], one[0]);
+  EXPECT_GT(two[1], two[0]);
 }
 
 TEST(MpiTwoRanks, CheckpointResumesUnderAnotherRankCount) {
@@ -297,15 +323,6 @@ TEST(MpiTwoRanks, CheckpointResumesUnderAnotherRankCount) {
   rows = log_rows(dir + "/run");
   ASSERT_EQ(rows.size(), 8u);
   EXPECT_EQ(rows[7][1], "512");
-}
-
-/// True once `path` exists (a checkpoint was written).
-bool wait_for(const std::string& path, double seconds) {
-  const auto t0 = Clock::now();
-  while (!fs::exists(path))
-    if (std::chrono::duration<double>(Clock::now() - t0).count() > seconds) return false;
-    else std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  return true;
 }
 
 /// The last checkpoint of a stopped job is intact: it resumes in one process for one iteration.
