@@ -1,7 +1,9 @@
 // amp.cpp — the gated AMP discriminators (see amp.hpp).
 #include "amp.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace trainer {
 
@@ -146,6 +148,13 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
   return out;
 }
 
+void AmpLearner::share_over(int ranks) {
+  if (ranks <= 1) return;
+  cfg_.batch = std::max(1, cfg_.batch / ranks);
+  cfg_.replay_capacity = std::max(1, cfg_.replay_capacity / ranks);
+  replay_ = ReplayBuffer(cfg_.replay_capacity, kMaxHorizon * D_);
+}
+
 void AmpLearner::save(Sections& s, bool with_replay) const {
   for (int i = 0; i < 3; ++i) {
     if (horizon_[static_cast<std::size_t>(i)] == 0) continue;
@@ -191,7 +200,10 @@ void AmpLearner::load(const Sections& s, const std::string& path, bool with_hist
   }
   replay_ = ReplayBuffer(cfg_.replay_capacity, kMaxHorizon * D_);
   const auto it = s.find("replay");
-  if (it != s.end()) {
+  int saved_capacity = -1;  // the section starts with the buffer's capacity
+  if (it != s.end() && it->second.size() >= sizeof(int)) std::memcpy(&saved_capacity, it->second.data(), sizeof(int));
+  const bool same_capacity = saved_capacity == cfg_.replay_capacity;
+  if (it != s.end() && same_capacity) {
     ByteReader rr(it->second, "checkpoint " + path + " section 'replay'");
     replay_.load(rr);
   }

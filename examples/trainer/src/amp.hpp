@@ -57,11 +57,19 @@ class AmpLearner {
     collective_ = collective;
   }
 
+  /// Data parallel over `ranks` ranks: amp.batch and amp.replay_capacity count the whole job, so each
+  /// rank draws batch / ranks windows per step from a replay of capacity / ranks (at least 1): the
+  /// averaged gradient is that of one batch of amp.batch windows, as in one process. Call before
+  /// the first record().
+  void share_over(int ranks);
+
   /// Checkpoint sections: disc<i>, disc_optimizer<i>, amp_norm, amp_history and, when
   /// `with_replay`, replay (a lean checkpoint refills it from new rollouts after resume).
   void save(Sections& s, bool with_replay) const;
   /// `with_history`: restore each env's window history (false when the checkpoint was written with
-  /// another number of envs per process; restarted envs begin new histories).
+  /// another number of envs per process; restarted envs begin new histories). A replay section of
+  /// another capacity (written by another rank count) is skipped: the replay refills, as after a
+  /// lean checkpoint.
   /// @throws std::runtime_error naming `path` and the section on any mismatch.
   void load(const Sections& s, const std::string& path, bool with_history = true);
 

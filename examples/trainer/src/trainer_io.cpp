@@ -275,6 +275,7 @@ void Trainer::set_comm(Comm* comm) {
   };
   m.ppo->set_gradient_reducer(averager(0));
   m.amp->set_gradient_reducer(averager(1), /*collective=*/true);
+  m.amp->share_over(m.ranks);
   const double k = m.ranks;
   m.ppo->set_kl_averager([comm, k](double kl) {
     comm->sum(&kl, 1, 0);
