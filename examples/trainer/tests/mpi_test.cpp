@@ -269,7 +269,7 @@ TEST(MpiTwoRanks, FixedRankCountIsDeterministic) {
 TEST(MpiTwoRanks, FollowsTheLearningCurveOfOneProcessWithAllTheEnvs) {
   // 2 ranks × 16 envs vs 1 process × 32 envs on the fake task, seeds 1-4, 16 iterations: the
   // seed-averaged per-step reward over iterations 1-8 and 9-16 agrees within 0.08 (measured when
-  // written: differences 0.012 and 0.031, while the four seeds' window means spread over 0.25-0.75),
+  // written: differences 0.013 and 0.033, while the four seeds' window means spread over 0.25-0.75),
   // and both curves rise from the first window to the second. Runs are deterministic for a fixed
   // seed and rank count, so this is a fixed check, not a flaky one.
   const std::string dir = test_dir("curve");
