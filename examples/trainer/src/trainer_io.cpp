@@ -126,7 +126,8 @@ std::string list_text(const std::vector<int>& v) {
   return t;
 }
 std::vector<int> dims_of(const Trainer::Impl& m) {
-  return {m.num_envs * m.ranks,  // job-wide (data parallel: every rank's envs) m.obs_dim, m.action_dim, m.amp_dim, m.steps_per_env, static_cast<int>(m.cfg.variant),
+  // num_envs counts the whole job (data parallel: every rank's envs)
+  return {m.num_envs * m.ranks, m.obs_dim, m.action_dim, m.amp_dim, m.steps_per_env, static_cast<int>(m.cfg.variant),
           m.amp->horizon(0), m.amp->horizon(1), m.amp->horizon(2), m.starts->sampler().num_templates(),
           m.starts->sampler().num_terrains(), m.critic_dim};
 }
