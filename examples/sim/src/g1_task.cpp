@@ -99,6 +99,7 @@ void G1Task::set_terrain(unirelo::Terrain xi, bool regenerate) {
   if (xi == unirelo::Terrain::kGravel && (regenerate || changed)) {
     std::uniform_real_distribution<double> U(-M_.cfg.dr.gravel_amplitude, M_.cfg.dr.gravel_amplitude);
     for (auto& h : terrain_.heights()) h = U(rng_);
+    world_->terrain_heights_changed(terrain_);
   }
 }
 

@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "g1sim/g1sim.hpp"
-#include "bullet_physics.hpp"
+#include "physics_select.hpp"
 #include "g1_task.hpp"
 #include "model.hpp"
 
@@ -117,7 +117,7 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   I.model = detail::load_model(I.cfg.model_path);
   if (!I.cfg.templates_path.empty()) I.templates = TemplateSet::load(I.cfg.templates_path);
   I.task_model = std::make_unique<detail::TaskModel>(I.cfg, I.model);
-  I.backend = detail::make_bullet_backend(I.model, I.cfg);
+  I.backend = detail::make_physics_backend(I.model, I.cfg);
   if (config.num_threads > 0) I.arena = std::make_unique<tbb::task_arena>(config.num_threads);
   I.obs.assign(static_cast<std::size_t>(config.num_envs) * kObsDim, 0.f);
   I.tasks.resize(static_cast<std::size_t>(config.num_envs));

@@ -1,5 +1,5 @@
 // physics_interface_test.cpp — what any implementation of g1sim/physics.hpp must satisfy, run
-// against every backend in kBackends (today Bullet). A new engine adds itself to the list.
+// against every backend in kBackends (Bullet; MuJoCo when built). A new engine adds itself to the list.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +9,9 @@
 #include <string>
 
 #include "bullet_physics.hpp"
+#ifdef G1SIM_HAS_MUJOCO
+#include "mujoco_physics.hpp"
+#endif
 #include "g1sim/physics.hpp"
 #include "model.hpp"
 #include "sim_test_util.hpp"
@@ -25,7 +28,12 @@ struct Backend {
 
 void PrintTo(const Backend& b, std::ostream* os) { *os << b.name; }
 
-const Backend kBackends[] = {{"bullet", [](const ModelDesc& m, const SimConfig& c) { return detail::make_bullet_backend(m, c); }}};
+const Backend kBackends[] = {
+    {"bullet", [](const ModelDesc& m, const SimConfig& c) { return detail::make_bullet_backend(m, c); }},
+#ifdef G1SIM_HAS_MUJOCO
+    {"mujoco", [](const ModelDesc& m, const SimConfig& c) { return detail::make_mujoco_backend(m, c); }},
+#endif
+};
 
 class PhysicsConformance : public testing::TestWithParam<Backend> {
  protected:

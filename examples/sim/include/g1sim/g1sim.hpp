@@ -133,7 +133,19 @@ struct DomainRandomization {
 };
 
 /// Simulator configuration. Defaults are the unitree_rl_gym G1 settings.
+/// The physics engine under the G1 task (g1sim/physics.hpp). MuJoCo is available when the build
+/// found it (has_physics()).
+enum class Physics { kBullet, kMujoco };
+
+/// "bullet" / "mujoco".
+[[nodiscard]] const char* physics_name(Physics p) noexcept;
+/// Parses "bullet" / "mujoco". @throws std::invalid_argument naming the value otherwise.
+[[nodiscard]] Physics physics_from_name(const std::string& name);
+/// Whether this build can make worlds of engine p.
+[[nodiscard]] bool has_physics(Physics p) noexcept;
+
 struct SimConfig {
+  Physics physics = Physics::kBullet;  ///< engine; the task, observations and signals are the same.
   int num_envs = 16;
   int num_threads = 0;          ///< 0 = TBB default (all cores); otherwise a tbb::task_arena of this size.
   std::uint64_t seed = 1;

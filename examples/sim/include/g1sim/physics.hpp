@@ -87,6 +87,9 @@ class PhysicsWorld {
   /// (Re)builds the terrain collision geometry after terrain.set_kind() reported a change; the
   /// geometry must outlive the world (heights may be read in place, also after they are resampled).
   virtual void set_terrain(const TerrainGeometry& terrain) = 0;
+  /// The gravel heights were resampled in place (after set_terrain or at a reset). Engines that read
+  /// the heights in place (Bullet) ignore it; engines that copy them (MuJoCo) copy them again.
+  virtual void terrain_heights_changed(const TerrainGeometry& /*terrain*/) {}
   virtual void set_friction(double mu) = 0;  ///< terrain friction coefficient (the robot's is 1).
 
   // --- randomization hooks --------------------------------------------------------------------
