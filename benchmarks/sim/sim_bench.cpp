@@ -157,6 +157,68 @@ void BM_sim_lying_scaling(benchmark::State& state) {
   state.counters["steps_per_s_2threads"] = steps * 8 / std::max(1e-12, t2);
 }
 
+#ifdef G1SIM_HAS_MUJOCO
+// The same G1 task on MuJoCo, one env, one thread: arg0 = terrain.
+void BM_sim_mujoco_lying(benchmark::State& state) {
+  g1sim::SimConfig c = sim_bench_config(1, 1);
+  c.physics = g1sim::Physics::kMujoco;
+  sim_bench_run(state, static_cast<Terrain>(state.range(0)), true, 1, 1, &c);
+  state.SetLabel(unirelo::terrain_name(static_cast<Terrain>(state.range(0))));
+}
+void BM_sim_mujoco_standing(benchmark::State& state) {
+  g1sim::SimConfig c = sim_bench_config(1, 1);
+  c.physics = g1sim::Physics::kMujoco;
+  sim_bench_run(state, static_cast<Terrain>(state.range(0)), false, 1, 1, &c);
+  state.SetLabel(unirelo::terrain_name(static_cast<Terrain>(state.range(0))));
+}
+
+// Bullet vs MuJoCo on flat, one env each, stepped in alternation (25 control steps per turn) so the
+// machine's drift cancels; arg0 = 1 lying (template hold), 0 standing (balance controller). Counter
+// `mujoco_over_bullet` = MuJoCo's time per control step / Bullet's.
+void BM_sim_engine_ratio(benchmark::State& state) {
+  const bool lying = state.range(0) != 0;
+  g1sim::SimConfig cm = sim_bench_config(1, 1);
+  cm.physics = g1sim::Physics::kMujoco;
+  g1sim::VecEnv bt(sim_bench_config(1, 1)), mj(cm);
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints));
+  auto advance = [&](g1sim::VecEnv& env, int n) {
+    for (int k = 0; k < n; ++k) {
+      lying ? sim_bench_hold(env, a) : sim_bench_balance(env, Terrain::kFlat, a);
+      env.step(a.data());
+    }
+  };
+  for (g1sim::VecEnv* env : {&bt, &mj}) {
+    sim_bench_reset(*env, Terrain::kFlat, lying);
+    advance(*env, 25);
+  }
+  using clock = std::chrono::steady_clock;
+  double tb = 0, tm = 0;
+  long steps = 0;
+  for (auto _ : state) {
+    for (g1sim::VecEnv* env : {&bt, &mj}) {
+      const auto t0 = clock::now();
+      advance(*env, 25);
+      (env == &bt ? tb : tm) += std::chrono::duration<double>(clock::now() - t0).count();
+    }
+    steps += 25;
+    if (!lying && steps % 250 == 0) {
+      state.PauseTiming();
+      sim_bench_reset(bt, Terrain::kFlat, false);
+      sim_bench_reset(mj, Terrain::kFlat, false);
+      state.ResumeTiming();
+    }
+  }
+  state.SetItemsProcessed(2 * steps);
+  state.counters["mujoco_over_bullet"] = tm / std::max(1e-12, tb);
+  state.counters["steps_per_s_bullet"] = steps / std::max(1e-12, tb);
+  state.counters["steps_per_s_mujoco"] = steps / std::max(1e-12, tm);
+  state.SetLabel(lying ? "lying" : "standing");
+}
+BENCHMARK(BM_sim_mujoco_lying)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_mujoco_standing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_engine_ratio)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
+#endif
+
 BENCHMARK(BM_sim_lying_contacts)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_lying_scaling)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
 BENCHMARK(BM_sim_lying_solver)->Args({10, 0})->Args({5, 1})->Unit(benchmark::kMicrosecond)->MinTime(2.0);

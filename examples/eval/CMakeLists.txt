@@ -15,7 +15,8 @@ add_library(unirelo_eval STATIC
   src/policy.cpp
   src/tables.cpp
   src/cli.cpp
-  src/runner.cpp)
+  src/runner.cpp
+  src/sim2sim.cpp)
 target_include_directories(unirelo_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(unirelo_eval

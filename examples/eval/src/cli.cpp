@@ -36,6 +36,8 @@ void add_eval_cli_options(CLI::App& app, EvalOptions& o) {
   app.add_flag("--pushes", o.pushes, "Enable random pushes during evaluation");
   app.add_option("--templates", o.templates_path, "Fallen-pose template file (default: g1sim's)");
   app.add_option("--model", o.model_path, "G1 URDF (default: g1sim's)");
+  app.add_option("--sim", o.sim, "Physics engine: bullet | mujoco | both (sim2sim table in OUT/sim2sim.md)")
+      ->check(CLI::IsMember({"bullet", "mujoco", "both"}))->capture_default_str();
   app.add_option("--h-min", o.upright.h_min, "Upright: min terrain-relative base height [m]")->capture_default_str();
   app.add_option("--o-min", o.upright.o_min, "Upright: min uprightness n_W.z_B")->capture_default_str();
   app.add_option("--hold", o.upright.t_hold, "Upright must hold this long [s]")->capture_default_str();

@@ -222,6 +222,7 @@ PolicySpec parse_policy_spec(const std::string& text) {
 }
 
 int run_eval(const EvalOptions& options) {
+  if (options.sim == "both") return run_sim2sim(options);
   try {
     validate(options);
     std::vector<PolicySpec> specs = options.policies;
@@ -298,7 +299,8 @@ int run_eval(const EvalOptions& options) {
     std::ostringstream md;
     md << "# UniReLo evaluation\n\n" << options.seeds << " seeds × " << options.trials
        << " trials per posture–terrain combination, horizon " << options.horizon_s << " s, base seed "
-       << options.base_seed << "; mean ± std over seeds. Sim blow-ups: " << blowups << ".\n\n";
+       << options.base_seed << "; mean ± std over seeds; physics " << options.sim << ". Sim blow-ups: " << blowups
+       << ".\n\n";
     if (run_a) {
       const std::string s = table2_markdown(t2);
       write_file(dir / "table2.md", s);

@@ -82,6 +82,7 @@ double local_height_std(const g1sim::VecEnv& env, int e, double cx, double cy, d
 
 g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs) {
   g1sim::SimConfig cfg;
+  cfg.physics = g1sim::physics_from_name(o.sim);
   cfg.num_envs = num_envs;
   cfg.num_threads = o.threads;
   cfg.seed = o.base_seed;

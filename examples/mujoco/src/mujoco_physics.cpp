@@ -148,7 +148,13 @@ class MujocoWorld final : public PhysicsWorld {
     mj_step2(m_.get(), d_.get());
     read_contacts();
     mj_step1(m_.get(), d_.get());
+    // MuJoCo resets a world whose qpos/qvel/qacc went bad and counts a warning: that is a blow-up.
+    int bad = 0;
+    for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC}) bad += d_->warning[w].number;
+    diverged_ = bad != bad_seen_;
+    bad_seen_ = bad;
   }
+  bool diverged() const override { return diverged_; }
 
   void joint_state(JointArray& q, JointArray& qd) const override {
     for (int j = 0; j < kNumJoints; ++j) {
@@ -246,6 +252,8 @@ class MujocoWorld final : public PhysicsWorld {
   DataPtr d_;
   mutable DataPtr scratch_;
   mutable bool stale_ = true, const_stale_ = false;
+  bool diverged_ = false;
+  int bad_seen_ = 0;
   const TerrainGeometry* terrain_ = nullptr;
   std::vector<ContactPoint> contacts_;
 };

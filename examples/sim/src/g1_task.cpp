@@ -294,7 +294,7 @@ bool G1Task::step(const T* action, const Wrench* assist, float* obs) {
   const bool finite = s.p_WB.allFinite() && s.v_WR.allFinite() && s.w_WR.allFinite() &&
                       std::all_of(s.q.begin(), s.q.end(), [](double x) { return std::isfinite(x); }) &&
                       std::all_of(s.qd.begin(), s.qd.end(), [](double x) { return std::isfinite(x); });
-  return finite && s.v_WR.norm() < M_.cfg.blowup_speed && s.w_WR.norm() < 4 * M_.cfg.blowup_speed &&
+  return finite && !world_->diverged() && s.v_WR.norm() < M_.cfg.blowup_speed && s.w_WR.norm() < 4 * M_.cfg.blowup_speed &&
          s.p_WB.cwiseAbs().maxCoeff() < 1e3;
 }
 

@@ -29,7 +29,7 @@ std::unique_ptr<Trainer> make_trainer(const TrainConfig& cfg) {
   G1Parts parts = make_g1_parts(cfg);
   return std::make_unique<Trainer>(cfg, std::move(parts.env), std::move(parts.refs), std::move(parts.reward));
 #else
-  throw std::runtime_error("env.backend 'g1' is not available in this build (configure with "
+  throw std::runtime_error("env.backend '" + cfg.env.backend + "' is not available in this build (configure with "
                            "-DUNIRELO_EXAMPLE_PARTS=\"motion;sim;trainer\" once the library pipeline exists)");
 #endif
 }

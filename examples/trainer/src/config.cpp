@@ -197,7 +197,7 @@ const Registry& registry() {
     reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
     reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);
     reg_double(r, "command.zero_fraction", [](TrainConfig& c) -> auto& { return c.command.zero_fraction; }, 0, 1);
-    reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "fake"});
+    reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "mujoco", "fake"});
     reg_string(r, "reward.task_blend", [](TrainConfig& c) -> auto& { return c.reward.task_blend; },
                {"paper", "retain_rise"});
     reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);

@@ -236,6 +236,9 @@ class G1Reference final : public ReferenceSource {
 
 G1Parts make_g1_parts(const TrainConfig& cfg) {
   g1sim::SimConfig sc;
+  sc.physics = cfg.env.backend == "mujoco" ? g1sim::Physics::kMujoco : g1sim::Physics::kBullet;
+  if (!g1sim::has_physics(sc.physics))
+    throw std::runtime_error("env.backend 'mujoco': this build has no MuJoCo (install libmujoco-dev and reconfigure)");
   sc.num_envs = cfg.env.num_envs;
   sc.num_threads = cfg.env.sim_threads > 0 ? cfg.env.sim_threads : cfg.run.threads;
   sc.seed = cfg.run.seed;

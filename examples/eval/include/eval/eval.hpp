@@ -56,6 +56,10 @@ struct EvalOptions {
   bool pushes = false;                       ///< random pushes (off: TTF measures the policy alone).
   std::string templates_path;                ///< fallen-pose templates; empty = g1sim default.
   std::string model_path;                    ///< G1 URDF; empty = g1sim default.
+  /// Physics engine under the G1 task: "bullet", "mujoco", or "both" (sim2sim: the whole evaluation
+  /// in each engine from the same start states, into out_dir/bullet and out_dir/mujoco, plus
+  /// out_dir/sim2sim.md side by side).
+  std::string sim = "bullet";
 
   // --- protocol parameters -----------------------------------------------------------------------
   double horizon_s = 10.0;                   ///< episode horizon [s].
@@ -80,6 +84,17 @@ struct EvalOptions {
 /// and, if `figures`, out_dir/fig*.csv. Returns 0 on success, non-zero (with a message on
 /// stderr) on bad options or an unloadable policy file.
 int run_eval(const EvalOptions& options);
+
+/// options.sim == "both": run_eval in Bullet and in MuJoCo (out_dir/bullet, out_dir/mujoco), then
+/// out_dir/sim2sim.md and .csv. Returns run_eval's exit codes (0 = both ran).
+int run_sim2sim(const EvalOptions& options);
+
+/// The side-by-side table of two evaluations of the same policies and start states (their
+/// trials.csv): SR, TTS, TTF and the secondary-fall rate per policy, protocol, terrain and posture,
+/// RTSR, ASM and CTE for Protocol B. @throws std::runtime_error naming the file and line if a file is
+/// missing or malformed, or if the two runs did not start from the same states.
+[[nodiscard]] std::string sim2sim_table(const std::string& trials_a, const std::string& name_a,
+                                        const std::string& trials_b, const std::string& name_b);
 
 /// Register every EvalOptions field as a flag on `app` (--policy LABEL=SOURCE (repeatable),
 /// --protocol zero|command|both, --terrains, --postures, --seeds, --trials, --seed, --threads,

@@ -119,6 +119,10 @@ class PhysicsWorld {
   virtual void read_bodies(BodyStates& out) const = 0;
   /// Robot–terrain contact points of the last step (within 5 mm of touching).
   [[nodiscard]] virtual const std::vector<ContactPoint>& contacts() const = 0;
+  /// The engine found a non-finite or runaway state during the last step (MuJoCo's mj_check*
+  /// warnings, after which MuJoCo resets its state on its own); the task then ends the episode as a
+  /// blow-up. Engines without such checks return false (the task's own finiteness test remains).
+  [[nodiscard]] virtual bool diverged() const { return false; }
   /// Engine-specific solver counters (zero where not applicable).
   [[nodiscard]] virtual VecEnv::ContactRowStats contact_row_stats() const { return {}; }
 };

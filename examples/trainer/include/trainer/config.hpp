@@ -61,7 +61,7 @@ struct CommandConfig {
 };
 
 struct EnvConfig {
-  std::string backend = "g1";              ///< "g1" (Bullet G1) or "fake" (tests, benchmarks).
+  std::string backend = "g1";              ///< "g1" (the G1 on Bullet), "mujoco" (the same G1 task on MuJoCo) or "fake" (tests, benchmarks).
   int num_envs = 64;
   double episode_seconds = 10.0;
   std::vector<std::string> terrains{"flat", "gravel", "slope10", "slope15"};

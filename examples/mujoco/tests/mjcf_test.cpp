@@ -1,0 +1,88 @@
+// mjcf_test.cpp — the MJCF writer: the committed model file is the writer's current output, it
+// compiles in MuJoCo on its own, and the compiled model is the URDF's robot (masses, COMs, joint
+// frames, limits, armature, geoms).
+#include <gtest/gtest.h>
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "g1sim/g1sim.hpp"
+#include "mjcf.hpp"
+#include "model.hpp"
+
+namespace {
+
+using namespace g1sim;
+
+std::string committed_path() {
+  std::string p = default_model_path();
+  return p.substr(0, p.find_last_of('/')) + "/g1_29dof.mjcf.xml";
+}
+
+TEST(Mjcf, CommittedFileIsTheWritersOutput) {
+  std::ifstream f(committed_path());
+  ASSERT_TRUE(f) << committed_path() << " is missing: run g1_make_mjcf --out " << committed_path();
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string now = detail::make_g1_mjcf(detail::load_model(default_model_path()), SimConfig{});
+  EXPECT_EQ(ss.str(), now) << "regenerate with: g1_make_mjcf --out " << committed_path();
+}
+
+TEST(Mjcf, CompiledModelIsTheUrdfRobot) {
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(committed_path().c_str(), nullptr, err, sizeof(err));
+  ASSERT_NE(m, nullptr) << err;
+  const auto model = detail::load_model(default_model_path());
+  const SimConfig cfg;
+  EXPECT_EQ(m->nq, 7 + kNumJoints);
+  EXPECT_EQ(m->nv, 6 + kNumJoints);
+  double total = 0;
+  int geoms = 0;
+  for (int i = 0; i < kNumBodies; ++i) {
+    const auto& b = model.bodies[static_cast<std::size_t>(i)];
+    const int id = mj_name2id(m, mjOBJ_BODY, b.name.c_str());
+    ASSERT_GE(id, 1) << b.name;
+    EXPECT_DOUBLE_EQ(m->body_mass[id], b.mass) << b.name;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m->body_ipos[3 * id + k], b.com[k], 1e-15) << b.name;
+    // principal moments: the eigenvalues of the URDF tensor
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(b.inertia);
+    Eigen::Vector3d mj(m->body_inertia[3 * id], m->body_inertia[3 * id + 1], m->body_inertia[3 * id + 2]);
+    std::sort(mj.data(), mj.data() + 3);
+    EXPECT_LT((mj - es.eigenvalues()).norm(), 1e-12 * (1 + es.eigenvalues().norm())) << b.name;
+    total += m->body_mass[id];
+    geoms += static_cast<int>(b.shapes.size());
+    if (i == 0) continue;
+    const int j = mj_name2id(m, mjOBJ_JOINT, b.joint_name.c_str());
+    ASSERT_GE(j, 0) << b.joint_name;
+    EXPECT_EQ(m->jnt_bodyid[j], id);
+    EXPECT_DOUBLE_EQ(m->jnt_range[2 * j], b.lower);
+    EXPECT_DOUBLE_EQ(m->jnt_range[2 * j + 1], b.upper);
+    EXPECT_TRUE(m->jnt_limited[j]);
+    EXPECT_DOUBLE_EQ(m->dof_armature[m->jnt_dofadr[j]], detail::mj_armature(cfg, i - 1));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(m->jnt_axis[3 * j + k], b.axis[k], 1e-15);
+      EXPECT_NEAR(m->body_pos[3 * id + k], b.X_PL.translation()[k], 1e-15);
+    }
+  }
+  EXPECT_NEAR(total, model.total_mass, 1e-9);
+  EXPECT_EQ(m->ngeom, geoms + 3);  // + plane, heightfield, apron
+  EXPECT_DOUBLE_EQ(m->opt.timestep, cfg.dt);
+  mj_deleteModel(m);
+}
+
+TEST(Mjcf, BadModelIsRejectedWithANamedBody) {
+  auto model = detail::load_model(default_model_path());
+  model.bodies[3].parent = 7;  // a child before its parent
+  try {
+    (void)detail::make_g1_mjcf(model, SimConfig{});
+    FAIL() << "accepted a body listed before its parent";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(model.bodies[3].name), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
