@@ -6,7 +6,7 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       libbullet-dev libbullet-extras-dev liburdfdom-dev
       libtorch-dev libopenblas0-pthread libtbb-dev
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-      libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch)
+      libmujoco-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -31,6 +31,30 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
 endif()
 set_target_properties(unirelo_rl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# ONNX export of the actor (libonnx-dev: ONNX's protobuf schema and checker), in its own small
+# library so the torch TUs never see protobuf's flags. Without ONNX the exporter reports that it is
+# unavailable and `unirelo export` writes the TorchScript file only.
+option(UNIRELO_WITH_ONNX "write policy.onnx on export when libonnx-dev is installed" ON)
+if(UNIRELO_WITH_ONNX)
+  find_package(Protobuf QUIET)
+  find_package(ONNX CONFIG QUIET)
+endif()
+add_library(unirelo_onnx STATIC src/onnx_export.cpp)
+target_compile_features(unirelo_onnx PUBLIC cxx_std_17)
+target_link_libraries(unirelo_onnx PRIVATE unirelo_warnings_relaxed)
+set_target_properties(unirelo_onnx PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(UNIRELO_WITH_ONNX AND TARGET onnx AND Protobuf_FOUND)
+  message(STATUS "trainer: ONNX ${ONNX_VERSION} found: export writes policy.onnx")
+  target_link_libraries(unirelo_onnx PRIVATE onnx onnx_proto protobuf::libprotobuf)
+  target_compile_definitions(unirelo_onnx PRIVATE UNIRELO_HAS_ONNX=1)
+  set(UNIRELO_TRAINER_HAS_ONNX ON)
+else()
+  message(STATUS "trainer: ONNX not found (libonnx-dev): export writes TorchScript only")
+  set(UNIRELO_TRAINER_HAS_ONNX OFF)
+endif()
+target_link_libraries(unirelo_rl PRIVATE unirelo_onnx)
+target_link_libraries(unirelo_rl INTERFACE unirelo_onnx)
+
 # unirelo_app: backend selection + training driver; with the Bullet G1 backend (sim + motion +
 # library reward pipeline) when those parts are configured. Kept apart from unirelo_rl so the
 # learner's tests never depend on the other parts' build state (they compile app.cpp fake-only).
@@ -78,6 +102,35 @@ if(UNIRELO_BUILD_TESTS)
                                                         UNIRELO_PYTHON3="/usr/bin/python3")
   add_test(NAME trainer_train_test COMMAND trainer_train_test)
   set_tests_properties(trainer_core_test trainer_aids_test trainer_train_test PROPERTIES LABELS "trainer" TIMEOUT 600)
+
+  # ONNX export parity: ONNX Runtime from the npm registry (onnxruntime-node, CPU), installed from the
+  # committed lockfile into the build tree at build time (--ignore-scripts: its install script would
+  # fetch GPU binaries; the CPU runtime ships in the package).
+  find_program(UNIRELO_NODE node)
+  find_program(UNIRELO_NPM_FOR_ONNX npm)
+  set(UNIRELO_ONNX_NPM ${CMAKE_CURRENT_BINARY_DIR}/onnx_runtime)
+  if(UNIRELO_TRAINER_HAS_ONNX AND UNIRELO_NODE AND UNIRELO_NPM_FOR_ONNX)
+    set(_lock ${CMAKE_CURRENT_SOURCE_DIR}/tests/onnx/package-lock.json)
+    add_custom_command(
+      OUTPUT ${UNIRELO_ONNX_NPM}/node_modules/.unirelo-npm-ci
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${UNIRELO_ONNX_NPM}
+      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/tests/onnx/package.json ${_lock} ${UNIRELO_ONNX_NPM}
+      COMMAND ${UNIRELO_NPM_FOR_ONNX} ci --ignore-scripts --no-audit --no-fund --prefix ${UNIRELO_ONNX_NPM}
+      COMMAND ${CMAKE_COMMAND} -E touch ${UNIRELO_ONNX_NPM}/node_modules/.unirelo-npm-ci
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/onnx/package.json ${_lock}
+      COMMENT "npm ci: onnxruntime-node for the ONNX parity test")
+    add_custom_target(unirelo_onnx_runtime ALL DEPENDS ${UNIRELO_ONNX_NPM}/node_modules/.unirelo-npm-ci)
+  else()
+    set(UNIRELO_NODE "/nonexistent/node")
+  endif()
+  add_executable(trainer_onnx_test tests/onnx_test.cpp)
+  target_link_libraries(trainer_onnx_test PRIVATE unirelo_rl unirelo_onnx GTest::gtest_main unirelo_warnings_relaxed)
+  target_include_directories(trainer_onnx_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_definitions(trainer_onnx_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             UNIRELO_NODE="${UNIRELO_NODE}" UNIRELO_ONNX_NODE_MODULES="${UNIRELO_ONNX_NPM}/node_modules")
+  target_sources(trainer_onnx_test PRIVATE src/app.cpp)
+  add_test(NAME trainer_onnx_test COMMAND trainer_onnx_test)
+  set_tests_properties(trainer_onnx_test PROPERTIES LABELS "trainer;onnx" TIMEOUT 300)
 endif()
 
 if(UNIRELO_BUILD_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/trainer/CMakeLists.txt)

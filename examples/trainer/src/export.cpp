@@ -1,6 +1,6 @@
 // export.cpp — the deployable actor as TorchScript built in C++ (no Python): parameters and the
 // observation normalization registered on a torch::jit::Module, forward() defined from source, plus
-// a JSON sidecar with the policy interface facts.
+// a JSON sidecar with the policy interface facts; and the same actor as ONNX (onnx_export.hpp).
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -14,6 +14,7 @@
 #include "trainer/config.hpp"
 #include "trainer/rl_core.hpp"
 #include "trainer/trainer.hpp"
+#include "onnx_export.hpp"
 
 namespace trainer {
 
@@ -24,26 +25,36 @@ void export_policy(const std::string& checkpoint_path, const std::string& out_di
   const int A = r.pod<int>();
   const int L = r.pod<int>();
   if (O <= 0 || A <= 0 || L <= 0 || L > 64) r.fail("bad policy shape");
+  ActorWeights actor;
+  actor.obs_dim = O;
+  actor.action_dim = A;
   torch::jit::Module m("unirelo_actor");
   std::string body = "def forward(self, obs: Tensor) -> Tensor:\n";
   body += "    x = torch.clamp((obs - self.obs_mean) / self.obs_denom, -self.obs_clip, self.obs_clip)\n";
   int prev = O;
   for (int l = 0; l < L; ++l) {
-    const int out = r.pod<int>(), in = r.pod<int>();
-    auto W = r.vec<float>();
-    auto b = r.vec<float>();
-    if (in != prev || W.size() != static_cast<std::size_t>(out) * in || b.size() != static_cast<std::size_t>(out))
+    ActorWeights::Layer layer;
+    layer.out = r.pod<int>();
+    layer.in = r.pod<int>();
+    layer.W = r.vec<float>();
+    layer.b = r.vec<float>();
+    const int out = layer.out, in = layer.in;
+    if (in != prev || layer.W.size() != static_cast<std::size_t>(out) * in || layer.b.size() != static_cast<std::size_t>(out))
       r.fail("layer " + std::to_string(l) + " shape");
     prev = out;
-    m.register_parameter("w" + std::to_string(l), torch::from_blob(W.data(), {out, in}).clone(), false);
-    m.register_parameter("b" + std::to_string(l), torch::from_blob(b.data(), {out}).clone(), false);
+    m.register_parameter("w" + std::to_string(l), torch::from_blob(layer.W.data(), {out, in}).clone(), false);
+    m.register_parameter("b" + std::to_string(l), torch::from_blob(layer.b.data(), {out}).clone(), false);
     body += "    x = torch.matmul(x, self.w" + std::to_string(l) + ".t()) + self.b" + std::to_string(l) + "\n";
     if (l + 1 < L) body += "    x = torch.where(x > 0.0, x, torch.exp(x) - 1.0)\n";  // ELU(α = 1)
+    actor.layers.push_back(std::move(layer));
   }
   if (prev != A) r.fail("output size " + std::to_string(prev) + " != action dim " + std::to_string(A));
-  auto mean = r.vec<float>();
-  auto denom = r.vec<float>();
-  const double clip = r.pod<double>();
+  actor.obs_mean = r.vec<float>();
+  actor.obs_denom = r.vec<float>();
+  actor.obs_clip = r.pod<double>();
+  auto& mean = actor.obs_mean;
+  auto& denom = actor.obs_denom;
+  const double clip = actor.obs_clip;
   if (mean.size() != static_cast<std::size_t>(O) || denom.size() != mean.size()) r.fail("normalizer size");
   m.register_buffer("obs_mean", torch::from_blob(mean.data(), {O}).clone());
   m.register_buffer("obs_denom", torch::from_blob(denom.data(), {O}).clone());
@@ -56,6 +67,9 @@ void export_policy(const std::string& checkpoint_path, const std::string& out_di
   const std::string tmp = pt + ".tmp";
   m.save(tmp);
   std::filesystem::rename(tmp, pt);
+  // The same actor as ONNX (opset 13) for runtimes without libtorch, when the build has ONNX.
+  const bool onnx = onnx_export_available();
+  if (onnx) write_onnx_actor(actor, out_dir + "/policy.onnx");
 
   nlohmann::json meta = nlohmann::json::parse(section(s, "metadata", checkpoint_path), nullptr, false);
   if (meta.is_discarded() || !meta.is_object()) meta = nlohmann::json::object();
@@ -70,6 +84,12 @@ void export_policy(const std::string& checkpoint_path, const std::string& out_di
     meta["variant"] = variant_name(cfg.variant);
     meta["actor_hidden"] = cfg.policy.actor_hidden;
     meta["activation"] = "elu";
+  }
+  if (onnx) {
+    meta["onnx_file"] = "policy.onnx";
+    meta["onnx_opset"] = kOnnxOpset;
+    meta["onnx_input"] = {{"name", kOnnxInput}, {"shape", {"batch", O}}, {"dtype", "float32"}};
+    meta["onnx_output"] = {{"name", kOnnxOutput}, {"shape", {"batch", A}}, {"dtype", "float32"}};
   }
   const std::string js = out_dir + "/policy.json";
   std::ofstream f(js + ".tmp");
