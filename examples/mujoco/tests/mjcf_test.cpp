@@ -11,6 +11,7 @@
 #include <string>
 
 #include "g1sim/g1sim.hpp"
+#include "g1sim/physics.hpp"
 #include "mjcf.hpp"
 #include "model.hpp"
 

@@ -37,5 +37,5 @@ if (out.dims.join('x') !== `${c.batch}x${c.action_dim}`) {
 }
 let worst = 0;
 for (let i = 0; i < out.data.length; ++i) worst = Math.max(worst, Math.abs(out.data[i] - c.expected[i]));
-console.log(`onnx_parity: ${c.batch} observations x ${c.action_dim} actions, max |onnx - torchscript| = ${worst.toExponential(3)} (tolerance ${c.tolerance})`);
+console.log(`onnx_parity: ${c.batch} observations x ${c.action_dim} actions, max |onnx - expected| = ${worst.toExponential(3)} (tolerance ${c.tolerance})`);
 process.exit(worst <= c.tolerance ? 0 : 1);
