@@ -1,5 +1,6 @@
 # The reference stack: minimal example (library only), then the Bullet G1 simulation, the trainer
-# and the evaluator. Each part has its own CMakeLists.txt.
+# and the evaluator, and with the evaluator the browser viewer of its recordings (`unirelo view`).
+# Each part has its own CMakeLists.txt.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/minimal/CMakeLists.txt)
   add_subdirectory(minimal)
 endif()
@@ -8,3 +9,6 @@ foreach(sub IN LISTS UNIRELO_EXAMPLE_PARTS)
     add_subdirectory(${sub})
   endif()
 endforeach()
+if("eval" IN_LIST UNIRELO_EXAMPLE_PARTS AND NOT "viewer" IN_LIST UNIRELO_EXAMPLE_PARTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/CMakeLists.txt)
+  add_subdirectory(viewer)
+endif()

@@ -6,11 +6,16 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       libbullet-dev libbullet-extras-dev liburdfdom-dev
       libtorch-dev libopenblas0-pthread libtbb-dev
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-      libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch)
+      libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch
+      nodejs chromium)  # the browser viewer: page bundled with npm at build time, tested in headless chromium
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# npm: Debian's package, unless a nodejs build that bundles npm (e.g. NodeSource's) is installed.
+if ! command -v npm >/dev/null 2>&1; then
+  dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed" || missing+=(npm)
+fi
 if ((${#missing[@]})); then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   echo "installing: ${missing[*]}" >&2

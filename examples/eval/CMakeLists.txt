@@ -15,12 +15,14 @@ add_library(unirelo_eval STATIC
   src/policy.cpp
   src/tables.cpp
   src/cli.cpp
-  src/runner.cpp)
+  src/runner.cpp
+  src/rollout.cpp
+  src/recorder.cpp)
 target_include_directories(unirelo_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(unirelo_eval
-  PUBLIC unirelo::unirelo
-  PRIVATE g1sim ${TORCH_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb unirelo_warnings_relaxed)
+  PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
+  PRIVATE g1sim ${TORCH_LIBRARIES} CLI11::CLI11 TBB::tbb unirelo_warnings_relaxed)
 target_compile_features(unirelo_eval PUBLIC cxx_std_17)
 # CLI11 is header-only and the header's add_eval_cli_options takes a CLI::App&; callers link CLI11 themselves.
 
@@ -56,4 +58,14 @@ if(UNIRELO_BUILD_TESTS)
     set_tests_properties(eval_plot_script PROPERTIES LABELS "eval" TIMEOUT 120 DEPENDS eval_cli_smoke
                          PASS_REGULAR_EXPRESSION "fig9_trace.csv plotted")
   endif()
+endif()
+
+# Rollout files (issue 14): format round trip, bad files, and a recorded trial read back.
+if(UNIRELO_BUILD_TESTS)
+  add_executable(eval_rollout_test tests/rollout_test.cpp)
+  target_include_directories(eval_rollout_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(eval_rollout_test PRIVATE unirelo_eval g1sim GTest::gtest GTest::gtest_main
+                        unirelo_warnings_relaxed)
+  add_test(NAME eval_rollout_test COMMAND eval_rollout_test WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(eval_rollout_test PROPERTIES LABELS "eval;viewer" TIMEOUT 300)
 endif()

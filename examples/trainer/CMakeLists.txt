@@ -60,6 +60,12 @@ if("eval" IN_LIST UNIRELO_EXAMPLE_PARTS AND EXISTS ${PROJECT_SOURCE_DIR}/example
   target_link_libraries(unirelo_cli PRIVATE unirelo_eval)
   target_compile_definitions(unirelo_cli PRIVATE UNIRELO_TRAINER_HAS_EVAL=1)
 endif()
+# `unirelo view` serves the browser viewer (examples/viewer, configured with the evaluator).
+if(("eval" IN_LIST UNIRELO_EXAMPLE_PARTS OR "viewer" IN_LIST UNIRELO_EXAMPLE_PARTS)
+   AND EXISTS ${PROJECT_SOURCE_DIR}/examples/viewer/CMakeLists.txt)
+  target_link_libraries(unirelo_cli PRIVATE unirelo_viewer)
+  target_compile_definitions(unirelo_cli PRIVATE UNIRELO_TRAINER_HAS_VIEWER=1)
+endif()
 
 if(UNIRELO_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -54,6 +54,27 @@ void add_eval_cli_options(CLI::App& app, EvalOptions& o) {
   app.add_option("--fig9-terrain", o.fig9_terrain, "Fig. 9 terrain")->capture_default_str();
   app.add_option("--fig9-posture", o.fig9_posture, "Fig. 9 posture")->capture_default_str();
   app.add_flag("--verbose,-v", o.verbose, "Log sim blow-ups");
+  app.add_option("--record", o.record_dir,
+                 "Write every trial as a rollout file into DIR, with DIR/index.json (`unirelo view DIR`)");
+  app.add_option("--record-trials", o.record_trials, "Record only trials with index < N per cell and seed (0 = all)")
+      ->capture_default_str();
+}
+
+void add_rollout_cli_options(CLI::App& app, RolloutOptions& o) {
+  app.add_option("--policy,-p", o.policy, "LABEL=SOURCE or SOURCE: zero | untrained | exported .pt")
+      ->capture_default_str();
+  app.add_option("--terrain", o.terrain, "flat | gravel | slope10 | slope15")->capture_default_str();
+  app.add_option("--posture", o.posture, "prone | supine | side | standing")->capture_default_str();
+  app.add_option("--seconds", o.seconds, "Trial length [s]")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--out,-o", o.out, "Rollout file to write")->capture_default_str();
+  app.add_option("--seed", o.seed, "Base seed (as the evaluator's --seed)")->capture_default_str();
+  app.add_option("--trial", o.trial, "Trial index of the evaluator's job list (selects template and reset seed)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_flag("--command", o.command_protocol, "Protocol B: forward command instead of zero");
+  app.add_option("--forward-cmd", o.forward_cmd, "Protocol B forward command [m/s]")->capture_default_str();
+  app.add_flag("!--no-dr", o.domain_randomization, "Disable domain randomization");
+  app.add_option("--templates", o.templates_path, "Fallen-pose template file (default: g1sim's)");
+  app.add_option("--model", o.model_path, "G1 URDF (default: g1sim's)");
 }
 
 }  // namespace unirelo::eval

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "policy.hpp"
+#include "recorder.hpp"
 #include "runner.hpp"
 #include "tables.hpp"
 #include "unirelo/gates.hpp"
@@ -221,6 +222,54 @@ PolicySpec parse_policy_spec(const std::string& text) {
   return s;
 }
 
+int run_rollout(const RolloutOptions& ro) {
+  try {
+    EvalOptions o;
+    o.terrains = {ro.terrain};
+    o.postures = {ro.posture};
+    o.seeds = 1;
+    o.trials = ro.trial + 1;
+    o.base_seed = ro.seed;
+    o.batch_envs = 1;
+    o.horizon_s = ro.seconds;
+    o.domain_randomization = ro.domain_randomization;
+    o.forward_cmd = ro.forward_cmd;
+    o.templates_path = ro.templates_path;
+    o.model_path = ro.model_path;
+    o.figures = false;
+    UNIRELO_THROW_UNLESS(!ro.out.empty(), "--out is empty");
+    UNIRELO_THROW_UNLESS(ro.trial >= 0, "trial =", ro.trial);
+    validate(o);
+    PolicySpec spec = parse_policy_spec(ro.policy);
+    auto policy = make_policy(spec);
+    if (spec.auto_label && !policy->label_hint().empty()) spec.label = policy->label_hint();
+    torch::set_num_threads(1);
+
+    std::vector<TrialJob> jobs;
+    {
+      g1sim::VecEnv probe(sim_config(o, 1));
+      jobs = make_jobs(o, probe.templates());
+    }
+    jobs = {jobs.back()};  // trial `ro.trial` of seed 0 (the last job of the list)
+    const fs::path out(ro.out);
+    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    RolloutRecorder rec(o, jobs, RecordContext{spec.label, spec.source, policy->describe(), ro.command_protocol}, "",
+                        0);
+    rec.set_single_file(ro.out);
+    const auto outcomes = run_trials(*policy, ro.command_protocol, jobs, o, nullptr, nullptr, &rec);
+    const auto& r = outcomes.at(0).result;
+    const auto& entry = rec.entries().at(0);
+    std::cout << "wrote " << ro.out << ": " << entry["frames"].get<int>() << " frames, "
+              << entry["bytes"].get<std::size_t>() << " bytes; " << (r.stood ? "stood" : "did not stand");
+    if (r.stood) std::cout << " (TTS " << r.tts << " s)" << (r.fell ? ", then fell" : "");
+    std::cout << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "unirelo rollout: error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
 int run_eval(const EvalOptions& options) {
   try {
     validate(options);
@@ -263,13 +312,25 @@ int run_eval(const EvalOptions& options) {
     series << "policy,terrain,t,n,alpha_mean,alpha_std,tilt_mean,tilt_std,sigma_h_cm_mean,sigma_h_cm_std\n";
     const double dt = g1sim::SimConfig{}.dt * g1sim::SimConfig{}.decimation;
     int blowups = 0;
+    nlohmann::json recorded = nlohmann::json::array();
+    const bool record = !options.record_dir.empty();
+    auto recorder_for = [&](std::size_t p, bool command) {
+      RecordContext ctx{specs[p].label, specs[p].source, policies[p]->describe(), command};
+      return std::make_unique<RolloutRecorder>(options, jobs, ctx, options.record_dir, options.record_trials);
+    };
+    auto keep_records = [&](const std::unique_ptr<RolloutRecorder>& r) {
+      if (r) recorded.insert(recorded.end(), r->entries().begin(), r->entries().end());
+    };
 
     for (std::size_t p = 0; p < policies.size(); ++p) {
       const std::string& label = specs[p].label;
       std::cerr << "[eval] " << label << ": " << policies[p]->describe() << "\n";
       if (run_a) {
         SeriesAccumulator acc;
-        const auto out = run_trials(*policies[p], false, jobs, options, options.figures ? &acc : nullptr, &blowups);
+        auto rec = record ? recorder_for(p, false) : nullptr;
+        const auto out = run_trials(*policies[p], false, jobs, options, options.figures ? &acc : nullptr, &blowups,
+                                    rec.get());
+        keep_records(rec);
         append_trials_csv(trials_csv, label, "zero", options, out);
         if (options.figures) series << series_csv(label, options, acc, dt);
         t2.rows.push_back(label);
@@ -280,7 +341,9 @@ int run_eval(const EvalOptions& options) {
         std::cerr << "[eval]   protocol A: " << out.size() << " trials\n";
       }
       if (run_b) {
-        const auto out = run_trials(*policies[p], true, jobs, options, nullptr, &blowups);
+        auto rec = record ? recorder_for(p, true) : nullptr;
+        const auto out = run_trials(*policies[p], true, jobs, options, nullptr, &blowups, rec.get());
+        keep_records(rec);
         append_trials_csv(trials_csv, label, "command", options, out);
         t3.rows.push_back(label);
         for (std::size_t q = 0; q < options.postures.size(); ++q) {
@@ -313,6 +376,11 @@ int run_eval(const EvalOptions& options) {
       write_file(dir / "table3.tex", table3_latex(t3));
       md << "## Table III — continuous command " << options.forward_cmd
          << " m/s (RTSR %, ASM cm, CTE)\n\n" << s << "\n";
+    }
+    if (record) {
+      write_record_index(options.record_dir, recorded, options);
+      std::cerr << "[eval] recorded " << recorded.size() << " trials into " << options.record_dir
+                << " (watch them: unirelo view " << options.record_dir << ")\n";
     }
     write_file(dir / "trials.csv", trials_csv.str());
     write_file(dir / "report.md", md.str());

@@ -153,7 +153,8 @@ std::vector<TrialJob> make_jobs(const EvalOptions& o, const g1sim::TemplateSet& 
 }
 
 std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, const std::vector<TrialJob>& jobs,
-                                     const EvalOptions& o, SeriesAccumulator* series, int* blowups) {
+                                     const EvalOptions& o, SeriesAccumulator* series, int* blowups,
+                                     TrialObserver* observer) {
   std::vector<TrialOutcome> out;
   if (jobs.empty()) return out;
   const int n_env = std::max(1, std::min<int>(o.batch_envs, static_cast<int>(jobs.size())));
@@ -187,6 +188,8 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
       trackers[static_cast<std::size_t>(e)].reset();
       dead[static_cast<std::size_t>(e)] = 0;
     }
+    if (observer)
+      for (int e = 0; e < count; ++e) observer->on_step(start + static_cast<std::size_t>(e), 0, env, e);
     for (int k = 0; k < steps; ++k) {
       policy.act(env.observations(), n_env, actions.data());
       env.step(actions.data());
@@ -200,6 +203,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
         const g1sim::EnvSignals& sig = env.signals(e);
         const LibStep ls = lib_step(sig.lib);
         trackers[static_cast<std::size_t>(e)].step(trial_sample(sig, ls.margin));
+        if (observer) observer->on_step(start + static_cast<std::size_t>(e), k + 1, env, e);
         if (series) {
           const auto ti = static_cast<std::size_t>(jobs[start + static_cast<std::size_t>(e)].terrain_i);
           const auto ks = static_cast<std::size_t>(k);
@@ -224,6 +228,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
       r.job = jobs[start + static_cast<std::size_t>(e)];
       r.result = trackers[static_cast<std::size_t>(e)].result();
       r.blew_up = dead[static_cast<std::size_t>(e)] != 0;
+      if (observer) observer->on_trial_end(start + static_cast<std::size_t>(e), r);
       out.push_back(r);
     }
   }

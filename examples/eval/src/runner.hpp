@@ -73,12 +73,24 @@ struct Roi {
 /// @throws std::invalid_argument if a posture has no template.
 [[nodiscard]] std::vector<TrialJob> make_jobs(const EvalOptions& o, const g1sim::TemplateSet& templates);
 
+/// Per-step observer of run_trials (the rollout recorder is one). Called from the stepping thread.
+class TrialObserver {
+ public:
+  virtual ~TrialObserver() = default;
+  /// After the reset of jobs[job] (step 0) and after each control step (step k + 1) while the trial
+  /// is live (not after a blow-up); `e` is the trial's env in `env`.
+  virtual void on_step(std::size_t job, int step, const g1sim::VecEnv& env, int e) = 0;
+  /// Once per trial, when its batch has run to the horizon.
+  virtual void on_trial_end(std::size_t job, const TrialOutcome& outcome) = 0;
+};
+
 /// Runs `jobs` under `policy` in batches of ≤ o.batch_envs envs (a fresh VecEnv per call so the
 /// numbers do not depend on what ran before). `command_protocol` selects u = [forward_cmd, 0, 0]
 /// (Protocol B) instead of zero. If `series` is non-null it accumulates the Fig. 6 statistics.
 [[nodiscard]] std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol,
                                                    const std::vector<TrialJob>& jobs, const EvalOptions& o,
-                                                   SeriesAccumulator* series, int* blowups = nullptr);
+                                                   SeriesAccumulator* series, int* blowups = nullptr,
+                                                   TrialObserver* observer = nullptr);
 
 /// splitmix64-style mixing of a few integers into one seed.
 [[nodiscard]] std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0, std::uint64_t d = 0);

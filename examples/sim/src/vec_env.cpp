@@ -243,6 +243,13 @@ Eigen::Vector3d VecEnv::terrain_normal(int env, double x, double y) const {
 
 double VecEnv::model_mass() const noexcept { return impl_->model.total_mass; }
 
+std::vector<std::string> VecEnv::body_names() const {
+  std::vector<std::string> names;
+  names.reserve(impl_->model.bodies.size());
+  for (const auto& b : impl_->model.bodies) names.push_back(b.name);
+  return names;
+}
+
 double VecEnv::physics_seconds() const noexcept {
   double t = 0;
   for (const auto& task : impl_->tasks) t += task->physics_seconds();

@@ -1,4 +1,4 @@
-// main.cpp — `unirelo` command line: train / resume / export / plot [/ eval].
+// main.cpp — `unirelo` command line: train / resume / export / plot [/ eval / rollout] [/ view].
 #include <CLI/CLI.hpp>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -18,6 +18,9 @@
 #endif
 #ifdef UNIRELO_TRAINER_HAS_G1
 #include "trainer/g1_backend.hpp"
+#endif
+#ifdef UNIRELO_TRAINER_HAS_VIEWER
+#include "viewer/server.hpp"
 #endif
 
 extern char** environ;
@@ -78,6 +81,21 @@ int main(int argc, char** argv) {
   auto* eval = app.add_subcommand("eval", "evaluate a policy (examples/eval)");
   unirelo::eval::EvalOptions eval_opts;
   unirelo::eval::add_eval_cli_options(*eval, eval_opts);
+  auto* rollout = app.add_subcommand("rollout", "record one trial as a rollout file (for `unirelo view`)");
+  unirelo::eval::RolloutOptions rollout_opts;
+  unirelo::eval::add_rollout_cli_options(*rollout, rollout_opts);
+#endif
+
+#ifdef UNIRELO_TRAINER_HAS_VIEWER
+  auto* view = app.add_subcommand("view", "serve the browser viewer of a recorded evaluation or run directory");
+  unirelo::viewer::ServeOptions view_opts;
+  view_opts.site_dir = unirelo::viewer::default_site_dir();
+  view->add_option("dir", view_opts.data_dir, "directory: `unirelo eval --record` output, a run, or .rollout files")
+      ->required();
+  view->add_option("--port", view_opts.port, "TCP port (0 = any free port)")->capture_default_str();
+  view->add_option("--host", view_opts.host, "listen address")->capture_default_str();
+  view->add_option("--site", view_opts.site_dir, "built viewer folder")->capture_default_str();
+  view->add_flag("--log", view_opts.log_requests, "log every request on stderr");
 #endif
 
   CLI11_PARSE(app, argc, argv);
@@ -116,6 +134,10 @@ int main(int argc, char** argv) {
 #endif
 #ifdef UNIRELO_TRAINER_HAS_EVAL
     if (*eval) return unirelo::eval::run_eval(eval_opts);
+    if (*rollout) return unirelo::eval::run_rollout(rollout_opts);
+#endif
+#ifdef UNIRELO_TRAINER_HAS_VIEWER
+    if (*view) return unirelo::viewer::run_view(view_opts);
 #endif
   } catch (const std::exception& e) {
     std::fprintf(stderr, "unirelo: error: %s\n", e.what());

@@ -73,6 +73,29 @@ struct EvalOptions {
   std::string fig9_terrain = "slope10";
   std::string fig9_posture = "prone";
   bool verbose = false;
+
+  // --- recording (examples/viewer) ---------------------------------------------------------------
+  /// Non-empty: write every trial (of both protocols) as a rollout file (eval/rollout.hpp) into this
+  /// directory, plus index.json listing them (the viewer's trial list).
+  std::string record_dir;
+  int record_trials = 0;                     ///< record only trials with index < this (≤ 0: all).
+};
+
+/// One trial recorded to one file (`unirelo rollout`): the start of trial `trial` of seed 0 of the
+/// evaluator's job list for (terrain, posture) with base seed `seed`, run for `seconds`.
+struct RolloutOptions {
+  std::string policy = "zero";               ///< LABEL=SOURCE or SOURCE, as --policy of the evaluator.
+  std::string terrain = "flat";
+  std::string posture = "standing";          ///< prone | supine | side | standing.
+  double seconds = 10.0;
+  std::string out = "trial.rollout";
+  std::uint64_t seed = 1;
+  int trial = 0;
+  bool command_protocol = false;             ///< Protocol B command u = [forward_cmd, 0, 0].
+  double forward_cmd = 0.25;
+  bool domain_randomization = true;
+  std::string templates_path;
+  std::string model_path;
 };
 
 /// Run the configured protocols, print the Markdown tables to stdout and write
@@ -85,5 +108,13 @@ int run_eval(const EvalOptions& options);
 /// --protocol zero|command|both, --terrains, --postures, --seeds, --trials, --seed, --threads,
 /// --horizon, --out, ...). The caller then calls run_eval(options) after app parsing.
 void add_eval_cli_options(CLI::App& app, EvalOptions& options);
+
+/// Records one trial to options.out (prints its outcome). Returns 0 on success, non-zero with a
+/// message on stderr on bad options or an unloadable policy.
+int run_rollout(const RolloutOptions& options);
+
+/// Register the RolloutOptions flags (--policy, --terrain, --posture, --seconds, --out, --seed,
+/// --trial, --command, --no-dr, ...) on `app`.
+void add_rollout_cli_options(CLI::App& app, RolloutOptions& options);
 
 }  // namespace unirelo::eval

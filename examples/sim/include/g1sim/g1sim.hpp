@@ -383,6 +383,9 @@ class VecEnv {
 
   /// Nominal total mass of the model [kg] (no randomization).
   [[nodiscard]] double model_mass() const noexcept;
+  /// URDF link names of the rigid bodies, in the bit order of SimSignals::contact_mask (0 = pelvis,
+  /// j + 1 = child link of motor joint j; fixed children are merged into their parent).
+  [[nodiscard]] std::vector<std::string> body_names() const;
 
   /// Cumulative seconds spent in physics (stepSimulation) and in signal extraction over all steps
   /// and envs (summed thread time; for benchmarks).
