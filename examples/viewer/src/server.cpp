@@ -16,7 +16,9 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <chrono>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -229,16 +231,28 @@ void Server::serve() {
     if (n <= 0) continue;  // timeout or EINTR: re-check stop_
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
     if (fd < 0) continue;
-    timeval tv{5, 0};  // a silent client cannot hold the (single) server for long
+    // Browsers open spare connections and send nothing on them for a while: every connection gets
+    // its own thread (at most kMaxConnections at once), so an idle one never holds up the others.
+    if (active_.load() >= kMaxConnections) {
+      ::close(fd);
+      continue;
+    }
+    timeval tv{10, 0};
     ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
-    try {
-      handle(fd);
-    } catch (const std::exception& e) {
-      std::cerr << "unirelo view: " << e.what() << "\n";
-    }
-    ::close(fd);
+    ++active_;
+    std::thread([this, fd] {
+      try {
+        handle(fd);
+      } catch (const std::exception& e) {
+        std::cerr << "unirelo view: " << e.what() << "\n";
+      }
+      ::close(fd);
+      --active_;
+    }).detach();
   }
+  // Let the connections in flight finish (each ends within its socket timeouts).
+  while (active_.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
 void Server::handle(int fd) const {
@@ -247,7 +261,10 @@ void Server::handle(int fd) const {
   while (req.find("\r\n\r\n") == std::string::npos && req.find("\n\n") == std::string::npos) {
     const ssize_t k = ::recv(fd, buf, sizeof buf, 0);
     if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) break;
+    if (k <= 0) {
+      if (req.empty()) return;  // a spare connection closed or timed out unused: nothing to answer
+      break;
+    }
     req.append(buf, static_cast<std::size_t>(k));
     if (req.size() > kMaxRequestBytes) return error_page(fd, 400, "request too large", false);
   }

@@ -283,8 +283,13 @@ function filmstrip(frames, w, h) {
 }
 
 // ---- start --------------------------------------------------------------------------------------
+const timings = {};
+const mark = (name) => { timings[name] = Math.round(performance.now()); };
+
 async function start() {
+  mark('script');
   scene = new Scene($('view'));
+  mark('webgl');
   plots = new Plots($('plots'), (k) => { stop(); seek(k); });
   $('play').addEventListener('click', () => (state.playing ? stop() : play()));
   $('scrub').addEventListener('input', (e) => { stop(); seek(e.target.value); });
@@ -302,6 +307,7 @@ async function start() {
     if (e.key === 'ArrowLeft') { stop(); seek(state.frame - 1); }
   });
   const { rows, logs } = await loadList();
+  mark('list');
   const wanted = params.get('trial');
   if (wanted) await openTrial(wanted);
   else if (rows.length) await openTrial(rows[0].path);
@@ -309,11 +315,21 @@ async function start() {
                    '`unirelo rollout --out DIR/trial.rollout`' + (logs.length ? ' (see the training tab)' : ''));
   if (params.has('frame')) seek(Number(params.get('frame')));
   if (params.get('tab') === 'training') showTab('training');
+  mark('ready');
 }
 
 window.addEventListener('error', (e) => showMessage(`page error: ${e.message}`));
 window.addEventListener('unhandledrejection', (e) => fail(e.reason));
 
 const ready = start().then(() => true, (e) => { fail(e); return false; });
-window.viewer = { ready, open: (p) => openTrial(p).then(() => inspect()), seek: (k) => { stop(); seek(k); return inspect(); },
-                  inspect, filmstrip, openTrainLog: (p) => openTrainLog(p).then(() => inspect()), showTab };
+const shown = (promise) => promise.then(inspect, (e) => { fail(e); throw e; });  // errors also go on the page
+window.viewer = {
+  ready,
+  open: (path) => shown(openTrial(path)),
+  seek: (k) => { stop(); seek(k); return inspect(); },
+  inspect,
+  filmstrip,
+  timings,
+  openTrainLog: (path) => shown(openTrainLog(path)),
+  showTab,
+};

@@ -1,5 +1,5 @@
-// viewer/server.hpp — `unirelo view`: a small single-threaded HTTP/1.0 file server on localhost for
-// the browser viewer. It serves the built viewer page (the "site" folder) at / and one data
+// viewer/server.hpp — `unirelo view`: a small HTTP/1.0 file server on localhost (a thread per
+// connection, one request each) for the browser viewer. It serves the built viewer page (the "site" folder) at / and one data
 // directory (an evaluation recorded with `unirelo eval --record`, a training run, or any folder of
 // rollout files) under /data/, plus /api/files, a JSON listing of that directory. Nothing outside
 // those two folders is reachable: URL paths are percent-decoded, ".." segments are refused and the
@@ -52,7 +52,8 @@ class Server {
   /// http://host:port/
   [[nodiscard]] std::string url() const;
 
-  /// Accepts and answers requests until stop() (checked every 200 ms).
+  /// Accepts and answers requests until stop() (checked every 200 ms), then waits for the
+  /// connections in flight.
   void serve();
   /// Makes serve() return; callable from another thread or a signal handler.
   void stop() noexcept { stop_.store(true); }
@@ -63,6 +64,8 @@ class Server {
   int listen_fd_ = -1;
   int port_ = 0;
   std::atomic<bool> stop_{false};
+  std::atomic<int> active_{0};
+  static constexpr int kMaxConnections = 64;
 };
 
 /// `unirelo view DIR [--port N] [--host H] [--site S]`: serves until interrupted; prints the URL.
