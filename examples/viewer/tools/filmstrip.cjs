@@ -17,13 +17,14 @@ async function main() {
   const browser = await launchBrowser();
   try {
     const page = await browser.newPage();
-    await page.setViewport({ width: 900, height: 820 });
+    await page.setViewport({ width: 1180, height: 900 });
     await page.goto(`${server.url}?trial=${encodeURIComponent(trial)}`, { waitUntil: 'load' });
     if (!(await page.evaluate(() => window.viewer.ready))) {
       throw new Error(await page.evaluate(() => window.viewer.inspect().message));
     }
     const url = await page.evaluate((f, ww, hh) => window.viewer.filmstrip(f, ww, hh), frames, Number(w), Number(h));
     fs.writeFileSync(outStrip, Buffer.from(url.split(',')[1], 'base64'));
+    await page.evaluate(() => window.viewer.seek(0));  // frame marker at t = 0, out of the way
     const plot = await page.$('.plot[data-panel="alpha"]');
     await plot.screenshot({ path: outPlot });
     console.log(`wrote ${outStrip} (frames ${frames.join(', ')}) and ${outPlot}`);

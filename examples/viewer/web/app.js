@@ -264,6 +264,9 @@ function filmstrip(frames, w, h) {
   strip.height = h;
   const ctx = strip.getContext('2d');
   const r = scene.renderer;
+  const saved = scene.camera.position.clone().sub(scene.controls.target);
+  // A closer view than the page's default, from the same side.
+  scene.camera.position.copy(scene.controls.target).add(saved.clone().multiplyScalar(0.75));
   r.setPixelRatio(1);
   r.setSize(w, h, false);
   scene.camera.aspect = w / h;
@@ -278,6 +281,7 @@ function filmstrip(frames, w, h) {
     if (i > 0) ctx.fillRect(i * w, 0, 1, h);
   });
   r.setPixelRatio(window.devicePixelRatio || 1);
+  scene.camera.position.copy(scene.controls.target).add(saved);
   scene.resize();
   return strip.toDataURL('image/png');
 }

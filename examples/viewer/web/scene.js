@@ -19,7 +19,7 @@ export class Scene {
     this.scene.fog = new THREE.Fog(0xeef1f5, 6, 18);  // the ground fades out instead of ending in an edge
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.05, 100);
     this.camera.up.set(0, 0, 1);
-    this.camera.position.set(1.9, -2.3, 1.3);
+    this.camera.position.set(1.8, -2.2, 1.6);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.target.set(0, 0, 0.5);
     this.controls.addEventListener('change', () => this.render());
