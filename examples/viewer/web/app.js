@@ -315,8 +315,9 @@ async function start() {
   const wanted = params.get('trial');
   if (wanted) await openTrial(wanted);
   else if (rows.length) await openTrial(rows[0].path);
-  else showMessage('no rollout files in this directory: record some with `unirelo eval --record DIR` or ' +
-                   '`unirelo rollout --out DIR/trial.rollout`' + (logs.length ? ' (see the training tab)' : ''));
+  else if (logs.length) showTab('training');  // a training run: its curves are what there is to see
+  else showMessage('no rollout files and no train_log.csv in this directory: record trials with ' +
+                   '`unirelo eval --record DIR` or `unirelo rollout --out DIR/trial.rollout`');
   if (params.has('frame')) seek(Number(params.get('frame')));
   if (params.get('tab') === 'training') showTab('training');
   mark('ready');
@@ -325,10 +326,9 @@ async function start() {
 window.addEventListener('error', (e) => showMessage(`page error: ${e.message}`));
 window.addEventListener('unhandledrejection', (e) => fail(e.reason));
 
-const ready = start().then(() => true, (e) => { fail(e); return false; });
 const shown = (promise) => promise.then(inspect, (e) => { fail(e); throw e; });  // errors also go on the page
 window.viewer = {
-  ready,
+  ready: null,  // set below: true once the first trial (or the training tab) is up, false on an error
   open: (path) => shown(openTrial(path)),
   seek: (k) => { stop(); seek(k); return inspect(); },
   inspect,
@@ -337,3 +337,4 @@ window.viewer = {
   openTrainLog: (path) => shown(openTrainLog(path)),
   showTab,
 };
+window.viewer.ready = start().then(() => true, (e) => { fail(e); return false; });
