@@ -23,7 +23,7 @@ target_include_directories(unirelo_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(unirelo_eval
   PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
-  PRIVATE g1sim ${TORCH_LIBRARIES} CLI11::CLI11 TBB::tbb unirelo_warnings_relaxed)
+  PRIVATE g1sim unirelo_onnx ${TORCH_LIBRARIES} CLI11::CLI11 TBB::tbb unirelo_warnings_relaxed)
 target_compile_features(unirelo_eval PUBLIC cxx_std_17)
 # CLI11 is header-only and the header's add_eval_cli_options takes a CLI::App&; callers link CLI11 themselves.
 
@@ -38,6 +38,7 @@ if(UNIRELO_BUILD_TESTS)
   target_include_directories(eval_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(eval_test PRIVATE unirelo_eval g1sim ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
                         GTest::gtest GTest::gtest_main unirelo_warnings_relaxed)
+  target_compile_definitions(eval_test PRIVATE UNIRELO_EVAL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   gtest_discover_tests(eval_test DISCOVERY_TIMEOUT 120
                        PROPERTIES LABELS "eval" TIMEOUT 300
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

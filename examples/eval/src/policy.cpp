@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "g1sim/g1sim.hpp"
+#include "trainer/onnx_export.hpp"
 
 namespace unirelo::eval {
 namespace {
@@ -240,22 +241,22 @@ std::string sidecar_path(const std::string& path) {
   return "";
 }
 
-std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
-  if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
-  torch::jit::Module module;
-  try {
-    module = torch::jit::load(path);
-  } catch (const c10::Error& e) {
-    throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " +
-                             e.what_without_backtrace());
-  } catch (const std::exception& e) {
-    throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " + e.what());
-  }
-  module.eval();
+namespace {
 
-  JointMap map = JointMap::identity();
+// The sidecar facts every exported policy file shares (TorchScript or ONNX): joint map, input rows,
+// variant label.
+struct SidecarFacts {
+  JointMap map;
   int in_dim = g1sim::kObsDim;
   std::string variant;
+};
+
+SidecarFacts read_sidecar(const std::string& path) {
+  SidecarFacts out;
+  JointMap& map = out.map;
+  map = JointMap::identity();
+  int& in_dim = out.in_dim;
+  std::string& variant = out.variant;
   const std::string side = sidecar_path(path);
   if (!side.empty()) {
     nlohmann::json j;
@@ -312,6 +313,28 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
     }
   }
 
+  return out;
+}
+
+}  // namespace
+
+std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
+  if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
+  torch::jit::Module module;
+  try {
+    module = torch::jit::load(path);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " +
+                             e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " + e.what());
+  }
+  module.eval();
+  SidecarFacts facts = read_sidecar(path);
+  JointMap map = std::move(facts.map);
+  const int in_dim = facts.in_dim;
+  const std::string variant = facts.variant;
+
   // Probe once so a shape mismatch is reported at load time, not mid-evaluation.
   torch::Tensor probe;
   try {
@@ -333,9 +356,76 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
   return std::make_unique<TorchPolicy>(std::move(module), std::move(map), in_dim, path, variant);
 }
 
+namespace {
+
+// The exported actor read from its ONNX file (trainer::read_onnx_actor: this exporter's graph only),
+// evaluated with Eigen in float: normalize, clamp, ELU MLP — the TorchScript forward's arithmetic.
+class OnnxPolicy final : public Policy {
+ public:
+  OnnxPolicy(const trainer::ActorWeights& a, JointMap map, int in_dim, std::string path, std::string variant)
+      : map_(std::move(map)), in_dim_(in_dim), clip_(static_cast<float>(a.obs_clip)), path_(std::move(path)),
+        variant_(std::move(variant)) {
+    mean_ = Eigen::Map<const Eigen::VectorXf>(a.obs_mean.data(), a.obs_dim);
+    denom_ = Eigen::Map<const Eigen::VectorXf>(a.obs_denom.data(), a.obs_dim);
+    for (const auto& L : a.layers) {
+      w_.push_back(Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(L.W.data(), L.out, L.in));
+      b_.push_back(Eigen::Map<const Eigen::VectorXf>(L.b.data(), L.out));
+    }
+  }
+  [[nodiscard]] std::string label_hint() const override { return variant_; }
+  void act(const float* obs, int n, float* actions) override {
+    const float* in = obs;
+    if (map_.obs_rows.empty() && map_.maps_actions()) {
+      buf_.assign(obs, obs + static_cast<std::ptrdiff_t>(n) * g1sim::kObsDim);
+      map_.unmap_previous_actions(buf_.data(), n);
+      in = buf_.data();
+    } else if (!map_.obs_rows.empty()) {
+      buf_.resize(static_cast<std::size_t>(n) * map_.obs_rows.size());
+      map_.gather(obs, g1sim::kObsDim, n, buf_.data());
+      in = buf_.data();
+    }
+    Eigen::Map<const Eigen::MatrixXf> x(in, in_dim_, n);
+    Eigen::MatrixXf h = ((x.colwise() - mean_).array().colwise() / denom_.array()).cwiseMax(-clip_).cwiseMin(clip_).matrix();
+    for (std::size_t l = 0; l < w_.size(); ++l) {
+      Eigen::MatrixXf z = w_[l] * h;
+      z.colwise() += b_[l];
+      if (l + 1 < w_.size()) z = z.unaryExpr([](float v) { return v > 0.0f ? v : std::expm1(v); });
+      h.swap(z);
+    }
+    map_.scatter(h.data(), n, actions);  // K × n column-major = n × K row-major, as TorchPolicy's output
+  }
+  [[nodiscard]] std::string describe() const override {
+    return "ONNX " + path_ + " (" + std::to_string(map_.size()) + " joints, input " + std::to_string(in_dim_) + ")";
+  }
+
+ private:
+  JointMap map_;
+  int in_dim_;
+  float clip_;
+  std::string path_, variant_;
+  Eigen::VectorXf mean_, denom_;
+  std::vector<Eigen::MatrixXf> w_;
+  std::vector<Eigen::VectorXf> b_;
+  std::vector<float> buf_;
+};
+
+}  // namespace
+
+std::unique_ptr<Policy> load_onnx_policy(const std::string& path) {
+  if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
+  const trainer::ActorWeights a = trainer::read_onnx_actor(path);
+  SidecarFacts facts = read_sidecar(path);
+  if (a.obs_dim != facts.in_dim || a.action_dim != facts.map.size())
+    throw std::runtime_error("policy " + path + ": the ONNX actor maps " + std::to_string(a.obs_dim) + " inputs to " +
+                             std::to_string(a.action_dim) + " actions; the evaluator feeds " + std::to_string(facts.in_dim) +
+                             " and drives " + std::to_string(facts.map.size()) + " joints");
+  return std::make_unique<OnnxPolicy>(a, std::move(facts.map), facts.in_dim, path, facts.variant);
+}
+
 std::unique_ptr<Policy> make_policy(const PolicySpec& spec) {
   if (spec.source == "zero") return make_zero_policy();
   if (spec.source == "untrained") return make_untrained_policy(20240613u);
+  if (fs::path(spec.source).extension() == ".onnx") return load_onnx_policy(spec.source);
   return load_torchscript_policy(spec.source);
 }
 

@@ -69,7 +69,11 @@ class Policy {
 /// A TorchScript module (input float [n, D], output [n, K]) with its sidecar JSON (optional for
 /// K = 29, D = kObsDim). @throws std::runtime_error with the file name and the reason.
 [[nodiscard]] std::unique_ptr<Policy> load_torchscript_policy(const std::string& path);
-/// Dispatch on PolicySpec::source ("zero", "untrained", or a file).
+/// An actor exported as ONNX by `unirelo export` (policy.onnx; its graph only, read without a general
+/// ONNX runtime) with the same sidecar as the TorchScript file. @throws std::runtime_error naming the
+/// file and what differs.
+[[nodiscard]] std::unique_ptr<Policy> load_onnx_policy(const std::string& path);
+/// Dispatch on PolicySpec::source ("zero", "untrained", a .onnx file, or a TorchScript file).
 [[nodiscard]] std::unique_ptr<Policy> make_policy(const PolicySpec& spec);
 
 /// The sidecar file of a TorchScript path: `<path>.json` if it exists, else `<stem>.json`, else "".

@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <random>
+#include <vector>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -102,6 +106,34 @@ TEST(Sim2Sim, BothEnginesFromTheSameStarts) {
   std::stringstream ts;
   ts << t.rdbuf();
   EXPECT_NE(ts.str().find("| zero | zero | gravel | prone | 2 |"), std::string::npos) << ts.str();
+}
+
+}  // namespace
+
+namespace {
+
+// The shipped get-up policy in both exported formats: the evaluator's ONNX reader and the
+// TorchScript module give the same actions (also through the sidecar's action-scale mapping).
+TEST(EvalPolicyFormats, ShippedOnnxActsLikeShippedTorchScript) {
+  const std::string dir = std::string(UNIRELO_EVAL_SOURCE_DIR) + "/../policies/g1_getup_flat";
+  if (!std::filesystem::exists(dir + "/policy.onnx")) GTEST_SKIP() << "no policy.onnx shipped (export without ONNX)";
+  auto pt = unirelo::eval::make_policy(unirelo::eval::parse_policy_spec(dir + "/policy.pt"));
+  auto ox = unirelo::eval::make_policy(unirelo::eval::parse_policy_spec(dir + "/policy.onnx"));
+  EXPECT_NE(ox->describe().find("ONNX"), std::string::npos);
+  std::mt19937 rng(2);
+  std::normal_distribution<float> g(0.f, 1.f);
+  const int n = 5;
+  std::vector<float> obs(static_cast<std::size_t>(g1sim::kObsDim) * n), a(29 * n), b(29 * n);
+  for (auto& x : obs) x = g(rng);
+  pt->act(obs.data(), n, a.data());
+  ox->act(obs.data(), n, b.data());
+  double worst = 0, size = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    worst = std::max(worst, double(std::abs(a[i] - b[i])));
+    size = std::max(size, double(std::abs(a[i])));
+  }
+  EXPECT_LT(worst, 1e-4 * (1 + size)) << "largest action " << size;
+  EXPECT_GT(size, 1e-3);  // not a trivially zero policy
 }
 
 }  // namespace

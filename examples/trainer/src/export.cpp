@@ -14,7 +14,7 @@
 #include "trainer/config.hpp"
 #include "trainer/rl_core.hpp"
 #include "trainer/trainer.hpp"
-#include "onnx_export.hpp"
+#include "trainer/onnx_export.hpp"
 
 namespace trainer {
 

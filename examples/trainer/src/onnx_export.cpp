@@ -1,7 +1,10 @@
 // onnx_export.cpp — ActorWeights → ONNX ModelProto (see onnx_export.hpp).
-#include "onnx_export.hpp"
+#include "trainer/onnx_export.hpp"
 
+#include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <stdexcept>
 
@@ -16,6 +19,9 @@ namespace trainer {
 
 bool onnx_export_available() noexcept { return false; }
 void write_onnx_actor(const ActorWeights&, const std::string& path) {
+  throw std::runtime_error(path + ": this build has no ONNX support (install libonnx-dev and reconfigure)");
+}
+ActorWeights read_onnx_actor(const std::string& path) {
   throw std::runtime_error(path + ": this build has no ONNX support (install libonnx-dev and reconfigure)");
 }
 
@@ -138,6 +144,108 @@ void write_onnx_actor(const ActorWeights& a, const std::string& path) {
     if (!f) throw std::runtime_error(tmp + ": write failed");
   }
   std::filesystem::rename(tmp, path);
+}
+
+namespace {
+
+std::vector<float> tensor_values(const onnx::TensorProto& t, const std::string& path) {
+  if (t.data_type() != onnx::TensorProto::FLOAT)
+    throw std::runtime_error(path + ": initializer '" + t.name() + "' is not float32");
+  std::size_t n = 1;
+  for (auto d : t.dims()) {
+    if (d < 0 || d > (1 << 24)) throw std::runtime_error(path + ": initializer '" + t.name() + "' has dimension " + std::to_string(d));
+    n *= static_cast<std::size_t>(d);
+  }
+  std::vector<float> v;
+  if (t.float_data_size() > 0) {
+    v.assign(t.float_data().begin(), t.float_data().end());
+  } else if (t.has_raw_data()) {
+    const std::string& raw = t.raw_data();
+    if (raw.size() != n * sizeof(float))
+      throw std::runtime_error(path + ": initializer '" + t.name() + "' holds " + std::to_string(raw.size()) + " bytes for " +
+                               std::to_string(n) + " floats");
+    v.resize(n);
+    std::memcpy(v.data(), raw.data(), raw.size());
+  }
+  if (v.size() != n)
+    throw std::runtime_error(path + ": initializer '" + t.name() + "' holds " + std::to_string(v.size()) + " values, its shape " +
+                             std::to_string(n));
+  for (float x : v)
+    if (!std::isfinite(x)) throw std::runtime_error(path + ": initializer '" + t.name() + "' holds a non-finite value");
+  return v;
+}
+
+}  // namespace
+
+ActorWeights read_onnx_actor(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(path + ": cannot open");
+  onnx::ModelProto model;
+  if (!model.ParseFromIstream(&f)) throw std::runtime_error(path + ": not an ONNX model (protobuf parse failed)");
+  try {
+    onnx::checker::check_model(model);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": ONNX checker rejected the model: " + e.what());
+  }
+  const onnx::GraphProto& g = model.graph();
+  std::map<std::string, const onnx::TensorProto*> init;
+  for (const auto& t : g.initializer()) init[t.name()] = &t;
+  auto need = [&](const std::string& name) -> std::vector<float> {
+    const auto it = init.find(name);
+    if (it == init.end()) throw std::runtime_error(path + ": missing initializer '" + name + "'");
+    return tensor_values(*it->second, path);
+  };
+  auto fail_node = [&](int k, const std::string& want) {
+    const std::string have = k < g.node_size() ? g.node(k).op_type() : std::string("(end of graph)");
+    throw std::runtime_error(path + ": node " + std::to_string(k) + " is " + have + ", expected " + want +
+                             " (only unirelo's exported actor graph is read)");
+  };
+  if (g.input_size() != 1 || g.input(0).name() != kOnnxInput || g.output_size() != 1 || g.output(0).name() != kOnnxOutput)
+    throw std::runtime_error(path + ": expected one input '" + std::string(kOnnxInput) + "' and one output '" + kOnnxOutput + "'");
+  const char* head[] = {"Sub", "Div", "Clip"};
+  for (int k = 0; k < 3; ++k)
+    if (g.node_size() <= k || g.node(k).op_type() != head[k]) fail_node(k, head[k]);
+  ActorWeights a;
+  a.obs_mean = need(g.node(0).input(1));
+  a.obs_denom = need(g.node(1).input(1));
+  if (g.node(2).input_size() != 3) fail_node(2, "Clip(x, lo, hi)");
+  const auto lo = need(g.node(2).input(1)), hi = need(g.node(2).input(2));
+  if (lo.size() != 1 || hi.size() != 1 || lo[0] != -hi[0]) throw std::runtime_error(path + ": Clip bounds are not ±c");
+  a.obs_clip = hi[0];
+  a.obs_dim = static_cast<int>(a.obs_mean.size());
+  int prev = a.obs_dim;
+  for (int k = 3; k < g.node_size(); k += 2) {
+    const auto& n = g.node(k);
+    if (n.op_type() != "Gemm" || n.input_size() != 3) fail_node(k, "Gemm(x, W, b)");
+    bool trans_b = false;
+    for (const auto& at : n.attribute()) {
+      if (at.name() == "transB") trans_b = at.i() == 1;
+      else if ((at.name() == "alpha" || at.name() == "beta") && at.f() != 1.0f) fail_node(k, "Gemm with alpha = beta = 1");
+      else if (at.name() == "transA" && at.i() != 0) fail_node(k, "Gemm with transA = 0");
+    }
+    if (!trans_b) fail_node(k, "Gemm with transB = 1");
+    ActorWeights::Layer L;
+    L.W = need(n.input(1));
+    L.b = need(n.input(2));
+    L.in = prev;
+    L.out = static_cast<int>(L.b.size());
+    if (L.W.size() != static_cast<std::size_t>(L.out) * static_cast<std::size_t>(L.in))
+      throw std::runtime_error(path + ": layer " + std::to_string(a.layers.size()) + " weights do not fit " +
+                               std::to_string(L.out) + "x" + std::to_string(L.in));
+    prev = L.out;
+    a.layers.push_back(std::move(L));
+    if (k + 1 >= g.node_size()) break;
+    const auto& e = g.node(k + 1);
+    if (e.op_type() != "Elu") fail_node(k + 1, "Elu");
+    for (const auto& at : e.attribute())
+      if (at.name() == "alpha" && at.f() != 1.0f) fail_node(k + 1, "Elu with alpha = 1");
+  }
+  if (a.layers.empty()) fail_node(3, "Gemm");
+  if (g.node(g.node_size() - 1).op_type() != "Gemm" || g.node(g.node_size() - 1).output(0) != kOnnxOutput)
+    fail_node(g.node_size() - 1, "a final Gemm writing 'actions'");
+  a.action_dim = prev;
+  if (a.obs_denom.size() != a.obs_mean.size()) throw std::runtime_error(path + ": normalizer sizes differ");
+  return a;
 }
 
 #endif

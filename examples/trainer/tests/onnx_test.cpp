@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "onnx_export.hpp"
+#include "trainer/onnx_export.hpp"
 #include "trainer/app.hpp"
 #include "trainer/trainer.hpp"
 
@@ -178,6 +178,47 @@ TEST(OnnxExport, ExportWritesOnnxThatMatchesTorchScript) {
   write_case(dir + "/case.json", O, A, N, obs, expect, 1e-5);
   if (!have_runtime()) GTEST_SKIP() << "ONNX Runtime not installed (node + onnxruntime-node: npm ci in tests/onnx)";
   EXPECT_EQ(run_node(dir + "/out/policy.onnx", dir + "/case.json"), 0);
+}
+
+TEST(OnnxExport, ReadBackGivesTheWeightsBitForBit) {
+  if (!onnx_export_available()) GTEST_SKIP() << "built without libonnx-dev";
+  std::mt19937 rng(3);
+  std::normal_distribution<float> g(0.f, 1.f);
+  ActorWeights a;
+  a.obs_dim = 7;
+  a.action_dim = 3;
+  a.obs_clip = 4.5;
+  for (int i = 0; i < 7; ++i) a.obs_mean.push_back(g(rng)), a.obs_denom.push_back(1.f + std::abs(g(rng)));
+  int prev = 7;
+  for (int out : {5, 4, 3}) {
+    ActorWeights::Layer L{out, prev, {}, {}};
+    for (int k = 0; k < out * prev; ++k) L.W.push_back(g(rng));
+    for (int k = 0; k < out; ++k) L.b.push_back(g(rng));
+    a.layers.push_back(L);
+    prev = out;
+  }
+  const std::string dir = test_dir("readback");
+  write_onnx_actor(a, dir + "/p.onnx");
+  const ActorWeights b = read_onnx_actor(dir + "/p.onnx");
+  EXPECT_EQ(b.obs_dim, 7);
+  EXPECT_EQ(b.action_dim, 3);
+  EXPECT_EQ(b.obs_clip, 4.5);
+  EXPECT_EQ(b.obs_mean, a.obs_mean);
+  EXPECT_EQ(b.obs_denom, a.obs_denom);
+  ASSERT_EQ(b.layers.size(), a.layers.size());
+  for (std::size_t l = 0; l < a.layers.size(); ++l) {
+    EXPECT_EQ(b.layers[l].W, a.layers[l].W) << l;
+    EXPECT_EQ(b.layers[l].b, a.layers[l].b) << l;
+    EXPECT_EQ(b.layers[l].in, a.layers[l].in) << l;
+  }
+  std::ofstream(dir + "/junk.onnx") << "not a protobuf at all \x01\x02";
+  try {
+    (void)read_onnx_actor(dir + "/junk.onnx");
+    FAIL() << "read a junk file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("junk.onnx"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)read_onnx_actor(dir + "/absent.onnx"), std::runtime_error);
 }
 
 TEST(OnnxExport, InconsistentActorIsRejectedWithTheLayer) {

@@ -35,4 +35,10 @@ inline constexpr int kOnnxOpset = 13;
 ///         message, or the file that could not be written; std::runtime_error if !onnx_export_available().
 void write_onnx_actor(const ActorWeights& actor, const std::string& path);
 
+/// Reads back an actor written by write_onnx_actor (the evaluator's ONNX loader). Only this
+/// exporter's graph is accepted — Sub, Div, Clip, then Gemm(transB = 1) and Elu(α = 1) alternating,
+/// ending in a Gemm, over float initializers — so running it needs no general ONNX runtime.
+/// @throws std::runtime_error naming the file and the node, initializer or shape that differs.
+[[nodiscard]] ActorWeights read_onnx_actor(const std::string& path);
+
 }  // namespace trainer
