@@ -7,7 +7,8 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       libtorch-dev libopenblas0-pthread libtbb-dev
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
       libmujoco-dev libonnx-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch
-      nodejs chromium)  # the browser viewer: page bundled with npm at build time, tested in headless chromium
+      nodejs chromium  # the browser viewer: page bundled with npm at build time, tested in headless chromium
+      clang libclang-rt-14-dev)  # clang + libFuzzer runtime: the fuzzers (fuzz/, .ci/run)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -240,8 +241,51 @@ std::string sidecar_path(const std::string& path) {
   return "";
 }
 
+namespace {
+
+std::string file_fnv1a64(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("policy file \"" + path + "\" cannot be read");
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64, as the exporter's fnv1a64
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  char hex[19];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+void verify_policy_checksum(const std::string& path, const std::string& side) {
+  if (side.empty()) return;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(side), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("policy_fnv1a64")) return;  // reported later / older export
+  if (!j.at("policy_fnv1a64").is_string())
+    throw std::runtime_error("sidecar " + side + ": \"policy_fnv1a64\" is not a string");
+  const std::string want = j.at("policy_fnv1a64").get<std::string>();
+  const std::string have = file_fnv1a64(path);
+  if (have != want) {
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    std::string sizes;
+    if (j.contains("policy_bytes") && j.at("policy_bytes").is_number_unsigned())
+      sizes = " (exported " + std::to_string(j.at("policy_bytes").get<std::uint64_t>()) + " bytes, now " +
+              std::to_string(ec ? 0 : size) + ")";
+    throw std::runtime_error("policy file \"" + path + "\" does not match its sidecar " + side +
+                             ": FNV-1a 64 checksum " + have + ", the export recorded " + want + sizes +
+                             "; the file changed after export (re-export it from the checkpoint)");
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
   if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
+  verify_policy_checksum(path, sidecar_path(path));
   torch::jit::Module module;
   try {
     module = torch::jit::load(path);

@@ -67,7 +67,10 @@ class Policy {
 /// (uniform ±1/√fan_in like torch.nn.Linear; output layer scaled by 0.01 like a PPO actor head).
 [[nodiscard]] std::unique_ptr<Policy> make_untrained_policy(std::uint64_t seed);
 /// A TorchScript module (input float [n, D], output [n, K]) with its sidecar JSON (optional for
-/// K = 29, D = kObsDim). @throws std::runtime_error with the file name and the reason.
+/// K = 29, D = kObsDim). When the sidecar records "policy_fnv1a64" (what `unirelo export` writes),
+/// the file's FNV-1a 64 checksum must match it before the module is loaded.
+/// @throws std::runtime_error with the file name and the reason (a checksum mismatch names both
+///   checksums and sizes).
 [[nodiscard]] std::unique_ptr<Policy> load_torchscript_policy(const std::string& path);
 /// Dispatch on PolicySpec::source ("zero", "untrained", or a file).
 [[nodiscard]] std::unique_ptr<Policy> make_policy(const PolicySpec& spec);

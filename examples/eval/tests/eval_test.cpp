@@ -1,6 +1,7 @@
 // eval_test.cpp — evaluator tests: table layout (golden), policy loading and the joint-map adapter,
 // bad policy files, metric wiring on the real sim, determinism of run_eval.
 #include <gtest/gtest.h>
+#include <stdlib.h>  // mkdtemp
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -8,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -25,11 +28,11 @@ using namespace unirelo::eval;
 
 namespace {
 
+/// A fresh directory per call (mkdtemp), so two builds testing at once never share files.
 fs::path temp_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("unirelo_eval_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
+  std::string t = (fs::temp_directory_path() / ("unirelo_eval_test_" + name + "_XXXXXX")).string();
+  if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
+  return t;
 }
 
 std::string slurp(const fs::path& p) {
@@ -323,6 +326,37 @@ TEST(EvalPolicy, ActionDim23ImpliesAllButTheWrists) {
   for (int j = 0; j < 29; ++j) {
     const bool mapped = std::find(want.begin(), want.end(), j) != want.end();
     EXPECT_FLOAT_EQ(act[static_cast<std::size_t>(j)], mapped ? 1.0f : 0.0f) << j;
+  }
+}
+
+TEST(EvalPolicy, ChecksumInTheSidecarCatchesAChangedPolicyFile) {
+  const fs::path dir = temp_dir("checksum");
+  save_affine_module(dir / "policy.pt", torch::zeros({g1sim::kObsDim, 29}), torch::zeros({29}));
+  std::string bytes = slurp(dir / "policy.pt");
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64 computed here independently
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char hex[19];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  std::ofstream(dir / "policy.json") << "{\"policy_fnv1a64\": \"" << hex << "\", \"policy_bytes\": " << bytes.size() << "}";
+  EXPECT_NO_THROW((void)load_torchscript_policy((dir / "policy.pt").string()));
+  // one flipped bit in the stored weights' bytes
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+  std::ofstream(dir / "policy.pt", std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    (void)load_torchscript_policy((dir / "policy.pt").string());
+    ADD_FAILURE() << "a changed policy file loaded";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    const std::string pre = "policy file \"" + (dir / "policy.pt").string() + "\" does not match its sidecar " +
+                            (dir / "policy.json").string() + ": FNV-1a 64 checksum ";
+    EXPECT_EQ(m.rfind(pre, 0), 0u) << m;
+    EXPECT_NE(m.find(", the export recorded " + std::string(hex) + " (exported " + std::to_string(bytes.size()) +
+                     " bytes, now " + std::to_string(bytes.size()) + "); the file changed after export"),
+              std::string::npos)
+        << m;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -58,8 +59,18 @@ Eigen::Vector3d motion_log(Eigen::Quaterniond dq) {
 
 MotionClip load_lafan_g1_csv(const std::string& path, double fps) {
   if (!(fps > 0)) throw std::invalid_argument("motion::load_lafan_g1_csv: fps must be > 0 for " + path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + (std::filesystem::exists(path, ec) ? ": not a regular file" : ": cannot open"));
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
+  return read_lafan_g1_csv(in, path, fps);
+}
+
+MotionClip read_lafan_g1_csv(std::istream& in, const std::string& path, double fps) {
+  if (!(fps >= kMinClipFps && fps <= kMaxClipFps))
+    throw std::invalid_argument("motion::read_lafan_g1_csv: fps " + std::to_string(fps) + " outside [" +
+                                std::to_string(kMinClipFps) + ", " + std::to_string(kMaxClipFps) + "] for " + path);
   std::vector<std::array<double, kCsvColumns>> rows;
   std::string raw;
   long line = 0;
@@ -82,6 +93,14 @@ MotionClip load_lafan_g1_csv(const std::string& path, double fps) {
       if (cell.empty() || end != cell.c_str() + cell.size())
         motion_row_error(path, line, col, "not a number: '" + cell + "'");
       if (!std::isfinite(v)) motion_row_error(path, line, col, "non-finite value: '" + cell + "'");
+      const bool root = col <= 3, joint = col >= 8;
+      if ((root && std::abs(v) > kMaxClipRootPosition) || (joint && std::abs(v) > kMaxClipJointAngle)) {
+        std::ostringstream os;
+        os << (root ? "root position " : "joint angle ") << cell << " outside [-"
+           << (root ? kMaxClipRootPosition : kMaxClipJointAngle) << ", " << (root ? kMaxClipRootPosition : kMaxClipJointAngle)
+           << (root ? "] m" : "] rad");
+        motion_row_error(path, line, col, os.str());
+      }
       row[static_cast<size_t>(col - 1)] = v;
       start = comma + 1;
     }
@@ -95,6 +114,8 @@ MotionClip load_lafan_g1_csv(const std::string& path, double fps) {
     rows.push_back(row);
   }
   if (rows.empty()) throw std::runtime_error(path + ": no data rows");
+  if (rows.size() > static_cast<std::size_t>(kMaxClipFrames))
+    throw std::runtime_error(path + ": " + std::to_string(rows.size()) + " rows, more than " + std::to_string(kMaxClipFrames));
 
   MotionClip clip;
   clip.name = motion_stem(path);
@@ -133,7 +154,12 @@ MotionClip resample(const MotionClip& in, double out_fps) {
   const int n = in.num_frames();
   if (n == 0) throw std::invalid_argument("motion::resample: empty clip '" + in.name + "'");
   // Small slack so that e.g. 3 s at 30 fps (90 intervals) maps to exactly 150 intervals at 50 Hz.
-  const int m = n == 1 ? 1 : static_cast<int>(std::floor(in.duration() * out_fps + 1e-9)) + 1;
+  const double frames = n == 1 ? 1.0 : std::floor(in.duration() * out_fps + 1e-9) + 1;
+  if (!(frames <= kMaxClipFrames))  // also catches NaN/inf before the float-to-int conversion
+    throw std::invalid_argument("motion::resample: clip '" + in.name + "' would have " + std::to_string(frames) +
+                                " frames at " + std::to_string(out_fps) + " Hz (more than " +
+                                std::to_string(kMaxClipFrames) + ")");
+  const int m = static_cast<int>(frames);
   MotionClip out;
   out.name = in.name;
   out.fps = out_fps;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -62,6 +63,12 @@ int motion_parse_int(const std::string& path, int line, const std::string& tok, 
   return static_cast<int>(v);
 }
 
+std::string motion_fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 std::string motion_resolve(const std::string& dir, const std::string& file) {
   if (file.empty() || file[0] == '/' || dir.empty()) return file;
   return dir + "/" + file;
@@ -70,8 +77,15 @@ std::string motion_resolve(const std::string& dir, const std::string& file) {
 }  // namespace
 
 Manifest load_manifest(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + ": the motion manifest is not a regular file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open the motion manifest");
+  return read_manifest(in, path);
+}
+
+Manifest read_manifest(std::istream& in, const std::string& path) {
   Manifest m;
   const size_t slash = path.find_last_of('/');
   m.dir = slash == std::string::npos ? "." : path.substr(0, slash);
@@ -94,7 +108,9 @@ Manifest load_manifest(const std::string& path) {
         c.file = tok[1];
         c.tag = parse_clip_tag(tok[2]);
         c.fps = motion_parse_number(path, line, tok[3], "fps");
-        if (!(c.fps > 0)) motion_manifest_error(path, line, "fps must be > 0, got " + tok[3]);
+        if (!(c.fps >= kMinClipFps && c.fps <= kMaxClipFps))
+          motion_manifest_error(path, line, "fps " + tok[3] + " outside [" + motion_fmt(kMinClipFps) + ", " +
+                                                motion_fmt(kMaxClipFps) + "] Hz");
         if (tok.size() == 6) {
           c.first = motion_parse_int(path, line, tok[4], "first frame");
           c.last = motion_parse_int(path, line, tok[5], "last frame");
@@ -106,7 +122,8 @@ Manifest load_manifest(const std::string& path) {
         if (tok.size() < 4) motion_manifest_error(path, line, "expected: branch <frame|seq|gait> <horizon> <tag>...");
         const int b = static_cast<int>(parse_amp_branch(tok[1]));
         const int h = motion_parse_int(path, line, tok[2], "horizon");
-        if (h < 1) motion_manifest_error(path, line, "horizon must be >= 1, got " + tok[2]);
+        if (h < 1 || h > kMaxManifestHorizon)
+          motion_manifest_error(path, line, "horizon " + tok[2] + " outside [1, " + std::to_string(kMaxManifestHorizon) + "]");
         auto& tags = m.branch_tags[static_cast<size_t>(b)];
         if (!replaced[static_cast<size_t>(b)]) tags.clear();
         replaced[static_cast<size_t>(b)] = true;
@@ -115,7 +132,9 @@ Manifest load_manifest(const std::string& path) {
       } else if (tok[0] == "rate") {
         if (tok.size() != 2) motion_manifest_error(path, line, "expected: rate <hz>");
         m.target_fps = motion_parse_number(path, line, tok[1], "rate");
-        if (!(m.target_fps > 0)) motion_manifest_error(path, line, "rate must be > 0");
+        if (!(m.target_fps >= kMinClipFps && m.target_fps <= kMaxClipFps))
+          motion_manifest_error(path, line, "rate " + tok[1] + " outside [" + motion_fmt(kMinClipFps) + ", " +
+                                                motion_fmt(kMaxClipFps) + "] Hz");
       } else {
         motion_manifest_error(path, line, "unknown keyword '" + tok[0] + "' (clip, branch, rate)");
       }

@@ -160,4 +160,49 @@ TEST(MotionClip, LoaderReportsFileLineColumnAndValue) {
   EXPECT_NEAR(ok.q(5, 1), 0.1, 1e-15);
 }
 
+TEST(MotionClip, AbsurdValuesAreRejectedWithFileLineColumnAndValue) {
+  motion_test::TempDir tmp;
+  const std::string good = motion_row();
+  const auto error_of = [&](const std::string& name, const std::string& text) -> std::string {
+    try {
+      (void)motion::load_lafan_g1_csv(tmp.write(name, text), 30.0);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string dir = tmp.path.string();
+  // a cell of 1e300 once made every discriminator step skip silently
+  EXPECT_EQ(error_of("big.csv", good + "\n" + motion_row(1.0, "1e300") + "\n"),
+            dir + "/big.csv:2: column 10: joint angle 1e300 outside [-3.14159, 3.14159] rad");
+  EXPECT_EQ(error_of("wrap.csv", motion_row(1.0, "-3.2") + "\n"),
+            dir + "/wrap.csv:1: column 10: joint angle -3.2 outside [-3.14159, 3.14159] rad");
+  std::string far = good;
+  far.replace(0, 1, "5e3");
+  EXPECT_EQ(error_of("far.csv", far + "\n"), dir + "/far.csv:1: column 1: root position 5e3 outside [-1000, 1000] m");
+  EXPECT_EQ(error_of("edge.csv", motion_row(1.0, "3.14159") + "\n"), "(no error)");
+  // not a regular file; a rate outside the accepted band
+  try {
+    (void)motion::load_lafan_g1_csv(dir, 30.0);
+    ADD_FAILURE() << "a directory was read as a clip";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), dir + ": not a regular file");
+  }
+  EXPECT_THROW((void)motion::load_lafan_g1_csv(tmp.write("ok.csv", good + "\n"), 1e-6), std::invalid_argument);
+}
+
+TEST(MotionClip, ResampleRefusesAFrameCountBeyondTheCap) {
+  motion::MotionClip c;
+  c.name = "long";
+  c.fps = 1.0;
+  c.resize(2000);  // 1999 s
+  try {
+    (void)motion::resample(c, 1000.0);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "motion::resample: clip 'long' would have 1999001.000000 frames at 1000.000000 Hz (more than 600000)");
+  }
+}
+
 }  // namespace

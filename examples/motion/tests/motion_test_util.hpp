@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <stdlib.h>  // mkdtemp
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "motion/kinematics.hpp"
@@ -35,12 +38,13 @@ inline const motion::Kinematics* model() {
 /// A fresh directory under the system temp dir, removed at destruction.
 struct TempDir {
   std::filesystem::path path;
-  TempDir() {
-    path = std::filesystem::temp_directory_path() /
-           ("unirelo_motion_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
+  TempDir() {  // mkdtemp: unique even when two builds run the same test at once
+    std::string t = (std::filesystem::temp_directory_path() /
+                     (std::string("unirelo_motion_") + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                      "_XXXXXX"))
+                        .string();
+    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
+    path = t;
   }
   ~TempDir() { std::filesystem::remove_all(path); }
   std::string write(const std::string& name, const std::string& text) const {

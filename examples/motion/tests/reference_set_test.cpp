@@ -70,9 +70,35 @@ TEST(MotionReferenceSet, ManifestErrorsNameTheLine) {
   expect_error("clip a.csv recovery x\n", "m.txt:1: bad fps 'x'");
   expect_error("clip a.csv recovery 30 5 2\n", "m.txt:1: bad frame range");
   expect_error("clip a.csv recovery 30\nbranch run 5 recovery\n", "m.txt:2: unknown AMP branch 'run'");
-  expect_error("clip a.csv recovery 30\nbranch seq 0 recovery\n", "m.txt:2: horizon must be >= 1");
+  expect_error("clip a.csv recovery 30\nbranch seq 0 recovery\n", "m.txt:2: horizon 0 outside [1, 100]");
   expect_error("clip a.csv recovery 30\nframes 3\n", "m.txt:2: unknown keyword 'frames'");
   expect_error("# nothing\n", "lists no clip");
+}
+
+TEST(MotionReferenceSet, ManifestNumbersAreRangeCheckedWithTheValue) {
+  motion_test::TempDir tmp;
+  const auto error_of = [&](const std::string& text) -> std::string {
+    const std::string p = tmp.write("m.txt", text);
+    try {
+      (void)motion::load_manifest(p);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what()).substr(p.size());  // the part after the path
+    }
+    return "(no error)";
+  };
+  // a huge rate once grew memory by GB, a tiny one was a float-to-int overflow (UB)
+  EXPECT_EQ(error_of("clip a.csv recovery 30\nrate 1e7\n"), ":2: rate 1e7 outside [1, 1000] Hz");
+  EXPECT_EQ(error_of("clip a.csv recovery 30\nrate 1e-300\n"), ":2: rate 1e-300 outside [1, 1000] Hz");
+  EXPECT_EQ(error_of("clip a.csv recovery 0.001\n"), ":1: fps 0.001 outside [1, 1000] Hz");
+  EXPECT_EQ(error_of("clip a.csv recovery 30\nbranch gait 100000 locomotion\n"), ":2: horizon 100000 outside [1, 100]");
+  EXPECT_EQ(error_of("clip a.csv recovery 30\nrate 1000\nbranch gait 100 locomotion\n"), "(no error)");
+  // not a regular file
+  try {
+    (void)motion::load_manifest(tmp.path.string());
+    ADD_FAILURE() << "a directory was read as a manifest";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), tmp.path.string() + ": the motion manifest is not a regular file");
+  }
 }
 
 TEST(MotionReferenceSet, WindowsHaveTheRightShapeAndNeverStraddleSegments) {

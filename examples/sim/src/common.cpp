@@ -1,6 +1,7 @@
 // common.cpp — joint names, default pose and gains, enum names, the fallen-template file format.
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -115,8 +116,15 @@ constexpr const char* kTemplateVersion = "v1";
 }  // namespace
 
 TemplateSet TemplateSet::load(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error("g1sim: templates file '" + path + "' is not a regular file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error("g1sim: cannot open templates file '" + path + "'");
+  return read(in, path);
+}
+
+TemplateSet TemplateSet::read(std::istream& in, const std::string& path) {
   TemplateSet set;
   std::string line;
   int lineno = 0;
@@ -159,6 +167,23 @@ TemplateSet TemplateSet::load(const std::string& path) {
                                         std::to_string(kCount + 2) + " fields)");
     std::string extra;
     if (ls >> extra) template_fail(path, lineno, "trailing field '" + extra + "'");
+    // Physical ranges (fields are 1-based on the line: posture, terrain, then v[0] is field 3).
+    const auto check = [&](int i, double lo, double hi, const char* what) {
+      if (!(v[i] >= lo && v[i] <= hi)) {
+        std::ostringstream os;
+        os << "field " << i + 3 << " (" << what << ") = " << v[i] << " outside [" << lo << ", " << hi << "]";
+        template_fail(path, lineno, os.str());
+      }
+    };
+    for (int i = 0; i < kNumJoints; ++i) check(i, -kTemplateMaxJointAngle, kTemplateMaxJointAngle, "joint angle [rad]");
+    for (int i = kNumJoints; i < kNumJoints + 3; ++i) check(i, -1.0 - 1e-3, 1.0 + 1e-3, "gravity direction");
+    check(kNumJoints + 3, 0.0, 3.1415927, "theta_rel [rad]");
+    for (int i = kNumJoints + 4; i < kNumJoints + 7; ++i) check(i, -kTemplateMaxSpeed, kTemplateMaxSpeed, "v0 [m/s]");
+    for (int i = kNumJoints + 7; i < kNumJoints + 10; ++i)
+      check(i, -kTemplateMaxAngularSpeed, kTemplateMaxAngularSpeed, "w0 [rad/s]");
+    const double gnorm = std::sqrt(v[kNumJoints] * v[kNumJoints] + v[kNumJoints + 1] * v[kNumJoints + 1] +
+                                   v[kNumJoints + 2] * v[kNumJoints + 2]);
+    if (std::abs(gnorm - 1) > 1e-3) template_fail(path, lineno, "gravity direction g_b has norm " + std::to_string(gnorm) + ", not 1");
     int o = 0;
     for (int i = 0; i < kNumJoints; ++i) t.q[static_cast<std::size_t>(i)] = v[o++];
     t.g_b = Eigen::Vector3d(v[o], v[o + 1], v[o + 2]);
@@ -169,7 +194,8 @@ TemplateSet TemplateSet::load(const std::string& path) {
     t.w0 = Eigen::Vector3d(v[o], v[o + 1], v[o + 2]);
     o += 3;
     Eigen::Quaterniond q(v[o], v[o + 1], v[o + 2], v[o + 3]);
-    if (std::abs(q.norm() - 1) > 1e-3) template_fail(path, lineno, "orientation quaternion is not unit");
+    if (std::abs(q.norm() - 1) > 1e-3)
+      template_fail(path, lineno, "orientation quaternion has norm " + std::to_string(q.norm()) + ", not 1");
     t.quat_WB = q.normalized();
     set.items.push_back(t);
   }

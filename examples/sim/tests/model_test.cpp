@@ -1,9 +1,12 @@
 // model_test.cpp — the authored G1 model against the figures, URDF error reporting, template files.
 #include <gtest/gtest.h>
 
+#include <stdlib.h>  // mkdtemp
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "sim_test_util.hpp"
@@ -19,8 +22,18 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
+/// This process's own temp directory (mkdtemp), so concurrent test runs never share files.
+const std::string& test_tmp() {
+  static const std::string dir = [] {
+    std::string t = testing::TempDir() + "/unirelo_sim_model_test_XXXXXX";
+    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
+    return t;
+  }();
+  return dir;
+}
+
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + "/" + name;
+  const std::string path = test_tmp() + "/" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -126,7 +139,7 @@ TEST(G1Templates, RoundTripAndErrorsNameTheLine) {
     FallenTemplate t;
     for (int j = 0; j < kNumJoints; ++j) t.q[static_cast<std::size_t>(j)] = 0.01 * j + k;
     t.g_b = Eigen::Vector3d(0.1 * k, 0.2, -0.97).normalized();
-    t.theta_rel = 1.2 + k;
+    t.theta_rel = 1.2 + 0.5 * k;
     t.v0 = Eigen::Vector3d(0.01, -0.02, 0.03 * k);
     t.w0 = Eigen::Vector3d(-0.1, 0.2, 0.3);
     t.quat_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * k + 0.1, Eigen::Vector3d(1, 2, 3).normalized()));
@@ -134,7 +147,7 @@ TEST(G1Templates, RoundTripAndErrorsNameTheLine) {
     t.made_on = static_cast<unirelo::Terrain>(k + 1);
     set.items.push_back(t);
   }
-  const std::string path = testing::TempDir() + "/tpl.txt";
+  const std::string path = test_tmp() + "/tpl.txt";
   set.save(path, "test file");
   const TemplateSet back = TemplateSet::load(path);
   ASSERT_EQ(back.size(), 3);
@@ -185,6 +198,52 @@ TEST(G1Templates, ShippedFileLoadsAndIsBalanced) {
   }
   for (int p : posture) EXPECT_GE(p, set.size() / 6);
   for (int k : terrain) EXPECT_GE(k, 1);
+}
+
+TEST(G1Templates, AbsurdNumbersAreRejectedWithLineFieldAndValue) {
+  TemplateSet set;
+  set.items.push_back(FallenTemplate{});
+  set.items[0].theta_rel = 1.5;
+  const std::string path = write_temp("range_tpl.txt", "");
+  set.save(path);
+  const std::string text = read_file(path);
+  const auto header_line = [&] {
+    int n = 0;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) {
+      ++n;
+      if (l.rfind("g1_fallen_templates", 0) == 0) return n;
+    }
+    return -1;
+  }();
+  ASSERT_GT(header_line, 0);
+  const std::string row_line = std::to_string(header_line + 1);
+  // replaces field `field` (1-based: posture = 1, terrain = 2, q0 = 3, ...) of the template row
+  const auto with_field = [&](int field, const std::string& value) {
+    const auto row = text.find('\n', text.find("g1_fallen_templates")) + 1;
+    std::string out = text;
+    std::size_t a = row;
+    for (int f = 1; f < field; ++f) a = out.find(' ', a) + 1;
+    const std::size_t b = out.find_first_of(" \n", a);
+    out.replace(a, b - a, value);
+    return write_temp("range_tpl_bad.txt", out);
+  };
+  const auto error_of = [](const std::string& p) -> std::string {
+    try {
+      (void)TemplateSet::load(p);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string pre = "g1sim: templates '" + test_tmp() + "/range_tpl_bad.txt' line " + row_line + ": ";
+  EXPECT_EQ(error_of(with_field(3, "100")), pre + "field 3 (joint angle [rad]) = 100 outside [-3.14159, 3.14159]");
+  EXPECT_EQ(error_of(with_field(36, "1e6")), pre + "field 36 (v0 [m/s]) = 1e+06 outside [-10, 10]");
+  EXPECT_EQ(error_of(with_field(41, "-60")), pre + "field 41 (w0 [rad/s]) = -60 outside [-50, 50]");
+  EXPECT_EQ(error_of(with_field(35, "4")), pre + "field 35 (theta_rel [rad]) = 4 outside [0, 3.14159]");
+  EXPECT_EQ(error_of(with_field(32, "0.5")), pre + "gravity direction g_b has norm 1.118034, not 1");
+  EXPECT_EQ(error_of(with_field(3, "3.1")), "(no error)");
+  EXPECT_EQ(error_of(test_tmp()), "g1sim: templates file '" + test_tmp() + "' is not a regular file");
 }
 
 }  // namespace

@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "trainer/checkpoint.hpp"
@@ -90,16 +93,109 @@ nlohmann::json eval_json(const EvalSummary& e) {
           {"success_by_start", by_start_json(e)}};
 }
 
+/// Iteration in the first field of a log row, or -1 if it is not a plain non-negative integer.
+long log_row_iteration(const std::string& line) {
+  const auto comma = line.find(',');
+  const std::string f = line.substr(0, comma);
+  if (f.empty() || f.size() > 12 || f.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stol(f);
+}
+
 }  // namespace
+
+double truncate_log_to_iteration(const std::string& csv_path, int iteration, const std::vector<std::string>& columns) {
+  std::ifstream in(csv_path, std::ios::binary);
+  if (!in) return 0;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  in.close();
+  std::size_t wall_col = 0;
+  bool have_wall = false;
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == "wall_s") {
+      wall_col = i;
+      have_wall = true;
+    }
+  std::string kept;
+  double wall = 0;
+  std::size_t pos = 0;
+  bool header = true;
+  while (pos < text.size()) {
+    const auto nl = text.find('\n', pos);
+    if (nl == std::string::npos) break;  // an unterminated last row was cut by a kill: dropped
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (header) {
+      kept += line + "\n";
+      header = false;
+      continue;
+    }
+    const long it = log_row_iteration(line);
+    if (it < 0 || it > iteration) continue;  // after the checkpoint (rerun now) or not a row
+    kept += line + "\n";
+    if (have_wall) {
+      std::istringstream fields(line);
+      std::string f;
+      for (std::size_t c = 0; c <= wall_col && std::getline(fields, f, ','); ++c) {
+      }
+      char* end = nullptr;
+      const double w = std::strtod(f.c_str(), &end);
+      if (!f.empty() && end == f.c_str() + f.size() && std::isfinite(w) && w >= 0) wall = w;
+    }
+  }
+  if (kept != text) {
+    const std::string tmp = csv_path + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      out << kept;
+      out.close();
+      if (!out) throw std::runtime_error(tmp + ": write failed");
+    }
+    std::filesystem::rename(tmp, csv_path);
+  }
+  return wall;
+}
+
+std::string config_changes(const TrainConfig& before, const TrainConfig& after) {
+  auto lines = [](const std::string& yaml) {
+    std::map<std::string, std::string> m;
+    std::istringstream is(yaml);
+    for (std::string l; std::getline(is, l);) {
+      if (l.empty() || l[0] == '#') continue;
+      const auto colon = l.find(": ");
+      if (colon != std::string::npos) m[l.substr(0, colon)] = l.substr(colon + 2);
+    }
+    return m;
+  };
+  const auto a = lines(to_yaml(before)), b = lines(to_yaml(after));
+  std::string out;
+  for (const auto& [key, v] : b) {
+    const auto it = a.find(key);
+    const std::string old = it == a.end() ? "(absent)" : it->second;
+    if (old != v) out += (out.empty() ? "" : " | ") + key + ": " + old + " -> " + v;
+  }
+  return out;
+}
 
 int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::string& resume_checkpoint) {
   std::filesystem::create_directories(out_dir);
+  for (const auto& stale : remove_stale_checkpoint_temps(out_dir))
+    std::fprintf(stderr, "[unirelo] removed %s (left by a writer that no longer runs)\n", stale.c_str());
   auto tr = make_trainer(cfg);
   const std::uint64_t eval_seed = cfg.run.seed * 7919 + 1;
   nlohmann::json summary;
   const std::string summary_path = out_dir + "/summary.json";
+  double wall_offset = 0;
   if (!resume_checkpoint.empty()) {
+    const std::string changes = config_changes(checkpoint_config(resume_checkpoint), cfg);
     tr->load_checkpoint(resume_checkpoint);
+    wall_offset = truncate_log_to_iteration(out_dir + "/train_log.csv", tr->iteration(), tr->log_columns());
+    std::ofstream rl(out_dir + "/resumes.txt", std::ios::app);
+    rl << "iteration " << tr->iteration() << " | checkpoint " << resume_checkpoint << " | "
+       << (changes.empty() ? "config unchanged" : changes) << "\n";
+    rl.close();
+    if (!rl) throw std::runtime_error(out_dir + "/resumes.txt: write failed");
     std::ifstream sf(summary_path);
     if (sf) summary = nlohmann::json::parse(sf, nullptr, false);
     if (summary.is_discarded()) summary = nlohmann::json::object();
@@ -130,13 +226,14 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     return std::size_t(0);
   };
   const std::size_t c_sps = col("steps_per_s"), c_ret = col("mean_step_reward"), c_alpha = col("mean_alpha");
-  const std::size_t c_epret = col("mean_return");
+  const std::size_t c_epret = col("mean_return"), c_wall = col("wall_s");
   // Training-curve summary: mean return of the last 100 completed (stochastic) training episodes at
   // the first iteration where it exists vs at the end.
   double first_ret = NAN, last_ret = NAN, first_alpha = NAN, last_alpha = NAN;
   int first_it = -1;
   while (tr->iteration() < cfg.run.iterations) {
-    const auto row = tr->run_iteration();
+    auto row = tr->run_iteration();
+    if (c_wall > 0) row[c_wall] += wall_offset;  // wall_s continues the resumed run's clock
     const int it = tr->iteration();
     if (it % cfg.run.log_every == 0 || it == cfg.run.iterations) {
       for (std::size_t i = 0; i < row.size(); ++i) {

@@ -2,12 +2,14 @@
 #include "trainer/checkpoint.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "trainer/rl_core.hpp"
@@ -88,15 +90,32 @@ void write_checkpoint_file(const std::string& path, const Sections& sections) {
   }
 }
 
-Sections read_checkpoint_file(const std::string& path) {
+std::string read_whole_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(what + " " + path + ": cannot open (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode)) throw std::runtime_error(what + " " + path + ": not a regular file");
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
+    throw std::runtime_error(what + " " + path + ": " + std::to_string(st.st_size) + " bytes, more than the " +
+                             std::to_string(max_bytes) + " this reader accepts");
   std::ifstream in(path, std::ios::binary);
-  if (!in) ckpt_fail(path, "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string all = ss.str();
+  if (!in) throw std::runtime_error(what + " " + path + ": cannot open");
+  std::string all(static_cast<std::size_t>(st.st_size), '\0');
+  in.read(all.data(), static_cast<std::streamsize>(all.size()));
+  if (in.gcount() != static_cast<std::streamsize>(all.size()) || in.peek() != std::char_traits<char>::eof())
+    throw std::runtime_error(what + " " + path + ": changed size while being read");
+  return all;
+}
+
+Sections read_checkpoint_file(const std::string& path) {
+  return parse_checkpoint_bytes(read_whole_file(path, "checkpoint", kMaxCheckpointBytes), path);
+}
+
+Sections parse_checkpoint_bytes(const std::string& all, const std::string& path) {
   constexpr std::size_t kHead = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (all.size() < kHead) ckpt_fail(path, "truncated (" + std::to_string(all.size()) + " bytes, header needs " +
-                                              std::to_string(kHead) + ")");
+  constexpr std::size_t kTail = sizeof(std::uint64_t);
+  if (all.size() < kHead + kTail)
+    ckpt_fail(path, "truncated (" + std::to_string(all.size()) + " bytes, header and checksum need " +
+                        std::to_string(kHead + kTail) + ")");
   if (std::memcmp(all.data(), kMagic, sizeof kMagic) != 0) ckpt_fail(path, "not a unirelo checkpoint (bad magic)");
   std::uint32_t version;
   std::uint64_t len;
@@ -105,22 +124,45 @@ Sections read_checkpoint_file(const std::string& path) {
   if (version != kCheckpointVersion)
     ckpt_fail(path, "format version " + std::to_string(version) + ", this build reads " +
                         std::to_string(kCheckpointVersion));
-  if (all.size() != kHead + len + sizeof(std::uint64_t))
+  const std::size_t held = all.size() - kHead - kTail;  // no wrap: size >= kHead + kTail above
+  if (len != held)
     ckpt_fail(path, "truncated or padded: header announces " + std::to_string(len) + " payload bytes, file holds " +
-                        std::to_string(all.size() < kHead + 8 ? 0 : all.size() - kHead - 8));
+                        std::to_string(held));
   std::uint64_t sum;
-  std::memcpy(&sum, all.data() + kHead + len, sizeof sum);
-  if (fnv1a64(all.data() + kHead, len) != sum) ckpt_fail(path, "corrupt (checksum mismatch)");
-  const std::string body = all.substr(kHead, len);
+  std::memcpy(&sum, all.data() + kHead + held, sizeof sum);
+  if (fnv1a64(all.data() + kHead, held) != sum) ckpt_fail(path, "corrupt (checksum mismatch)");
+  const std::string body = all.substr(kHead, held);
   ByteReader r(body, "checkpoint " + path);
   Sections out;
   const auto n = r.pod<std::uint64_t>();
+  // each section costs at least two 8-byte lengths, so a count above that bound cannot be honest
+  if (n > r.remaining() / (2 * sizeof(std::uint64_t))) r.fail("section count " + std::to_string(n));
   for (std::uint64_t i = 0; i < n; ++i) {
     std::string name = r.str();
+    if (out.count(name)) r.fail("duplicate section '" + name + "'");
     out[name] = r.str();
   }
   if (!r.done()) ckpt_fail(path, "trailing bytes after the last section");
   return out;
+}
+
+std::vector<std::string> remove_stale_checkpoint_temps(const std::string& dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const auto at = name.rfind(".tmp.");
+    if (at == std::string::npos || at + 5 >= name.size()) continue;
+    const std::string pid_text = name.substr(at + 5);
+    if (pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
+    const long pid = std::stol(pid_text);
+    if (pid <= 0) continue;
+    // a live writer (this process or another) keeps its temp; a dead one's is an orphan
+    if (pid == static_cast<long>(::getpid()) || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (!e.is_regular_file(ec)) continue;
+    if (std::filesystem::remove(e.path(), ec)) removed.push_back(e.path().string());
+  }
+  return removed;
 }
 
 const std::string& section(const Sections& s, const std::string& name, const std::string& path) {

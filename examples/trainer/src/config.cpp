@@ -2,9 +2,12 @@
 // field, validating) and a printer (field → YAML flow text).
 #include "trainer/config.hpp"
 
+#include "trainer/checkpoint.hpp"  // read_whole_file
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -25,6 +28,8 @@ const char* variant_name(Variant v) noexcept {
 }
 
 namespace {
+
+constexpr std::uint64_t kMaxConfigBytes = 1 << 20;  // a real config is ~2 kB
 
 struct BadValue : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -54,11 +59,15 @@ double config_double(const YAML::Node& n) {
   return v;
 }
 
+/// Shortest of 15 or 17 significant digits that reads back as exactly `v` (0.005, not 0.0050000000000000001).
 std::string config_fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  for (int digits : {15, 17}) {
+    std::ostringstream os;
+    os.precision(digits);
+    os << v;
+    if (digits == 17 || std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  }
+  return {};
 }
 
 struct Entry {
@@ -261,16 +270,21 @@ const Registry& registry() {
   return reg;
 }
 
-void set_key(TrainConfig& cfg, const std::string& key, const YAML::Node& value, const std::string& source,
+/// "<source>:<line>" for a node that came from a document (yaml-cpp marks are 0-based), else "<source>".
+std::string config_where(const std::string& source, const YAML::Mark& m) {
+  return m.is_null() || m.line < 0 ? source : source + ":" + std::to_string(m.line + 1);
+}
+
+void set_key(TrainConfig& cfg, const std::string& key, const YAML::Node& value, const std::string& where,
              const std::string& value_text) {
   const auto& reg = registry();
   const auto it = reg.find(key);
   if (it == reg.end())
-    throw std::runtime_error(source + ": unknown key '" + key + "' (value '" + value_text + "')");
+    throw std::runtime_error(where + ": unknown key '" + key + "' (value '" + value_text + "')");
   try {
     it->second.set(cfg, value);
   } catch (const BadValue& e) {
-    throw std::runtime_error(source + ": key '" + key + "': " + e.what() + " (value '" + value_text + "')");
+    throw std::runtime_error(where + ": key '" + key + "': " + e.what() + " (value '" + value_text + "')");
   }
 }
 
@@ -280,40 +294,59 @@ std::string node_text(const YAML::Node& n) {
   return e.c_str();
 }
 
-void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, const std::string& source) {
+/// Sets every leaf of `node` (nested maps become dotted keys). `seen` maps each dotted key already
+/// set to its line: yaml-cpp keeps the last of two equal keys silently, so duplicates are caught
+/// here — also across spellings (`ppo: {lr: ..}` and `ppo.lr: ..` are the same key).
+void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, const std::string& source,
+          std::map<std::string, int>& seen) {
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar())
+      throw std::runtime_error(config_where(source, kv.first.Mark()) + ": a key must be a plain name (value '" +
+                               node_text(kv.first) + "')");
     const std::string key = prefix + kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
+    const std::string where = config_where(source, kv.first.Mark());
     if (v.IsMap() && registry().count(key) == 0) {
-      walk(cfg, v, key + ".", source);
-    } else {
-      set_key(cfg, key, v, source, node_text(v));
+      if (v.size() == 0) throw std::runtime_error(where + ": key '" + key + "': empty mapping (value '{}')");
+      walk(cfg, v, key + ".", source, seen);
+      continue;
     }
+    const int line = kv.first.Mark().line + 1;
+    const auto [it, fresh] = seen.emplace(key, line);
+    if (!fresh)
+      throw std::runtime_error(where + ": key '" + key + "' given twice (first at line " + std::to_string(it->second) +
+                               "; value '" + node_text(v) + "')");
+    set_key(cfg, key, v, where, node_text(v));
   }
 }
 
 }  // namespace
 
 TrainConfig parse_config(const std::string& yaml_text, const std::string& source, TrainConfig base) {
-  YAML::Node root;
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::Load(yaml_text);
+    docs = YAML::LoadAll(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw std::runtime_error(config_where(source, e.mark) + ": YAML parse error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(source + ": YAML parse error: " + e.what());
   }
-  if (root.IsNull()) return base;
-  if (!root.IsMap()) throw std::runtime_error(source + ": top level must be a mapping");
-  walk(base, root, "", source);
+  if (docs.empty() || docs[0].IsNull())
+    throw std::runtime_error(source + ": empty config (no keys; a config is a non-empty mapping)");
+  if (docs.size() > 1)
+    throw std::runtime_error(config_where(source, docs[1].Mark()) + ": a second YAML document (a config is one document)");
+  const YAML::Node& root = docs[0];
+  if (!root.IsMap() || root.size() == 0)
+    throw std::runtime_error(config_where(source, root.Mark()) + ": top level must be a non-empty mapping (value '" +
+                             node_text(root) + "')");
+  std::map<std::string, int> seen;
+  walk(base, root, "", source, seen);
   validate(base, source);
   return base;
 }
 
 TrainConfig load_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path);
+  return parse_config(read_whole_file(path, "config", kMaxConfigBytes), path);
 }
 
 void apply_override(TrainConfig& cfg, const std::string& assignment) {

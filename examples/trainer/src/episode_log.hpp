@@ -60,21 +60,28 @@ class EpisodeLog {
       w.vec(v);
     }
   }
+  /// Reads what save() wrote: at most kRecent finite entries per list, at most 64 labels.
   void load(ByteReader& r) {
-    returns_ = r.vec<double>();
-    lengths_ = r.vec<double>();
-    success_ = r.vec<double>();
-    upright_ = r.vec<double>();
+    returns_ = recent(r, "returns");
+    lengths_ = recent(r, "lengths");
+    success_ = recent(r, "success");
+    upright_ = recent(r, "upright");
     const int n = r.pod<int>();
     if (n < 0 || n > 64) r.fail("episode log: " + std::to_string(n) + " start labels");
     by_label_.clear();
     for (int i = 0; i < n; ++i) {
       const std::string k = r.str();
-      by_label_[k] = r.vec<double>();
+      by_label_[k] = recent(r, "label");
     }
   }
 
  private:
+  static std::vector<double> recent(ByteReader& r, const char* what) {
+    auto v = r.vec<double>(kRecent);
+    for (double x : v)
+      if (!std::isfinite(x)) r.fail(std::string("episode log ") + what + " holds a non-finite value");
+    return v;
+  }
   static void capped(std::vector<double>& v, double x) {
     v.push_back(x);
     if (v.size() > kRecent) v.erase(v.begin());

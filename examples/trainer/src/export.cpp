@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -76,6 +77,13 @@ void export_policy(const std::string& checkpoint_path, const std::string& out_di
   meta["obs_dim"] = O;
   meta["action_dim"] = A;
   meta["policy_file"] = "policy.pt";
+  {  // integrity: `unirelo eval` refuses a .pt whose bytes no longer match (a bit flip, a copy cut short)
+    const std::string pt_bytes = read_whole_file(pt, "exported policy", std::uint64_t(1) << 32);
+    char hex[19];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a64(pt_bytes.data(), pt_bytes.size())));
+    meta["policy_fnv1a64"] = hex;
+    meta["policy_bytes"] = pt_bytes.size();
+  }
   meta["normalization"] = "folded in: x = clamp((obs - mean) / denom, -clip, clip)";
   meta["normalization_clip"] = clip;
   meta["checkpoint"] = checkpoint_path;

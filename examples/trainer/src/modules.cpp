@@ -5,6 +5,8 @@
 
 #include <algorithm>
 
+#include "trainer/rl_core.hpp"
+
 namespace trainer {
 
 MlpImpl::MlpImpl(int in, const std::vector<int>& hidden, int out) {
@@ -76,19 +78,84 @@ void module_load(torch::nn::Module& m, const std::string& bytes) {
   m.load(ar);
 }
 
-std::string optim_bytes(const torch::optim::Optimizer& o) {
-  torch::serialize::OutputArchive ar;
-  o.save(ar);
-  std::ostringstream os;
-  ar.save_to(os);
-  return os.str();
+namespace {
+constexpr char kAdamTag[] = "unirelo-adam-1";
+
+std::vector<float> tensor_floats(const torch::Tensor& t) {
+  if (!t.defined()) return {};
+  auto c = t.detach().to(torch::kFloat32).contiguous();
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
 }
 
-void optim_load(torch::optim::Optimizer& o, const std::string& bytes) {
-  torch::serialize::InputArchive ar;
-  std::istringstream is(bytes);
-  ar.load_from(is);
-  o.load(ar);
+torch::Tensor floats_like(const std::vector<float>& v, const torch::Tensor& param, ByteReader& r, const char* what) {
+  if (v.size() != static_cast<std::size_t>(param.numel()))
+    r.fail(std::string(what) + " holds " + std::to_string(v.size()) + " values, the parameter " +
+           std::to_string(param.numel()));
+  for (float x : v)
+    if (!std::isfinite(x)) r.fail(std::string(what) + " holds a non-finite value");
+  return torch::from_blob(const_cast<float*>(v.data()), param.sizes(), torch::kFloat32).clone();
+}
+}  // namespace
+
+std::string optim_bytes(const torch::optim::Adam& o) {
+  ByteWriter w;
+  w.str(kAdamTag);
+  w.pod<std::uint64_t>(o.param_groups().size());
+  for (const auto& g : o.param_groups()) {
+    w.pod<std::uint64_t>(g.params().size());
+    for (const auto& p : g.params()) {
+      const auto it = o.state().find(c10::guts::to_string(p.unsafeGetTensorImpl()));
+      const bool has = it != o.state().end();
+      w.pod<std::uint8_t>(has ? 1 : 0);
+      if (!has) continue;
+      const auto& st = static_cast<const torch::optim::AdamParamState&>(*it->second);
+      w.pod<std::int64_t>(st.step());
+      w.vec(tensor_floats(st.exp_avg()));
+      w.vec(tensor_floats(st.exp_avg_sq()));
+      w.vec(tensor_floats(st.max_exp_avg_sq()));
+    }
+  }
+  return w.take();
+}
+
+void optim_load(torch::optim::Adam& o, const std::string& bytes) {
+  const std::string tag(kAdamTag);
+  if (bytes.size() < 8 + tag.size() || bytes.compare(8, tag.size(), tag) != 0) {
+    // an older checkpoint: torch's own archive
+    torch::serialize::InputArchive ar;
+    std::istringstream is(bytes);
+    ar.load_from(is);
+    o.load(ar);
+    return;
+  }
+  ByteReader r(bytes, "optimizer state");
+  (void)r.str();
+  const auto groups = r.pod<std::uint64_t>();
+  if (groups != o.param_groups().size())
+    r.fail(std::to_string(groups) + " parameter groups, the optimizer has " + std::to_string(o.param_groups().size()));
+  std::vector<std::pair<std::string, std::unique_ptr<torch::optim::AdamParamState>>> loaded;
+  for (const auto& g : o.param_groups()) {
+    const auto n = r.pod<std::uint64_t>();
+    if (n != g.params().size())
+      r.fail(std::to_string(n) + " parameters in a group of " + std::to_string(g.params().size()));
+    for (const auto& p : g.params()) {
+      const auto has = r.pod<std::uint8_t>();
+      if (has > 1) r.fail("state flag " + std::to_string(has));
+      if (!has) continue;
+      auto st = std::make_unique<torch::optim::AdamParamState>();
+      const auto step = r.pod<std::int64_t>();
+      if (step < 0) r.fail("Adam step " + std::to_string(step) + " is negative");
+      st->step(step);
+      st->exp_avg(floats_like(r.vec<float>(), p, r, "exp_avg"));
+      st->exp_avg_sq(floats_like(r.vec<float>(), p, r, "exp_avg_sq"));
+      const auto mx = r.vec<float>();
+      if (!mx.empty()) st->max_exp_avg_sq(floats_like(mx, p, r, "max_exp_avg_sq"));
+      loaded.emplace_back(c10::guts::to_string(p.unsafeGetTensorImpl()), std::move(st));
+    }
+  }
+  if (!r.done()) r.fail("trailing bytes");
+  o.state().clear();
+  for (auto& [key, st] : loaded) o.state()[key] = std::move(st);
 }
 
 /// OpenBLAS (Debian's libtorch BLAS with libopenblas0-pthread) keeps its own thread pool, which

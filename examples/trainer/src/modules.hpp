@@ -41,8 +41,13 @@ void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientRe
 
 [[nodiscard]] std::string module_bytes(const torch::nn::Module& m);
 void module_load(torch::nn::Module& m, const std::string& bytes);
-[[nodiscard]] std::string optim_bytes(const torch::optim::Optimizer& o);
-void optim_load(torch::optim::Optimizer& o, const std::string& bytes);
+/// Adam state (per parameter, in parameter order: step, exp_avg, exp_avg_sq[, max_exp_avg_sq]) in
+/// the trainer's own layout behind the tag "unirelo-adam-1". torch's archive keys that state by the
+/// parameters' heap addresses, so two identical runs wrote different bytes; this layout holds only
+/// values. optim_load also reads the torch archive of older checkpoints.
+[[nodiscard]] std::string optim_bytes(const torch::optim::Adam& o);
+/// @throws std::runtime_error for a malformed or mismatched state, c10::Error from an old archive.
+void optim_load(torch::optim::Adam& o, const std::string& bytes);
 
 /// A [rows, cols] float tensor viewing p (no copy).
 inline torch::Tensor blob(float* p, std::int64_t rows, std::int64_t cols) {

@@ -192,6 +192,9 @@ void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
   for (int e = 0; e < N; ++e) {
     const auto ue = static_cast<std::size_t>(e);
     double r = reward->total(e), a = reward->alpha(e);
+    // A blown-up env was reset inside step(): its signals are the fresh start pose's, so the reward
+    // computed from them belongs to no action. The step that blew up earns nothing (and ends).
+    if (res.blew_up[ue]) r = a = 0;
     bad_buf[ue] = !std::isfinite(r) || !std::isfinite(a);
     if (bad_buf[ue]) {
       if (training) warn("non-finite reward/alpha in env " + std::to_string(e) + ": zeroed, env reset");
@@ -238,7 +241,7 @@ std::vector<double> Trainer::Impl::iterate() {
       reward_sum += r;
       const auto g = unirelo::gate_weights(alpha, mode);
       for (int i = 0; i < 3; ++i) gate_sum[static_cast<std::size_t>(i)] += g[i];
-      for (std::size_t k = 0; k < terms.size(); ++k) {
+      for (std::size_t k = 0; k < terms.size() && !res.blew_up[ue]; ++k) {
         const double v = reward->term(e, static_cast<int>(k));
         if (std::isfinite(v)) term_sum[k] += v;
       }

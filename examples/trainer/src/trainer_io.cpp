@@ -34,11 +34,18 @@ std::string Trainer::Impl::policy_bytes() const {
   return w.take();
 }
 
+namespace {
+/// First int of a layout-2 state section. Layout 1 (older checkpoints) began with the iteration,
+/// which is never negative, and stored the wall clock after the step count; layout 2 stores no
+/// clock, so two identical runs write identical bytes (the resumed wall_s comes from the log).
+constexpr int kStateLayout2 = -2;
+}  // namespace
+
 std::string Trainer::Impl::state_bytes() const {
   ByteWriter w;
+  w.pod(kStateLayout2);
   w.pod(iter);
   w.pod(steps);
-  w.pod(wall);
   w.pod(nonfinite);
   w.pod(blowups_seen);
   w.pod(ppo->lr());
@@ -60,16 +67,26 @@ std::string Trainer::Impl::state_bytes() const {
 
 void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes) {
   ByteReader r(bytes, "checkpoint " + path + " section 'state'");
-  iter = r.pod<int>();
-  steps = r.pod<std::int64_t>();
-  wall = r.pod<double>();
-  nonfinite = r.pod<long>();
-  blowups_seen = r.pod<long>();
-  const double lr = r.pod<double>();
+  const int first = r.pod<int>();
+  const bool layout1 = first != kStateLayout2;
+  const int it = layout1 ? first : r.pod<int>();
+  if (it < 0 || it > 100000000) r.fail("iteration " + std::to_string(it) + " outside [0, 100000000]");
+  const auto st_steps = r.pod<std::int64_t>();
+  if (st_steps < 0) r.fail("env step count " + std::to_string(st_steps) + " is negative");
+  if (layout1) (void)r.finite("wall clock");  // not restored: see kStateLayout2
+  const long nf = r.pod<long>(), bs = r.pod<long>();
+  if (nf < 0 || bs < 0) r.fail("event counters " + std::to_string(nf) + ", " + std::to_string(bs) + " are negative");
+  const double lr = r.finite("learning rate");
+  if (!(lr > 0 && lr <= 1)) r.fail("learning rate " + std::to_string(lr) + " outside (0, 1]");
+  iter = it;
+  steps = st_steps;
+  wall = 0;
+  nonfinite = nf;
+  blowups_seen = bs;
   log.load(r);
   std::vector<Episode> eps(static_cast<std::size_t>(num_envs));
   for (auto& ep : eps) {
-    ep.ret = r.pod<double>();
+    ep.ret = r.finite("episode return");
     ep.len = r.pod<int>();
     const int kind = r.pod<int>();
     ep.start.cell.template_index = r.pod<int>();
@@ -81,7 +98,9 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
         ep.start.request.template_index >= env->num_templates() || ep.start.cell.template_index < 0 ||
         ep.start.cell.template_index >= env->num_templates() || ep.start.cell.terrain_index < 0 ||
         ep.start.cell.terrain_index >= static_cast<int>(cfg.env.terrains.size()))
-      r.fail("episode state out of range");
+      r.fail("episode state out of range (kind " + std::to_string(kind) + ", length " + std::to_string(ep.len) +
+             ", template " + std::to_string(ep.start.cell.template_index) + ", terrain " +
+             std::to_string(ep.start.cell.terrain_index) + ")");
     ep.start.kind = static_cast<StartKind>(kind);
   }
   Rng::State st;
@@ -92,7 +111,6 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
     assist.rearm(cfg.assist.rearm);
     cfg.assist.rearm = 0;
   }
-  if (!(iter >= 0 && steps >= 0 && std::isfinite(wall) && std::isfinite(lr) && lr > 0)) r.fail("counters out of range");
   rng.set_state(st);
   ppo->set_lr(lr);
   if (!restore_episodes) {

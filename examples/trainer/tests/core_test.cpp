@@ -2,10 +2,15 @@
 // buffer, checkpoint container (truncation, corruption, atomic replacement).
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 
 #include "trainer/checkpoint.hpp"
@@ -16,10 +21,37 @@ namespace {
 
 using namespace trainer;
 
+/// A fresh directory of its own per call (mkdtemp), so concurrent test runs never share files.
 std::string tmp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("unirelo_core_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
+  std::string t = (std::filesystem::temp_directory_path() / "unirelo_core_test_XXXXXX").string();
+  if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
+  return t;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+/// A container around `payload` with a correct header and checksum (what write_checkpoint_file writes).
+std::string container(const std::string& payload, std::uint64_t announced) {
+  ByteWriter w;
+  for (char c : std::string("UNIRELOC")) w.pod(c);
+  w.pod<std::uint32_t>(kCheckpointVersion);
+  w.pod<std::uint64_t>(announced);
+  std::string out = w.take() + payload;
+  const std::uint64_t sum = fnv1a64(payload.data(), payload.size());
+  out.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  return out;
 }
 
 TEST(TrainerConfig, DefaultsMatchPaper) {
@@ -228,13 +260,13 @@ TEST(TrainerCheckpoint, FailedWriteKeepsPrevious) {
   const std::string path = dir + "/c.bin";
   Sections s{{"a", "first"}};
   write_checkpoint_file(path, s);
-  // make the directory read-only: the temp file cannot be created, the old file must survive
-  std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
-  const bool can_still_write = ::access(dir.c_str(), W_OK) == 0;  // root ignores permissions
-  if (!can_still_write) {
-    EXPECT_THROW(write_checkpoint_file(path, Sections{{"a", "second"}}), std::runtime_error);
-  }
-  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  // the temp file cannot be created (a directory holds its name; this fails for root too): the
+  // write throws naming the temp file and the old file survives
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  std::filesystem::create_directories(tmp);
+  const std::string err = error_of([&] { write_checkpoint_file(path, Sections{{"a", "second"}}); });
+  EXPECT_EQ(err.rfind("checkpoint " + path + ": cannot create temp file " + tmp + ": ", 0), 0u) << err;
+  std::filesystem::remove(tmp);
   EXPECT_EQ(read_checkpoint_file(path).at("a"), "first");
   // a rename onto a directory fails after the temp file was written: old content intact, no temp left
   std::filesystem::create_directories(dir + "/d.bin");
@@ -244,6 +276,149 @@ TEST(TrainerCheckpoint, FailedWriteKeepsPrevious) {
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);
+}
+
+// --- hostile inputs: every class of the hardening issue, asserting the exact message ---
+
+TEST(TrainerCheckpoint, LengthsAreCheckedAgainstTheFileBeforeUse) {
+  const std::string dir = tmp_dir();
+  // 20..27 bytes: a header but no room for the checksum (the arithmetic once wrapped here)
+  for (std::size_t n = 20; n < 28; ++n) {
+    const std::string p = write_bytes(dir + "/short.bin", container("", 0).substr(0, n));
+    EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(p); }),
+              "checkpoint " + p + ": truncated (" + std::to_string(n) + " bytes, header and checksum need 28)");
+  }
+  // a length that wraps kHead + len + 8 to the real file size
+  const std::string wrap = write_bytes(dir + "/wrap.bin", container("", std::uint64_t(0) - 8));
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(wrap); }),
+            "checkpoint " + wrap + ": truncated or padded: header announces 18446744073709551608 payload bytes, "
+            "file holds 0");
+  // valid checksum, hostile section table: a huge count, a huge name length, a duplicate section
+  ByteWriter huge_count;
+  huge_count.pod<std::uint64_t>(std::uint64_t(1) << 60);
+  const std::string hc = huge_count.take();
+  const std::string p1 = write_bytes(dir + "/count.bin", container(hc, hc.size()));
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(p1); }),
+            "checkpoint " + p1 + ": malformed (section count 1152921504606846976 at byte 8)");
+  ByteWriter huge_name;
+  huge_name.pod<std::uint64_t>(1);
+  huge_name.pod<std::uint64_t>(std::uint64_t(0) - 1);
+  huge_name.pod<std::uint64_t>(0);
+  const std::string hn = huge_name.take();
+  const std::string p2 = write_bytes(dir + "/name.bin", container(hn, hn.size()));
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(p2); }),
+            "checkpoint " + p2 + ": malformed (string length 18446744073709551615 exceeds the 8 bytes left at byte 16)");
+  ByteWriter dup;
+  dup.pod<std::uint64_t>(2);
+  for (int i = 0; i < 2; ++i) {
+    dup.str("a");
+    dup.str("x");
+  }
+  const std::string dp = dup.take();
+  const std::string p3 = write_bytes(dir + "/dup.bin", container(dp, dp.size()));
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(p3); }),
+            "checkpoint " + p3 + ": malformed (duplicate section 'a' at byte 35)");
+  // not a regular file: a directory, a device that never ends
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(dir); }), "checkpoint " + dir + ": not a regular file");
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file("/dev/zero"); }), "checkpoint /dev/zero: not a regular file");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainerCheckpoint, VectorLengthCannotWrapTheSizeCheck) {
+  ByteWriter w;
+  w.pod<std::uint64_t>(std::uint64_t(1) << 61);  // × sizeof(double) wraps to 0 in 64 bits
+  const std::string b = w.take();
+  ByteReader r(b, "section 'x'");
+  EXPECT_EQ(error_of([&] { (void)r.vec<double>(std::uint64_t(1) << 62); }),
+            "section 'x': malformed (vector length 2305843009213693952 exceeds the limit 4611686018427387904 or the 0 "
+            "bytes left at byte 8)");
+}
+
+TEST(TrainerCheckpoint, NormalizerAndReplayValuesAreRangeChecked) {
+  auto norm_bytes = [](double count, double mean, double m2) {
+    ByteWriter w;
+    w.pod(count);
+    w.vec(std::vector<double>{0.0, mean});
+    w.vec(std::vector<double>{1.0, m2});
+    return w.take();
+  };
+  auto load_norm = [](const std::string& b) {
+    ByteReader r(b, "checkpoint c.bin section 'obs_norm'");
+    RunningNorm n(2);
+    n.load(r, 2);
+  };
+  EXPECT_EQ(error_of([&] { load_norm(norm_bytes(10, std::nan(""), 1)); }),
+            "checkpoint c.bin section 'obs_norm': malformed (normalizer entry 1 not finite (mean nan, m2 1.000000) at byte 56)");
+  EXPECT_EQ(error_of([&] { load_norm(norm_bytes(-3, 0, 1)); }),
+            "checkpoint c.bin section 'obs_norm': malformed (normalizer count -3.000000 is neither 0 nor a finite count >= 1 "
+            "at byte 56)");
+  EXPECT_EQ(error_of([&] { load_norm(norm_bytes(10, 0, -1)); }),
+            "checkpoint c.bin section 'obs_norm': malformed (normalizer entry 1 not finite (mean 0.000000, m2 -1.000000) at byte 56)");
+  EXPECT_EQ(error_of([&] { load_norm(norm_bytes(10, 0.5, 2)); }), "(no error)");
+
+  ReplayBuffer rb(2, 2);
+  const float w0[2] = {1.f, std::nanf("")};
+  rb.push(w0, 0.5f);
+  ByteWriter bw;
+  rb.save(bw);
+  ReplayBuffer other(2, 2);
+  ByteReader br(bw.bytes(), "replay");
+  EXPECT_EQ(error_of([&] { other.load(br); }), "replay: malformed (replay window 0 holds a non-finite value at byte 56)");
+}
+
+TEST(TrainerCheckpoint, StaleTemporariesOfDeadWritersAreRemoved) {
+  const std::string dir = tmp_dir();
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // reaped: this pid runs nothing now
+  const std::string dead = dir + "/checkpoint.bin.tmp." + std::to_string(child);
+  const std::string mine = dir + "/checkpoint.bin.tmp." + std::to_string(::getpid());
+  const std::string other = dir + "/notes.tmp.txt";
+  for (const auto& p : {dead, mine, other}) std::ofstream(p) << "x";
+  const auto removed = remove_stale_checkpoint_temps(dir);
+  EXPECT_EQ(removed, std::vector<std::string>{dead});
+  EXPECT_FALSE(std::filesystem::exists(dead));
+  EXPECT_TRUE(std::filesystem::exists(mine));   // a live writer's temp is kept
+  EXPECT_TRUE(std::filesystem::exists(other));  // not a writer's temp
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainerConfig, FileMustBeOneNonEmptyMappingFromARegularFile) {
+  const std::string dir = tmp_dir();
+  const std::string empty = write_bytes(dir + "/empty.yaml", "");
+  const std::string comments = write_bytes(dir + "/comments.yaml", "# only a comment\n\n   # another\n");
+  EXPECT_EQ(error_of([&] { (void)load_config(empty); }),
+            empty + ": empty config (no keys; a config is a non-empty mapping)");
+  EXPECT_EQ(error_of([&] { (void)load_config(comments); }),
+            comments + ": empty config (no keys; a config is a non-empty mapping)");
+  EXPECT_EQ(error_of([&] { (void)load_config("/dev/null"); }), "config /dev/null: not a regular file");
+  EXPECT_EQ(error_of([&] { (void)load_config(dir); }), "config " + dir + ": not a regular file");
+  EXPECT_EQ(error_of([&] { (void)load_config(dir + "/missing.yaml"); }).rfind("config " + dir + "/missing.yaml: cannot open", 0), 0u);
+  const std::string two = write_bytes(dir + "/two.yaml", "ppo:\n  lr: 1.0e-4\n---\nppo:\n  lr: 0.5\n");
+  EXPECT_EQ(error_of([&] { (void)load_config(two); }), two + ":4: a second YAML document (a config is one document)");
+  EXPECT_EQ(error_of([&] { (void)parse_config("- 1\n- 2\n", "list.yaml"); }),
+            "list.yaml:1: top level must be a non-empty mapping (value '[1, 2]')");
+  EXPECT_EQ(error_of([&] { (void)parse_config("ppo: {}\n", "m.yaml"); }), "m.yaml:1: key 'ppo': empty mapping (value '{}')");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainerConfig, DuplicateKeysAreErrorsWithBothLines) {
+  EXPECT_EQ(error_of([&] { (void)parse_config("ppo:\n  lr: 1.0e-4\n  epochs: 2\n  lr: 0.5\n", "d.yaml"); }),
+            "d.yaml:4: key 'ppo.lr' given twice (first at line 2; value '0.5')");
+  // the same key in its nested and its dotted spelling
+  EXPECT_EQ(error_of([&] { (void)parse_config("ppo:\n  lr: 1.0e-4\nppo.lr: 2.0e-4\n", "d.yaml"); }),
+            "d.yaml:3: key 'ppo.lr' given twice (first at line 2; value '2.0e-4')");
+  EXPECT_EQ(error_of([&] { (void)parse_config("ppo:\n  lr: 1.0e-4\nppo:\n  clip: 0.1\n", "d.yaml"); }),
+            "(no error)");  // a section may be split; only a leaf key counts twice
+}
+
+TEST(TrainerConfig, ErrorsCarryTheLine) {
+  EXPECT_EQ(error_of([&] { (void)parse_config("run:\n  seed: 3\n  iterations: -3\n", "bad.yaml"); }),
+            "bad.yaml:3: key 'run.iterations': out of range [0, 100000000] (value '-3')");
+  EXPECT_EQ(error_of([&] { (void)parse_config("ppo:\n  lr: .nan\n", "bad.yaml"); }),
+            "bad.yaml:2: key 'ppo.lr': not finite (value '.nan')");
+  EXPECT_EQ(error_of([&] { (void)parse_config("ppo:\n  lr: [1\n", "bad.yaml"); }).rfind("bad.yaml:", 0), 0u);
 }
 
 }  // namespace

@@ -3,12 +3,17 @@
 // a learning signal (trained policy beats the untrained one on the fake task).
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <functional>
 #include <map>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,16 +21,34 @@
 #include "trainer/app.hpp"
 #include "trainer/checkpoint.hpp"
 #include "trainer/fake_env.hpp"
+#include "trainer/rl_core.hpp"
 #include "trainer/trainer.hpp"
 
 namespace {
 
 using namespace trainer;
 
+/// A fresh directory per call (mkdtemp), so two builds testing at once never share files.
 std::string test_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("unirelo_train_test_" + std::to_string(::getpid())) / name;
-  std::filesystem::create_directories(d);
-  return d.string();
+  std::string t = (std::filesystem::temp_directory_path() / ("unirelo_train_test_" + name + "_XXXXXX")).string();
+  if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
+  return t;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 TrainConfig tiny(Variant v = Variant::kFull) {
@@ -400,6 +423,128 @@ TEST(TrainerApp, RunTrainingWritesLogCheckpointSummaryAndResumes) {
   cfg2.run.iterations = 5;
   ASSERT_EQ(run_training(cfg2, dir, dir + "/checkpoint.bin"), 0);
   EXPECT_EQ(count_lines(), 6);
+}
+
+TEST(TrainerApp, ResumeTruncatesTheLogRecordsTheChangesAndRemovesStaleTemps) {
+  const std::string dir = test_dir("resume_log");
+  auto cfg = tiny();
+  cfg.run.iterations = 2;
+  cfg.run.checkpoint_every = 2;
+  cfg.run.log_every = 1;
+  cfg.run.eval_episodes = 0;
+  ASSERT_EQ(run_training(cfg, dir, ""), 0);
+  const std::string log_at_2 = slurp(dir + "/train_log.csv");
+  // what a run killed after iteration 4 (checkpoint still at 2) leaves: two more rows, a half row,
+  // and the temp file of the write it was killed in
+  {
+    std::ofstream f(dir + "/train_log.csv", std::ios::app);
+    f << "3,96,9.5\n4,128,12.5\n5,1";
+  }
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  const std::string stale = dir + "/checkpoint.bin.tmp." + std::to_string(child);
+  std::ofstream(stale) << "partial";
+  auto cfg2 = checkpoint_config(dir + "/checkpoint.bin");
+  cfg2.run.iterations = 4;
+  cfg2.ppo.entropy_coef = 0.02;
+  ASSERT_EQ(run_training(cfg2, dir, dir + "/checkpoint.bin"), 0);
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  const std::string log = slurp(dir + "/train_log.csv");
+  ASSERT_EQ(log.compare(0, log_at_2.size(), log_at_2), 0) << "rows up to the checkpoint are kept as they were";
+  std::istringstream rows(log);
+  std::string line;
+  std::vector<std::string> iters;
+  std::getline(rows, line);  // header
+  while (std::getline(rows, line)) iters.push_back(line.substr(0, line.find(',')));
+  EXPECT_EQ(iters, (std::vector<std::string>{"1", "2", "3", "4"}));
+  EXPECT_EQ(log.find("3,96,9.5"), std::string::npos);  // the killed run's rows were dropped
+  EXPECT_EQ(slurp(dir + "/resumes.txt"), "iteration 2 | checkpoint " + dir +
+                                             "/checkpoint.bin | ppo.entropy_coef: 0.005 -> 0.02 | run.iterations: 2 -> 4\n");
+}
+
+TEST(TrainerCheckpoint, IdenticalRunsWriteIdenticalBytes) {
+  const std::string a = test_dir("det_a"), b = test_dir("det_b");
+  for (const auto& d : {a, b}) {
+    auto t = make_trainer(tiny());
+    for (int i = 0; i < 3; ++i) (void)t->run_iteration();
+    t->save_checkpoint(d + "/ck.bin");
+  }
+  const auto sa = read_checkpoint_file(a + "/ck.bin"), sb = read_checkpoint_file(b + "/ck.bin");
+  for (const auto& [name, bytes] : sa) EXPECT_TRUE(sb.at(name) == bytes) << "section '" << name << "' differs";
+  EXPECT_TRUE(slurp(a + "/ck.bin") == slurp(b + "/ck.bin"));
+  // and a resumed trainer writes back the very bytes it loaded
+  auto c = make_trainer(tiny());
+  c->load_checkpoint(a + "/ck.bin");
+  c->save_checkpoint(b + "/again.bin");
+  EXPECT_TRUE(slurp(a + "/ck.bin") == slurp(b + "/again.bin"));
+}
+
+TEST(TrainerCheckpoint, StateValuesAreRangeCheckedWithTheValue) {
+  const std::string dir = test_dir("state_range");
+  auto t = make_trainer(tiny());
+  (void)t->run_iteration();
+  t->save_checkpoint(dir + "/ck.bin");
+  const Sections good = read_checkpoint_file(dir + "/ck.bin");
+  auto with = [&](const std::string& name, const std::string& bytes) {
+    Sections s = good;
+    s[name] = bytes;
+    write_checkpoint_file(dir + "/bad.bin", s);
+    return error_of([&] { make_trainer(tiny())->load_checkpoint(dir + "/bad.bin"); });
+  };
+  std::string state = good.at("state");
+  const int negative = -5;
+  std::memcpy(&state[4], &negative, sizeof negative);  // after the layout tag: the iteration
+  EXPECT_EQ(with("state", state), "checkpoint " + dir + "/bad.bin section 'state': malformed (iteration -5 outside "
+                                  "[0, 100000000] at byte 8)");
+  ByteWriter norm;
+  norm.pod(100.0);
+  std::vector<double> mean(static_cast<std::size_t>(t->env().obs_dim()), 0.0), m2(mean.size(), 1.0);
+  mean[3] = std::nan("");
+  norm.vec(mean);
+  norm.vec(m2);
+  EXPECT_EQ(with("obs_norm", norm.take()),
+            "checkpoint " + dir + "/bad.bin section 'obs_norm': malformed (normalizer entry 3 not finite (mean nan, m2 "
+            "1.000000) at byte " + std::to_string(8 + 2 * (8 + 8 * mean.size())) + ")");
+}
+
+TEST(TrainerGuards, BlownUpStepEarnsNoRewardFromTheResetPose) {
+  auto cfg = tiny();
+  auto env = std::make_unique<FakeEnv>(cfg.env.num_envs, 6, cfg.run.seed);
+  FakeEnv* raw = env.get();
+  Trainer t(cfg, std::move(env), std::make_unique<FakeReference>(6), std::make_unique<FakeReward>(cfg.env.num_envs, 1.0, 0));
+  int blown = 0, rewarded_elsewhere = 0;
+  t.set_observer([&](const StepView& v) {
+    for (int e = 0; e < cfg.env.num_envs; ++e) {
+      if (v.result->blew_up[static_cast<std::size_t>(e)]) {
+        ++blown;
+        EXPECT_EQ(v.reward[e], 0.0) << "env " << e;
+        EXPECT_EQ(v.alpha[e], 0.0) << "env " << e;
+      } else if (v.reward[e] != 0.0) {
+        ++rewarded_elsewhere;
+      }
+    }
+  });
+  for (int k = 0; k < 3; ++k) {
+    raw->poison_blowup(k % cfg.env.num_envs);
+    (void)t.run_iteration();
+  }
+  EXPECT_GE(blown, 3);
+  EXPECT_GT(rewarded_elsewhere, 0);  // the fake reward is not zero anyway: the check above can fail
+}
+
+TEST(TrainerExport, SidecarCarriesTheChecksumOfThePolicyFile) {
+  const std::string dir = test_dir("export_sum");
+  auto t = make_trainer(tiny());
+  (void)t->run_iteration();
+  t->save_checkpoint(dir + "/ck.bin");
+  export_policy(dir + "/ck.bin", dir + "/out");
+  const std::string pt = slurp(dir + "/out/policy.pt");
+  char hex[19];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a64(pt.data(), pt.size())));
+  const std::string js = slurp(dir + "/out/policy.json");
+  EXPECT_NE(js.find("\"policy_fnv1a64\": \"" + std::string(hex) + "\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"policy_bytes\": " + std::to_string(pt.size())), std::string::npos) << js;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <random>
 #include <string>
 #include <vector>
@@ -55,9 +56,17 @@ struct Manifest {
 ///   clip <file> <tag> <fps> [<first> <last>]
 ///   branch <frame|seq|gait> <horizon> <tag> [<tag> ...]
 ///   rate <hz>
-/// '#' starts a comment. `branch` lines replace the defaults of that branch.
-/// @throws std::runtime_error "<manifest>:<line>: ..." on any malformed line or if the file is unreadable.
+/// '#' starts a comment. `branch` lines replace the defaults of that branch. Clip fps and the rate
+/// must lie in [kMinClipFps, kMaxClipFps], a horizon in [1, kMaxManifestHorizon].
+/// @throws std::runtime_error "<manifest>:<line>: ..." (naming the offending token) on any malformed
+///   or out-of-range line, or if the file is unreadable or not a regular file.
 [[nodiscard]] Manifest load_manifest(const std::string& path);
+/// The parser behind load_manifest, on a stream; `path` names it in errors and gives the clip
+/// directory. @throws std::runtime_error as load_manifest.
+[[nodiscard]] Manifest read_manifest(std::istream& in, const std::string& path);
+
+/// Longest AMP window a manifest may ask for [frames].
+inline constexpr int kMaxManifestHorizon = 100;
 
 /// One usable stretch of a clip at the target rate, with z precomputed for every frame.
 struct ReferenceSegment {

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -201,11 +202,21 @@ struct FallenTemplate {
 /// `g1_fallen_templates v1 <count>`, then one template per line:
 /// `posture terrain q0..q28 gbx gby gbz theta_rel v0x v0y v0z w0x w0y w0z qw qx qy qz`
 /// with posture ∈ {prone, supine, side} and terrain ∈ {flat, gravel, slope10, slope15}.
+/// Ranges TemplateSet::load accepts: every G1 joint range lies inside ±π; a captured fallen pose is
+/// nearly at rest, so base speeds beyond these are not a pose but a blow-up (θ_rel ∈ [0, π], g_b and
+/// the quaternion unit within 1e-3).
+inline constexpr double kTemplateMaxJointAngle = 3.141592653589793;  // [rad]
+inline constexpr double kTemplateMaxSpeed = 10.0;                    // [m/s]
+inline constexpr double kTemplateMaxAngularSpeed = 50.0;             // [rad/s]
+
 class TemplateSet {
  public:
   TemplateSet() = default;
-  /// @throws std::runtime_error naming the file and line on any parse error.
+  /// @throws std::runtime_error "g1sim: templates '<file>' line <n>: ..." naming the field and value
+  ///   on any parse error or out-of-range number; also for a missing or non-regular file.
   static TemplateSet load(const std::string& path);
+  /// The parser behind load, on a stream (`path` names it in errors).
+  static TemplateSet read(std::istream& in, const std::string& path);
   void save(const std::string& path, const std::string& header_comment = "") const;
   [[nodiscard]] int size() const noexcept { return static_cast<int>(items.size()); }
   [[nodiscard]] const FallenTemplate& operator[](int i) const { return items.at(static_cast<std::size_t>(i)); }

@@ -7,17 +7,31 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace trainer {
 
 inline constexpr std::uint32_t kCheckpointVersion = 1;
+/// Largest checkpoint file read (a real one with the replay buffer is ~30 MB).
+inline constexpr std::uint64_t kMaxCheckpointBytes = std::uint64_t(4) << 30;
 
 using Sections = std::map<std::string, std::string>;
 
 /// @throws std::runtime_error naming `path` if any step fails (the previous file is kept).
 void write_checkpoint_file(const std::string& path, const Sections& sections);
-/// @throws std::runtime_error "<path>: <what>" for a missing, truncated, corrupt or foreign file.
+/// @throws std::runtime_error "checkpoint <path>: <what>" for a missing, non-regular (directory,
+///   FIFO, device), oversized, truncated, padded, corrupt or foreign file.
 [[nodiscard]] Sections read_checkpoint_file(const std::string& path);
+/// The container parser behind read_checkpoint_file, on bytes already in memory (`path` only names
+/// them in errors). Every length is checked against the bytes left before use; duplicate section
+/// names are rejected. @throws std::runtime_error as read_checkpoint_file.
+[[nodiscard]] Sections parse_checkpoint_bytes(const std::string& bytes, const std::string& path);
+/// Reads a whole regular file of at most `max_bytes` (a directory, FIFO or device is refused, so
+/// /dev/zero cannot grow memory). @throws std::runtime_error "<what> <path>: ...".
+[[nodiscard]] std::string read_whole_file(const std::string& path, const std::string& what, std::uint64_t max_bytes);
+/// Deletes `<name>.tmp.<pid>` files in `dir` left by a writer that no longer runs (a kill during
+/// write_checkpoint_file); a live process's temp is kept. Returns the removed paths.
+std::vector<std::string> remove_stale_checkpoint_temps(const std::string& dir);
 /// Section lookup with an error naming the file and the missing section.
 [[nodiscard]] const std::string& section(const Sections& s, const std::string& name, const std::string& path);
 [[nodiscard]] std::uint64_t fnv1a64(const char* data, std::size_t n, std::uint64_t h = 1469598103934665603ull);

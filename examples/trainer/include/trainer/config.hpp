@@ -157,10 +157,14 @@ struct TrainConfig {
   RunConfig run;
 };
 
-/// Loads a YAML file over the defaults. Nested maps become dotted keys.
-/// @throws std::runtime_error "<file>: key '<k>': <reason> (value '<v>')" on unknown keys/bad values.
+/// Loads a YAML file over the defaults. Nested maps become dotted keys. The file must be a regular
+/// file (not a directory, FIFO or device) of at most 1 MiB holding exactly one document, a
+/// non-empty mapping, each key once.
+/// @throws std::runtime_error "<file>:<line>: key '<k>': <reason> (value '<v>')" on unknown keys,
+///   bad values and duplicate keys; "<file>: empty config ..." for an empty or comment-only file;
+///   "<file>:<line>: a second YAML document ..."; "config <file>: not a regular file".
 [[nodiscard]] TrainConfig load_config(const std::string& path);
-/// Parses a YAML document held in memory (source names it in errors).
+/// Parses a YAML document held in memory (source names it in errors), with load_config's rules.
 [[nodiscard]] TrainConfig parse_config(const std::string& yaml_text, const std::string& source,
                                        TrainConfig base = TrainConfig{});
 /// Applies one "key=value" override (value in YAML flow syntax, e.g. `[256, 128]`).

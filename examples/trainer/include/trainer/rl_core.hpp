@@ -9,6 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "unirelo/sampler.hpp"  // unirelo::Xoshiro256ss (serializable generator)
@@ -61,7 +62,9 @@ class ByteWriter {
   std::string buf_;
 };
 
-/// Reads what ByteWriter wrote. Any overrun throws std::runtime_error naming `what`.
+/// Reads what ByteWriter wrote. Every length read from the bytes is checked against what remains
+/// before anything is allocated or copied (no arithmetic that can wrap: `n > remaining / size`), so
+/// a hostile input costs at most its own size. Any overrun throws std::runtime_error naming `what`.
 class ByteReader {
  public:
   ByteReader(const std::string& bytes, std::string what) : data_(bytes), what_(std::move(what)) {}
@@ -76,20 +79,30 @@ class ByteReader {
   }
   template <typename T>
   std::vector<T> vec(std::size_t max_elems = std::size_t(1) << 34) {
+    static_assert(std::is_trivially_copyable_v<T>);
     const auto n = pod<std::uint64_t>();
-    if (n > max_elems || n * sizeof(T) > data_.size() - pos_) fail("vector length " + std::to_string(n));
-    std::vector<T> v(n);
-    if (n) std::memcpy(v.data(), data_.data() + pos_, n * sizeof(T));
-    pos_ += n * sizeof(T);
+    if (n > max_elems || n > remaining() / sizeof(T))
+      fail("vector length " + std::to_string(n) + " exceeds the limit " + std::to_string(max_elems) + " or the " +
+           std::to_string(remaining()) + " bytes left");
+    std::vector<T> v(static_cast<std::size_t>(n));
+    if (n) std::memcpy(v.data(), data_.data() + pos_, static_cast<std::size_t>(n) * sizeof(T));
+    pos_ += static_cast<std::size_t>(n) * sizeof(T);
     return v;
   }
   std::string str() {
     const auto n = pod<std::uint64_t>();
-    if (n > data_.size() - pos_) fail("string length " + std::to_string(n));
-    std::string s = data_.substr(pos_, n);
-    pos_ += n;
+    if (n > remaining()) fail("string length " + std::to_string(n) + " exceeds the " + std::to_string(remaining()) + " bytes left");
+    std::string s = data_.substr(pos_, static_cast<std::size_t>(n));
+    pos_ += static_cast<std::size_t>(n);
     return s;
   }
+  /// A finite double (NaN and ±inf are rejected with `name` and the value in the message).
+  double finite(const char* name) {
+    const double v = pod<double>();
+    if (!std::isfinite(v)) fail(std::string(name) + " is not finite (" + std::to_string(v) + ")");
+    return v;
+  }
+  [[nodiscard]] std::size_t remaining() const noexcept { return data_.size() - pos_; }
   [[nodiscard]] bool done() const noexcept { return pos_ == data_.size(); }
   [[noreturn]] void fail(const std::string& why) const {
     throw std::runtime_error(what_ + ": malformed (" + why + " at byte " + std::to_string(pos_) + ")");
@@ -97,7 +110,7 @@ class ByteReader {
 
  private:
   void need(std::size_t n) const {
-    if (n > data_.size() - pos_) fail("truncated, need " + std::to_string(n) + " more bytes");
+    if (n > remaining()) fail("truncated, need " + std::to_string(n) + " more bytes");
   }
   const std::string& data_;
   std::string what_;
@@ -169,12 +182,24 @@ class RunningNorm {
     w.vec(mean_);
     w.vec(m2_);
   }
+  /// Reads what save() wrote; rejects a count that is neither 0 nor finite and >= 1, a non-finite
+  /// mean and a negative or non-finite m2 or variance (the state is left unchanged then).
   void load(ByteReader& r, int expected_dim) {
-    count_ = r.pod<double>();
-    mean_ = r.vec<double>();
-    m2_ = r.vec<double>();
-    if (static_cast<int>(mean_.size()) != expected_dim || mean_.size() != m2_.size())
-      r.fail("normalizer dimension " + std::to_string(mean_.size()) + " != expected " + std::to_string(expected_dim));
+    const double count = r.pod<double>();
+    auto mean = r.vec<double>();
+    auto m2 = r.vec<double>();
+    if (static_cast<int>(mean.size()) != expected_dim || mean.size() != m2.size())
+      r.fail("normalizer dimension " + std::to_string(mean.size()) + " != expected " + std::to_string(expected_dim));
+    // a sample count: 0 (nothing merged yet) or at least 1, so m2 / count cannot overflow to inf
+    if (!(std::isfinite(count) && (count == 0 || count >= 1)))
+      r.fail("normalizer count " + std::to_string(count) + " is neither 0 nor a finite count >= 1");
+    for (std::size_t i = 0; i < mean.size(); ++i)
+      if (!std::isfinite(mean[i]) || !(std::isfinite(m2[i]) && m2[i] >= 0) || (count > 0 && !std::isfinite(m2[i] / count)))
+        r.fail("normalizer entry " + std::to_string(i) + " not finite (mean " + std::to_string(mean[i]) + ", m2 " +
+               std::to_string(m2[i]) + ")");
+    count_ = count;
+    mean_ = std::move(mean);
+    m2_ = std::move(m2);
   }
 
  private:
@@ -260,7 +285,14 @@ class ReplayBuffer {
     alpha_ = r.vec<float>();
     if (data_.size() != static_cast<std::size_t>(cap_) * dim_ || alpha_.size() != static_cast<std::size_t>(cap_) ||
         head_ < 0 || head_ >= cap_ || size_ < 0 || size_ > cap_)
-      r.fail("replay buffer content");
+      r.fail("replay buffer content (head " + std::to_string(head_) + ", size " + std::to_string(size_) + ")");
+    for (int i = 0; i < size_; ++i) {  // stored windows only (the rest of the ring is never read)
+      const float a = alpha_[static_cast<std::size_t>(i)];
+      if (!std::isfinite(a)) r.fail("replay alpha of window " + std::to_string(i) + " is not finite");
+      for (int k = 0; k < dim_; ++k)
+        if (!std::isfinite(data_[static_cast<std::size_t>(i) * dim_ + k]))
+          r.fail("replay window " + std::to_string(i) + " holds a non-finite value");
+    }
   }
 
  private:
