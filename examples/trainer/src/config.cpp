@@ -288,9 +288,20 @@ void set_key(TrainConfig& cfg, const std::string& key, const YAML::Node& value, 
   }
 }
 
+void config_flow_style(YAML::Node n) {
+  if (n.IsSequence() || n.IsMap()) n.SetStyle(YAML::EmitterStyle::Flow);
+  if (n.IsSequence())
+    for (auto c : n) config_flow_style(c);
+  if (n.IsMap())
+    for (auto kv : n) config_flow_style(kv.second);
+}
+
+/// One-line YAML text of a value for error messages (block sequences and maps in flow style).
 std::string node_text(const YAML::Node& n) {
+  YAML::Node c = YAML::Clone(n);
+  config_flow_style(c);
   YAML::Emitter e;
-  e << YAML::Flow << n;
+  e << YAML::Flow << c;
   return e.c_str();
 }
 

@@ -3,6 +3,8 @@
 // a learning signal (trained policy beats the untrained one on the fake task).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +26,8 @@
 #include "trainer/rl_core.hpp"
 #include "trainer/trainer.hpp"
 
+extern char** environ;
+
 namespace {
 
 using namespace trainer;
@@ -40,6 +44,24 @@ std::string slurp(const std::string& path) {
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+/// Runs `args` (no shell: paths are never parsed) with stdout and stderr to `out_path`; the exit
+/// status, or 127 if it could not start.
+int run_program(const std::vector<std::string>& args, const std::string& out_path) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  if (rc != 0 || ::waitpid(pid, &status, 0) < 0) return 127;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
 std::string error_of(const std::function<void()>& f) {
@@ -367,14 +389,14 @@ TEST(TrainerExport, TorchScriptMatchesTrainerInCppAndPython) {
 
   // Python (Debian python3-torch): skipped when absent.
   const std::string py = UNIRELO_PYTHON3;
-  if (std::system((py + " -c 'import torch' >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "python3 torch not installed";
+  if (run_program({py, "-c", "import torch"}, "/dev/null") != 0) GTEST_SKIP() << "python3 torch not installed";
   std::ofstream script(dir + "/load.py");
   script << "import sys, torch\nm = torch.jit.load(sys.argv[1])\nx = torch.tensor([[";
   for (std::size_t i = 0; i < obs.size(); ++i) script << (i ? "," : "") << obs[i];
   script << "]], dtype=torch.float32)\nprint(' '.join('%.8g' % v for v in m(x)[0].tolist()))\n";
   script.close();
   const std::string out = dir + "/py.txt";
-  ASSERT_EQ(std::system((py + " " + dir + "/load.py " + dir + "/out/policy.pt > " + out).c_str()), 0);
+  ASSERT_EQ(run_program({py, dir + "/load.py", dir + "/out/policy.pt"}, out), 0);
   std::ifstream pin(out);
   for (std::size_t i = 0; i < expect.size(); ++i) {
     float v;
@@ -506,6 +528,27 @@ TEST(TrainerCheckpoint, StateValuesAreRangeCheckedWithTheValue) {
   EXPECT_EQ(with("obs_norm", norm.take()),
             "checkpoint " + dir + "/bad.bin section 'obs_norm': malformed (normalizer entry 3 not finite (mean nan, m2 "
             "1.000000) at byte " + std::to_string(8 + 2 * (8 + 8 * mean.size())) + ")");
+}
+
+TEST(TrainerCheckpoint, OlderStateLayoutWithAWallClockStillLoads) {
+  const std::string dir = test_dir("layout1");
+  auto t = make_trainer(tiny());
+  for (int i = 0; i < 2; ++i) (void)t->run_iteration();
+  t->save_checkpoint(dir + "/ck.bin");
+  Sections s = read_checkpoint_file(dir + "/ck.bin");
+  // layout 2: tag(int -2) iter(int) steps(int64) ...; layout 1: iter(int) steps(int64) wall(double) ...
+  const std::string v2 = s.at("state");
+  int tag = 0;
+  std::memcpy(&tag, v2.data(), sizeof tag);
+  ASSERT_EQ(tag, -2);
+  const double wall = 123.5;
+  s["state"] = v2.substr(4, 12) + std::string(reinterpret_cast<const char*>(&wall), sizeof wall) + v2.substr(16);
+  write_checkpoint_file(dir + "/old.bin", s);
+  auto u = make_trainer(tiny());
+  u->load_checkpoint(dir + "/old.bin");
+  EXPECT_EQ(u->iteration(), 2);
+  EXPECT_EQ(u->env_steps(), t->env_steps());
+  EXPECT_EQ(u->flat_parameters(), t->flat_parameters());
 }
 
 TEST(TrainerGuards, BlownUpStepEarnsNoRewardFromTheResetPose) {
