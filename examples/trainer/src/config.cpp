@@ -4,6 +4,7 @@
 
 #include "trainer/checkpoint.hpp"  // read_whole_file
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -305,6 +306,24 @@ std::string node_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+/// Counts document starts (the parser events only; no tree is built).
+struct ConfigDocCounter : YAML::EventHandler {
+  int documents = 0;
+  YAML::Mark last_start;
+  void OnDocumentStart(const YAML::Mark& m) override {
+    ++documents;
+    last_start = m;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 /// Sets every leaf of `node` (nested maps become dotted keys). `seen` maps each dotted key already
 /// set to its line: yaml-cpp keeps the last of two equal keys silently, so duplicates are caught
 /// here — also across spellings (`ppo: {lr: ..}` and `ppo.lr: ..` are the same key).
@@ -334,19 +353,29 @@ void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, c
 }  // namespace
 
 TrainConfig parse_config(const std::string& yaml_text, const std::string& source, TrainConfig base) {
-  std::vector<YAML::Node> docs;
+  YAML::Node root;
+  bool second = false;
+  YAML::Mark second_mark;
   try {
-    docs = YAML::LoadAll(yaml_text);
+    root = YAML::Load(yaml_text);
+    // A second document is looked for with two parser steps at most: YAML::LoadAll loops forever
+    // (growing memory) on some malformed input, e.g. a stray ", 1.0]" (found by fuzz_config).
+    std::istringstream is(yaml_text);
+    YAML::Parser parser(is);
+    ConfigDocCounter counter;
+    if (parser.HandleNextDocument(counter) && parser.HandleNextDocument(counter) && counter.documents > 1) {
+      second = true;
+      second_mark = counter.last_start;
+    }
   } catch (const YAML::ParserException& e) {
     throw std::runtime_error(config_where(source, e.mark) + ": YAML parse error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(source + ": YAML parse error: " + e.what());
   }
-  if (docs.empty() || docs[0].IsNull())
+  if (!root.IsDefined() || root.IsNull())
     throw std::runtime_error(source + ": empty config (no keys; a config is a non-empty mapping)");
-  if (docs.size() > 1)
-    throw std::runtime_error(config_where(source, docs[1].Mark()) + ": a second YAML document (a config is one document)");
-  const YAML::Node& root = docs[0];
+  if (second)
+    throw std::runtime_error(config_where(source, second_mark) + ": a second YAML document (a config is one document)");
   if (!root.IsMap() || root.size() == 0)
     throw std::runtime_error(config_where(source, root.Mark()) + ": top level must be a non-empty mapping (value '" +
                              node_text(root) + "')");

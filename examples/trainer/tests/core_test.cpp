@@ -396,7 +396,7 @@ TEST(TrainerConfig, FileMustBeOneNonEmptyMappingFromARegularFile) {
   EXPECT_EQ(error_of([&] { (void)load_config(dir); }), "config " + dir + ": not a regular file");
   EXPECT_EQ(error_of([&] { (void)load_config(dir + "/missing.yaml"); }).rfind("config " + dir + "/missing.yaml: cannot open", 0), 0u);
   const std::string two = write_bytes(dir + "/two.yaml", "ppo:\n  lr: 1.0e-4\n---\nppo:\n  lr: 0.5\n");
-  EXPECT_EQ(error_of([&] { (void)load_config(two); }), two + ":4: a second YAML document (a config is one document)");
+  EXPECT_EQ(error_of([&] { (void)load_config(two); }), two + ":3: a second YAML document (a config is one document)");
   EXPECT_EQ(error_of([&] { (void)parse_config("- 1\n- 2\n", "list.yaml"); }),
             "list.yaml:1: top level must be a non-empty mapping (value '[1, 2]')");
   EXPECT_EQ(error_of([&] { (void)parse_config("ppo: {}\n", "m.yaml"); }), "m.yaml:1: key 'ppo': empty mapping (value '{}')");
