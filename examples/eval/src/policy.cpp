@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -243,6 +244,48 @@ std::string sidecar_path(const std::string& path) {
 
 namespace {
 
+std::string file_fnv1a64(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("policy file \"" + path + "\" cannot be read");
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64, as the exporter's fnv1a64
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  char hex[19];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+// key / bytes_key: the sidecar's checksum entries of this file ("policy_fnv1a64" for the TorchScript
+// file, "onnx_fnv1a64" for the ONNX one).
+void verify_policy_checksum(const std::string& path, const std::string& side, const char* key = "policy_fnv1a64",
+                            const char* bytes_key = "policy_bytes") {
+  if (side.empty()) return;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(side), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains(key)) return;  // reported later / older export
+  if (!j.at(key).is_string())
+    throw std::runtime_error("sidecar " + side + ": \"" + std::string(key) + "\" is not a string");
+  const std::string want = j.at(key).get<std::string>();
+  const std::string have = file_fnv1a64(path);
+  if (have != want) {
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    std::string sizes;
+    if (j.contains(bytes_key) && j.at(bytes_key).is_number_unsigned())
+      sizes = " (exported " + std::to_string(j.at(bytes_key).get<std::uint64_t>()) + " bytes, now " +
+              std::to_string(ec ? 0 : size) + ")";
+    throw std::runtime_error("policy file \"" + path + "\" does not match its sidecar " + side +
+                             ": FNV-1a 64 checksum " + have + ", the export recorded " + want + sizes +
+                             "; the file changed after export (re-export it from the checkpoint)");
+  }
+}
+
+
 // The sidecar facts every exported policy file shares (TorchScript or ONNX): joint map, input rows,
 // variant label.
 struct SidecarFacts {
@@ -320,6 +363,7 @@ SidecarFacts read_sidecar(const std::string& path) {
 
 std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
   if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
+  verify_policy_checksum(path, sidecar_path(path));
   torch::jit::Module module;
   try {
     module = torch::jit::load(path);
@@ -413,6 +457,7 @@ class OnnxPolicy final : public Policy {
 
 std::unique_ptr<Policy> load_onnx_policy(const std::string& path) {
   if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
+  verify_policy_checksum(path, sidecar_path(path), "onnx_fnv1a64", "onnx_bytes");
   const trainer::ActorWeights a = trainer::read_onnx_actor(path);
   SidecarFacts facts = read_sidecar(path);
   if (a.obs_dim != facts.in_dim || a.action_dim != facts.map.size())
