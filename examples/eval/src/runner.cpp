@@ -82,6 +82,7 @@ double local_height_std(const g1sim::VecEnv& env, int e, double cx, double cy, d
 
 g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs) {
   g1sim::SimConfig cfg;
+  cfg.physics = g1sim::physics_from_name(o.sim);
   cfg.num_envs = num_envs;
   cfg.num_threads = o.threads;
   cfg.seed = o.base_seed;
@@ -153,7 +154,8 @@ std::vector<TrialJob> make_jobs(const EvalOptions& o, const g1sim::TemplateSet& 
 }
 
 std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, const std::vector<TrialJob>& jobs,
-                                     const EvalOptions& o, SeriesAccumulator* series, int* blowups) {
+                                     const EvalOptions& o, SeriesAccumulator* series, int* blowups,
+                                     TrialObserver* observer) {
   std::vector<TrialOutcome> out;
   if (jobs.empty()) return out;
   const int n_env = std::max(1, std::min<int>(o.batch_envs, static_cast<int>(jobs.size())));
@@ -187,6 +189,8 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
       trackers[static_cast<std::size_t>(e)].reset();
       dead[static_cast<std::size_t>(e)] = 0;
     }
+    if (observer)
+      for (int e = 0; e < count; ++e) observer->on_step(start + static_cast<std::size_t>(e), 0, env, e);
     for (int k = 0; k < steps; ++k) {
       policy.act(env.observations(), n_env, actions.data());
       env.step(actions.data());
@@ -200,6 +204,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
         const g1sim::EnvSignals& sig = env.signals(e);
         const LibStep ls = lib_step(sig.lib);
         trackers[static_cast<std::size_t>(e)].step(trial_sample(sig, ls.margin));
+        if (observer) observer->on_step(start + static_cast<std::size_t>(e), k + 1, env, e);
         if (series) {
           const auto ti = static_cast<std::size_t>(jobs[start + static_cast<std::size_t>(e)].terrain_i);
           const auto ks = static_cast<std::size_t>(k);
@@ -224,6 +229,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
       r.job = jobs[start + static_cast<std::size_t>(e)];
       r.result = trackers[static_cast<std::size_t>(e)].result();
       r.blew_up = dead[static_cast<std::size_t>(e)] != 0;
+      if (observer) observer->on_trial_end(start + static_cast<std::size_t>(e), r);
       out.push_back(r);
     }
   }

@@ -2,9 +2,13 @@
 // field, validating) and a printer (field → YAML flow text).
 #include "trainer/config.hpp"
 
+#include "trainer/checkpoint.hpp"  // read_whole_file
+
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -25,6 +29,8 @@ const char* variant_name(Variant v) noexcept {
 }
 
 namespace {
+
+constexpr std::uint64_t kMaxConfigBytes = 1 << 20;  // a real config is ~2 kB
 
 struct BadValue : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -54,11 +60,15 @@ double config_double(const YAML::Node& n) {
   return v;
 }
 
+/// Shortest of 15 or 17 significant digits that reads back as exactly `v` (0.005, not 0.0050000000000000001).
 std::string config_fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  for (int digits : {15, 17}) {
+    std::ostringstream os;
+    os.precision(digits);
+    os << v;
+    if (digits == 17 || std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  }
+  return {};
 }
 
 struct Entry {
@@ -197,7 +207,7 @@ const Registry& registry() {
     reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
     reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);
     reg_double(r, "command.zero_fraction", [](TrainConfig& c) -> auto& { return c.command.zero_fraction; }, 0, 1);
-    reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "fake"});
+    reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "mujoco", "fake"});
     reg_string(r, "reward.task_blend", [](TrainConfig& c) -> auto& { return c.reward.task_blend; },
                {"paper", "retain_rise"});
     reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);
@@ -261,34 +271,82 @@ const Registry& registry() {
   return reg;
 }
 
-void set_key(TrainConfig& cfg, const std::string& key, const YAML::Node& value, const std::string& source,
+/// "<source>:<line>" for a node that came from a document (yaml-cpp marks are 0-based), else "<source>".
+std::string config_where(const std::string& source, const YAML::Mark& m) {
+  return m.is_null() || m.line < 0 ? source : source + ":" + std::to_string(m.line + 1);
+}
+
+void set_key(TrainConfig& cfg, const std::string& key, const YAML::Node& value, const std::string& where,
              const std::string& value_text) {
   const auto& reg = registry();
   const auto it = reg.find(key);
   if (it == reg.end())
-    throw std::runtime_error(source + ": unknown key '" + key + "' (value '" + value_text + "')");
+    throw std::runtime_error(where + ": unknown key '" + key + "' (value '" + value_text + "')");
   try {
     it->second.set(cfg, value);
   } catch (const BadValue& e) {
-    throw std::runtime_error(source + ": key '" + key + "': " + e.what() + " (value '" + value_text + "')");
+    throw std::runtime_error(where + ": key '" + key + "': " + e.what() + " (value '" + value_text + "')");
   }
 }
 
+void config_flow_style(YAML::Node n) {
+  if (n.IsSequence() || n.IsMap()) n.SetStyle(YAML::EmitterStyle::Flow);
+  if (n.IsSequence())
+    for (auto c : n) config_flow_style(c);
+  if (n.IsMap())
+    for (auto kv : n) config_flow_style(kv.second);
+}
+
+/// One-line YAML text of a value for error messages (block sequences and maps in flow style).
 std::string node_text(const YAML::Node& n) {
+  YAML::Node c = YAML::Clone(n);
+  config_flow_style(c);
   YAML::Emitter e;
-  e << YAML::Flow << n;
+  e << YAML::Flow << c;
   return e.c_str();
 }
 
-void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, const std::string& source) {
+/// Counts document starts (the parser events only; no tree is built).
+struct ConfigDocCounter : YAML::EventHandler {
+  int documents = 0;
+  YAML::Mark last_start;
+  void OnDocumentStart(const YAML::Mark& m) override {
+    ++documents;
+    last_start = m;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+/// Sets every leaf of `node` (nested maps become dotted keys). `seen` maps each dotted key already
+/// set to its line: yaml-cpp keeps the last of two equal keys silently, so duplicates are caught
+/// here — also across spellings (`ppo: {lr: ..}` and `ppo.lr: ..` are the same key).
+void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, const std::string& source,
+          std::map<std::string, int>& seen) {
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar())
+      throw std::runtime_error(config_where(source, kv.first.Mark()) + ": a key must be a plain name (value '" +
+                               node_text(kv.first) + "')");
     const std::string key = prefix + kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
+    const std::string where = config_where(source, kv.first.Mark());
     if (v.IsMap() && registry().count(key) == 0) {
-      walk(cfg, v, key + ".", source);
-    } else {
-      set_key(cfg, key, v, source, node_text(v));
+      if (v.size() == 0) throw std::runtime_error(where + ": key '" + key + "': empty mapping (value '{}')");
+      walk(cfg, v, key + ".", source, seen);
+      continue;
     }
+    const int line = kv.first.Mark().line + 1;
+    const auto [it, fresh] = seen.emplace(key, line);
+    if (!fresh)
+      throw std::runtime_error(where + ": key '" + key + "' given twice (first at line " + std::to_string(it->second) +
+                               "; value '" + node_text(v) + "')");
+    set_key(cfg, key, v, where, node_text(v));
   }
 }
 
@@ -296,24 +354,39 @@ void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, c
 
 TrainConfig parse_config(const std::string& yaml_text, const std::string& source, TrainConfig base) {
   YAML::Node root;
+  bool second = false;
+  YAML::Mark second_mark;
   try {
     root = YAML::Load(yaml_text);
+    // A second document is looked for with two parser steps at most: YAML::LoadAll loops forever
+    // (growing memory) on some malformed input, e.g. a stray ", 1.0]" (found by fuzz_config).
+    std::istringstream is(yaml_text);
+    YAML::Parser parser(is);
+    ConfigDocCounter counter;
+    if (parser.HandleNextDocument(counter) && parser.HandleNextDocument(counter) && counter.documents > 1) {
+      second = true;
+      second_mark = counter.last_start;
+    }
+  } catch (const YAML::ParserException& e) {
+    throw std::runtime_error(config_where(source, e.mark) + ": YAML parse error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(source + ": YAML parse error: " + e.what());
   }
-  if (root.IsNull()) return base;
-  if (!root.IsMap()) throw std::runtime_error(source + ": top level must be a mapping");
-  walk(base, root, "", source);
+  if (!root.IsDefined() || root.IsNull())
+    throw std::runtime_error(source + ": empty config (no keys; a config is a non-empty mapping)");
+  if (second)
+    throw std::runtime_error(config_where(source, second_mark) + ": a second YAML document (a config is one document)");
+  if (!root.IsMap() || root.size() == 0)
+    throw std::runtime_error(config_where(source, root.Mark()) + ": top level must be a non-empty mapping (value '" +
+                             node_text(root) + "')");
+  std::map<std::string, int> seen;
+  walk(base, root, "", source, seen);
   validate(base, source);
   return base;
 }
 
 TrainConfig load_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path);
+  return parse_config(read_whole_file(path, "config", kMaxConfigBytes), path);
 }
 
 void apply_override(TrainConfig& cfg, const std::string& assignment) {

@@ -196,16 +196,12 @@ double column_mean(const std::string& dir, const std::string& name, int from, in
   return n > 0 ? s / n : NAN;
 }
 
-/// The checkpoint's sections with the one wall-clock field (state: iteration, env steps, wall_s)
-/// blanked: what must be byte-identical between two runs of the same job. The Adam states
+/// The checkpoint's sections that must be byte-identical between two runs of the same job. The Adam states
 /// (optimizer, disc_optimizer<i>) are left out: libtorch keys them by tensor address, so their
 /// bytes differ between any two processes, serial ones included; expect_same_continuation checks
 /// them by what they do.
 Sections learning_sections(const std::string& path) {
   auto s = read_checkpoint_file(path);
-  auto& st = s.at("state");
-  const std::size_t wall_at = sizeof(int) + sizeof(std::int64_t);
-  std::memset(st.data() + wall_at, 0, sizeof(double));
   for (auto it = s.begin(); it != s.end();)
     it = it->first.find("optimizer") != std::string::npos ? s.erase(it) : std::next(it);
   return s;
@@ -329,7 +325,8 @@ TEST(MpiTwoRanks, CheckpointResumesUnderAnotherRankCount) {
 void expect_checkpoint_resumes(const std::string& dir) {
   ASSERT_TRUE(fs::exists(dir + "/checkpoint.bin"));
   const auto s = read_checkpoint_file(dir + "/checkpoint.bin");  // throws on damage
-  const int it = *reinterpret_cast<const int*>(s.at("state").data());
+  int it = 0;  // the state section starts with a layout tag, then the iteration
+  std::memcpy(&it, s.at("state").data() + sizeof(int), sizeof(int));
   const auto r = run({UNIRELO_CLI, "resume", "--checkpoint", dir + "/checkpoint.bin", "--out", dir + "/resumed", "--set",
                       "run.iterations=" + std::to_string(it + 1)},
                      300);

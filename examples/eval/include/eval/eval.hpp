@@ -56,6 +56,10 @@ struct EvalOptions {
   bool pushes = false;                       ///< random pushes (off: TTF measures the policy alone).
   std::string templates_path;                ///< fallen-pose templates; empty = g1sim default.
   std::string model_path;                    ///< G1 URDF; empty = g1sim default.
+  /// Physics engine under the G1 task: "bullet", "mujoco", or "both" (sim2sim: the whole evaluation
+  /// in each engine from the same start states, into out_dir/bullet and out_dir/mujoco, plus
+  /// out_dir/sim2sim.md side by side).
+  std::string sim = "bullet";
 
   // --- protocol parameters -----------------------------------------------------------------------
   double horizon_s = 10.0;                   ///< episode horizon [s].
@@ -73,6 +77,29 @@ struct EvalOptions {
   std::string fig9_terrain = "slope10";
   std::string fig9_posture = "prone";
   bool verbose = false;
+
+  // --- recording (examples/viewer) ---------------------------------------------------------------
+  /// Non-empty: write every trial (of both protocols) as a rollout file (eval/rollout.hpp) into this
+  /// directory, plus index.json listing them (the viewer's trial list).
+  std::string record_dir;
+  int record_trials = 0;                     ///< record only trials with index < this (≤ 0: all).
+};
+
+/// One trial recorded to one file (`unirelo rollout`): the start of trial `trial` of seed 0 of the
+/// evaluator's job list for (terrain, posture) with base seed `seed`, run for `seconds`.
+struct RolloutOptions {
+  std::string policy = "zero";               ///< LABEL=SOURCE or SOURCE, as --policy of the evaluator.
+  std::string terrain = "flat";
+  std::string posture = "standing";          ///< prone | supine | side | standing.
+  double seconds = 10.0;
+  std::string out = "trial.rollout";
+  std::uint64_t seed = 1;
+  int trial = 0;
+  bool command_protocol = false;             ///< Protocol B command u = [forward_cmd, 0, 0].
+  double forward_cmd = 0.25;
+  bool domain_randomization = true;
+  std::string templates_path;
+  std::string model_path;
 };
 
 /// Run the configured protocols, print the Markdown tables to stdout and write
@@ -81,9 +108,28 @@ struct EvalOptions {
 /// stderr) on bad options or an unloadable policy file.
 int run_eval(const EvalOptions& options);
 
+/// options.sim == "both": run_eval in Bullet and in MuJoCo (out_dir/bullet, out_dir/mujoco), then
+/// out_dir/sim2sim.md and .csv. Returns run_eval's exit codes (0 = both ran).
+int run_sim2sim(const EvalOptions& options);
+
+/// The side-by-side table of two evaluations of the same policies and start states (their
+/// trials.csv): SR, TTS, TTF and the secondary-fall rate per policy, protocol, terrain and posture,
+/// RTSR, ASM and CTE for Protocol B. @throws std::runtime_error naming the file and line if a file is
+/// missing or malformed, or if the two runs did not start from the same states.
+[[nodiscard]] std::string sim2sim_table(const std::string& trials_a, const std::string& name_a,
+                                        const std::string& trials_b, const std::string& name_b);
+
 /// Register every EvalOptions field as a flag on `app` (--policy LABEL=SOURCE (repeatable),
 /// --protocol zero|command|both, --terrains, --postures, --seeds, --trials, --seed, --threads,
 /// --horizon, --out, ...). The caller then calls run_eval(options) after app parsing.
 void add_eval_cli_options(CLI::App& app, EvalOptions& options);
+
+/// Records one trial to options.out (prints its outcome). Returns 0 on success, non-zero with a
+/// message on stderr on bad options or an unloadable policy.
+int run_rollout(const RolloutOptions& options);
+
+/// Register the RolloutOptions flags (--policy, --terrain, --posture, --seconds, --out, --seed,
+/// --trial, --command, --no-dr, ...) on `app`.
+void add_rollout_cli_options(CLI::App& app, RolloutOptions& options);
 
 }  // namespace unirelo::eval

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -133,7 +134,19 @@ struct DomainRandomization {
 };
 
 /// Simulator configuration. Defaults are the unitree_rl_gym G1 settings.
+/// The physics engine under the G1 task (g1sim/physics.hpp). MuJoCo is available when the build
+/// found it (has_physics()).
+enum class Physics { kBullet, kMujoco };
+
+/// "bullet" / "mujoco".
+[[nodiscard]] const char* physics_name(Physics p) noexcept;
+/// Parses "bullet" / "mujoco". @throws std::invalid_argument naming the value otherwise.
+[[nodiscard]] Physics physics_from_name(const std::string& name);
+/// Whether this build can make worlds of engine p.
+[[nodiscard]] bool has_physics(Physics p) noexcept;
+
 struct SimConfig {
+  Physics physics = Physics::kBullet;  ///< engine; the task, observations and signals are the same.
   int num_envs = 16;
   int num_threads = 0;          ///< 0 = TBB default (all cores); otherwise a tbb::task_arena of this size.
   std::uint64_t seed = 1;
@@ -189,11 +202,21 @@ struct FallenTemplate {
 /// `g1_fallen_templates v1 <count>`, then one template per line:
 /// `posture terrain q0..q28 gbx gby gbz theta_rel v0x v0y v0z w0x w0y w0z qw qx qy qz`
 /// with posture ∈ {prone, supine, side} and terrain ∈ {flat, gravel, slope10, slope15}.
+/// Ranges TemplateSet::load accepts: every G1 joint range lies inside ±π; a captured fallen pose is
+/// nearly at rest, so base speeds beyond these are not a pose but a blow-up (θ_rel ∈ [0, π], g_b and
+/// the quaternion unit within 1e-3).
+inline constexpr double kTemplateMaxJointAngle = 3.141592653589793;  // [rad]
+inline constexpr double kTemplateMaxSpeed = 10.0;                    // [m/s]
+inline constexpr double kTemplateMaxAngularSpeed = 50.0;             // [rad/s]
+
 class TemplateSet {
  public:
   TemplateSet() = default;
-  /// @throws std::runtime_error naming the file and line on any parse error.
+  /// @throws std::runtime_error "g1sim: templates '<file>' line <n>: ..." naming the field and value
+  ///   on any parse error or out-of-range number; also for a missing or non-regular file.
   static TemplateSet load(const std::string& path);
+  /// The parser behind load, on a stream (`path` names it in errors).
+  static TemplateSet read(std::istream& in, const std::string& path);
   void save(const std::string& path, const std::string& header_comment = "") const;
   [[nodiscard]] int size() const noexcept { return static_cast<int>(items.size()); }
   [[nodiscard]] const FallenTemplate& operator[](int i) const { return items.at(static_cast<std::size_t>(i)); }
@@ -383,6 +406,9 @@ class VecEnv {
 
   /// Nominal total mass of the model [kg] (no randomization).
   [[nodiscard]] double model_mass() const noexcept;
+  /// URDF link names of the rigid bodies, in the bit order of SimSignals::contact_mask (0 = pelvis,
+  /// j + 1 = child link of motor joint j; fixed children are merged into their parent).
+  [[nodiscard]] std::vector<std::string> body_names() const;
 
   /// Cumulative seconds spent in physics (stepSimulation) and in signal extraction over all steps
   /// and envs (summed thread time; for benchmarks).

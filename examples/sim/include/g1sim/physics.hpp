@@ -87,6 +87,9 @@ class PhysicsWorld {
   /// (Re)builds the terrain collision geometry after terrain.set_kind() reported a change; the
   /// geometry must outlive the world (heights may be read in place, also after they are resampled).
   virtual void set_terrain(const TerrainGeometry& terrain) = 0;
+  /// The gravel heights were resampled in place (after set_terrain or at a reset). Engines that read
+  /// the heights in place (Bullet) ignore it; engines that copy them (MuJoCo) copy them again.
+  virtual void terrain_heights_changed(const TerrainGeometry& /*terrain*/) {}
   virtual void set_friction(double mu) = 0;  ///< terrain friction coefficient (the robot's is 1).
 
   // --- randomization hooks --------------------------------------------------------------------
@@ -116,6 +119,10 @@ class PhysicsWorld {
   virtual void read_bodies(BodyStates& out) const = 0;
   /// Robot–terrain contact points of the last step (within 5 mm of touching).
   [[nodiscard]] virtual const std::vector<ContactPoint>& contacts() const = 0;
+  /// The engine found a non-finite or runaway state during the last step (MuJoCo's mj_check*
+  /// warnings, after which MuJoCo resets its state on its own); the task then ends the episode as a
+  /// blow-up. Engines without such checks return false (the task's own finiteness test remains).
+  [[nodiscard]] virtual bool diverged() const { return false; }
   /// Engine-specific solver counters (zero where not applicable).
   [[nodiscard]] virtual VecEnv::ContactRowStats contact_row_stats() const { return {}; }
 };
