@@ -196,16 +196,8 @@ double column_mean(const std::string& dir, const std::string& name, int from, in
   return n > 0 ? s / n : NAN;
 }
 
-/// The checkpoint's sections that must be byte-identical between two runs of the same job. The Adam states
-/// (optimizer, disc_optimizer<i>) are left out: libtorch keys them by tensor address, so their
-/// bytes differ between any two processes, serial ones included; expect_same_continuation checks
-/// them by what they do.
-Sections learning_sections(const std::string& path) {
-  auto s = read_checkpoint_file(path);
-  for (auto it = s.begin(); it != s.end();)
-    it = it->first.find("optimizer") != std::string::npos ? s.erase(it) : std::next(it);
-  return s;
-}
+/// The checkpoint's sections: byte-identical between two runs of the same job, every one of them.
+Sections learning_sections(const std::string& path) { return read_checkpoint_file(path); }
 
 void expect_same_sections(const Sections& a, const Sections& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -215,8 +207,8 @@ void expect_same_sections(const Sections& a, const Sections& b) {
   }
 }
 
-/// Both checkpoints, loaded into a fresh single-process trainer, take the same next step bit for bit
-/// (networks, normalizer and the optimizers' moments all enter it).
+/// And both checkpoints, loaded into a fresh single-process trainer, take the same next step bit for
+/// bit (networks, normalizer and the optimizers' moments all enter it).
 void expect_same_continuation(const std::string& a, const std::string& b) {
   std::vector<float> after[2];
   const std::string paths[2] = {a, b};
