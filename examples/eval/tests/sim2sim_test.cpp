@@ -14,6 +14,7 @@
 #include <string>
 
 #include "eval/eval.hpp"
+#include "policy.hpp"
 #include "g1sim/g1sim.hpp"
 
 namespace {
@@ -112,10 +113,10 @@ TEST(Sim2Sim, BothEnginesFromTheSameStarts) {
 
 namespace {
 
-// The shipped get-up policy in both exported formats: the evaluator's ONNX reader and the
+// The get-up run's latest export in both formats: the evaluator's ONNX reader and the
 // TorchScript module give the same actions (also through the sidecar's action-scale mapping).
 TEST(EvalPolicyFormats, ShippedOnnxActsLikeShippedTorchScript) {
-  const std::string dir = std::string(UNIRELO_EVAL_SOURCE_DIR) + "/../policies/g1_getup_flat";
+  const std::string dir = std::string(UNIRELO_EVAL_SOURCE_DIR) + "/../policies/g1_getup_flat/latest";
   if (!std::filesystem::exists(dir + "/policy.onnx")) GTEST_SKIP() << "no policy.onnx shipped (export without ONNX)";
   auto pt = unirelo::eval::make_policy(unirelo::eval::parse_policy_spec(dir + "/policy.pt"));
   auto ox = unirelo::eval::make_policy(unirelo::eval::parse_policy_spec(dir + "/policy.onnx"));
