@@ -33,6 +33,10 @@ using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 // MuJoCo reports errors through a process-wide hook whose default ends the process. Ours throws;
 // every MuJoCo call that can raise one (compile, step with an exhausted stack) is ours to catch.
 void mj_error_to_exception(const char* msg) { throw std::runtime_error(std::string("MuJoCo: ") + msg); }
+// MuJoCo's default warning hook prints and appends to MUJOCO_LOG.TXT in the working directory. Its
+// warnings are also counted in mjData::warning, which the world reads after every step (diverged():
+// the task counts a blow-up), so the hook stays silent.
+void mj_warning_ignored(const char*) {}
 
 Eigen::Vector3d v3(const mjtNum* p) { return Eigen::Vector3d(p[0], p[1], p[2]); }
 
@@ -262,7 +266,10 @@ class MujocoBackend final : public PhysicsBackend {
  public:
   MujocoBackend(const ModelDesc& model, const SimConfig& cfg) : shared_{model, cfg, nullptr, {}, {}, {}, {}, -1, -1, -1, -1, {}} {
     static std::once_flag hook;
-    std::call_once(hook, [] { mju_user_error = mj_error_to_exception; });
+    std::call_once(hook, [] {
+      mju_user_error = mj_error_to_exception;
+      mju_user_warning = mj_warning_ignored;
+    });
     const std::string xml = make_g1_mjcf(model, cfg);
     auto vfs = std::make_unique<mjVFS>();  // ~2 MB of file-name table: not on the stack
     mj_defaultVFS(vfs.get());

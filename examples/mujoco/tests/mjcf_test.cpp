@@ -6,6 +6,8 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -84,6 +86,41 @@ TEST(Mjcf, BadModelIsRejectedWithANamedBody) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(model.bodies[3].name), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+
+#include "mujoco_physics.hpp"
+
+namespace {
+
+// MuJoCo resets a world whose state went non-finite and counts a warning; the backend reports that
+// step as diverged (the task then ends the episode as a blow-up), and only that step.
+TEST(MujocoWorld, NonFiniteStateIsReportedAsDiverged) {
+  std::remove("MUJOCO_LOG.TXT");  // the check below is about this test's warnings
+  const g1sim::SimConfig cfg;
+  const auto model = g1sim::detail::load_model(g1sim::default_model_path());
+  auto backend = g1sim::detail::make_mujoco_backend(model, cfg);
+  auto world = backend->make_world();
+  g1sim::TerrainGeometry terrain;
+  terrain.set_kind(unirelo::Terrain::kFlat);
+  world->set_terrain(terrain);
+  world->set_friction(1.0);
+  g1sim::JointArray q = g1sim::default_pose(), qd{};
+  world->set_joint_state(q, qd);
+  const g1sim::JointArray zero{};
+  world->step(zero, nullptr, 0);
+  EXPECT_FALSE(world->diverged());
+  qd[3] = std::nan("");
+  world->set_joint_state(q, qd);
+  world->step(zero, nullptr, 0);
+  EXPECT_TRUE(world->diverged());
+  world->step(zero, nullptr, 0);  // MuJoCo reset the world: the next step is ordinary again
+  EXPECT_FALSE(world->diverged());
+  g1sim::JointArray q2{}, qd2{};
+  world->joint_state(q2, qd2);
+  for (double v : qd2) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_FALSE(std::ifstream("MUJOCO_LOG.TXT").good()) << "MuJoCo's default warning hook wrote its log file";
 }
 
 }  // namespace
