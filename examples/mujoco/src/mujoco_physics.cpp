@@ -63,7 +63,6 @@ class MujocoWorld final : public PhysicsWorld {
   }
 
   void set_terrain(const TerrainGeometry& terrain) override {
-    terrain_ = &terrain;
     const bool gravel = terrain.kind() == unirelo::Terrain::kGravel;
     enable_geom(S_.plane_geom, !gravel);
     enable_geom(S_.hfield_geom, gravel);
@@ -258,7 +257,6 @@ class MujocoWorld final : public PhysicsWorld {
   mutable bool stale_ = true, const_stale_ = false;
   bool diverged_ = false;
   int bad_seen_ = 0;
-  const TerrainGeometry* terrain_ = nullptr;
   std::vector<ContactPoint> contacts_;
 };
 
