@@ -53,6 +53,48 @@ TYPED_TEST(TaskTest, RiseTermsByHand) {
   }
 }
 
+TYPED_TEST(TaskTest, RiseProductFormByHandAndBelowTheSum) {
+  using S = TypeParam;
+  TaskParams<S> sum, prod;
+  prod.rise_form = RiseForm::kProduct;
+  const S t = this->tol();
+  // (4.5 + 1.0) · 0.5 · 0.8 = 2.2 (the sum form gives 3.05 here)
+  EXPECT_NEAR(rise_reward(S(0.39), S(0.6), prod), S(2.2), S(4) * t);
+  const RiseTerms<S> r = rise_terms(S(0.39), S(0.6), prod);
+  EXPECT_NEAR(r.r_height, S(0.5), t);  // the logged pieces are the same in both forms
+  EXPECT_NEAR(r.r_upright, S(0.8), t);
+  // Upright standing pays the full 5.5 in both forms; upside down pays nothing in the product.
+  EXPECT_NEAR(rise_reward(S(0.78), S(1), prod), S(5.5), S(4) * t);
+  EXPECT_EQ(rise_reward(S(0.78), S(-1), prod), S(0));
+  // The pose the sum form rewards from prone: pelvis at 0.45 m, o = -0.5 (hips up, head down):
+  // sum 4.5 · 0.45/0.78 + 1 · 0.25 = 2.846; product 5.5 · 0.45/0.78 · 0.25 = 0.793. Kneeling
+  // upright (0.42 m, o = 0.9): sum 2.423 + 0.95 = 3.373; product 5.5 · 0.42/0.78 · 0.95 = 2.813.
+  EXPECT_NEAR(rise_reward(S(0.45), S(-0.5), sum), S(4.5 * 0.45 / 0.78 + 0.25), S(8) * t);
+  EXPECT_NEAR(rise_reward(S(0.45), S(-0.5), prod), S(5.5 * 0.45 / 0.78 * 0.25), S(8) * t);
+  EXPECT_NEAR(rise_reward(S(0.42), S(0.9), prod), S(5.5 * 0.42 / 0.78 * 0.95), S(8) * t);
+  const S pike_gap_sum = rise_reward(S(0.42), S(0.9), sum) - rise_reward(S(0.45), S(-0.5), sum);
+  const S pike_gap_prod = rise_reward(S(0.42), S(0.9), prod) - rise_reward(S(0.45), S(-0.5), prod);
+  EXPECT_GT(pike_gap_prod, S(3) * pike_gap_sum);
+  // Properties on a grid: within [0, w_h + w_o], never above the sum, monotone in h and in o, and
+  // equal to the sum exactly where both terms are 0 or 1.
+  for (int i = -10; i <= 100; ++i) {
+    S prev_o = S(-1);
+    for (int j = -110; j <= 110; j += 5) {
+      const S h = static_cast<S>(i) / S(100), o = static_cast<S>(j) / S(100);
+      const S vp = rise_reward(h, o, prod), vs = rise_reward(h, o, sum);
+      EXPECT_GE(vp, S(0));
+      EXPECT_LE(vp, prod.w_height + prod.w_upright + t);
+      EXPECT_LE(vp, vs + S(8) * t);
+      EXPECT_GE(vp, prev_o - t);
+      prev_o = vp;
+      if (i > 0) {
+        EXPECT_GE(vp + t, rise_reward(static_cast<S>(i - 1) / S(100), o, prod));
+      }
+    }
+  }
+  EXPECT_EQ(rise_reward(std::numeric_limits<S>::quiet_NaN(), S(1), prod), S(0));
+}
+
 template <typename S>
 Mat3<S> rot(S yaw, S pitch, S roll) {
   return (Eigen::AngleAxis<S>(yaw, Vec3<S>::UnitZ()) * Eigen::AngleAxis<S>(pitch, Vec3<S>::UnitY()) *

@@ -21,6 +21,18 @@ enum class TaskBlend {
   kRetainRise,
 };
 
+/// How the two rise terms of Eq. (11) combine into R_rise.
+enum class RiseForm {
+  /// R_rise = w_h r_h + w_o r_o, Eq. (11) as written.
+  kSum,
+  /// R_rise = (w_h + w_o) r_h r_o (a get-up training aid; HoST and "Learning to Get Up" multiply
+  /// their task terms the same way). Under kSum a robot that lifts its pelvis while upside down
+  /// (o < 0: hips up, head and hands on the floor) keeps most of the height reward, and learners
+  /// settle there; the product pays height only as far as the body is upright. Same range
+  /// [0, w_h + w_o], same value standing upright, never above kSum (docs/parameters.md).
+  kProduct,
+};
+
 /// Weights (Table I) and the shaping choices the paper leaves open (docs/parameters.md).
 template <typename Scalar>
 struct TaskParams {
@@ -32,6 +44,7 @@ struct TaskParams {
   Scalar sigma_lin = Scalar(0.25); ///< σ_v of exp(-|e_v|²/σ_v) [m²/s²].
   Scalar sigma_yaw = Scalar(0.25); ///< σ_ω of exp(-e_ω²/σ_ω) [rad²/s²].
   TaskBlend blend = TaskBlend::kPaper;  ///< Eq. (11) hand-over (see TaskBlend).
+  RiseForm rise_form = RiseForm::kSum;  ///< how r_h and r_o combine (see RiseForm).
 
   /// @throws std::invalid_argument unless h_target, sigma_lin, sigma_yaw > 0 and weights ≥ 0.
   void validate() const {
@@ -49,7 +62,7 @@ template <typename Scalar>
 struct RiseTerms {
   Scalar r_height = Scalar(0);   ///< r_h ∈ [0, 1].
   Scalar r_upright = Scalar(0);  ///< r_o ∈ [0, 1].
-  Scalar total = Scalar(0);      ///< w_h r_h + w_o r_o.
+  Scalar total = Scalar(0);      ///< w_h r_h + w_o r_o (kSum) or (w_h + w_o) r_h r_o (kProduct).
 };
 
 /// Height term r_h(h) = clip(h / h_target, 0, 1): a linear ramp from lying (h ≈ 0.1 m) to standing,
@@ -75,11 +88,13 @@ template <typename Scalar>
   RiseTerms<Scalar> t;
   t.r_height = rise_height_term(h, p);
   t.r_upright = rise_upright_term(o);
-  t.total = p.w_height * t.r_height + p.w_upright * t.r_upright;
+  t.total = p.rise_form == RiseForm::kProduct ? (p.w_height + p.w_upright) * t.r_height * t.r_upright
+                                              : p.w_height * t.r_height + p.w_upright * t.r_upright;
   return t;
 }
 
-/// R_rise = w_h r_h(h) + w_o r_o(o) ∈ [0, w_h + w_o] (Eq. 11, Table I rows 1-2).
+/// R_rise = w_h r_h(h) + w_o r_o(o) ∈ [0, w_h + w_o] (Eq. 11, Table I rows 1-2), or the product
+/// form (w_h + w_o) r_h r_o when p.rise_form is RiseForm::kProduct.
 template <typename Scalar>
 [[nodiscard]] inline Scalar rise_reward(Scalar h, Scalar o, const TaskParams<Scalar>& p) noexcept {
   return rise_terms(h, o, p).total;

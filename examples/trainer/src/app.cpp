@@ -213,6 +213,21 @@ double truncate_log_to_iteration(const std::string& csv_path, int iteration, con
   ss << in.rdbuf();
   const std::string text = ss.str();
   in.close();
+  auto split = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::size_t p = 0;
+    for (;;) {
+      const auto c = line.find(',', p);
+      f.push_back(line.substr(p, c == std::string::npos ? std::string::npos : c - p));
+      if (c == std::string::npos) return f;
+      p = c + 1;
+    }
+  };
+  std::string header_now;
+  for (std::size_t i = 0; i < columns.size(); ++i) header_now += (i ? "," : "") + columns[i];
+  // A resume whose configuration adds or drops log columns (e.g. a new start label) rewrites the log
+  // under the new header: each old row keeps its values by column name, new columns stay empty.
+  std::vector<long> source_of;  // new column -> old column index, -1 = absent; empty = same header
   std::size_t wall_col = 0;
   bool have_wall = false;
   for (std::size_t i = 0; i < columns.size(); ++i)
@@ -230,18 +245,34 @@ double truncate_log_to_iteration(const std::string& csv_path, int iteration, con
     const std::string line = text.substr(pos, nl - pos);
     pos = nl + 1;
     if (header) {
-      kept += line + "\n";
       header = false;
+      if (!columns.empty() && line != header_now) {
+        const auto old = split(line);
+        for (const auto& c : columns) {
+          const auto it = std::find(old.begin(), old.end(), c);
+          source_of.push_back(it == old.end() ? -1 : static_cast<long>(it - old.begin()));
+        }
+        kept += header_now + "\n";
+      } else {
+        kept += line + "\n";
+      }
       continue;
     }
     const long it = log_row_iteration(line);
     if (it < 0 || it > iteration) continue;  // after the checkpoint (rerun now) or not a row
-    kept += line + "\n";
-    if (have_wall) {
-      std::istringstream fields(line);
-      std::string f;
-      for (std::size_t c = 0; c <= wall_col && std::getline(fields, f, ','); ++c) {
-      }
+    std::vector<std::string> fields = split(line);
+    if (!source_of.empty()) {
+      std::vector<std::string> mapped;
+      for (const long k : source_of)
+        mapped.push_back(k >= 0 && static_cast<std::size_t>(k) < fields.size() ? fields[static_cast<std::size_t>(k)] : "");
+      fields = std::move(mapped);
+      for (std::size_t i = 0; i < fields.size(); ++i) kept += (i ? "," : "") + fields[i];
+      kept += "\n";
+    } else {
+      kept += line + "\n";
+    }
+    if (have_wall && wall_col < fields.size()) {
+      const std::string& f = fields[wall_col];
       char* end = nullptr;
       const double w = std::strtod(f.c_str(), &end);
       if (!f.empty() && end == f.c_str() + f.size() && std::isfinite(w) && w >= 0) wall = w;

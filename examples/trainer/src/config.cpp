@@ -210,6 +210,7 @@ const Registry& registry() {
     reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "mujoco", "fake"});
     reg_string(r, "reward.task_blend", [](TrainConfig& c) -> auto& { return c.reward.task_blend; },
                {"paper", "retain_rise"});
+    reg_string(r, "reward.rise_form", [](TrainConfig& c) -> auto& { return c.reward.rise_form; }, {"sum", "product"});
     reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);
     reg_double(r, "env.standing_fraction", [](TrainConfig& c) -> auto& { return c.env.standing_fraction; }, 0, 1);
     reg_double(r, "env.episode_seconds", [](TrainConfig& c) -> auto& { return c.env.episode_seconds; }, 0.02, 3600);
@@ -258,6 +259,7 @@ const Registry& registry() {
     reg_double(r, "start.demote", [](TrainConfig& c) -> auto& { return c.start.demote; }, 0, 1);
     reg_int(r, "start.window", [](TrainConfig& c) -> auto& { return c.start.window; }, 1, 1000000);
     reg_double(r, "start.phase_band", [](TrainConfig& c) -> auto& { return c.start.phase_band; }, 1e-3, 1);
+    reg_double(r, "start.below_floor", [](TrainConfig& c) -> auto& { return c.start.below_floor; }, 0, 1);
     reg_double(r, "assist.force", [](TrainConfig& c) -> auto& { return c.assist.force; }, 0, 2000);
     reg_double(r, "assist.full_height", [](TrainConfig& c) -> auto& { return c.assist.full_height; }, 0, 2);
     reg_double(r, "assist.off_height", [](TrainConfig& c) -> auto& { return c.assist.off_height; }, 0, 2);

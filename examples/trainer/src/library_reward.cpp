@@ -38,6 +38,7 @@ class LibraryReward final : public RewardStage {
                        : (cfg.variant == Variant::kSingleScale ? unirelo::GateMode::kSingle : unirelo::GateMode::kContinuous);
     p_.use_tcg = cfg.variant != Variant::kNoTcg;
     p_.task.blend = cfg.reward.task_blend == "retain_rise" ? unirelo::TaskBlend::kRetainRise : unirelo::TaskBlend::kPaper;
+    p_.task.rise_form = cfg.reward.rise_form == "product" ? unirelo::RiseForm::kProduct : unirelo::RiseForm::kSum;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
     collision_after_upright_ = cfg.reward.collision_after_upright;

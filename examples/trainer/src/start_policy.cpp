@@ -28,6 +28,7 @@ StartPolicy::StartPolicy(const TrainConfig& cfg, const TrainEnv& env)
     if (std::find(labels_.begin(), labels_.end(), postures_.back()) == labels_.end()) labels_.push_back(postures_.back());
   }
   labels_.push_back("clip");
+  if (cfg.start.below_floor > 0) labels_.push_back("clip_low");
   unirelo::TppParams<double> tp;
   if (cfg.tpp.lambda_v >= 0) tp.lambda_v = cfg.tpp.lambda_v;
   if (cfg.tpp.lambda_i >= 0) tp.lambda_i = cfg.tpp.lambda_i;
@@ -54,7 +55,13 @@ EpisodeStart StartPolicy::draw(Rng& rng, std::uint64_t seed_word) {
   } else if (cfg_.start.clip_fraction > 0 && rng.uniform01<double>() < cfg_.start.clip_fraction) {
     s.kind = StartKind::kClip;
     s.request.clip = static_cast<int>(rng_below(rng, static_cast<std::uint64_t>(num_clips_)));
-    s.request.phase = rng_uniform(rng, phase_min_, std::min(1.0, phase_min_ + cfg_.start.phase_band));
+    // The below-floor draw exists only when the aid is on, so runs without it draw as before.
+    if (cfg_.start.below_floor > 0 && phase_min_ > 0 && rng.uniform01<double>() < cfg_.start.below_floor) {
+      s.kind = StartKind::kClipBelow;
+      s.request.phase = rng_uniform(rng, 0.0, phase_min_);
+    } else {
+      s.request.phase = rng_uniform(rng, phase_min_, std::min(1.0, phase_min_ + cfg_.start.phase_band));
+    }
   }
   s.request.command = draw_command(rng);
   s.request.seed = seed_word;
@@ -95,6 +102,7 @@ std::string StartPolicy::label(const EpisodeStart& s) const {
   switch (s.kind) {
     case StartKind::kStanding: return "standing";
     case StartKind::kClip: return "clip";
+    case StartKind::kClipBelow: return "clip_low";
     case StartKind::kTemplate: break;
   }
   return postures_[static_cast<std::size_t>(s.request.template_index)];

@@ -17,7 +17,8 @@
 
 namespace trainer {
 
-enum class StartKind : std::uint8_t { kTemplate = 0, kStanding = 1, kClip = 2 };
+/// kClipBelow: a clip start drawn below the curriculum floor (StartConfig::below_floor).
+enum class StartKind : std::uint8_t { kTemplate = 0, kStanding = 1, kClip = 2, kClipBelow = 3 };
 
 /// One drawn episode start.
 struct EpisodeStart {
@@ -41,7 +42,8 @@ class StartPolicy {
   /// the hold at once, so reaching it alone would promote a policy that then falls).
   void report(const EpisodeStart& start, bool stood, bool kept_up, double episode_return);
 
-  /// Report label of a start: "standing", the template's posture ("prone", ...), or "clip".
+  /// Report label of a start: "standing", the template's posture ("prone", ...), "clip", or
+  /// "clip_low" (below the floor; a label only when start.below_floor > 0).
   [[nodiscard]] std::string label(const EpisodeStart& s) const;
   [[nodiscard]] const std::vector<std::string>& labels() const noexcept { return labels_; }
 

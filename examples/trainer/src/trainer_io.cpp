@@ -96,7 +96,7 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
     ep.start.request.template_index = r.pod<int>();
     ep.start.request.clip = r.pod<int>();
     ep.ho = r.vec<double>();
-    if (kind < 0 || kind > 2 || ep.len < 0 || ep.start.request.template_index < -1 ||
+    if (kind < 0 || kind > 3 || ep.len < 0 || ep.start.request.template_index < -1 ||
         ep.start.request.template_index >= env->num_templates() || ep.start.cell.template_index < 0 ||
         ep.start.cell.template_index >= env->num_templates() || ep.start.cell.terrain_index < 0 ||
         ep.start.cell.terrain_index >= static_cast<int>(cfg.env.terrains.size()))

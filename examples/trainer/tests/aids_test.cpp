@@ -10,6 +10,9 @@
 #include "episode_log.hpp"
 #include "start_policy.hpp"
 #include "trainer/fake_env.hpp"
+#ifdef UNIRELO_TRAINER_HAS_PIPELINE
+#include "trainer/library_reward.hpp"
+#endif
 
 namespace {
 
@@ -92,6 +95,51 @@ TEST(StartPolicy, PhaseBandKeepsDrawsNearTheFloor) {
     EXPECT_GE(s.request.phase, 0.9);
     EXPECT_LE(s.request.phase, 1.0);
   }
+}
+
+TEST(StartPolicy, BelowFloorStartsCoverTheUnreachedPhasesAndLeaveTheCurriculumAlone) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  cfg.start.clip_fraction = 1.0;
+  cfg.start.phase_min = 0.6;
+  cfg.start.phase_band = 0.2;
+  cfg.start.below_floor = 0.25;
+  cfg.start.window = 8;
+  StartPolicy p(cfg, env);
+  ASSERT_NE(std::find(p.labels().begin(), p.labels().end(), "clip_low"), p.labels().end());
+  Rng r(5);
+  const int n = 8000;
+  int low = 0;
+  double low_sum = 0, low_max = 0;
+  for (int k = 0; k < n; ++k) {
+    const auto s = p.draw(r, r.next());
+    if (s.kind == StartKind::kClipBelow) {
+      ++low;
+      low_sum += s.request.phase;
+      low_max = std::max(low_max, s.request.phase);
+      EXPECT_GE(s.request.phase, 0.0);
+      EXPECT_LT(s.request.phase, 0.6);
+      EXPECT_EQ(p.label(s), "clip_low");
+    } else {
+      ASSERT_EQ(s.kind, StartKind::kClip);
+      EXPECT_GE(s.request.phase, 0.6);
+      EXPECT_LE(s.request.phase, 0.8);
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(low) / n, 0.25, 0.015);  // binomial sd 0.005
+  EXPECT_NEAR(low_sum / low, 0.3, 0.01);                   // uniform on [0, 0.6): sd of the mean 0.004
+  EXPECT_GT(low_max, 0.59);
+  // Below-floor outcomes, however good or bad, do not move the floor.
+  EpisodeStart below;
+  below.kind = StartKind::kClipBelow;
+  for (int k = 0; k < 64; ++k) p.report(below, false, false, 0.0);
+  EXPECT_DOUBLE_EQ(p.phase_min(), 0.6);
+  for (int k = 0; k < 64; ++k) p.report(below, true, true, 0.0);
+  EXPECT_DOUBLE_EQ(p.phase_min(), 0.6);
+  // Off (the default): no label and no extra draw.
+  cfg.start.below_floor = 0;
+  StartPolicy q(cfg, env);
+  EXPECT_EQ(std::find(q.labels().begin(), q.labels().end(), "clip_low"), q.labels().end());
 }
 
 TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
@@ -219,5 +267,29 @@ TEST(EpisodeLog, SuccessPerLabelOverTheLastHundred) {
   EXPECT_DOUBLE_EQ(back.success("side"), 0.25);
   EXPECT_DOUBLE_EQ(back.mean_return(), log.mean_return());
 }
+
+#ifdef UNIRELO_TRAINER_HAS_PIPELINE
+TEST(LibraryReward, RiseFormSwitchReachesTheLibrary) {
+  // The pelvis lifted upside down (h = 0.45 m, o = -0.5), as the 31 M-step policy does from prone.
+  unirelo::StepSignals<double> s;
+  s.h = 0.45;
+  s.o = -0.5;
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto rise_of = [&](const std::string& form) {
+    auto cfg = base();
+    cfg.reward.rise_form = form;
+    auto r = make_library_reward(1, cfg);
+    const auto names = r->term_names();
+    const auto it = std::find(names.begin(), names.end(), "rise");
+    EXPECT_NE(it, names.end());
+    r->evaluate(step);
+    return r->term(0, static_cast<int>(it - names.begin()));
+  };
+  EXPECT_NEAR(rise_of("sum"), 4.5 * 0.45 / 0.78 + 1.0 * 0.25, 1e-9);      // Eq. (11) as written
+  EXPECT_NEAR(rise_of("product"), 5.5 * (0.45 / 0.78) * 0.25, 1e-9);     // the aid
+}
+#endif
 
 }  // namespace

@@ -485,6 +485,22 @@ TEST(TrainerApp, ResumeTruncatesTheLogRecordsTheChangesAndRemovesStaleTemps) {
                                              "/checkpoint.bin | ppo.entropy_coef: 0.005 -> 0.02 | run.iterations: 2 -> 4\n");
 }
 
+TEST(TrainerApp, ResumeWithNewLogColumnsKeepsOldValuesByName) {
+  const std::string dir = test_dir("resume_columns");
+  const std::string csv = dir + "/train_log.csv";
+  std::ofstream(csv) << "iteration,wall_s,success_clip,x\n10,5.5,0.25,7\n20,11,0.5,8\n30,16.5,0.75,9\n";
+  // the resumed run drops column x, adds success_clip_low and reorders; the checkpoint is at 20
+  const double wall = truncate_log_to_iteration(csv, 20, {"iteration", "success_clip", "success_clip_low", "wall_s"});
+  EXPECT_DOUBLE_EQ(wall, 11.0);
+  EXPECT_EQ(slurp(csv), "iteration,success_clip,success_clip_low,wall_s\n10,0.25,,5.5\n20,0.5,,11\n");
+  // the same header again changes nothing, and a short row is padded, not misread
+  std::ofstream(csv, std::ios::app) << "21,0.6\n";
+  EXPECT_DOUBLE_EQ(truncate_log_to_iteration(csv, 21, {"iteration", "success_clip", "success_clip_low", "wall_s"}), 11.0);
+  EXPECT_EQ(slurp(csv), "iteration,success_clip,success_clip_low,wall_s\n10,0.25,,5.5\n20,0.5,,11\n21,0.6\n");
+  EXPECT_DOUBLE_EQ(truncate_log_to_iteration(csv, 21, {"iteration", "wall_s"}), 11.0);
+  EXPECT_EQ(slurp(csv), "iteration,wall_s\n10,5.5\n20,11\n21,\n");
+}
+
 TEST(TrainerCheckpoint, IdenticalRunsWriteIdenticalBytes) {
   const std::string a = test_dir("det_a"), b = test_dir("det_b");
   for (const auto& d : {a, b}) {

@@ -40,8 +40,10 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
                  Comm* comm = nullptr);
 
 /// Keeps the header and the rows of iteration <= `iteration` of a train_log.csv (an unterminated last
-/// line is dropped), rewriting the file atomically when anything is dropped. Returns the wall_s of
-/// the last kept row (0 without one, or if the file does not exist).
+/// line is dropped), rewriting the file atomically when anything is dropped. When the file's header
+/// differs from `columns` (a resume that adds or drops a column, e.g. the "clip_low" start label),
+/// the file is rewritten under `columns`: old values are kept by column name, new columns are empty.
+/// Returns the wall_s of the last kept row (0 without one, or if the file does not exist).
 double truncate_log_to_iteration(const std::string& csv_path, int iteration, const std::vector<std::string>& columns);
 
 /// The keys whose to_yaml value differs, as "key: old -> new" joined by " | " (empty if none).

@@ -96,6 +96,9 @@ struct StartConfig {
   int window = 64;               ///< clip-start episodes per curriculum decision.
   double phase_band = 1.0;       ///< clip phases are drawn from [phase_min, min(1, phase_min + band)]
                                  ///< (1 = up to the clip's end; smaller keeps draws near the floor).
+  double below_floor = 0.0;      ///< share of clip starts drawn uniformly from [0, phase_min) instead
+                                 ///< (lying and sitting frames the curriculum has not reached; they
+                                 ///< are logged as "clip_low" and do not move the curriculum).
 };
 
 /// HoST's assistive upward force on the torso (a training aid; never in evaluation): F_z = scale ·
@@ -137,6 +140,9 @@ struct RewardConfig {
   /// Eq. (11) hand-over: "paper" = (1 − α)R_rise + αR_cmd; "retain_rise" = R_rise + αR_cmd
   /// (unirelo::TaskBlend; docs/parameters.md gives the measured reason).
   std::string task_blend = "paper";
+  /// "sum" (Eq. 11 as written) or "product": R_rise = (w_h + w_o) r_h r_o, a get-up aid (the sum
+  /// pays most of the height reward to a pelvis lifted upside down; docs/parameters.md).
+  std::string rise_form = "sum";
   /// The collision term counts non-foot/hand terrain contacts only once the robot is upright (the
   /// UprightCondition fall rule passes), as StepSignals::num_undesired_contacts documents; false =
   /// count them at every step (lying robots pay for the contacts a get-up needs).
