@@ -2,7 +2,7 @@
 """Curves of a get-up run (docs/getup.md): success per start label, seconds upright from standing
 starts, mean alpha and the two curricula (clip-phase floor, assist scale) against env steps.
 
-Usage: plot_getup.py RUN_DIR [OUT_PNG]   (reads RUN_DIR/train_log.csv)
+Usage: plot_getup.py RUN_DIR [OUT_PNG [TITLE]]   (reads RUN_DIR/train_log.csv; TITLE defaults to RUN_DIR)
 """
 import csv
 import math
@@ -20,6 +20,7 @@ def main() -> int:
         return 2
     run = sys.argv[1]
     out = sys.argv[2] if len(sys.argv) > 2 else run + "/getup_curves.png"
+    title = sys.argv[3] if len(sys.argv) > 3 else run
     path = run + "/train_log.csv"
     try:
         with open(path, newline="") as f:
@@ -54,7 +55,7 @@ def main() -> int:
     ax[2].set_ylim(-0.02, 1.02)
     ax[2].legend(loc="lower left", fontsize=8)
     ax[2].set_xlabel("env steps [M]")
-    fig.suptitle("G1 get-up run: " + run)
+    fig.suptitle("G1 get-up run: " + title)
     fig.tight_layout()
     fig.savefig(out, dpi=90)
     print(f"wrote {out}")
