@@ -231,6 +231,7 @@ const Registry& registry() {
                                 return s + "]";
                               }};
     reg_bool(r, "env.domain_randomization", [](TrainConfig& c) -> auto& { return c.env.domain_randomization; });
+    reg_bool(r, "env.pushes", [](TrainConfig& c) -> auto& { return c.env.pushes; });
     reg_bool(r, "env.standing_fall_reset", [](TrainConfig& c) -> auto& { return c.env.standing_fall_reset; });
     reg_string(r, "env.templates_path", [](TrainConfig& c) -> auto& { return c.env.templates_path; });
     reg_string(r, "env.clips_path", [](TrainConfig& c) -> auto& { return c.env.clips_path; });

@@ -244,6 +244,7 @@ G1Parts make_g1_parts(const TrainConfig& cfg) {
   sc.seed = cfg.run.seed;
   sc.templates_path = cfg.env.templates_path.empty() ? g1sim::default_templates_path() : cfg.env.templates_path;
   sc.dr.enabled = cfg.env.domain_randomization;
+  sc.dr.pushes = cfg.env.pushes;
   sc.episode_seconds = cfg.env.episode_seconds;
   sc.log_blowups = false;
   sc.action_scale = cfg.env.action_scale;

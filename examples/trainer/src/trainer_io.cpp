@@ -119,7 +119,9 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
     nonfinite_logged = nonfinite;
     if (rank > 0) nonfinite = 0;
   }
-  ppo->set_lr(lr);
+  // A fixed schedule's rate is the config's (so `resume --set ppo.lr=...` takes effect); an adaptive
+  // schedule continues from the rate it had reached.
+  ppo->set_lr(cfg.ppo.schedule == "fixed" ? cfg.ppo.lr : lr);
   if (!restore_episodes) {
     for (int e = 0; e < num_envs; ++e) restart(e);
     return;

@@ -101,6 +101,12 @@ TEST(TrainerConfig, OverridesAndRoundTrip) {
   apply_override(c, "amp.disc_hidden=[128, 64]");
   apply_override(c, "variant=no-tpp");
   apply_override(c, "env.clips_path=/tmp/x y");
+  EXPECT_TRUE(c.env.pushes);  // the randomization's default
+  apply_override(c, "env.pushes=false");
+  apply_override(c, "reward.rise_form=product");
+  apply_override(c, "start.below_floor=0.25");
+  EXPECT_THROW(apply_override(c, "reward.rise_form=max"), std::runtime_error);
+  EXPECT_THROW(apply_override(c, "start.below_floor=1.5"), std::runtime_error);
   EXPECT_DOUBLE_EQ(c.ppo.lr, 5e-4);
   EXPECT_EQ(c.amp.disc_hidden, (std::vector<int>{128, 64}));
   EXPECT_THROW(apply_override(c, "nokey=1"), std::runtime_error);
@@ -109,6 +115,9 @@ TEST(TrainerConfig, OverridesAndRoundTrip) {
   EXPECT_EQ(to_yaml(back), to_yaml(c));
   EXPECT_EQ(back.variant, Variant::kNoTpp);
   EXPECT_EQ(back.env.clips_path, "/tmp/x y");
+  EXPECT_FALSE(back.env.pushes);
+  EXPECT_EQ(back.reward.rise_form, "product");
+  EXPECT_DOUBLE_EQ(back.start.below_floor, 0.25);
 }
 
 TEST(TrainerConfig, ShippedConfigsParse) {

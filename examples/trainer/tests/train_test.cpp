@@ -485,6 +485,30 @@ TEST(TrainerApp, ResumeTruncatesTheLogRecordsTheChangesAndRemovesStaleTemps) {
                                              "/checkpoint.bin | ppo.entropy_coef: 0.005 -> 0.02 | run.iterations: 2 -> 4\n");
 }
 
+TEST(TrainerCheckpoint, ResumeTakesTheConfigsFixedLearningRate) {
+  const std::string dir = test_dir("resume_lr");
+  auto cfg = tiny();
+  cfg.ppo.schedule = "fixed";
+  cfg.ppo.lr = 3e-4;
+  auto a = make_trainer(cfg);
+  (void)a->run_iteration();
+  a->save_checkpoint(dir + "/ck.bin");
+  auto lr_of = [](Trainer& t) {
+    const auto row = t.run_iteration();
+    const auto& cols = t.log_columns();
+    const auto it = std::find(cols.begin(), cols.end(), "lr");
+    EXPECT_NE(it, cols.end());
+    return row[static_cast<std::size_t>(it - cols.begin())];
+  };
+  auto same = make_trainer(cfg);
+  same->load_checkpoint(dir + "/ck.bin");
+  EXPECT_DOUBLE_EQ(lr_of(*same), 3e-4);
+  cfg.ppo.lr = 1e-4;  // resume --set ppo.lr=1e-4
+  auto lower = make_trainer(cfg);
+  lower->load_checkpoint(dir + "/ck.bin");
+  EXPECT_DOUBLE_EQ(lr_of(*lower), 1e-4);
+}
+
 TEST(TrainerApp, ResumeWithNewLogColumnsKeepsOldValuesByName) {
   const std::string dir = test_dir("resume_columns");
   const std::string csv = dir + "/train_log.csv";

@@ -66,6 +66,9 @@ struct EnvConfig {
   double episode_seconds = 10.0;
   std::vector<std::string> terrains{"flat", "gravel", "slope10", "slope15"};
   bool domain_randomization = true;
+  /// Random base-velocity kicks as part of the randomization (g1sim DomainRandomization::pushes);
+  /// `unirelo eval` runs without them unless --pushes.
+  bool pushes = true;
   std::string templates_path;              ///< empty = the sim's default templates file.
   std::string clips_path;                  ///< empty = the motion part's shipped clips.
   int sim_threads = 0;                     ///< 0 = same as run.threads.
