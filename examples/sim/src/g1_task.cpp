@@ -294,8 +294,15 @@ bool G1Task::step(const T* action, const Wrench* assist, float* obs) {
   const bool finite = s.p_WB.allFinite() && s.v_WR.allFinite() && s.w_WR.allFinite() &&
                       std::all_of(s.q.begin(), s.q.end(), [](double x) { return std::isfinite(x); }) &&
                       std::all_of(s.qd.begin(), s.qd.end(), [](double x) { return std::isfinite(x); });
-  return finite && !world_->diverged() && s.v_WR.norm() < M_.cfg.blowup_speed && s.w_WR.norm() < 4 * M_.cfg.blowup_speed &&
-         s.p_WB.cwiseAbs().maxCoeff() < 1e3;
+  bool joints_ok = true;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kNumJoints); ++j) {
+    const auto& b = M_.model.bodies[j + 1];
+    if (s.q[j] < b.lower - M_.cfg.blowup_joint_excess || s.q[j] > b.upper + M_.cfg.blowup_joint_excess ||
+        std::abs(s.qd[j]) > M_.cfg.blowup_joint_speed)
+      joints_ok = false;
+  }
+  return finite && joints_ok && !world_->diverged() && s.v_WR.norm() < M_.cfg.blowup_speed &&
+         s.w_WR.norm() < 4 * M_.cfg.blowup_speed && s.p_WB.cwiseAbs().maxCoeff() < 1e3;
 }
 
 template bool G1Task::step<float>(const float*, const Wrench*, float*);

@@ -113,6 +113,8 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   UNIRELO_THROW_UNLESS(config.num_threads >= 0, "num_threads =", config.num_threads);
   UNIRELO_THROW_UNLESS(config.dt > 0 && config.decimation > 0, "dt =", config.dt, "decimation =", config.decimation);
   UNIRELO_THROW_UNLESS(config.dr.max_delay_steps >= 0, "max_delay_steps =", config.dr.max_delay_steps);
+  UNIRELO_THROW_UNLESS(config.blowup_joint_excess > 0 && config.blowup_joint_speed > 0, "blowup_joint_excess =",
+                       config.blowup_joint_excess, "blowup_joint_speed =", config.blowup_joint_speed);
   if (I.cfg.model_path.empty()) I.cfg.model_path = default_model_path();
   I.model = detail::load_model(I.cfg.model_path);
   if (!I.cfg.templates_path.empty()) I.templates = TemplateSet::load(I.cfg.templates_path);

@@ -231,6 +231,50 @@ TEST(G1State, MidFallStateContinuesTheSameTrajectory) {
   EXPECT_LT(max_dp, 1e-6);
 }
 
+TEST(G1State, AJointFarPastItsLimitOrRunningAwayIsABlowUp) {
+  SimConfig c = test::nominal_config(2);
+  VecEnv env(c);
+  const auto wrist = static_cast<std::size_t>(kNumJoints - 1);  // right wrist yaw, limit ±1.614 rad
+  RobotState x = airborne(0);
+  x.p_WB.z() = 0.9;
+  env.reset_to_state(0, ResetSpec{}, x, true);
+  RobotState past = x;
+  past.q[wrist] = 1.62 + 3.0;  // 3 rad beyond the limit: the limit constraint cannot undo it in one step
+  env.reset_to_state(1, ResetSpec{}, past, true);
+  std::vector<float> a(static_cast<std::size_t>(2 * kNumJoints), 0.f);
+  env.step(a.data());
+  EXPECT_FALSE(env.blew_up(0));
+  EXPECT_TRUE(env.blew_up(1));
+  EXPECT_EQ(env.blowups(), 1);
+  // The speed bound. First the speeds one step produces in a nominal env (no bound in reach):
+  // still, and with a sharp step of the left knee's target (+1 rad).
+  std::vector<float> kick(a.size(), 0.f);
+  kick[static_cast<std::size_t>(kNumJoints) + 3] = 4.f;  // env 1, joint 3 = left knee
+  auto max_speed = [](const RobotState& s) {
+    double m = 0;
+    for (double v : s.qd) m = std::max(m, std::abs(v));
+    return m;
+  };
+  VecEnv probe(test::nominal_config(2));
+  probe.reset_to_state(0, ResetSpec{}, x, true);
+  probe.reset_to_state(1, ResetSpec{}, x, true);
+  probe.step(kick.data());
+  const double still = max_speed(probe.state(0)), kicked = max_speed(probe.state(1));
+  ASSERT_GT(kicked, 2 * still + 0.2);
+  // A bound between the two makes exactly the kicked env a blow-up.
+  SimConfig slow = test::nominal_config(2);
+  slow.blowup_joint_speed = 0.5 * (still + kicked);
+  VecEnv env2(slow);
+  env2.reset_to_state(0, ResetSpec{}, x, true);
+  env2.reset_to_state(1, ResetSpec{}, x, true);
+  env2.step(kick.data());
+  EXPECT_FALSE(env2.blew_up(0));
+  EXPECT_TRUE(env2.blew_up(1));
+  SimConfig bad = test::nominal_config();
+  bad.blowup_joint_excess = 0;
+  EXPECT_THROW(VecEnv{bad}, std::invalid_argument);
+}
+
 TEST(G1State, RejectsBadInput) {
   VecEnv env(test::nominal_config());
   RobotState x = airborne(0);

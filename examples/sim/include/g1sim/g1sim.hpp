@@ -180,6 +180,12 @@ struct SimConfig {
   /// Body the assistive wrench of VecEnv::step(actions, assist) acts on (a URDF link name).
   std::string assist_body = "torso_link";
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
+  /// A joint further than this beyond its URDF limit [rad], or faster than blowup_joint_speed
+  /// [rad/s], also counts as a blow-up: the limit constraint has failed and the state is not the
+  /// robot's (the G1's joints reach 20-37 rad/s). Without it such a step's joint-limit penalty
+  /// (100 per rad) reached the learner as a reward of hundreds per step.
+  double blowup_joint_excess = 0.5;
+  double blowup_joint_speed = 100.0;
   bool log_blowups = true;      ///< print one line per blow-up to stderr.
 };
 
