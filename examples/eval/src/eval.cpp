@@ -303,6 +303,8 @@ int run_eval(const EvalOptions& options) {
 
     Table2 t2;
     t2.terrains = options.terrains;
+    Table2 t2p;  // Table II per start posture (rows "policy · posture")
+    t2p.terrains = options.terrains;
     Table3 t3;
     t3.terrains = options.terrains;
     t3.postures = options.postures;
@@ -339,6 +341,15 @@ int run_eval(const EvalOptions& options) {
         for (std::size_t k = 0; k < options.terrains.size(); ++k)
           row.push_back(aggregate(out, options.seeds, [k](const TrialJob& j) { return j.terrain_i == static_cast<int>(k); }));
         t2.cells.push_back(row);
+        for (std::size_t q = 0; q < options.postures.size(); ++q) {  // the same trials, one row per start
+          t2p.rows.push_back(label + " · " + options.postures[q]);
+          std::vector<Stats> prow;
+          for (std::size_t k = 0; k < options.terrains.size(); ++k)
+            prow.push_back(aggregate(out, options.seeds, [k, q](const TrialJob& j) {
+              return j.terrain_i == static_cast<int>(k) && j.posture_i == static_cast<int>(q);
+            }));
+          t2p.cells.push_back(prow);
+        }
         std::cerr << "[eval]   protocol A: " << out.size() << " trials\n";
       }
       if (run_b) {
@@ -370,6 +381,10 @@ int run_eval(const EvalOptions& options) {
       write_file(dir / "table2.csv", table2_csv(t2));
       write_file(dir / "table2.tex", table2_latex(t2));
       md << "## Table II — zero-command get-up-to-stand (SR %, TTS s, TTF s)\n\n" << s << "\n";
+      const std::string sp = table2_markdown(t2p);
+      write_file(dir / "table2_postures.md", sp);
+      write_file(dir / "table2_postures.csv", table2_csv(t2p));
+      md << "### Table II by start posture (the same trials)\n\n" << sp << "\n";
     }
     if (run_b) {
       const std::string s = table3_markdown(t3);

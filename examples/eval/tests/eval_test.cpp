@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "eval/eval.hpp"
@@ -544,6 +545,45 @@ TEST(EvalSim, RunEvalIsDeterministicAndWritesAllOutputs) {
   // 2 policies × 2 protocols × 2 terrains × postures × 2 seeds × 2 trials + header.
   const std::string trials = slurp(d1 / "trials.csv");
   EXPECT_EQ(std::count(trials.begin(), trials.end(), '\n'), 1 + 2 * 2 * 2 * n_post * 2 * 2);
+  // Table II by start posture: one row per (policy, posture); each SR equals the mean over seeds of
+  // that seed's share of stood trials, recomputed here from trials.csv.
+  ASSERT_TRUE(fs::exists(d1 / "table2_postures.csv"));
+  EXPECT_EQ(slurp(d1 / "table2_postures.csv"), slurp(d2 / "table2_postures.csv"));
+  EXPECT_NE(slurp(d1 / "report.md").find("Table II by start posture"), std::string::npos);
+  {
+    std::map<std::string, std::map<int, std::pair<int, int>>> per;  // "policy · posture|terrain" -> seed -> (stood, n)
+    std::istringstream rows(trials);
+    std::string line;
+    std::getline(rows, line);
+    while (std::getline(rows, line)) {
+      std::vector<std::string> f;
+      std::istringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      ASSERT_GE(f.size(), 9u);
+      if (f[1] != "zero") continue;  // protocol A only
+      auto& c = per[f[0] + " · " + f[3] + "|" + f[2]][std::stoi(f[4])];
+      c.first += f[8] == "1";
+      c.second += 1;
+    }
+    std::istringstream tab(slurp(d1 / "table2_postures.csv"));
+    std::getline(tab, line);  // method,flat_SR_mean,...,slope15_SR_mean,...
+    int checked = 0;
+    while (std::getline(tab, line)) {
+      std::vector<std::string> f;
+      std::istringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      ASSERT_GE(f.size(), 1u + 6 + 2);  // a trailing empty cell (TTF N/A) is not split off
+      for (int k = 0; k < 2; ++k) {
+        const auto& seeds = per.at(f[0] + "|" + o.terrains[static_cast<std::size_t>(k)]);
+        double mean = 0;
+        for (const auto& [seed, c] : seeds) mean += 100.0 * c.first / c.second;
+        mean /= static_cast<double>(seeds.size());
+        EXPECT_NEAR(std::stod(f[static_cast<std::size_t>(1 + 6 * k)]), mean, 1e-3) << line;
+        ++checked;
+      }
+    }
+    EXPECT_EQ(checked, 2 * n_post * 2);
+  }
   // A different base seed changes the reset seeds.
   o.base_seed = 12;
   const fs::path d3 = temp_dir("det3");
