@@ -113,10 +113,10 @@ TEST(Sim2Sim, BothEnginesFromTheSameStarts) {
 
 namespace {
 
-// The get-up run's latest export in both formats: the evaluator's ONNX reader and the
+// The shipped get-up policy in both formats: the evaluator's ONNX reader and the
 // TorchScript module give the same actions (also through the sidecar's action-scale mapping).
 TEST(EvalPolicyFormats, ShippedOnnxActsLikeShippedTorchScript) {
-  const std::string dir = std::string(UNIRELO_EVAL_SOURCE_DIR) + "/../policies/g1_getup_flat/latest";
+  const std::string dir = std::string(UNIRELO_EVAL_SOURCE_DIR) + "/../policies/g1_getup_flat";
   if (!std::filesystem::exists(dir + "/policy.onnx")) GTEST_SKIP() << "no policy.onnx shipped (export without ONNX)";
   auto pt = unirelo::eval::make_policy(unirelo::eval::parse_policy_spec(dir + "/policy.pt"));
   auto ox = unirelo::eval::make_policy(unirelo::eval::parse_policy_spec(dir + "/policy.onnx"));
