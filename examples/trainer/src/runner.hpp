@@ -115,6 +115,7 @@ struct Trainer::Impl {
   [[nodiscard]] std::string policy_bytes() const;
   [[nodiscard]] Sections make_sections() const;
   void load_sections(const Sections& s, const std::string& path);
+  int saved_terrains = 0;  ///< terrain count of the checkpoint being loaded (load_sections)
   [[nodiscard]] std::string state_bytes() const;
   /// `saved_envs`: how many episodes the section holds (the writer's envs per process).
   void load_state_bytes(const std::string& bytes, const std::string& path, bool restore_episodes, int saved_envs);

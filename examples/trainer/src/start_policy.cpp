@@ -119,7 +119,7 @@ std::string StartPolicy::save() const {
   return w.take();
 }
 
-void StartPolicy::load(const std::string& bytes, const std::string& what) {
+void StartPolicy::load(const std::string& bytes, const std::string& what, bool new_terrains) {
   ByteReader r(bytes, what + " section 'start'");
   std::istringstream is(r.str());
   const double pm = r.pod<double>();
@@ -128,9 +128,10 @@ void StartPolicy::load(const std::string& bytes, const std::string& what) {
   if (!(pm >= 0 && pm <= 1) || wn < 0 || ws < 0 || ws > wn) r.fail("curriculum state out of range");
   try {
     auto loaded = unirelo::TppSampler<double>::load(is);
-    if (loaded.num_templates() != sampler_->num_templates() || loaded.num_terrains() != sampler_->num_terrains())
+    if (loaded.num_templates() != sampler_->num_templates() ||
+        (!new_terrains && loaded.num_terrains() != sampler_->num_terrains()))
       throw std::runtime_error("sampler shape mismatch");
-    *sampler_ = std::move(loaded);
+    if (!new_terrains) *sampler_ = std::move(loaded);
   } catch (const std::exception& e) {
     throw std::runtime_error(what + ": sampler: " + e.what());
   }

@@ -53,7 +53,9 @@ class StartPolicy {
 
   [[nodiscard]] std::string save() const;
   /// @throws std::runtime_error (`what` names the checkpoint) on a malformed or mismatched state.
-  void load(const std::string& bytes, const std::string& what);
+  /// With `new_terrains` (the run's terrain set differs from the checkpoint's) the saved sampler is
+  /// checked but not taken: this policy's fresh sampler stays; the phase curriculum is restored.
+  void load(const std::string& bytes, const std::string& what, bool new_terrains = false);
 
  private:
   [[nodiscard]] std::array<double, 3> draw_command(Rng& rng) const;

@@ -99,7 +99,7 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
     if (kind < 0 || kind > 3 || ep.len < 0 || ep.start.request.template_index < -1 ||
         ep.start.request.template_index >= env->num_templates() || ep.start.cell.template_index < 0 ||
         ep.start.cell.template_index >= env->num_templates() || ep.start.cell.terrain_index < 0 ||
-        ep.start.cell.terrain_index >= static_cast<int>(cfg.env.terrains.size()))
+        ep.start.cell.terrain_index >= saved_terrains)
       r.fail("episode state out of range (kind " + std::to_string(kind) + ", length " + std::to_string(ep.len) +
              ", template " + std::to_string(ep.start.cell.template_index) + ", terrain " +
              std::to_string(ep.start.cell.terrain_index) + ")");
@@ -189,6 +189,7 @@ Sections Trainer::Impl::make_sections() const {
 
 void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
   int saved_envs = num_envs * ranks;  // envs per process of the writer (a serial one: all)
+  saved_terrains = starts->sampler().num_terrains();
   if (const auto it = s.find("parallel"); it != s.end()) {
     ByteReader r(it->second, "checkpoint " + path + " section 'parallel'");
     const int writer_ranks = r.pod<int>();
@@ -206,6 +207,12 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
     const auto mine = dims_of(*this);
     for (std::size_t k = 0; k < mine.size(); ++k) {
       const int v = r.pod<int>();
+      // A different terrain set (env.terrains) changes no network: only the TPP sampler, whose
+      // statistics are per (template, terrain) cell, starts afresh.
+      if (v != mine[k] && std::string(names[k]) == "num_terrains" && v >= 1) {
+        saved_terrains = v;
+        continue;
+      }
       if (v != mine[k])
         throw std::runtime_error("checkpoint " + path + ": " + names[k] + " is " + std::to_string(v) +
                                  " in the checkpoint but " + std::to_string(mine[k]) + " in this run");
@@ -236,10 +243,16 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
     ByteReader r2(section(s, "critic_norm", path), "checkpoint " + path + " section 'critic_norm'");
     critic_norm.load(r2, critic_dim);
   }
-  starts->load(section(s, "start", path), "checkpoint " + path);
+  const bool terrains_changed = saved_terrains != starts->sampler().num_terrains();
+  starts->load(section(s, "start", path), "checkpoint " + path, terrains_changed);
+  if (rank == 0 && terrains_changed)
+    std::fprintf(stderr, "[unirelo] note: the checkpoint was trained on %d terrain(s), this run has %d: the TPP sampler "
+                         "starts afresh and every env starts a new episode (the networks are restored exactly)\n",
+                 saved_terrains, starts->sampler().num_terrains());
   if (restore_local) reward->load_state(section(s, "reward_state", path));
   bool env_ok = false;
-  if (restore_local && section(s, "env_state_valid", path) == "1") env_ok = env->load_state(section(s, "env_state", path));
+  if (restore_local && !terrains_changed && section(s, "env_state_valid", path) == "1")
+    env_ok = env->load_state(section(s, "env_state", path));
   if (rank == 0 && restore_local && !env_ok)
     std::fprintf(stderr, "[unirelo] note: this environment cannot restore its physics state; every env starts a "
                          "new episode on resume (learning state is restored exactly)\n");

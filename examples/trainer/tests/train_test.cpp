@@ -485,6 +485,38 @@ TEST(TrainerApp, ResumeTruncatesTheLogRecordsTheChangesAndRemovesStaleTemps) {
                                              "/checkpoint.bin | ppo.entropy_coef: 0.005 -> 0.02 | run.iterations: 2 -> 4\n");
 }
 
+TEST(TrainerCheckpoint, ResumeOnAnotherTerrainSetKeepsTheNetworksAndRestartsTheSampler) {
+  const std::string dir = test_dir("resume_terrains");
+  auto flat = tiny();
+  flat.env.terrains = {"flat"};
+  auto a = make_trainer(flat);
+  for (int i = 0; i < 2; ++i) (void)a->run_iteration();
+  a->save_checkpoint(dir + "/flat.bin");
+  auto all = tiny();  // the four terrains
+  ASSERT_EQ(all.env.terrains.size(), 4u);
+  auto b = make_trainer(all);
+  ASSERT_NO_THROW(b->load_checkpoint(dir + "/flat.bin"));
+  EXPECT_EQ(b->iteration(), 2);
+  EXPECT_TRUE(b->policy_snapshot() == a->policy_snapshot()) << "the actor comes back exactly";
+  const auto row = b->run_iteration();  // and trains on
+  EXPECT_EQ(b->iteration(), 3);
+  EXPECT_EQ(row.size(), b->log_columns().size());
+  b->save_checkpoint(dir + "/all.bin");
+  auto c = make_trainer(flat);  // and back to one terrain
+  ASSERT_NO_THROW(c->load_checkpoint(dir + "/all.bin"));
+  EXPECT_TRUE(c->policy_snapshot() == b->policy_snapshot());
+  // Other shape changes are still errors naming the dimension.
+  auto wide = flat;
+  wide.policy.actor_hidden = {32, 16};
+  auto d = make_trainer(wide);
+  try {
+    d->load_checkpoint(dir + "/flat.bin");
+    ADD_FAILURE() << "a different network loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("actor_hidden"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TrainerCheckpoint, ResumeTakesTheConfigsFixedLearningRate) {
   const std::string dir = test_dir("resume_lr");
   auto cfg = tiny();
