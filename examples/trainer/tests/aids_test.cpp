@@ -136,7 +136,7 @@ TEST(StartPolicy, BelowFloorStartsCoverTheUnreachedPhasesAndLeaveTheCurriculumAl
   EXPECT_DOUBLE_EQ(p.phase_min(), 0.6);
   for (int k = 0; k < 64; ++k) p.report(below, true, true, 0.0);
   EXPECT_DOUBLE_EQ(p.phase_min(), 0.6);
-  // Off (the default): no label and no extra draw.
+  // Off (the default): no "clip_low" label, so the log columns stay those of the paper setting.
   cfg.start.below_floor = 0;
   StartPolicy q(cfg, env);
   EXPECT_EQ(std::find(q.labels().begin(), q.labels().end(), "clip_low"), q.labels().end());
