@@ -16,26 +16,16 @@
 #include "trainer/checkpoint.hpp"
 #include "trainer/config.hpp"
 #include "trainer/rl_core.hpp"
+#include "test_support.hpp"
 
 namespace {
 
 using namespace trainer;
+using test::error_of;
 
 /// A fresh directory of its own per call (mkdtemp), so concurrent test runs never share files.
-std::string tmp_dir() {
-  std::string t = (std::filesystem::temp_directory_path() / "unirelo_core_test_XXXXXX").string();
-  if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
-  return t;
-}
+std::string tmp_dir() { return test::fresh_dir("unirelo_core_test"); }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 std::string write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;

@@ -25,6 +25,7 @@
 #include "trainer/checkpoint.hpp"
 #include "trainer/config.hpp"
 #include "trainer/trainer.hpp"
+#include "test_support.hpp"
 
 extern char** environ;
 
@@ -34,12 +35,7 @@ using namespace trainer;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string test_dir(const std::string& name) {
-  auto d = fs::temp_directory_path() / ("unirelo_mpi_test_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string test_dir(const std::string& name) { return test::fresh_dir("unirelo_mpi_test_" + name); }
 
 struct Result {
   int code = -1;  ///< exit status; 128 + signal if killed; -1 on timeout
@@ -115,25 +111,11 @@ std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::
 
 /// The tiny fake-env config of the trainer tests, as a YAML file.
 std::string tiny_config(const std::string& dir, int num_envs = 8, int iterations = 4) {
-  TrainConfig c;
-  c.env.backend = "fake";
+  TrainConfig c = test::tiny_config();
   c.env.num_envs = num_envs;
-  c.env.episode_seconds = 0.2;
-  c.run.steps_per_env = 8;
-  c.run.threads = 1;
-  c.run.progress = false;
   c.run.iterations = iterations;
   c.run.checkpoint_every = 2;
   c.run.eval_episodes = 0;
-  c.policy.actor_hidden = {16, 16};
-  c.policy.critic_hidden = {16};
-  c.amp.disc_hidden = {16};
-  c.amp.replay_capacity = 64;
-  c.amp.batch = 16;
-  c.amp.updates = 2;
-  c.ppo.epochs = 2;
-  c.ppo.minibatches = 2;
-  c.ppo.schedule = "adaptive";
   const std::string path = dir + "/config.in.yaml";
   std::ofstream(path) << to_yaml(c);
   return path;

@@ -19,6 +19,7 @@
 #include "trainer/onnx_export.hpp"
 #include "trainer/app.hpp"
 #include "trainer/trainer.hpp"
+#include "test_support.hpp"
 
 extern char** environ;
 
@@ -26,11 +27,7 @@ namespace {
 
 using namespace trainer;
 
-std::string test_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("unirelo_onnx_test_" + std::to_string(::getpid())) / name;
-  std::filesystem::create_directories(d);
-  return d.string();
-}
+std::string test_dir(const std::string& name) { return test::fresh_dir("unirelo_onnx_test_" + name); }
 
 // ONNX Runtime: node + the onnxruntime-node package the build installed (npm ci of tests/onnx).
 bool have_runtime() {
@@ -136,16 +133,7 @@ TEST(OnnxExport, RealSizedActorMatchesItsWeightsInOnnxRuntime) {
 
 TEST(OnnxExport, ExportWritesOnnxThatMatchesTorchScript) {
   if (!onnx_export_available()) GTEST_SKIP() << "built without libonnx-dev";
-  TrainConfig c;
-  c.env.backend = "fake";
-  c.env.num_envs = 4;
-  c.run.steps_per_env = 8;
-  c.run.progress = false;
-  c.policy.actor_hidden = {16, 16};
-  c.policy.critic_hidden = {16};
-  c.amp.disc_hidden = {16};
-  c.amp.replay_capacity = 64;
-  c.amp.batch = 16;
+  TrainConfig c = test::tiny_config();
   c.ppo.epochs = 1;
   c.ppo.minibatches = 1;
   auto t = make_trainer(c);

@@ -25,19 +25,17 @@
 #include "trainer/fake_env.hpp"
 #include "trainer/rl_core.hpp"
 #include "trainer/trainer.hpp"
+#include "test_support.hpp"
 
 extern char** environ;
 
 namespace {
 
 using namespace trainer;
+using test::error_of;
 
 /// A fresh directory per call (mkdtemp), so two builds testing at once never share files.
-std::string test_dir(const std::string& name) {
-  std::string t = (std::filesystem::temp_directory_path() / ("unirelo_train_test_" + name + "_XXXXXX")).string();
-  if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
-  return t;
-}
+std::string test_dir(const std::string& name) { return test::fresh_dir("unirelo_train_test_" + name); }
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -64,35 +62,8 @@ int run_program(const std::vector<std::string>& args, const std::string& out_pat
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
-TrainConfig tiny(Variant v = Variant::kFull) {
-  TrainConfig c;
-  c.variant = v;
-  c.env.backend = "fake";
-  c.env.num_envs = 4;
-  c.env.episode_seconds = 0.2;  // 10 steps: several episode boundaries per test
-  c.run.steps_per_env = 8;
-  c.run.threads = 1;
-  c.run.progress = false;
-  c.policy.actor_hidden = {16, 16};
-  c.policy.critic_hidden = {16};
-  c.amp.disc_hidden = {16};
-  c.amp.replay_capacity = 64;
-  c.amp.batch = 16;
-  c.amp.updates = 2;
-  c.ppo.epochs = 2;
-  c.ppo.minibatches = 2;
-  c.ppo.schedule = "adaptive";
-  return c;
-}
+TrainConfig tiny(Variant v = Variant::kFull) { return test::tiny_config(v); }
 
 std::vector<double> strip_timing(std::vector<double> row, const std::vector<std::string>& cols) {
   for (std::size_t i = 0; i < cols.size(); ++i)
