@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
@@ -92,6 +93,22 @@ std::vector<float> reference(const ActorWeights& a, const std::vector<float>& ob
   return out;
 }
 
+/// Appends dense layers a.obs_dim → widths... to `a` with N(0, 1) draws: weights divided by
+/// √fan_in when `fan_in_scaled` (activations of a real-sized net stay O(1)), biases times b_scale.
+void add_random_layers(ActorWeights& a, std::initializer_list<int> widths, std::mt19937& rng, bool fan_in_scaled,
+                       float b_scale) {
+  std::normal_distribution<float> g(0.f, 1.f);
+  int prev = a.obs_dim;
+  for (int out : widths) {
+    ActorWeights::Layer L{out, prev, {}, {}};
+    const float w_scale = fan_in_scaled ? 1.f / std::sqrt(static_cast<float>(prev)) : 1.f;
+    for (int k = 0; k < out * prev; ++k) L.W.push_back(w_scale * g(rng));
+    for (int k = 0; k < out; ++k) L.b.push_back(b_scale * g(rng));
+    a.layers.push_back(L);
+    prev = out;
+  }
+}
+
 TEST(OnnxExport, RealSizedActorMatchesItsWeightsInOnnxRuntime) {
   if (!onnx_export_available()) GTEST_SKIP() << "built without libonnx-dev";
   std::mt19937 rng(7);
@@ -99,16 +116,7 @@ TEST(OnnxExport, RealSizedActorMatchesItsWeightsInOnnxRuntime) {
   ActorWeights a;
   a.obs_dim = 480;
   a.action_dim = 29;
-  int prev = 480;
-  for (int out : {256, 128, 29}) {
-    ActorWeights::Layer L;
-    L.out = out;
-    L.in = prev;
-    for (int k = 0; k < out * prev; ++k) L.W.push_back(g(rng) / std::sqrt(static_cast<float>(prev)));
-    for (int k = 0; k < out; ++k) L.b.push_back(0.1f * g(rng));
-    a.layers.push_back(L);
-    prev = out;
-  }
+  add_random_layers(a, {256, 128, 29}, rng, true, 0.1f);
   for (int i = 0; i < 480; ++i) {
     a.obs_mean.push_back(0.3f * g(rng));
     a.obs_denom.push_back(0.5f + std::abs(g(rng)));
@@ -177,14 +185,7 @@ TEST(OnnxExport, ReadBackGivesTheWeightsBitForBit) {
   a.action_dim = 3;
   a.obs_clip = 4.5;
   for (int i = 0; i < 7; ++i) a.obs_mean.push_back(g(rng)), a.obs_denom.push_back(1.f + std::abs(g(rng)));
-  int prev = 7;
-  for (int out : {5, 4, 3}) {
-    ActorWeights::Layer L{out, prev, {}, {}};
-    for (int k = 0; k < out * prev; ++k) L.W.push_back(g(rng));
-    for (int k = 0; k < out; ++k) L.b.push_back(g(rng));
-    a.layers.push_back(L);
-    prev = out;
-  }
+  add_random_layers(a, {5, 4, 3}, rng, false, 1.f);
   const std::string dir = test_dir("readback");
   write_onnx_actor(a, dir + "/p.onnx");
   const ActorWeights b = read_onnx_actor(dir + "/p.onnx");
