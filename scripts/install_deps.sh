@@ -6,8 +6,10 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       libbullet-dev libbullet-extras-dev liburdfdom-dev
       libtorch-dev libopenblas0-pthread libtbb-dev
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-      libmujoco-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch
-      libopenmpi-dev openmpi-bin)
+      libmujoco-dev libonnx-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch
+      libopenmpi-dev openmpi-bin  # data-parallel training and its tests under mpirun
+      nodejs chromium             # the browser viewer: page bundled with npm at build time, tested in headless chromium
+      clang libclang-rt-14-dev)   # clang + libFuzzer runtime: the fuzzers (fuzz/, .ci/run)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
