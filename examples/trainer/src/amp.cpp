@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace trainer {
 
@@ -28,9 +30,60 @@ void AmpLearner::fit_normalizer(ReferenceSource& refs, std::uint64_t seed) {
   norm_.update(frames.data(), 4096);
 }
 
+void AmpLearner::use_difference_velocity(int q_offset, int qd_offset, int n, double dt) {
+  if (q_offset < 0 || qd_offset < 0 || n <= 0 || q_offset + n > D_ || qd_offset + n > D_ || !(dt > 0))
+    throw std::invalid_argument("amp.policy_joint_vel = difference: joint slices [" + std::to_string(q_offset) + ", +" +
+                                std::to_string(n) + ") and [" + std::to_string(qd_offset) + ", +" + std::to_string(n) +
+                                ") do not fit the AMP frame of " + std::to_string(D_) + " or dt " + std::to_string(dt) +
+                                " is not positive");
+  fd_q_ = q_offset;
+  fd_qd_ = qd_offset;
+  fd_n_ = n;
+  fd_dt_ = dt;
+  prev_q_.assign(static_cast<std::size_t>(N_) * n, 0.f);
+}
+
+void AmpLearner::difference_velocity(int env) {
+  float* prev = prev_q_.data() + static_cast<std::size_t>(env) * fd_n_;
+  const float inv_dt = static_cast<float>(1.0 / fd_dt_);
+  for (int j = 0; j < fd_n_; ++j) {
+    const float q = frame_[static_cast<std::size_t>(fd_q_ + j)];
+    frame_[static_cast<std::size_t>(fd_qd_ + j)] = (q - prev[j]) * inv_dt;
+    prev[j] = q;
+  }
+}
+
+void AmpLearner::update_norm(const float* x, int n) {
+  if (!reduce_) {
+    norm_.update(x, n);
+    return;
+  }
+  // Data parallel: every rank holds n samples; the job's moments come from the ranks' averaged
+  // means and averaged Σx², so every rank folds in the same batch of n·ranks samples.
+  const auto d = static_cast<std::size_t>(D_);
+  std::vector<double> bm(d), bm2(d);
+  norm_.batch_moments(x, n, bm.data(), bm2.data());
+  std::vector<float> buf(2 * d);
+  for (std::size_t i = 0; i < d; ++i) {
+    buf[i] = static_cast<float>(bm[i]);
+    buf[d + i] = static_cast<float>((bm2[i] + n * bm[i] * bm[i]) / n);  // mean of x²
+  }
+  reduce_(buf.data(), buf.size());
+  const double total = static_cast<double>(n) * ranks_;
+  for (std::size_t i = 0; i < d; ++i) {
+    bm[i] = buf[i];
+    bm2[i] = std::max(0.0, (static_cast<double>(buf[d + i]) - bm[i] * bm[i]) * total);
+  }
+  norm_.merge(total, bm.data(), bm2.data());
+}
+
 void AmpLearner::reset_env(int env, const float* frame) {
   std::copy(frame, frame + D_, frame_.begin());
   if (!all_finite(frame_.data(), frame_.size())) std::fill(frame_.begin(), frame_.end(), 0.f);
+  if (fd_n_ > 0) {  // the first frame keeps its measured velocity; later ones are differences
+    float* prev = prev_q_.data() + static_cast<std::size_t>(env) * fd_n_;
+    for (int j = 0; j < fd_n_; ++j) prev[j] = frame_[static_cast<std::size_t>(fd_q_ + j)];
+  }
   history_->reset(env, frame_.data());
 }
 
@@ -39,6 +92,7 @@ void AmpLearner::push_frames(const StepResult& step) {
     const float* z = step.amp(e);
     std::copy(z, z + D_, frame_.begin());
     if (!all_finite(frame_.data(), frame_.size())) std::fill(frame_.begin(), frame_.end(), 0.f);
+    if (fd_n_ > 0) difference_velocity(e);
     history_->push(e, frame_.data());
   }
 }
@@ -89,6 +143,11 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
         alpha[static_cast<std::size_t>(k)] = replay_.alpha(j);
       }
       unirelo::gated_policy_weights(alpha.data(), B, i, mode_, w.data());
+      // amp.norm = joint: the input statistics follow both sides (fixed within this step).
+      if (cfg_.norm == "joint") {
+        update_norm(ref.data(), B * H);
+        update_norm(pol.data(), B * H);
+      }
       norm_.normalize(ref.data(), B * H);
       norm_.normalize(pol.data(), B * H);
       auto x_ref = blob(ref.data(), B, H * D_).clone().requires_grad_(true);
@@ -116,6 +175,11 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
         auto surrogate = (blob(g_ref.data(), B, 1).squeeze(1) * phi_ref).sum() +
                          (blob(g_pol.data(), B, 1).squeeze(1) * phi_pol).sum() +
                          (blob(d_gp.data(), B, H * D_) * grad_in).sum();
+        // amp.output_weight_decay: Adam's L2 on the logit layer raised from weight_decay to it, as
+        // a loss term ½ (λ_out − λ) ‖W_out‖² (the same gradient a parameter group would give).
+        if (cfg_.output_weight_decay >= 0 && cfg_.output_weight_decay != cfg_.weight_decay)
+          surrogate = surrogate + 0.5 * (cfg_.output_weight_decay - cfg_.weight_decay) *
+                                      disc_[ui]->layers.back()->weight.pow(2).sum();
         surrogate.backward();
       } else {
         poison_gradients(disc_[ui]->parameters());
@@ -149,6 +213,7 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
 }
 
 void AmpLearner::share_over(int ranks) {
+  ranks_ = std::max(1, ranks);
   if (ranks <= 1) return;
   cfg_.batch = std::max(1, cfg_.batch / ranks);
   cfg_.replay_capacity = std::max(1, cfg_.replay_capacity / ranks);

@@ -33,6 +33,18 @@ class AmpLearner {
   /// Fits the AMP normalizer on 4096 reference frames drawn with `seed` (fixed afterwards).
   void fit_normalizer(ReferenceSource& refs, std::uint64_t seed);
 
+  /// amp.policy_joint_vel = difference: the policy frames' joint velocities (n values at
+  /// qd_offset) become (q_t − q_{t−1}) / dt of the joint positions at q_offset, the convention of
+  /// the reference clips. Call before the first reset_env.
+  void use_difference_velocity(int q_offset, int qd_offset, int n, double dt);
+  /// env's current 10-frame window, oldest frame first, raw (tests inspect it).
+  [[nodiscard]] std::vector<float> window(int env) const {
+    const auto w = history_->window(env, kMaxHorizon);
+    return std::vector<float>(w.data(), w.data() + w.size());
+  }
+  /// The normalizer the discriminators read (tests inspect it).
+  [[nodiscard]] const RunningNorm& normalizer() const { return norm_; }
+
   /// Episode start of env: its window history becomes the frame repeated (non-finite → zeros).
   void reset_env(int env, const float* frame);
   /// Appends every env's current AMP frame of `step` to its history (non-finite → zeros).
@@ -88,6 +100,14 @@ class AmpLearner {
   ReplayBuffer replay_;
   std::unique_ptr<unirelo::AmpHistory<float>> history_;
   std::vector<float> frame_, window_;
+  /// Policy-side difference velocities: joint slice and each env's previous joint positions.
+  int fd_q_ = -1, fd_qd_ = -1, fd_n_ = 0;
+  double fd_dt_ = 0;
+  std::vector<float> prev_q_;
+  void difference_velocity(int env);
+  int ranks_ = 1;
+  /// amp.norm = joint: folds a batch of n raw frames into the normalizer (merged over ranks).
+  void update_norm(const float* x, int n);
   GradientReducer reduce_;
   bool collective_ = false;
 };

@@ -1,6 +1,8 @@
 // app.cpp — training driver: backend selection, CSV log, progress bar, checkpoints, summary.
 #include "trainer/app.hpp"
 
+#include "recipe.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -322,7 +324,10 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     for (const auto& stale : remove_stale_checkpoint_temps(out_dir))
       std::fprintf(stderr, "[unirelo] removed %s (left by a writer that no longer runs)\n", stale.c_str());
   }
-  auto tr = make_trainer(cfg, comm);
+  // The recipe's stage: a new run starts in the stage of 0 env steps; a resume runs the
+  // checkpoint's own config and enter_stage below moves it on if its step count says so.
+  TrainConfig current = resume_checkpoint.empty() ? config_at(cfg, 0) : cfg;
+  auto tr = make_trainer(current, comm);
   const std::uint64_t eval_seed = cfg.run.seed * 7919 + 1;
   nlohmann::json summary;
   const std::string summary_path = out_dir + "/summary.json";
@@ -377,9 +382,26 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   double first_ret = NAN, last_ret = NAN, first_alpha = NAN, last_alpha = NAN;
   int first_it = -1;
   ParallelStats pstats;
+  const std::string resumes_path = out_dir + "/resumes.txt";
+  auto stage = [&] {
+    const std::string changes = enter_stage(tr, current, ckpt, comm, writer);
+    if (changes.empty()) return false;
+    if (!writer) return true;
+    std::ofstream rl(resumes_path, std::ios::app);
+    rl << "iteration " << tr->iteration() << " | schedule stage at " << tr->env_steps() << " env steps | " << changes
+       << "\n";
+    if (!rl) throw std::runtime_error(resumes_path + ": write failed");
+    std::fprintf(stderr, "[unirelo] stage at %lld env steps: %s\n", static_cast<long long>(tr->env_steps()),
+                 changes.c_str());
+    return true;
+  };
+  double last_wall = wall_offset;
+  if (stage()) wall_offset = last_wall;
   while (tr->iteration() < cfg.run.iterations) {
+    if (stage()) wall_offset = last_wall;  // a rebuilt trainer's clock starts at 0; the log's goes on
     auto row = tr->run_iteration();
     if (c_wall > 0) row[c_wall] += wall_offset;  // wall_s continues the resumed run's clock
+    if (c_wall > 0) last_wall = row[c_wall];
     const int it = tr->iteration();
     if (comm) pstats.sample(*comm, tr->last_timing().total, row[c_sps]);
     fault_drill(rank, it);

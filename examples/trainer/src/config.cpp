@@ -203,6 +203,15 @@ const Registry& registry() {
     reg_int(r, "amp.replay_capacity", [](TrainConfig& c) -> auto& { return c.amp.replay_capacity; }, 1, 1 << 24);
     reg_double(r, "amp.rho", [](TrainConfig& c) -> auto& { return c.amp.rho; }, -1, 1e6);
     reg_double(r, "amp.gp_weight", [](TrainConfig& c) -> auto& { return c.amp.gp_weight; }, -1, 1e6);
+    reg_double(r, "amp.output_weight_decay", [](TrainConfig& c) -> auto& { return c.amp.output_weight_decay; }, -1, 1);
+    reg_string(r, "amp.norm", [](TrainConfig& c) -> auto& { return c.amp.norm; }, {"reference", "joint"});
+    reg_string(r, "amp.policy_joint_vel", [](TrainConfig& c) -> auto& { return c.amp.policy_joint_vel; },
+               {"measured", "difference"});
+    reg_double(r, "reward.sigma_lin", [](TrainConfig& c) -> auto& { return c.reward.sigma_lin; }, 1e-4, 100);
+    reg_double(r, "reward.sigma_yaw", [](TrainConfig& c) -> auto& { return c.reward.sigma_yaw; }, 1e-4, 100);
+    reg_double(r, "reward.cmd_scale", [](TrainConfig& c) -> auto& { return c.reward.cmd_scale; }, 0, 100);
+    reg_bool(r, "env.fall_termination", [](TrainConfig& c) -> auto& { return c.env.fall_termination; });
+    reg_string(r, "tpp.success", [](TrainConfig& c) -> auto& { return c.tpp.success; }, {"stood", "kept_up"});
     reg_range(r, "command.vx", [](TrainConfig& c) -> auto& { return c.command.vx; }, -5, 5);
     reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
     reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);
@@ -309,6 +318,90 @@ std::string node_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+/// Applies one schedule entry's assignments to `cfg` (each through the key registry, then the
+/// cross-field checks); `where` names the entry in errors.
+void apply_entry(TrainConfig& cfg, const ScheduleEntry& e, const std::string& where) {
+  for (const auto& [key, text] : e.set) {
+    YAML::Node v;
+    try {
+      v = config_parse_flow(text);
+    } catch (const BadValue& b) {
+      throw std::runtime_error(where + ": key '" + key + "': " + b.what() + " (value '" + text + "')");
+    }
+    set_key(cfg, key, v, where, text);
+  }
+  validate(cfg, where);
+}
+
+/// `schedule:` — a list of {at: <env steps>, set: {<dotted key>: <value>, ...}}, at non-decreasing.
+/// Every entry is checked here by applying the schedule, in order, to the defaults' copy of each
+/// key, so a bad key or value is reported at load with its line, not hours into a run.
+std::vector<ScheduleEntry> parse_schedule(const YAML::Node& n, const std::string& source) {
+  const std::string top = config_where(source, n.Mark());
+  if (n.IsNull()) return {};
+  if (!n.IsSequence())
+    throw std::runtime_error(top + ": key 'schedule': expected a list of {at: <env steps>, set: {key: value}} (value '" +
+                             node_text(n) + "')");
+  std::vector<ScheduleEntry> out;
+  for (const auto& item : n) {
+    const std::string where = config_where(source, item.Mark());
+    if (!item.IsMap())
+      throw std::runtime_error(where + ": key 'schedule': an entry must be {at: <env steps>, set: {...}} (value '" +
+                               node_text(item) + "')");
+    for (const auto& kv : item) {
+      const auto k = kv.first.IsScalar() ? kv.first.as<std::string>() : std::string();
+      if (k != "at" && k != "set")
+        throw std::runtime_error(where + ": key 'schedule': unknown entry field '" + node_text(kv.first) +
+                                 "' (an entry has 'at' and 'set')");
+    }
+    if (!item["at"] || !item["set"])
+      throw std::runtime_error(where + ": key 'schedule': an entry needs both 'at' and 'set' (value '" + node_text(item) + "')");
+    ScheduleEntry e;
+    double at = 0;
+    try {
+      at = config_double(item["at"]);
+    } catch (const BadValue& b) {
+      throw std::runtime_error(where + ": key 'schedule.at': " + b.what() + " (value '" + node_text(item["at"]) + "')");
+    }
+    if (at < 0 || at > 1e15 || at != std::floor(at))
+      throw std::runtime_error(where + ": key 'schedule.at': must be a whole number of env steps in [0, 1e15] (value '" +
+                               node_text(item["at"]) + "')");
+    e.at_steps = static_cast<std::int64_t>(at);
+    if (!out.empty() && e.at_steps < out.back().at_steps)
+      throw std::runtime_error(where + ": key 'schedule.at': entries must be in order of env steps (value '" +
+                               node_text(item["at"]) + "' after " + std::to_string(out.back().at_steps) + ")");
+    const YAML::Node& set = item["set"];
+    if (!set.IsMap() || set.size() == 0)
+      throw std::runtime_error(where + ": key 'schedule.set': expected a non-empty mapping of dotted keys (value '" +
+                               node_text(set) + "')");
+    for (const auto& kv : set) {
+      const std::string key = kv.first.IsScalar() ? kv.first.as<std::string>() : node_text(kv.first);
+      if (registry().count(key) == 0)
+        throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.set': unknown key '" + key +
+                                 "' (value '" + node_text(kv.second) + "')");
+      for (const auto& [k2, v2] : e.set)
+        if (k2 == key)
+          throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.set': key '" + key +
+                                   "' given twice in one entry (value '" + node_text(kv.second) + "')");
+      e.set.emplace_back(key, node_text(kv.second));
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+/// One-line flow text of the schedule (to_yaml's `schedule:` line; parse_schedule reads it back).
+std::string schedule_text(const std::vector<ScheduleEntry>& sched) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < sched.size(); ++i) {
+    s += (i ? ", " : "") + std::string("{at: ") + std::to_string(sched[i].at_steps) + ", set: {";
+    for (std::size_t k = 0; k < sched[i].set.size(); ++k)
+      s += (k ? ", " : "") + sched[i].set[k].first + ": " + sched[i].set[k].second;
+    s += "}}";
+  }
+  return s + "]";
+}
+
 /// Counts document starts (the parser events only; no tree is built).
 struct ConfigDocCounter : YAML::EventHandler {
   int documents = 0;
@@ -339,6 +432,13 @@ void walk(TrainConfig& cfg, const YAML::Node& node, const std::string& prefix, c
     const std::string key = prefix + kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const std::string where = config_where(source, kv.first.Mark());
+    if (key == "schedule") {
+      const auto [it, fresh] = seen.emplace(key, kv.first.Mark().line + 1);
+      if (!fresh)
+        throw std::runtime_error(where + ": key 'schedule' given twice (first at line " + std::to_string(it->second) + ")");
+      cfg.schedule = parse_schedule(v, source);
+      continue;
+    }
     if (v.IsMap() && registry().count(key) == 0) {
       if (v.size() == 0) throw std::runtime_error(where + ": key '" + key + "': empty mapping (value '{}')");
       walk(cfg, v, key + ".", source, seen);
@@ -385,6 +485,11 @@ TrainConfig parse_config(const std::string& yaml_text, const std::string& source
   std::map<std::string, int> seen;
   walk(base, root, "", source, seen);
   validate(base, source);
+  // Every stage must be a valid config too (a bad stage fails at load, not when it is reached).
+  TrainConfig staged = base;
+  for (std::size_t i = 0; i < base.schedule.size(); ++i)
+    apply_entry(staged, base.schedule[i], source + ": schedule entry " + std::to_string(i + 1) + " (at " +
+                                              std::to_string(base.schedule[i].at_steps) + " env steps)");
   return base;
 }
 
@@ -411,6 +516,7 @@ void apply_override(TrainConfig& cfg, const std::string& assignment) {
 std::string to_yaml(const TrainConfig& cfg) {
   std::string out = "# unirelo trainer configuration (every key; dotted keys = nesting)\n";
   for (const auto& [key, e] : registry()) out += key + ": " + e.get(cfg) + "\n";
+  if (!cfg.schedule.empty()) out += "schedule: " + schedule_text(cfg.schedule) + "\n";
   return out;
 }
 
@@ -428,6 +534,14 @@ void validate(const TrainConfig& cfg, const std::string& source) {
   if (batch < cfg.ppo.minibatches)
     throw std::runtime_error(source + ": key 'ppo.minibatches': more minibatches than samples per iteration (value '" +
                              std::to_string(cfg.ppo.minibatches) + "', samples " + std::to_string(batch) + ")");
+}
+
+TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps) {
+  TrainConfig out = cfg;
+  for (std::size_t i = 0; i < cfg.schedule.size() && cfg.schedule[i].at_steps <= env_steps; ++i)
+    apply_entry(out, cfg.schedule[i], "schedule entry " + std::to_string(i + 1) + " (at " +
+                                          std::to_string(cfg.schedule[i].at_steps) + " env steps)");
+  return out;
 }
 
 std::vector<std::string> config_keys() {

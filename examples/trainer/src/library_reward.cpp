@@ -39,6 +39,10 @@ class LibraryReward final : public RewardStage {
     p_.use_tcg = cfg.variant != Variant::kNoTcg;
     p_.task.blend = cfg.reward.task_blend == "retain_rise" ? unirelo::TaskBlend::kRetainRise : unirelo::TaskBlend::kPaper;
     p_.task.rise_form = cfg.reward.rise_form == "product" ? unirelo::RiseForm::kProduct : unirelo::RiseForm::kSum;
+    p_.task.sigma_lin = cfg.reward.sigma_lin;
+    p_.task.sigma_yaw = cfg.reward.sigma_yaw;
+    p_.task.w_lin *= cfg.reward.cmd_scale;
+    p_.task.w_yaw *= cfg.reward.cmd_scale;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
     collision_after_upright_ = cfg.reward.collision_after_upright;

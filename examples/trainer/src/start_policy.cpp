@@ -83,7 +83,7 @@ EpisodeStart StartPolicy::draw_evaluation(Rng& rng) const {
 
 void StartPolicy::report(const EpisodeStart& s, bool stood, bool kept_up, double episode_return) {
   if (s.kind == StartKind::kTemplate) {
-    sampler_->update(s.cell, stood, episode_return);
+    sampler_->update(s.cell, cfg_.tpp.success == "kept_up" ? kept_up : stood, episode_return);
     return;
   }
   if (s.kind != StartKind::kClip) return;

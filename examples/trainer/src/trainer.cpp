@@ -69,6 +69,13 @@ void Trainer::Impl::init() {
   ppo->warn = [this](const std::string& w) { warn(w); };
   amp = std::make_unique<AmpLearner>(num_envs, amp_dim, mode, cfg.amp,
                                      cfg.amp.gp_weight >= 0 ? cfg.amp.gp_weight : amp_defaults.w_gp);
+  if (cfg.amp.policy_joint_vel == "difference") {
+    // The G1's AMP frame (motion/amp_obs.hpp): 29 joint positions at 0, their velocities at 29.
+    if (amp_dim != 83)
+      throw std::runtime_error("amp.policy_joint_vel = difference needs the G1's 83-dim AMP frame (this env's is " +
+                               std::to_string(amp_dim) + ")");
+    amp->use_difference_velocity(0, 29, 29, env->control_dt());
+  }
   obs_norm = RunningNorm(obs_dim);
   critic_norm = RunningNorm(privileged ? critic_dim : 0);
   starts = std::make_unique<StartPolicy>(cfg, *env);
@@ -344,10 +351,14 @@ std::vector<double> Trainer::Impl::iterate() {
       ep.ho.push_back(s.h);
       ep.ho.push_back(s.o);
       const bool blew = res.blew_up[ue] != 0, bad = bad_buf[ue] != 0;
-      // A fallen standing start ends as a truncation (see EnvConfig::standing_fall_reset).
-      const bool fell = cfg.env.standing_fall_reset && ep.start.kind == StartKind::kStanding && fallen(s.h, s.o);
-      const bool timeout = ep.len >= max_episode_steps || fell;
-      storage.dones[off + ue] = (blew || bad || timeout) ? 1 : 0;
+      // A fall from upright: a termination under env.fall_termination (no bootstrap); otherwise a
+      // fallen standing start may end as a truncation (EnvConfig::standing_fall_reset).
+      const bool fell = fallen(s.h, s.o) && (ep.start.kind == StartKind::kStanding || tracker[ue].stood());
+      const bool terminated = cfg.env.fall_termination && fell;
+      const bool cut = !cfg.env.fall_termination && cfg.env.standing_fall_reset && fell &&
+                       ep.start.kind == StartKind::kStanding;
+      const bool timeout = !terminated && (ep.len >= max_episode_steps || cut);
+      storage.dones[off + ue] = (blew || bad || timeout || terminated) ? 1 : 0;
       if (timeout && !blew && !bad) timed_out.push_back(e);
     }
     // time-out bootstrap: r += γ V(s_T) on the post-step observation (before the reset)

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace trainer {
@@ -51,6 +52,17 @@ struct AmpConfig {
   int replay_capacity = 16384; ///< policy windows (with their α) kept in the replay buffer.
   double rho = -1;             ///< style weight ρ of Eq. (1); < 0 = the library's default.
   double gp_weight = -1;       ///< gradient-penalty weight; < 0 = the library's default.
+  /// Weight decay of each discriminator's output (logit) layer; < 0 = amp.weight_decay for it too.
+  /// A large value on the logit layer alone keeps Φ graded instead of a step (docs/parameters.md).
+  double output_weight_decay = -1;
+  /// The AMP input normalizer: "reference" = fitted once on reference frames (a joint the clips pin
+  /// at one value gets σ ≈ 0 and clamps every policy sample); "joint" = a running estimate over the
+  /// reference AND policy batches of every discriminator update (AMP_for_hardware's habit).
+  std::string norm = "reference";
+  /// Joint velocities in the policy's AMP frames: "measured" (the simulator's q̇) or "difference"
+  /// ((q_t − q_{t−1}) / Δt at the control rate, the convention of the reference clips, whose q̇ is
+  /// a difference of their positions).
+  std::string policy_joint_vel = "measured";
 };
 
 struct CommandConfig {
@@ -81,6 +93,11 @@ struct EnvConfig {
   /// is not crowded out by lying steps. Fallen-template episodes are never cut. false = the paper's
   /// setting.
   bool standing_fall_reset = false;
+  /// A fall (the library's UprightCondition fall rule) of a robot that is upright, or has stood up
+  /// in this episode, ends the episode as a termination: no time-out bootstrap, so the value of
+  /// everything after the fall is lost. Takes precedence over standing_fall_reset. Off = the robot
+  /// lies on until the time-out.
+  bool fall_termination = false;
   /// q* = q_default + action_scale · a (unitree_rl_gym's 0.25). The get-up poses need |a| ≈ 8 at
   /// knees and hip pitch at 0.25 (docs/parameters.md); a larger scale is an action-space aid.
   double action_scale = 0.25;
@@ -123,6 +140,9 @@ struct AssistConfig {
 
 struct TppConfig {
   double lambda_v = -1, lambda_i = -1, lambda_u = -1;  ///< < 0 = the library's defaults (Eq. 13).
+  /// What counts as a success p̂ for the sampler: "stood" (reached the stable-upright condition at
+  /// some time) or "kept_up" (stood and did not fall again before the episode ended).
+  std::string success = "stood";
 };
 
 struct RunConfig {
@@ -150,6 +170,20 @@ struct RewardConfig {
   /// UprightCondition fall rule passes), as StepSignals::num_undesired_contacts documents; false =
   /// count them at every step (lying robots pay for the contacts a get-up needs).
   bool collision_after_upright = false;
+  /// σ_v and σ_ω of R_cmd's kernels exp(−e²/σ) [(m/s)², (rad/s)²]; the paper leaves them open.
+  double sigma_lin = 0.25;
+  double sigma_yaw = 0.25;
+  /// Multiplies Table I's tracking weights (0.65, 1.0): a training aid for the retain_rise blend, under
+  /// which R_rise (5.5 standing) would otherwise dwarf the gain of walking (docs/parameters.md). 1 = paper.
+  double cmd_scale = 1.0;
+};
+
+/// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
+/// text, as `--set` takes them). A run's effective configuration at s env steps is its base with
+/// every entry of at_steps ≤ s applied in order (examples/trainer/src/recipe.hpp).
+struct ScheduleEntry {
+  std::int64_t at_steps = 0;
+  std::vector<std::pair<std::string, std::string>> set;
 };
 
 struct TrainConfig {
@@ -164,6 +198,9 @@ struct TrainConfig {
   StartConfig start;
   AssistConfig assist;
   RunConfig run;
+  /// The recipe's stages (empty = one stage). Part of the config: a resume re-derives the stage
+  /// from the env-step count, so no key is changed by hand.
+  std::vector<ScheduleEntry> schedule;
 };
 
 /// Loads a YAML file over the defaults. Nested maps become dotted keys. The file must be a regular
@@ -182,6 +219,9 @@ void apply_override(TrainConfig& cfg, const std::string& assignment);
 [[nodiscard]] std::string to_yaml(const TrainConfig& cfg);
 /// Cross-field checks (positive sizes, ranges ordered, ...). @throws std::runtime_error.
 void validate(const TrainConfig& cfg, const std::string& source);
+/// `cfg` with every schedule entry of at_steps ≤ env_steps applied in order (idempotent: applying it
+/// to its own result changes nothing). @throws std::runtime_error naming the entry on a bad value.
+[[nodiscard]] TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps);
 /// All known keys (for `unirelo train --help-keys` and tests).
 [[nodiscard]] std::vector<std::string> config_keys();
 

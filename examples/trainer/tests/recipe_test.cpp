@@ -1,0 +1,132 @@
+// recipe_test.cpp — the config's schedule: parsing and its errors, config_at, and stages entered by
+// run_training (logged, checkpointed, and re-derived on resume, bit for bit).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "test_support.hpp"
+#include "trainer/app.hpp"
+#include "trainer/checkpoint.hpp"
+#include "trainer/config.hpp"
+
+namespace trainer {
+namespace {
+
+using test::error_of;
+using test::fresh_dir;
+using test::tiny_config;
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+constexpr const char* kRecipe = R"(ppo:
+  lr: 3.0e-4
+schedule:
+  - at: 1000
+    set: {ppo.lr: 1.0e-4, env.terrains: [flat, gravel]}
+  - at: 5000
+    set: {ppo.lr: 5.0e-5, reward.rise_form: product}
+)";
+
+TEST(Recipe, ScheduleAppliesEveryEntryUpToTheStepCountInOrder) {
+  const TrainConfig c = parse_config(kRecipe, "r.yaml");
+  ASSERT_EQ(c.schedule.size(), 2u);
+  EXPECT_EQ(c.schedule[0].at_steps, 1000);
+  EXPECT_EQ(c.ppo.lr, 3e-4);  // the base is not staged
+  EXPECT_EQ(config_at(c, 999).ppo.lr, 3e-4);
+  const TrainConfig s1 = config_at(c, 1000);
+  EXPECT_EQ(s1.ppo.lr, 1e-4);
+  EXPECT_EQ(s1.env.terrains, (std::vector<std::string>{"flat", "gravel"}));
+  EXPECT_EQ(s1.reward.rise_form, "sum");
+  const TrainConfig s2 = config_at(c, 123456);
+  EXPECT_EQ(s2.ppo.lr, 5e-5);
+  EXPECT_EQ(s2.reward.rise_form, "product");
+  EXPECT_EQ(s2.env.terrains, (std::vector<std::string>{"flat", "gravel"}));  // kept from entry 1
+  // idempotent: a checkpoint's staged config re-staged at the same count is unchanged
+  EXPECT_EQ(to_yaml(config_at(s2, 123456)), to_yaml(s2));
+  EXPECT_EQ(to_yaml(config_at(s1, 1000)), to_yaml(s1));
+}
+
+TEST(Recipe, ScheduleRoundTripsThroughToYaml) {
+  const TrainConfig c = parse_config(kRecipe, "r.yaml");
+  const std::string y = to_yaml(c);
+  EXPECT_NE(y.find("schedule: [{at: 1000, set: {ppo.lr: 1.0e-4, env.terrains: [flat, gravel]}}"), std::string::npos) << y;
+  const TrainConfig back = parse_config(y, "back.yaml");
+  EXPECT_EQ(to_yaml(back), y);
+  EXPECT_EQ(to_yaml(config_at(back, 5000)), to_yaml(config_at(c, 5000)));
+}
+
+TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
+  auto err = [](const std::string& text) { return error_of([&] { (void)parse_config(text, "r.yaml"); }); };
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {ppo.lrr: 1}\n"),
+            "r.yaml:3: key 'schedule.set': unknown key 'ppo.lrr' (value '1')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {ppo.lr: 5}\n"),
+            "r.yaml: schedule entry 1 (at 10 env steps): key 'ppo.lr': out of range [1e-08, 1] (value '5')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {ppo.lr: 1.0e-4}\n  - at: 5\n    set: {ppo.lr: 1.0e-5}\n"),
+            "r.yaml:4: key 'schedule.at': entries must be in order of env steps (value '5' after 10)");
+  EXPECT_EQ(err("schedule:\n  - at: -3\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:2: key 'schedule.at': must be a whole number of env steps in [0, 1e15] (value '-3')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n"), "r.yaml:2: key 'schedule': an entry needs both 'at' and 'set' (value '{at: 10}')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    when: 3\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:2: key 'schedule': unknown entry field 'when' (an entry has 'at' and 'set')");
+  EXPECT_EQ(err("schedule: 3\n"),
+            "r.yaml:1: key 'schedule': expected a list of {at: <env steps>, set: {key: value}} (value '3')");
+  // a stage that breaks a cross-field rule fails at load too
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {start.demote: 0.9}\n"),
+            "r.yaml: schedule entry 1 (at 10 env steps): key 'start.demote': must be below start.promote (value '0.9', "
+            "promote 0.8)");
+}
+
+TrainConfig staged_tiny(int iterations) {
+  TrainConfig c = tiny_config();
+  c.run.iterations = iterations;
+  c.run.checkpoint_every = 2;
+  c.run.eval_episodes = 0;
+  ScheduleEntry e;
+  e.at_steps = 64;  // 4 envs x 8 steps: after iteration 2
+  e.set = {{"ppo.entropy_coef", "0.02"}, {"amp.disc_lr", "5.0e-05"}};
+  c.schedule = {e};
+  return c;
+}
+
+TEST(Recipe, RunTrainingEntersTheStageLogsItAndAResumeReDerivesIt) {
+  const std::string a = fresh_dir("recipe_a"), b = fresh_dir("recipe_b");
+  ASSERT_EQ(run_training(staged_tiny(4), a, ""), 0);
+  EXPECT_EQ(slurp(a + "/resumes.txt"),
+            "iteration 2 | schedule stage at 64 env steps | amp.disc_lr: 0.0001 -> 5e-05 | ppo.entropy_coef: 0.005 -> 0.02\n");
+  const TrainConfig saved = checkpoint_config(a + "/checkpoint.bin");
+  EXPECT_EQ(saved.ppo.entropy_coef, 0.02);
+  ASSERT_EQ(saved.schedule.size(), 1u);  // the recipe travels with the checkpoint
+  // The same run in two sittings: stopped at iteration 2 (before the stage), resumed to 4 with the
+  // checkpoint's own config and no key changed by hand.
+  ASSERT_EQ(run_training(staged_tiny(2), b, ""), 0);
+  TrainConfig cont = checkpoint_config(b + "/checkpoint.bin");
+  EXPECT_EQ(cont.ppo.entropy_coef, 0.005);
+  cont.run.iterations = 4;
+  ASSERT_EQ(run_training(cont, b, b + "/checkpoint.bin"), 0);
+  EXPECT_EQ(checkpoint_config(b + "/checkpoint.bin").ppo.entropy_coef, 0.02);
+  EXPECT_EQ(slurp(a + "/checkpoint.bin"), slurp(b + "/checkpoint.bin")) << "one sitting and two give the same bytes";
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+}
+
+TEST(Recipe, AStageThatChangesTheLogColumnsIsRefused) {
+  const std::string d = fresh_dir("recipe_cols");
+  TrainConfig c = staged_tiny(4);
+  c.start.clip_fraction = 0.5;
+  c.schedule[0].set = {{"start.below_floor", "0.5"}};
+  EXPECT_EQ(error_of([&] { (void)run_training(c, d, ""); }),
+            "schedule stage at 64 env steps changes the log's columns (start.below_floor: 0 -> 0.5); keep "
+            "start.below_floor on the same side of 0 for the whole run");
+  std::filesystem::remove_all(d);
+}
+
+}  // namespace
+}  // namespace trainer
