@@ -116,9 +116,9 @@ void AmpLearner::record(int env, double alpha) {
   replay_.push(history_->window(env, kMaxHorizon).data(), static_cast<float>(alpha));
 }
 
-std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& skipped) {
+DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& skipped) {
   Rng drng(seed);
-  std::array<double, 12> out;
+  DiscStats out;
   out.fill(std::nan(""));
   if (replay_.size() == 0 || cfg_.updates == 0) return out;
   const int B = cfg_.batch;
@@ -129,7 +129,7 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
     const auto ui = static_cast<std::size_t>(i);
     const int H = horizon_[ui];
     if (H == 0) continue;
-    double s_ref = 0, s_pol = 0, s_loss = 0, s_gp = 0;
+    double s_ref = 0, s_pol = 0, s_loss = 0, s_gp = 0, s_wphi = 0, s_w = 0;
     int ok = 0;
     for (int u = 0; u < cfg_.updates; ++u) {
       ref.resize(static_cast<std::size_t>(B) * H * D_);
@@ -198,15 +198,21 @@ std::array<double, 12> AmpLearner::update(ReferenceSource& refs, std::uint64_t s
       opt_[ui]->step();
       s_ref += pr.mean().item<double>();
       s_pol += pp.mean().item<double>();
+      for (int k = 0; k < B; ++k) {
+        s_wphi += static_cast<double>(w[static_cast<std::size_t>(k)]) * pp.data_ptr<float>()[k];
+        s_w += w[static_cast<std::size_t>(k)];
+      }
       s_loss += l.total;
       s_gp += gp;
       ++ok;
     }
     if (ok > 0) {
-      out[4 * ui + 0] = s_ref / ok;
-      out[4 * ui + 1] = s_pol / ok;
-      out[4 * ui + 2] = s_loss / ok;
-      out[4 * ui + 3] = s_gp / ok;
+      const std::size_t o = kDiscStats * ui;
+      out[o + 0] = s_ref / ok;
+      out[o + 1] = s_pol / ok;
+      out[o + 2] = s_loss / ok;
+      out[o + 3] = s_gp / ok;
+      out[o + 4] = s_w > 0 ? s_wphi / s_w : std::nan("");
     }
   }
   return out;

@@ -22,6 +22,9 @@ namespace trainer {
 
 /// Longest window any branch reads (the gait branch); replay stores windows of this length.
 inline constexpr int kMaxHorizon = 10;
+/// Per branch, update() reports {mean Φ_ref, mean Φ_pol, loss, gp, gate-weighted mean Φ_pol}.
+inline constexpr int kDiscStats = 5;
+using DiscStats = std::array<double, 3 * kDiscStats>;
 
 class AmpLearner {
  public:
@@ -58,8 +61,10 @@ class AmpLearner {
   /// weighted by the library's gated_policy_weights (Eq. 5), plus the gradient penalty on the
   /// reference inputs. Uses only its own generator (seeded by `seed`), the replay buffer, `refs`
   /// and the discriminators, so it may run concurrently with the PPO update. Returns per branch
-  /// {mean Φ_ref, mean Φ_pol, loss, gp} (NaN for unused branches); `skipped` counts non-finite steps.
-  std::array<double, 12> update(ReferenceSource& refs, std::uint64_t seed, int& skipped);
+  /// {mean Φ_ref, mean Φ_pol, loss, gp, Σ w Φ_pol / Σ w} (NaN for unused branches; the last is the
+  /// mean over the policy windows the branch's gate g_i(α) = w puts weight on, NaN when Σ w = 0);
+  /// `skipped` counts non-finite steps.
+  DiscStats update(ReferenceSource& refs, std::uint64_t seed, int& skipped);
 
   /// `collective`: data-parallel mode, where every rank must take part in every step's all-reduce:
   /// a rank whose loss is not finite sends NaN gradients, and a non-finite reduced gradient makes

@@ -106,7 +106,7 @@ void Trainer::Impl::build_columns() {
              "mean_step_reward", "mean_alpha", "standing_upright_s"};
   for (const auto& t : terms) columns.push_back("r_" + t);
   for (const char* b : {"frame", "seq", "gait"})
-    for (const char* k : {"_ref", "_pol", "_loss", "_gp"}) columns.push_back(std::string("d_") + b + k);
+    for (const char* k : {"_ref", "_pol", "_loss", "_gp", "_pol_gated"}) columns.push_back(std::string("d_") + b + k);
   for (const char* b : {"frame", "seq", "gait"}) columns.push_back(std::string("gate_") + b);
   for (const char* c : {"loss_policy", "loss_value", "entropy", "kl", "lr", "action_std", "tpp_success_rate",
                         "tpp_episodes", "tpp_max_prob", "tpp_mean_plasticity", "blowups", "nonfinite", "t_sim",
@@ -428,7 +428,7 @@ std::vector<double> Trainer::Impl::iterate() {
   // share no state, so they run concurrently. The discriminator stream is seeded from the runner's
   // generator before PPO draws from it: results do not depend on thread timing.
   const std::uint64_t disc_seed = rng.next();
-  std::array<double, 12> dstats{};
+  DiscStats dstats{};
   double t_disc = 0;
   int disc_skipped = 0;
   std::exception_ptr disc_error;

@@ -292,9 +292,11 @@ TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
     for (std::size_t i = 0; i < cols.size(); ++i) {
       const bool unused_slot = v == Variant::kSingleScale && (cols[i].rfind("d_seq", 0) == 0 || cols[i].rfind("d_gait", 0) == 0);
       // NaN by design: no finished episode yet / no standing starts (standing_fraction 0) / no
-      // finished episode of that start label yet (success_<label>).
+      // finished episode of that start label yet (success_<label>) / no replayed window in the
+      // branch's gate yet (d_<branch>_pol_gated: hard gating puts no weight on gait at α < 0.7).
+      const bool gated = cols[i].size() > 10 && cols[i].compare(cols[i].size() - 10, 10, "_pol_gated") == 0;
       if (cols[i] == "tpp_success_rate" || cols[i] == "standing_upright_s" || cols[i].rfind("success_", 0) == 0 ||
-          unused_slot)
+          unused_slot || (gated && v == Variant::kHardGated))
         continue;
       EXPECT_TRUE(std::isfinite(row[i])) << variant_name(v) << " " << cols[i];
     }
