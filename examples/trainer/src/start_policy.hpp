@@ -37,7 +37,8 @@ class StartPolicy {
   /// clip starts (they are a training aid), the command as in training.
   EpisodeStart draw_evaluation(Rng& rng) const;
   /// The episode's outcome: template starts update TPP with `stood` (the paper's success: the
-  /// stable-upright condition was reached); clip starts feed the phase curriculum with `kept_up`
+  /// stable-upright condition was reached), or with `kept_up` under tpp.success = kept_up (a rise
+  /// that falls again is no success); clip starts feed the phase curriculum with `kept_up`
   /// (stood and did not fall again before the episode ended — a start next to standing reaches
   /// the hold at once, so reaching it alone would promote a policy that then falls).
   void report(const EpisodeStart& start, bool stood, bool kept_up, double episode_return);

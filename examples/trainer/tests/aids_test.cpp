@@ -269,6 +269,31 @@ TEST(EpisodeLog, SuccessPerLabelOverTheLastHundred) {
 }
 
 #ifdef UNIRELO_TRAINER_HAS_PIPELINE
+TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
+  // Standing still (v = 0, ω = 0) under Protocol B's command u = (0.25 m/s, 0, 0), upright.
+  unirelo::StepSignals<double> s;
+  s.h = 0.78;
+  s.command = {0.25, 0.0, 0.0};
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto cmd_of = [&](double sigma_lin, double scale) {
+    auto cfg = base();
+    cfg.reward.sigma_lin = sigma_lin;
+    cfg.reward.cmd_scale = scale;
+    auto r = make_library_reward(1, cfg);
+    const auto names = r->term_names();
+    const auto it = std::find(names.begin(), names.end(), "cmd");
+    EXPECT_NE(it, names.end());
+    r->evaluate(step);
+    return r->term(0, static_cast<int>(it - names.begin()));
+  };
+  // By hand: R_cmd = k (0.65 exp(−0.25²/σ_v) + 1.0 exp(0)).
+  EXPECT_NEAR(cmd_of(0.25, 1.0), 0.65 * std::exp(-0.0625 / 0.25) + 1.0, 1e-12);  // the defaults (paper weights)
+  EXPECT_NEAR(cmd_of(0.05, 1.0), 0.65 * std::exp(-0.0625 / 0.05) + 1.0, 1e-12);
+  EXPECT_NEAR(cmd_of(0.05, 3.0), 3.0 * (0.65 * std::exp(-0.0625 / 0.05) + 1.0), 1e-12);
+}
+
 TEST(LibraryReward, RiseFormSwitchReachesTheLibrary) {
   // The pelvis lifted upside down (h = 0.45 m, o = -0.5), as the 31 M-step policy does from prone.
   unirelo::StepSignals<double> s;
@@ -291,5 +316,23 @@ TEST(LibraryReward, RiseFormSwitchReachesTheLibrary) {
   EXPECT_NEAR(rise_of("product"), 5.5 * (0.45 / 0.78) * 0.25, 1e-9);     // the aid
 }
 #endif
+
+TEST(StartPolicy, TppSuccessRuleDecidesWhatTheSamplerCountsForARiseThatFellAgain) {
+  FakeEnv env(2, 3, 1);
+  auto p_hat_after = [&](const std::string& rule) {
+    auto cfg = base();
+    cfg.tpp.success = rule;
+    StartPolicy p(cfg, env);
+    Rng r(11);
+    EpisodeStart s;
+    do s = p.draw(r, r.next());
+    while (s.kind != StartKind::kTemplate);
+    for (int k = 0; k < 50; ++k) p.report(s, /*stood=*/true, /*kept_up=*/false, 1.0);
+    return p.sampler().success_probability(s.cell.template_index, s.cell.terrain_index);
+  };
+  const double stood = p_hat_after("stood"), kept = p_hat_after("kept_up");
+  EXPECT_GT(stood, 0.9);  // every episode stood: p̂ → 1
+  EXPECT_LT(kept, 0.1);   // none stayed up: p̂ → 0
+}
 
 }  // namespace

@@ -282,6 +282,35 @@ TEST(TrainerCurriculum, StandingFallResetCutsOnlyFallenStandingStarts) {
   EXPECT_TRUE(std::isnan(templates.at("standing_upright_s")));
 }
 
+TEST(TrainerCurriculum, FallTerminationEndsFallenStandingStartsWithoutTheBootstrap) {
+  // Fake env: a standing start begins at h ≈ 0.26 m < h_fall, i.e. already fallen. Under
+  // env.fall_termination such an episode ends after its first step, as with standing_fall_reset,
+  // but as a termination: no γ V(s_T) is added, so the networks learn differently. Template starts
+  // (fallen, never stood) run their full 10 steps either way.
+  auto run = [](double standing_fraction, bool terminate, bool cut) {
+    TrainConfig c = tiny();
+    c.env.standing_fraction = standing_fraction;
+    c.env.fall_termination = terminate;
+    c.env.standing_fall_reset = cut;
+    auto t = make_trainer(c);
+    std::vector<double> row;
+    for (int i = 0; i < 3; ++i) row = t->run_iteration();
+    const auto& cols = t->log_columns();
+    std::map<std::string, double> m;
+    for (std::size_t i = 0; i < cols.size(); ++i) m[cols[i]] = row[i];
+    return std::make_pair(m, t->policy_snapshot());
+  };
+  const auto [term, term_policy] = run(1.0, true, false);
+  const auto [cut, cut_policy] = run(1.0, false, true);
+  EXPECT_EQ(term.at("mean_episode_length"), 1.0);
+  EXPECT_EQ(cut.at("mean_episode_length"), 1.0);
+  EXPECT_NE(term_policy, cut_policy) << "a termination and a bootstrapped truncation must train differently";
+  const auto [both, both_policy] = run(1.0, true, true);  // fall_termination takes precedence
+  EXPECT_EQ(both_policy, term_policy);
+  const auto [templates, tp] = run(0.0, true, false);
+  EXPECT_EQ(templates.at("mean_episode_length"), 10.0);
+}
+
 TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
   for (Variant v : {Variant::kFull, Variant::kNoTcg, Variant::kNoTpp, Variant::kSingleScale, Variant::kHardGated}) {
     auto t = make_trainer(tiny(v));
