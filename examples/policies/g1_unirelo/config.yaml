@@ -37,8 +37,9 @@ reward:
   task_blend: retain_rise      # docs/equations.md: Eq. (11) as written penalizes becoming viable
   rise_form: product           # aid: the sum form's upside-down pike optimum (docs/getup.md)
   collision_after_upright: true
-  sigma_lin: 0.05              # open in the paper: standing still under 0.25 m/s earns 29 %, not 78 %
-  cmd_scale: 3.0               # aid: tracking weights x3, so walking pays against the retained rise
+  sigma_lin: 0.25              # stage 1: balance first (run 1: full walking pressure from step 0
+  cmd_scale: 1.0               #   kept standing starts up 1.5 s at 7 M steps); stage 2 sharpens both
+  free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
 policy:
@@ -64,15 +65,16 @@ amp:
   output_weight_decay: 1.0e-2  # logit layer: keeps Φ graded (docs/recipe.md)
   norm: joint                  # statistics of reference AND policy frames (pinned clip joints)
   policy_joint_vel: difference # the clips' q̇ is a difference of their positions
+  input_noise: 0.2             # instance noise in the discriminator updates (normalized units)
   rho: 2.0                     # open: the style reward a visible share of the ~8 per-step total
   batch: 256
   updates: 4
   replay_capacity: 32768
 command:
-  vx: [0.0, 0.6]
-  vy: [-0.2, 0.2]
-  wz: [-0.4, 0.4]
-  zero_fraction: 0.25          # the rest walk on command, the command active through recovery
+  vx: [0.0, 0.4]               # stage 1; the full ranges from stage 2 (schedule)
+  vy: [0.0, 0.0]
+  wz: [0.0, 0.0]
+  zero_fraction: 0.5           # the command is active from the first step, through the recovery
 run:
   seed: 7
   iterations: 24500            # 100 M env steps (4,096 per iteration)
@@ -84,7 +86,9 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
-  - at: 12000000               # 12 M: the evaluator's domain randomization
+  - at: 10000000               # 10 M: walking on command pays (sigma_v 0.05, tracking x3), full ranges
+    set: {reward.sigma_lin: 0.05, reward.cmd_scale: 3.0, command.vx: [0.0, 0.6], command.vy: [-0.2, 0.2], command.wz: [-0.4, 0.4], command.zero_fraction: 0.25}
+  - at: 16000000               # 16 M: the evaluator's domain randomization
     set: {env.domain_randomization: true, ppo.lr: 2.0e-4}
   - at: 24000000               # 24 M: all four terrains, TPP over terrain-template cells
     set: {env.terrains: [flat, gravel, slope10, slope15], ppo.lr: 1.5e-4}

@@ -150,6 +150,10 @@ DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& ski
       }
       norm_.normalize(ref.data(), B * H);
       norm_.normalize(pol.data(), B * H);
+      if (cfg_.input_noise > 0) {  // instance noise, from the update's own stream
+        for (auto* v : {&ref, &pol})
+          for (float& x : *v) x += static_cast<float>(cfg_.input_noise * rng_normal(drng));
+      }
       auto x_ref = blob(ref.data(), B, H * D_).clone().requires_grad_(true);
       auto x_pol = blob(pol.data(), B, H * D_);
       auto phi_ref = disc_[ui]->forward(x_ref).squeeze(1);

@@ -1,6 +1,7 @@
 // library_reward.cpp — the library pipeline as the trainer's RewardStage.
 #include "trainer/library_reward.hpp"
 
+#include <cmath>
 #include <vector>
 
 #include "trainer/rl_core.hpp"
@@ -46,11 +47,14 @@ class LibraryReward final : public RewardStage {
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
     collision_after_upright_ = cfg.reward.collision_after_upright;
+    free_joint_weight_ = cfg.reward.free_joint_weight;
+    free_pen_.assign(static_cast<std::size_t>(n), 0.0);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
     std::vector<std::string> v;
     for (const auto& t : kTerms) v.emplace_back(t.name);
+    if (free_joint_weight_ > 0) v.emplace_back("free_joint");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -68,6 +72,7 @@ class LibraryReward final : public RewardStage {
         unirelo::evaluate(s, tracker_, e, p_, b);
       }
       b.write_column(col(e));
+      free_pen_[static_cast<std::size_t>(e)] = free_joint_weight_ > 0 ? free_joint_weight_ * free_joint_sq(s) : 0.0;
     }
   }
   double alpha(int e) const override { return col(e)[B::kRowAlpha]; }
@@ -77,8 +82,11 @@ class LibraryReward final : public RewardStage {
     unirelo::apply_style_batch<double>(unirelo::PhiMatrixMap<double>(pd.data(), 3, n_), 0, n_, p_,
                                        unirelo::RewardMatrixMap<double>(out_.data(), unirelo::kRewardRows, n_));
   }
-  double total(int e) const override { return col(e)[B::kRowTotal]; }
-  double term(int e, int i) const override { return col(e)[kTerms[i].row]; }
+  double total(int e) const override { return col(e)[B::kRowTotal] - free_pen_[static_cast<std::size_t>(e)]; }
+  double term(int e, int i) const override {
+    if (i == kNumTerms) return -free_pen_[static_cast<std::size_t>(e)];  // "free_joint"
+    return kTerms[i].row == B::kRowTotal ? total(e) : col(e)[kTerms[i].row];
+  }
   void reset_env(int e) override { tracker_.reset(e); }
   std::string save_state() const override {
     ByteWriter w;
@@ -98,8 +106,19 @@ class LibraryReward final : public RewardStage {
  private:
   double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
+  /// Σ q_j² over the joints the reference clips hold at 0 (motor order of the G1's 29 joints);
+  /// 0 for a state without joints.
+  static double free_joint_sq(const unirelo::StepSignals<double>& s) {
+    static constexpr int kFree[] = {2, 8, 12, 13, 17, 19, 20, 21, 24, 26, 27, 28};
+    if (s.q == nullptr || s.num_joints != 29) return 0.0;
+    double sum = 0;
+    for (int j : kFree) sum += s.q[j] * s.q[j];
+    return std::isfinite(sum) ? sum : 0.0;
+  }
   int n_;
   bool collision_after_upright_ = false;
+  double free_joint_weight_ = 0;
+  std::vector<double> free_pen_;
   unirelo::PipelineParams<double> p_;
   unirelo::PotentialTracker<double> tracker_;
   std::vector<double> out_;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "assist.hpp"
@@ -292,6 +293,44 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   EXPECT_NEAR(cmd_of(0.25, 1.0), 0.65 * std::exp(-0.0625 / 0.25) + 1.0, 1e-12);  // the defaults (paper weights)
   EXPECT_NEAR(cmd_of(0.05, 1.0), 0.65 * std::exp(-0.0625 / 0.05) + 1.0, 1e-12);
   EXPECT_NEAR(cmd_of(0.05, 3.0), 3.0 * (0.65 * std::exp(-0.0625 / 0.05) + 1.0), 1e-12);
+}
+
+TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {
+  std::array<double, 29> q{};
+  q[26] = 1.19;  // right wrist roll, as the get-up policy holds it
+  q[12] = -0.64; // waist yaw
+  q[3] = 0.9;    // left knee: not a pinned joint, costs nothing
+  unirelo::StepSignals<double> s;
+  s.h = 0.78;
+  s.num_joints = 29;
+  s.q = q.data();
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto run = [&](double w) {
+    auto cfg = base();
+    cfg.reward.free_joint_weight = w;
+    auto r = make_library_reward(1, cfg);
+    r->evaluate(step);
+    const float phi[3] = {0.f, 0.f, 0.f};
+    r->apply_style(phi);
+    return std::make_pair(r->total(0), r->term_names());
+  };
+  const auto [off, names_off] = run(0.0);
+  const auto [on, names_on] = run(0.2);
+  EXPECT_NEAR(off - on, 0.2 * (1.19 * 1.19 + 0.64 * 0.64), 1e-12);  // by hand
+  EXPECT_EQ(std::find(names_off.begin(), names_off.end(), "free_joint"), names_off.end());  // off: no column
+  ASSERT_EQ(names_on.back(), "free_joint");
+  auto cfg = base();
+  cfg.reward.free_joint_weight = 0.2;
+  auto r = make_library_reward(1, cfg);
+  r->evaluate(step);
+  const float phi[3] = {0.f, 0.f, 0.f};
+  r->apply_style(phi);
+  const int last = static_cast<int>(names_on.size()) - 1;
+  EXPECT_NEAR(r->term(0, last), -0.2 * (1.19 * 1.19 + 0.64 * 0.64), 1e-12);
+  const auto it = std::find(names_on.begin(), names_on.end(), "total");
+  EXPECT_EQ(r->term(0, static_cast<int>(it - names_on.begin())), r->total(0));  // the log's total is the trained one
 }
 
 TEST(LibraryReward, RiseFormSwitchReachesTheLibrary) {

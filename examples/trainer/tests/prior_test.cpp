@@ -3,6 +3,7 @@
 // velocities, and the logit layer's own weight decay.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -141,6 +142,32 @@ TEST(MotionPrior, OutputWeightDecayShrinksOnlyTheLogitLayerFaster) {
   EXPECT_LT(norm_strong, 0.8 * norm_plain);
   // and -1 (the default) is exactly amp.weight_decay for every layer: the same as before the key
   EXPECT_EQ(train(-1), train(1e-4));
+}
+
+TEST(MotionPrior, InstanceNoiseChangesTheUpdatesNotTheStyleInputs) {
+  PinnedReference refs;
+  auto train = [&](double noise) {
+    AmpConfig c = small_amp("joint");
+    c.input_noise = noise;
+    torch::manual_seed(9);
+    AmpLearner amp(2, kD, unirelo::GateMode::kSingle, c, 10.0);
+    amp.fit_normalizer(refs, 1);
+    feed_policy(amp, 0.5f, 64, 3);
+    int skipped = 0;
+    std::array<double, 3 * kDiscStats> st{};
+    for (int it = 0; it < 5; ++it) st = amp.update(refs, 7 + it, skipped);
+    EXPECT_EQ(skipped, 0);
+    EXPECT_TRUE(std::isfinite(st[1]));
+    std::vector<float> p;
+    amp.append_parameters(p);
+    std::vector<float> phi;
+    amp.discriminate(phi);
+    return std::make_pair(p, phi);
+  };
+  const auto clean = train(0.0), noisy = train(0.5), again = train(0.5);
+  EXPECT_NE(clean.first, noisy.first);
+  EXPECT_EQ(noisy.first, again.first) << "the noise comes from the update's seeded stream";
+  EXPECT_EQ(noisy.second, again.second);
 }
 
 }  // namespace

@@ -63,6 +63,10 @@ struct AmpConfig {
   /// ((q_t − q_{t−1}) / Δt at the control rate, the convention of the reference clips, whose q̇ is
   /// a difference of their positions).
   std::string policy_joint_vel = "measured";
+  /// Instance noise: N(0, σ²) added to every normalized input of the discriminator *updates* (both
+  /// sides; Φ for the style reward sees the clean windows). 0 = off. Distributions that do not
+  /// overlap can be separated by a step; with noise they overlap, and Φ stays graded.
+  double input_noise = 0.0;
 };
 
 struct CommandConfig {
@@ -176,6 +180,9 @@ struct RewardConfig {
   /// Multiplies Table I's tracking weights (0.65, 1.0): a training aid for the retain_rise blend, under
   /// which R_rise (5.5 standing) would otherwise dwarf the gain of walking (docs/parameters.md). 1 = paper.
   double cmd_scale = 1.0;
+  /// Aid: −w Σ_j q_j² over the joints the reference clips hold at 0 (and whose default is 0): waist
+  /// yaw/roll, hip yaw, shoulder yaw and the six wrist joints. 0 = off (the paper).
+  double free_joint_weight = 0.0;
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
