@@ -9,6 +9,7 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       libmujoco-dev libonnx-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib python3-numpy python3-torch
       libopenmpi-dev openmpi-bin  # data-parallel training and its tests under mpirun
       nodejs chromium             # the browser viewer: page bundled with npm at build time, tested in headless chromium
+      libcpp-httplib-dev          # the HTTP server of `unirelo view`
       clang libclang-rt-14-dev)   # clang + libFuzzer runtime: the fuzzers (fuzz/, .ci/run)
 missing=()
 for p in "${PKGS[@]}"; do

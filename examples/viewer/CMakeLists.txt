@@ -1,14 +1,18 @@
-# Browser viewer (issue 14): `unirelo view DIR` (the C++ file server, library unirelo_viewer) and the
+# Browser viewer (issue 14): `unirelo view DIR` (the C++ file server on cpp-httplib, library unirelo_viewer) and the
 # static page (web/), bundled at build time with three.js, urdf-loader and uPlot from npm into
 # ${CMAKE_CURRENT_BINARY_DIR}/site so it works offline. Tests: label "viewer".
 find_package(nlohmann_json REQUIRED)
+# cpp-httplib (Debian 12 libcpp-httplib-dev): its pkg-config flags carry the feature defines the
+# shared library was built with (they change the layout of its structs), so it is taken from there.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(UNIRELO_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 set(UNIRELO_VIEWER_SITE ${CMAKE_CURRENT_BINARY_DIR}/site)
 set(UNIRELO_VIEWER_NPM ${CMAKE_CURRENT_BINARY_DIR}/npm)
 
 add_library(unirelo_viewer STATIC src/server.cpp)
 target_include_directories(unirelo_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(unirelo_viewer PRIVATE nlohmann_json::nlohmann_json unirelo_warnings_relaxed)
+target_link_libraries(unirelo_viewer PRIVATE nlohmann_json::nlohmann_json PkgConfig::UNIRELO_HTTPLIB unirelo_warnings_relaxed)
 target_compile_features(unirelo_viewer PUBLIC cxx_std_17)
 target_compile_definitions(unirelo_viewer PRIVATE UNIRELO_VIEWER_SITE_DIR="${UNIRELO_VIEWER_SITE}")
 
