@@ -1,9 +1,11 @@
 // rollout.cpp — the rollout file format (eval/rollout.hpp): writer and validating reader.
 #include "eval/rollout.hpp"
 
+#include <sys/stat.h>
+
 #include <cstring>
 #include <fstream>
-#include <sstream>
+#include <limits>
 #include <stdexcept>
 
 namespace unirelo::eval {
@@ -115,57 +117,121 @@ void write_rollout(const std::string& path, Rollout r) {
   if (!f) throw std::runtime_error("error writing rollout file " + path);
 }
 
-Rollout parse_rollout(const std::string& bytes, const std::string& name) {
-  if (bytes.size() < kPrefix || bytes.compare(0, kRolloutMagicSize, kRolloutMagic, kRolloutMagicSize) != 0)
+namespace {
+
+/// Checks the 24-byte prefix (`prefix` holds the file's first min(24, size) bytes) and returns the
+/// JSON header's length H, known to fit in the file.
+std::size_t header_length(const std::string& prefix, std::uint64_t size, const std::string& name) {
+  if (prefix.size() < kPrefix || prefix.compare(0, kRolloutMagicSize, kRolloutMagic, kRolloutMagicSize) != 0)
     fail(name, "not a unirelo rollout file (it does not start with \"unirelo-rollout\")");
-  const std::uint32_t version = get_u32(bytes, kRolloutMagicSize);
+  const std::uint32_t version = get_u32(prefix, kRolloutMagicSize);
   if (version != kRolloutVersion)
     fail(name, "rollout format version " + std::to_string(version) + ", this reader knows version " +
                    std::to_string(kRolloutVersion));
-  const std::size_t H = get_u32(bytes, kRolloutMagicSize + 4);
-  if (H % 4 != 0 || kPrefix + H > bytes.size())
-    fail(name, "truncated or corrupt header (header length " + std::to_string(H) + ", file " +
-                   std::to_string(bytes.size()) + " bytes)");
+  const std::uint64_t H = get_u32(prefix, kRolloutMagicSize + 4);
+  if (H % 4 != 0 || H > size - kPrefix)
+    fail(name, "truncated or corrupt header (header length " + std::to_string(H) + ", file " + std::to_string(size) +
+                   " bytes)");
+  return static_cast<std::size_t>(H);
+}
+
+/// body.<field> of the header as an int in [0, 2^31 - 1]; anything else (a float, a string, a
+/// negative or larger number) is an error naming the field and its value.
+int body_count(const nlohmann::json& j, const std::string& field, const std::string& name) {
+  const std::int64_t kMax = std::numeric_limits<int>::max();
+  if (!j.is_number_integer() || (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)
+                                                        : (j.get<std::int64_t>() < 0 || j.get<std::int64_t>() > kMax)))
+    fail(name, "header field body." + field + " is " + j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+                   ", expected an integer in [0, 2147483647]");
+  return j.get<int>();
+}
+
+/// a · b + c, or false when it does not fit in 64 bits.
+bool mul_add(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t& out) {
+  return !__builtin_mul_overflow(a, b, &out) && !__builtin_add_overflow(out, c, &out);
+}
+
+/// Parses the JSON header and checks the body it describes against `body_bytes`, the bytes the file
+/// holds after the header, before anything is allocated for the body.
+Rollout parse_header(const char* json, std::size_t H, std::uint64_t body_bytes, const std::string& name) {
   Rollout r;
   try {
-    r.header = nlohmann::json::parse(bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix),
-                                     bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix + H));
+    r.header = nlohmann::json::parse(json, json + H);
     const auto& body = r.header.at("body");
-    r.frames = body.at("frames").get<int>();
+    r.frames = body_count(body.at("frames"), "frames", name);
     r.channels = body.at("channels").get<std::vector<std::string>>();
-    r.hf_nx = body.at("heightfield").at("nx").get<int>();
-    r.hf_ny = body.at("heightfield").at("ny").get<int>();
+    r.hf_nx = body_count(body.at("heightfield").at("nx"), "heightfield.nx", name);
+    r.hf_ny = body_count(body.at("heightfield").at("ny"), "heightfield.ny", name);
   } catch (const nlohmann::json::exception& e) {
     fail(name, std::string("bad JSON header: ") + e.what());
   }
-  if (r.frames < 0 || r.hf_nx < 0 || r.hf_ny < 0 || r.channels.empty())
-    fail(name, "bad body description (frames " + std::to_string(r.frames) + ", " +
-                   std::to_string(r.channels.size()) + " channels, heightfield " + std::to_string(r.hf_nx) + " × " +
-                   std::to_string(r.hf_ny) + ")");
-  const std::size_t N = static_cast<std::size_t>(r.frames), C = r.channels.size();
-  const std::size_t hf = static_cast<std::size_t>(r.hf_nx) * static_cast<std::size_t>(r.hf_ny);
-  const std::size_t expected = 4 * (C * N + N + hf);
-  const std::size_t have = bytes.size() - kPrefix - H;
-  if (have < expected)
+  if (r.channels.empty()) fail(name, "header field body.channels is empty, expected at least one channel name");
+  const std::uint64_t N = static_cast<std::uint64_t>(r.frames), C = r.channels.size();
+  // float32 values: C · N channel data, N contact words, nx · ny heights; 4 bytes each. Computed
+  // with overflow checks: a wrapped size could otherwise match a small file.
+  std::uint64_t words = 0, expected = 0;
+  if (!mul_add(static_cast<std::uint64_t>(r.hf_nx), static_cast<std::uint64_t>(r.hf_ny), N, words) ||
+      !mul_add(C, N, words, words) || !mul_add(4, words, 0, expected))
+    fail(name, "the header describes a body larger than 2^64 bytes (body.frames " + std::to_string(N) + " × " +
+                   std::to_string(C) + " body.channels, body.heightfield.nx " + std::to_string(r.hf_nx) +
+                   " × body.heightfield.ny " + std::to_string(r.hf_ny) + "); the file holds " +
+                   std::to_string(body_bytes) + " bytes after the header");
+  if (body_bytes < expected)
     fail(name, "truncated: the header announces " + std::to_string(N) + " frames × " + std::to_string(C) +
-                   " channels (" + std::to_string(expected) + " body bytes), the file holds " + std::to_string(have));
-  if (have > expected)
-    fail(name, std::to_string(have - expected) + " unexpected bytes after the body (" + std::to_string(expected) +
-                   " expected)");
-  std::size_t at = kPrefix + H;
-  get_array(bytes, at, C * N, r.data);
-  get_array(bytes, at, N, r.contacts);
-  get_array(bytes, at, hf, r.heightfield);
+                   " channels (" + std::to_string(expected) + " body bytes), the file holds " +
+                   std::to_string(body_bytes));
+  if (body_bytes > expected)
+    fail(name, std::to_string(body_bytes - expected) + " unexpected bytes after the body (" +
+                   std::to_string(expected) + " expected)");
   r.channel_major = true;
   return r;
 }
 
+}  // namespace
+
+Rollout parse_rollout(const std::string& bytes, const std::string& name) {
+  const std::size_t H = header_length(bytes.substr(0, kPrefix), bytes.size(), name);
+  Rollout r = parse_header(bytes.data() + kPrefix, H, bytes.size() - kPrefix - H, name);
+  std::size_t at = kPrefix + H;
+  get_array(bytes, at, r.channels.size() * static_cast<std::size_t>(r.frames), r.data);
+  get_array(bytes, at, static_cast<std::size_t>(r.frames), r.contacts);
+  get_array(bytes, at, static_cast<std::size_t>(r.hf_nx) * static_cast<std::size_t>(r.hf_ny), r.heightfield);
+  return r;
+}
+
+namespace {
+
+template <typename T>
+void read_array(std::ifstream& f, std::size_t count, std::vector<T>& v, const std::string& path) {
+  v.resize(count);
+  if (count && !f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(count * sizeof(T))))
+    fail(path, "truncated while reading the body (the file changed while it was read?)");
+}
+
+}  // namespace
+
 Rollout read_rollout(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(path + ": cannot open rollout file");
+  if (!S_ISREG(st.st_mode))
+    fail(path, "not a regular file (a directory, FIFO or device cannot be a rollout file)");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error(path + ": cannot open rollout file");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_rollout(ss.str(), path);
+  const std::uint64_t size = static_cast<std::uint64_t>(st.st_size);
+  // The prefix and the JSON header first; the body is sized from them and checked against the file
+  // size before it is allocated, then read straight into its arrays (one copy in memory).
+  std::string head(kPrefix, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(kPrefix));
+  head.resize(static_cast<std::size_t>(f.gcount()));
+  const std::size_t H = header_length(head, size, path);
+  std::string json(H, '\0');
+  if (H && !f.read(json.data(), static_cast<std::streamsize>(H)))
+    fail(path, "truncated or corrupt header (the file changed while it was read?)");
+  Rollout r = parse_header(json.data(), H, size - kPrefix - H, path);
+  read_array(f, r.channels.size() * static_cast<std::size_t>(r.frames), r.data, path);
+  read_array(f, static_cast<std::size_t>(r.frames), r.contacts, path);
+  read_array(f, static_cast<std::size_t>(r.hf_nx) * static_cast<std::size_t>(r.hf_ny), r.heightfield, path);
+  return r;
 }
 
 }  // namespace unirelo::eval

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <random>
 
+#include <sys/stat.h>
+
 #include "eval/eval.hpp"
 #include "eval/rollout.hpp"
 #include "recorder.hpp"
@@ -95,6 +97,96 @@ TEST(RolloutFile, ForeignAndCorruptFilesAreReported) {
   j[24] = '#';  // the JSON header's opening brace
   expect_error(j, "bad JSON header");
   EXPECT_THROW((void)unirelo::eval::read_rollout("does/not/exist.rollout"), std::runtime_error);
+}
+
+/// A rollout file with the given "body" JSON and `body_bytes` zero bytes after the header.
+std::string crafted(const std::string& body_json, std::size_t body_bytes) {
+  std::string json = "{\"body\": " + body_json + "}";
+  while (json.size() % 4 != 0) json.push_back(' ');
+  std::string out(unirelo::eval::kRolloutMagic, unirelo::eval::kRolloutMagicSize);
+  const std::uint32_t v = unirelo::eval::kRolloutVersion, h = static_cast<std::uint32_t>(json.size());
+  out.append(reinterpret_cast<const char*>(&v), 4);
+  out.append(reinterpret_cast<const char*>(&h), 4);
+  return out + json + std::string(body_bytes, '\0');
+}
+
+std::string error_of(const std::string& bytes) {
+  try {
+    (void)unirelo::eval::parse_rollout(bytes, "x.rollout");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+// 4 · (3 · 2^30 + 2^30 + (2^31 - 1)^2) is 2^66 + 4: it wrapped to 4 bytes in 64-bit arithmetic,
+// so a 4-byte body passed the old size check and the reader then copied 12 GiB out of it.
+TEST(RolloutFile, BodySizeThatWrapsIsRefusedBeforeAllocating) {
+  const std::string b = crafted(
+      R"({"frames": 1073741824, "channels": ["a", "b", "c"], "heightfield": {"nx": 2147483647, "ny": 2147483647}})", 4);
+  EXPECT_EQ(error_of(b),
+            "x.rollout: the header describes a body larger than 2^64 bytes (body.frames 1073741824 × 3 body.channels, "
+            "body.heightfield.nx 2147483647 × body.heightfield.ny 2147483647); the file holds 4 bytes after the header");
+  // The same through read_rollout (the file on disk).
+  const std::string path = "rollout_wrap.rollout";
+  std::ofstream(path, std::ios::binary) << b;
+  try {
+    (void)unirelo::eval::read_rollout(path);
+    ADD_FAILURE() << "read a wrapping header";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": the header describes a body larger than 2^64 bytes", 0), 0u)
+        << e.what();
+  }
+  fs::remove(path);
+  // No wrap, but far more than the file holds: truncated, said before any allocation.
+  EXPECT_EQ(error_of(crafted(R"({"frames": 2147483647, "channels": ["a"], "heightfield": {"nx": 0, "ny": 0}})", 8)),
+            "x.rollout: truncated: the header announces 2147483647 frames × 1 channels (17179869176 body bytes), the "
+            "file holds 8");
+}
+
+TEST(RolloutFile, BodyFieldsOfTheWrongTypeOrRangeAreNamed) {
+  const auto body = [](const std::string& frames, const std::string& nx) {
+    return crafted(R"({"frames": )" + frames + R"(, "channels": ["t"], "heightfield": {"nx": )" + nx + R"(, "ny": 1}})",
+                   0);
+  };
+  EXPECT_EQ(error_of(body("\"abc\"", "0")),
+            "x.rollout: header field body.frames is \"abc\", expected an integer in [0, 2147483647]");
+  EXPECT_EQ(error_of(body("1e20", "0")),
+            "x.rollout: header field body.frames is 1e+20, expected an integer in [0, 2147483647]");
+  EXPECT_EQ(error_of(body("2.5", "0")),
+            "x.rollout: header field body.frames is 2.5, expected an integer in [0, 2147483647]");
+  EXPECT_EQ(error_of(body("4294967296", "0")),
+            "x.rollout: header field body.frames is 4294967296, expected an integer in [0, 2147483647]");
+  EXPECT_EQ(error_of(body("1", "-1")),
+            "x.rollout: header field body.heightfield.nx is -1, expected an integer in [0, 2147483647]");
+  EXPECT_EQ(error_of(body("1", "\"abc\"")),
+            "x.rollout: header field body.heightfield.nx is \"abc\", expected an integer in [0, 2147483647]");
+  EXPECT_EQ(error_of(crafted(R"({"frames": 1, "channels": [], "heightfield": {"nx": 0, "ny": 0}})", 4)),
+            "x.rollout: header field body.channels is empty, expected at least one channel name");
+  // A well-formed one of these sizes is accepted: 1 frame × 1 channel + 1 contact word + 2 × 1 heights.
+  const Rollout r = unirelo::eval::parse_rollout(
+      crafted(R"({"frames": 1, "channels": ["t"], "heightfield": {"nx": 2, "ny": 1}})", 16), "x.rollout");
+  EXPECT_EQ(r.frames, 1);
+  EXPECT_EQ(r.heightfield.size(), 2u);
+}
+
+TEST(RolloutFile, SpecialFilesAreRefused) {
+  const std::string dir = "rollout_dir.rollout", fifo = "rollout_fifo.rollout";
+  fs::remove_all(dir);
+  fs::remove(fifo);
+  fs::create_directory(dir);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& p : {dir, fifo}) {
+    try {
+      (void)unirelo::eval::read_rollout(p);
+      ADD_FAILURE() << "read " << p;
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()),
+                p + ": not a regular file (a directory, FIFO or device cannot be a rollout file)");
+    }
+  }
+  fs::remove_all(dir);
+  fs::remove(fifo);
 }
 
 TEST(RolloutFile, FrameWithWrongWidthIsRejected) {
