@@ -21,7 +21,7 @@ option(UNIRELO_VIEWER_PAGE "Build the viewer page (npm ci + esbuild at build tim
 find_program(UNIRELO_NODE node)
 find_program(UNIRELO_NPM npm)
 set(_web ${CMAKE_CURRENT_SOURCE_DIR}/web)
-set(_web_js ${_web}/app.js ${_web}/rollout.js ${_web}/scene.js ${_web}/plots.js ${_web}/trainlog.js)
+set(_web_js ${_web}/app.js ${_web}/rollout.js ${_web}/scene.js ${_web}/plots.js ${_web}/trainlog.js ${_web}/trials.js)
 set(_web_static ${_web}/index.html ${_web}/style.css)
 set(_urdf ${PROJECT_SOURCE_DIR}/examples/models/g1/g1_29dof.urdf)
 set(_page OFF)
@@ -70,6 +70,13 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(viewer_server_test PRIVATE unirelo_viewer GTest::gtest_main unirelo_warnings_relaxed)
   add_test(NAME viewer_server_test COMMAND viewer_server_test)
   set_tests_properties(viewer_server_test PROPERTIES LABELS "viewer" TIMEOUT 120)
+
+  # The page's pure modules (rollout reader, trial list) against hostile input, in Node: no npm,
+  # no browser. Skipped only when node is missing.
+  if(UNIRELO_NODE)
+    add_test(NAME viewer_page_check COMMAND ${UNIRELO_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/page_check.mjs ${_web})
+    set_tests_properties(viewer_page_check PROPERTIES LABELS "viewer" TIMEOUT 60)
+  endif()
 
   # The browser test: headless Chromium (puppeteer-core) against `unirelo view` on a fresh
   # recording. Skipped (exit 77, with the reason) only when node or chromium is missing.

@@ -119,7 +119,7 @@ std::string error_of(const std::string& bytes) {
   return "accepted";
 }
 
-// 4 · (3 · 2^30 + 2^30 + (2^31 - 1)^2) is 2^66 + 4: it wrapped to 4 bytes in 64-bit arithmetic,
+// 4 · (3 · 2^30 + 2^30 + (2^31 - 1)^2) is 2^64 + 4: it wrapped to 4 bytes in 64-bit arithmetic,
 // so a 4-byte body passed the old size check and the reader then copied 12 GiB out of it.
 TEST(RolloutFile, BodySizeThatWrapsIsRefusedBeforeAllocating) {
   const std::string b = crafted(

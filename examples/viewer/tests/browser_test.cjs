@@ -1,8 +1,10 @@
 // browser_test.cjs — the viewer in headless Chromium against `unirelo view` on a recorded directory:
 // the page's robot (joint angles, base pose) and contact bodies equal the file's at the frames we
 // seek; every plot has one point per frame; a click on a plot seeks; play advances; the training tab
-// draws the log; no console errors. Then bad input: a truncated file, a foreign file and a rollout
-// naming a missing URDF each give a message in the page; a port in use a clear error.
+// draws the log; no console errors. Then bad input: a truncated file, a foreign file, a rollout
+// naming a missing URDF, NaN / inf / 3e38 poses, 0 frames and a heightfield nx of "abc" or -1 each
+// give their message in the page, and an index.json with a null trial keeps the rest of the list;
+// a port in use a clear error.
 // Usage (from the build's npm folder): node browser_test.cjs UNIRELO REC_DIR OUT_DIR
 'use strict';
 const fs = require('fs');
@@ -118,11 +120,54 @@ async function main() {
     fs.writeFileSync(path.join(badDir, 'foreign.rollout'), Buffer.from('PK\x03\x04 this is a zip, not a rollout'));
     rewriteHeader(path.join(recDir, trial.file), path.join(badDir, 'nomodel.rollout'),
                   (h) => { h.model.urdf = 'no_such_robot.urdf'; });
+    // Poses the page cannot draw: NaN, inf, 3e38 (float32 writes of the recorded file's body).
+    const poke = (name, channel, k, v) => {
+      const copy = Buffer.from(whole);
+      copy.writeFloatLE(v, 24 + file.headerBytes + 4 * (file.channels.indexOf(channel) * frames + k));
+      fs.writeFileSync(path.join(badDir, name), copy);
+    };
+    poke('nan.rollout', 'base.pz', 5, NaN);
+    poke('inf.rollout', 'q.left_knee_joint', 1, Infinity);
+    poke('huge.rollout', 'base.px', 0, 3e38);
+    rewriteHeader(path.join(recDir, trial.file), path.join(badDir, 'nx_abc.rollout'),
+                  (h) => { h.body.heightfield.nx = 'abc'; });
+    rewriteHeader(path.join(recDir, trial.file), path.join(badDir, 'nx_neg.rollout'),
+                  (h) => { h.body.heightfield.nx = -1; });
+    {  // 0 frames: a header with frames 0 and a body of the heights only
+      const h = JSON.parse(JSON.stringify(file.header));
+      h.body.frames = 0;
+      let json = JSON.stringify(h);
+      while (Buffer.byteLength(json) % 4 !== 0) json += ' ';
+      const head = Buffer.alloc(24);
+      head.write('unirelo-rollout\n', 0, 'latin1');
+      head.writeUInt32LE(1, 16);
+      head.writeUInt32LE(Buffer.byteLength(json), 20);
+      const heights = whole.subarray(24 + file.headerBytes + 4 * (file.channels.length + 1) * frames);
+      fs.writeFileSync(path.join(badDir, 'zero.rollout'), Buffer.concat([head, Buffer.from(json), heights]));
+    }
+    // An index whose first entry is null: the rest of the list must still show.
+    fs.writeFileSync(path.join(badDir, 'index.json'),
+                     JSON.stringify({ format: 'unirelo-eval-index', trials: [null, { file: 'nan.rollout' }] }));
+    const badFiles = fs.readdirSync(badDir).filter((f) => f.endsWith('.rollout'));
     const bad = await browser.newPage();
     await bad.goto(server.url, { waitUntil: 'load' });
     await bad.evaluate(() => window.viewer.ready);
+    const badRows = await bad.$$eval('#trials tbody tr', (rows) => rows.length);
+    check(badRows === index.trials.length + 1 + badFiles.length,
+          `with a "trials: [null]" index the list still shows all ${badRows} trials`);
+    const listMsg = await bad.evaluate(() => window.viewer.inspect().message);
+    check(listMsg === 'bad/index.json: trials[0] is null, not a trial; skipped', `the bad entry is named: "${listMsg}"`);
     for (const [name, needle] of [['truncated', 'truncated'], ['foreign', 'not a unirelo rollout file'],
-                                  ['nomodel', 'cannot load the robot model no_such_robot.urdf']]) {
+                                  ['nomodel', 'cannot load the robot model no_such_robot.urdf'],
+                                  ['nan', 'bad/nan.rollout: channel "base.pz" at frame 5 is NaN, not a finite number'],
+                                  ['inf', 'bad/inf.rollout: channel "q.left_knee_joint" at frame 1 is Infinity'],
+                                  ['huge', 'bad/huge.rollout: channel "base.px" at frame 0 is 3.0000000054977558e+38, ' +
+                                           'outside ±10000 m'],
+                                  ['zero', 'bad/zero.rollout: the rollout has 0 frames: there is nothing to show'],
+                                  ['nx_abc', 'bad/nx_abc.rollout: header field body.heightfield.nx is "abc", expected ' +
+                                             'an integer in [0, 2147483647]'],
+                                  ['nx_neg', 'bad/nx_neg.rollout: header field body.heightfield.nx is -1, expected an ' +
+                                             'integer in [0, 2147483647]']]) {
       const msg = await bad.evaluate(async (n) => {
         try { await window.viewer.open(`bad/${n}.rollout`); return 'opened'; } catch (e) { window.viewer.inspect(); }
         const m = document.getElementById('message');
@@ -137,7 +182,7 @@ async function main() {
     // The server: traversal refused, and a second server on the same port fails clearly.
     const port = Number(new URL(server.url).port);
     const trav = await rawGet(port, '/../../../../etc/passwd');
-    check(trav.startsWith('HTTP/1.0 403') && !trav.includes('root:'), 'path traversal → 403');
+    check(trav.startsWith('HTTP/1.1 403') && !trav.includes('root:'), 'path traversal → 403');
     const second = await run(unirelo, ['view', recDir, '--port', String(port)]);
     check(second.code !== 0 && second.stderr.includes('already in use'),
           `port in use → exit ${second.code}: ${second.stderr.trim()}`);

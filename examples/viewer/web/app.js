@@ -5,6 +5,7 @@ import { parseRollout } from './rollout.js';
 import { Scene } from './scene.js';
 import { Plots, drawCurves } from './plots.js';
 import { parseCsv, trainGroups } from './trainlog.js';
+import { indexRows } from './trials.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(window.location.search);
@@ -14,10 +15,13 @@ const state = { file: null, rollout: null, frame: 0, playing: false, speed: 1, c
 let scene = null;
 let plots = null;
 
+let listNote = '';  // what was wrong with the trial list (bad index entries), shown with every message
+
 function showMessage(text) {
   const m = $('message');
-  m.textContent = text || '';
-  m.hidden = !text;
+  const all = [text, listNote].filter(Boolean).join('\n');
+  m.textContent = all;
+  m.hidden = !all;
 }
 
 function fail(e) {
@@ -59,21 +63,21 @@ async function loadList() {
   const list = await fetchAs('api/files', 'the file list', 'json');
   $('root-name').textContent = list.root || '';
   const rows = [];
+  const problems = [];
   const covered = new Set();
   for (const f of list.files.filter((x) => x.path === 'index.json' || x.path.endsWith('/index.json'))) {
-    const dir = f.path.slice(0, f.path.length - 'index.json'.length);
     let index;
     try {
       index = await fetchAs(dataUrl(f.path), f.path, 'json');
     } catch (e) {
-      fail(e);
+      problems.push(e.message);
       continue;
     }
-    if (index.format !== 'unirelo-eval-index' || !Array.isArray(index.trials)) continue;
-    for (const t of index.trials) {
-      const path = dir + t.file;
-      covered.add(path);
-      rows.push({ ...t, path });
+    const found = indexRows(f.path, index);
+    problems.push(...found.problems);
+    for (const t of found.rows) {
+      covered.add(t.path);
+      rows.push(t);
     }
   }
   for (const f of list.files) {
@@ -97,6 +101,8 @@ async function loadList() {
     body.appendChild(tr);
   }
   $('trial-count').textContent = `${rows.length} trial${rows.length === 1 ? '' : 's'}`;
+  listNote = problems.join('\n');  // stays on the page under any trial's message
+  showMessage('');
   const logs = list.files.filter((x) => x.path === 'train_log.csv' || x.path.endsWith('/train_log.csv'));
   const sel = $('train-file');
   sel.replaceChildren(...logs.map((l) => new Option(l.path, l.path)));
