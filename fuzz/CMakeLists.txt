@@ -1,8 +1,8 @@
 # libFuzzer harnesses for every loader of untrusted files: the checkpoint container and its
-# torch-free sections, the trainer config, clip CSVs, the motion manifest and the fallen-pose
-# templates. Built from the loaders' own sources (no torch, no Bullet) with clang and
-# -fsanitize=fuzzer,address,undefined; any UB aborts (no recovery). Seed corpora: fuzz/corpus/<name>.
-# Configure a separate build with clang: see docs/reliability.md and .ci/run.
+# torch-free sections, the trainer config, clip CSVs, the motion manifest, the fallen-pose
+# templates and the viewer's rollout files. Built from the loaders' own sources (no torch, no
+# Bullet) with clang and -fsanitize=fuzzer,address,undefined; any UB aborts (no recovery). Seed
+# corpora: fuzz/corpus/<name>. Configure a separate build with clang: see docs/reliability.md and .ci/run.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "UNIRELO_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
@@ -39,3 +39,8 @@ endforeach()
 unirelo_fuzzer(fuzz_templates ${EX}/sim/src/common.cpp)
 target_include_directories(fuzz_templates PRIVATE ${EX}/sim/include)
 target_compile_definitions(fuzz_templates PRIVATE G1SIM_MODEL_DIR="${EX}/models/g1" G1SIM_DATA_DIR="${EX}/data/templates")
+
+find_package(nlohmann_json REQUIRED)
+unirelo_fuzzer(fuzz_rollout ${EX}/eval/src/rollout.cpp)
+target_include_directories(fuzz_rollout PRIVATE ${EX}/eval/include)
+target_link_libraries(fuzz_rollout PRIVATE nlohmann_json::nlohmann_json)
