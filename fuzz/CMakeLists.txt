@@ -1,8 +1,9 @@
 # libFuzzer harnesses for every loader of untrusted files: the checkpoint container and its
 # torch-free sections, the trainer config, clip CSVs, the motion manifest, the fallen-pose
-# templates and the viewer's rollout files. Built from the loaders' own sources (no torch, no
-# Bullet) with clang and -fsanitize=fuzzer,address,undefined; any UB aborts (no recovery). Seed
-# corpora: fuzz/corpus/<name>. Configure a separate build with clang: see docs/reliability.md and .ci/run.
+# templates, the viewer's rollout files and its URL → file mapping. Built from the loaders' own
+# sources (no torch, no Bullet) with clang and -fsanitize=fuzzer,address,undefined; any UB aborts
+# (no recovery). Seed corpora: fuzz/corpus/<name>. Configure a separate build with clang: see
+# docs/reliability.md and .ci/run.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "UNIRELO_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
@@ -44,3 +45,7 @@ find_package(nlohmann_json REQUIRED)
 unirelo_fuzzer(fuzz_rollout ${EX}/eval/src/rollout.cpp)
 target_include_directories(fuzz_rollout PRIVATE ${EX}/eval/include)
 target_link_libraries(fuzz_rollout PRIVATE nlohmann_json::nlohmann_json)
+
+unirelo_fuzzer(fuzz_view_target ${EX}/viewer/src/paths.cpp)
+target_include_directories(fuzz_view_target PRIVATE ${EX}/viewer/include)
+target_link_libraries(fuzz_view_target PRIVATE nlohmann_json::nlohmann_json)

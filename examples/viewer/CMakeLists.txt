@@ -10,7 +10,7 @@ pkg_check_modules(UNIRELO_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 set(UNIRELO_VIEWER_SITE ${CMAKE_CURRENT_BINARY_DIR}/site)
 set(UNIRELO_VIEWER_NPM ${CMAKE_CURRENT_BINARY_DIR}/npm)
 
-add_library(unirelo_viewer STATIC src/server.cpp)
+add_library(unirelo_viewer STATIC src/server.cpp src/paths.cpp)
 target_include_directories(unirelo_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(unirelo_viewer PRIVATE nlohmann_json::nlohmann_json PkgConfig::UNIRELO_HTTPLIB unirelo_warnings_relaxed)
 target_compile_features(unirelo_viewer PUBLIC cxx_std_17)
