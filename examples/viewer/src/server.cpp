@@ -232,6 +232,7 @@ std::string text_of(int status) {
     case 404: return "not found";
     case 405: return "only GET and HEAD";
     case 413: return "request too large";
+    case 414: return "request target too long";
     case 503: return "busy: too many connections, try again";
     default: return "error " + std::to_string(status);
   }

@@ -101,6 +101,39 @@ TEST_F(Folders, ListingLeavesOutSymlinksThatPointOutside) {
   EXPECT_EQ(resolve_target(o, "/data/run/inside.rollout").status, 200);
 }
 
+int connect_to(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+/// Reads what the server sends on `fd` until it closes the connection or `limit` passes.
+std::string read_until_closed(int fd, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  std::string out;
+  char buf[65536];
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    pollfd p{fd, POLLIN, 0};
+    if (left.count() <= 0 || ::poll(&p, 1, static_cast<int>(left.count())) <= 0) return out + "<timed out>";
+    const ssize_t k = ::recv(fd, buf, sizeof buf, 0);
+    if (k <= 0) return out;
+    out.append(buf, static_cast<std::size_t>(k));
+  }
+}
+
+std::string body_of(const std::string& response) {
+  const std::size_t at = response.find("\r\n\r\n");
+  return at == std::string::npos ? "" : response.substr(at + 4);
+}
+
 std::string http_get(int port, const std::string& request) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
@@ -134,13 +167,15 @@ TEST_F(Folders, ServesOverHttpAndReportsAPortInUse) {
   EXPECT_NE(r.find("iteration,reward"), std::string::npos) << r;
   r = http_get(port, "GET /../secret.txt HTTP/1.0\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 403", 0), 0u) << r;
-  EXPECT_EQ(r.find("do not serve"), std::string::npos);
+  EXPECT_EQ(body_of(r), "forbidden: outside the served folders\n");
   r = http_get(port, "GET /data/link.txt HTTP/1.0\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 403", 0), 0u) << r;
   r = http_get(port, "GET /nothing HTTP/1.0\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 404", 0), 0u) << r;
+  EXPECT_EQ(body_of(r), "not found: /nothing\n");
   r = http_get(port, "POST / HTTP/1.0\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 405", 0), 0u) << r;
+  EXPECT_EQ(body_of(r), "only GET and HEAD\n");
   r = http_get(port, "HEAD /app.js HTTP/1.0\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 200", 0), 0u) << r;
   EXPECT_EQ(r.find("console.log"), std::string::npos) << "HEAD must not send a body";
@@ -179,39 +214,6 @@ TEST_F(Folders, StartupErrorsAreClear) {
   bad = o;
   bad.host = "localhost-ish";
   EXPECT_THROW(unirelo::viewer::Server s(bad), std::runtime_error);
-}
-
-int connect_to(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-/// Reads what the server sends on `fd` until it closes the connection or `limit` passes.
-std::string read_until_closed(int fd, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  std::string out;
-  char buf[65536];
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
-    pollfd p{fd, POLLIN, 0};
-    if (left.count() <= 0 || ::poll(&p, 1, static_cast<int>(left.count())) <= 0) return out + "<timed out>";
-    const ssize_t k = ::recv(fd, buf, sizeof buf, 0);
-    if (k <= 0) return out;
-    out.append(buf, static_cast<std::size_t>(k));
-  }
-}
-
-std::string body_of(const std::string& response) {
-  const std::size_t at = response.find("\r\n\r\n");
-  return at == std::string::npos ? "" : response.substr(at + 4);
 }
 
 TEST_F(Folders, BindsLoopbackByDefaultAndWarnsOtherwise) {
@@ -258,8 +260,10 @@ TEST_F(Folders, StreamsFilesAndEnforcesRequestLimits) {
   // Request line + headers beyond 16 KiB: 400, and the server goes on.
   r = http_get(port, "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'y') + "\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 400", 0), 0u) << r.substr(0, 200);
+  EXPECT_EQ(body_of(r), "bad request\n");
   r = http_get(port, "GET /" + std::string(9000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 414", 0), 0u) << r.substr(0, 200);
+  EXPECT_EQ(body_of(r), "request target too long\n");
   r = http_get(port, "GET / HTTP/1.1\r\nHost: x\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 200 OK", 0), 0u) << r.substr(0, 200);
   server.stop();
