@@ -150,7 +150,8 @@ async function main() {
                      JSON.stringify({ format: 'unirelo-eval-index', trials: [null, { file: 'nan.rollout' }] }));
     const badFiles = fs.readdirSync(badDir).filter((f) => f.endsWith('.rollout'));
     const bad = await browser.newPage();
-    await bad.goto(server.url, { waitUntil: 'load' });
+    // Opens a good trial first (the list's first row may be a bad one, depending on listing order).
+    await bad.goto(`${server.url}?trial=${encodeURIComponent(trial.file)}`, { waitUntil: 'load' });
     await bad.evaluate(() => window.viewer.ready);
     const badRows = await bad.$$eval('#trials tbody tr', (rows) => rows.length);
     check(badRows === index.trials.length + 1 + badFiles.length,
