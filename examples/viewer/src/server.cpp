@@ -319,8 +319,8 @@ std::string default_site_dir() { return UNIRELO_VIEWER_SITE_DIR; }
 std::string exposure_warning(const std::string& host, const std::string& data_dir) {
   in_addr a{};
   if (::inet_pton(AF_INET, host.c_str(), &a) == 1 && (ntohl(a.s_addr) >> 24) == 127) return "";
-  return "warning: listening on " + host + ", an address other machines can reach; the viewer has no " +
-         "authentication, so anyone who can connect can read every file under \"" + data_dir +
+  return "warning: --host " + host + " is not a loopback address, so other machines can connect; the viewer has " +
+         "no authentication: anyone who can connect can read every file under \"" + data_dir +
          "\" and the viewer page. Use the default --host 127.0.0.1 and an SSH port forward instead.";
 }
 
@@ -458,9 +458,9 @@ void serve_until_interrupted(Server& server) {
 
 int run_view(const ServeOptions& options) {
   try {
-    Server server(options);
     const std::string warning = exposure_warning(options.host, options.data_dir);
-    if (!warning.empty()) std::cerr << "unirelo view: " << warning << std::endl;
+    if (!warning.empty()) std::cerr << "unirelo view: " << warning << std::endl;  // before binding, so always seen
+    Server server(options);
     std::cout << "unirelo view: serving " << fs::absolute(options.data_dir).string() << "\n"
               << "open " << server.url() << "\n"
               << "(remote machine: ssh -L " << server.port() << ":localhost:" << server.port()

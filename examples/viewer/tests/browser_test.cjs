@@ -184,6 +184,14 @@ async function main() {
     const port = Number(new URL(server.url).port);
     const trav = await rawGet(port, '/../../../../etc/passwd');
     check(trav.startsWith('HTTP/1.1 403') && !trav.includes('root:'), 'path traversal → 403');
+    // A non-loopback --host is warned about before binding (192.0.2.1 is a documentation address no
+    // machine has, so nothing is exposed: the bind then fails).
+    const remote = await run(unirelo, ['view', recDir, '--host', '192.0.2.1', '--port', '0']);
+    check(remote.code === 2 && remote.stderr.startsWith('unirelo view: warning: --host 192.0.2.1 is not a loopback ' +
+                                                        'address, so other machines can connect; the viewer has no ' +
+                                                        'authentication') &&
+          remote.stderr.includes('cannot listen on 192.0.2.1:0'),
+          `non-loopback --host → warning first: ${remote.stderr.trim()}`);
     const second = await run(unirelo, ['view', recDir, '--port', String(port)]);
     check(second.code !== 0 && second.stderr.includes('already in use'),
           `port in use → exit ${second.code}: ${second.stderr.trim()}`);

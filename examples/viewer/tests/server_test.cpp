@@ -228,9 +228,9 @@ TEST_F(Folders, BindsLoopbackByDefaultAndWarnsOtherwise) {
   EXPECT_EQ(exposure_warning("127.0.0.1", "rec"), "");
   EXPECT_EQ(exposure_warning("127.3.2.1", "rec"), "");
   EXPECT_EQ(exposure_warning("0.0.0.0", "rec"),
-            "warning: listening on 0.0.0.0, an address other machines can reach; the viewer has no authentication, "
-            "so anyone who can connect can read every file under \"rec\" and the viewer page. Use the default "
-            "--host 127.0.0.1 and an SSH port forward instead.");
+            "warning: --host 0.0.0.0 is not a loopback address, so other machines can connect; the viewer has no "
+            "authentication: anyone who can connect can read every file under \"rec\" and the viewer page. Use the "
+            "default --host 127.0.0.1 and an SSH port forward instead.");
   EXPECT_NE(exposure_warning("192.168.1.7", "rec").find("no authentication"), std::string::npos);
   ServeOptions bad = d;
   bad.limits.workers = 0;
