@@ -1,14 +1,18 @@
-# Browser viewer (issue 14): `unirelo view DIR` (the C++ file server, library unirelo_viewer) and the
+# Browser viewer (issue 14): `unirelo view DIR` (the C++ file server on cpp-httplib, library unirelo_viewer) and the
 # static page (web/), bundled at build time with three.js, urdf-loader and uPlot from npm into
 # ${CMAKE_CURRENT_BINARY_DIR}/site so it works offline. Tests: label "viewer".
 find_package(nlohmann_json REQUIRED)
+# cpp-httplib (Debian 12 libcpp-httplib-dev): its pkg-config flags carry the feature defines the
+# shared library was built with (they change the layout of its structs), so it is taken from there.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(UNIRELO_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 set(UNIRELO_VIEWER_SITE ${CMAKE_CURRENT_BINARY_DIR}/site)
 set(UNIRELO_VIEWER_NPM ${CMAKE_CURRENT_BINARY_DIR}/npm)
 
-add_library(unirelo_viewer STATIC src/server.cpp)
+add_library(unirelo_viewer STATIC src/server.cpp src/paths.cpp)
 target_include_directories(unirelo_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(unirelo_viewer PRIVATE nlohmann_json::nlohmann_json unirelo_warnings_relaxed)
+target_link_libraries(unirelo_viewer PRIVATE nlohmann_json::nlohmann_json PkgConfig::UNIRELO_HTTPLIB unirelo_warnings_relaxed)
 target_compile_features(unirelo_viewer PUBLIC cxx_std_17)
 target_compile_definitions(unirelo_viewer PRIVATE UNIRELO_VIEWER_SITE_DIR="${UNIRELO_VIEWER_SITE}")
 
@@ -17,7 +21,7 @@ option(UNIRELO_VIEWER_PAGE "Build the viewer page (npm ci + esbuild at build tim
 find_program(UNIRELO_NODE node)
 find_program(UNIRELO_NPM npm)
 set(_web ${CMAKE_CURRENT_SOURCE_DIR}/web)
-set(_web_js ${_web}/app.js ${_web}/rollout.js ${_web}/scene.js ${_web}/plots.js ${_web}/trainlog.js)
+set(_web_js ${_web}/app.js ${_web}/rollout.js ${_web}/scene.js ${_web}/plots.js ${_web}/trainlog.js ${_web}/trials.js)
 set(_web_static ${_web}/index.html ${_web}/style.css)
 set(_urdf ${PROJECT_SOURCE_DIR}/examples/models/g1/g1_29dof.urdf)
 set(_page OFF)
@@ -66,6 +70,13 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(viewer_server_test PRIVATE unirelo_viewer GTest::gtest_main unirelo_warnings_relaxed)
   add_test(NAME viewer_server_test COMMAND viewer_server_test)
   set_tests_properties(viewer_server_test PROPERTIES LABELS "viewer" TIMEOUT 120)
+
+  # The page's pure modules (rollout reader, trial list) against hostile input, in Node: no npm,
+  # no browser. Skipped only when node is missing.
+  if(UNIRELO_NODE)
+    add_test(NAME viewer_page_check COMMAND ${UNIRELO_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/page_check.mjs ${_web})
+    set_tests_properties(viewer_page_check PROPERTIES LABELS "viewer" TIMEOUT 60)
+  endif()
 
   # The browser test: headless Chromium (puppeteer-core) against `unirelo view` on a fresh
   # recording. Skipped (exit 77, with the reason) only when node or chromium is missing.
