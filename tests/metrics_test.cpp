@@ -58,6 +58,61 @@ TrialSample<S> metrics_upright(double margin, double vx = 0.25, double vy = 0.0,
   return s;
 }
 
+// The two per-step rules at their thresholds: exactly at a threshold passes (≥), one ulp below
+// fails, one ulp above passes; NaN is never upright and always a fall; ±inf compare as numbers.
+TYPED_TEST(MetricsTest, UprightAndFallRulesAtTheirThresholds) {
+  using S = TypeParam;
+  const UprightCondition<S> u{};
+  const S nan = std::numeric_limits<S>::quiet_NaN(), inf = std::numeric_limits<S>::infinity();
+  const S up = S(2);  // a value far above every threshold (the other coordinate of each pair)
+  auto below = [](S x) { return std::nextafter(x, S(-1)); };
+  auto above = [](S x) { return std::nextafter(x, S(2)); };
+  // Upright: h ≥ 0.60 ∧ o ≥ 0.85.
+  EXPECT_TRUE(u.is_upright(S(0.60), S(0.85)));
+  EXPECT_TRUE(u.is_upright(above(S(0.60)), up));
+  EXPECT_TRUE(u.is_upright(up, above(S(0.85))));
+  EXPECT_FALSE(u.is_upright(below(S(0.60)), up));
+  EXPECT_FALSE(u.is_upright(up, below(S(0.85))));
+  EXPECT_FALSE(u.is_upright(nan, up));
+  EXPECT_FALSE(u.is_upright(up, nan));
+  EXPECT_TRUE(u.is_upright(inf, inf));
+  EXPECT_FALSE(u.is_upright(-inf, up));
+  // Fall: h < 0.40 ∨ o < 0.5.
+  EXPECT_FALSE(u.has_fallen(S(0.40), S(0.5)));
+  EXPECT_FALSE(u.has_fallen(above(S(0.40)), up));
+  EXPECT_FALSE(u.has_fallen(up, above(S(0.5))));
+  EXPECT_TRUE(u.has_fallen(below(S(0.40)), up));
+  EXPECT_TRUE(u.has_fallen(up, below(S(0.5))));
+  EXPECT_TRUE(u.has_fallen(nan, up));
+  EXPECT_TRUE(u.has_fallen(up, nan));
+  EXPECT_TRUE(u.has_fallen(nan, nan));
+  EXPECT_TRUE(u.has_fallen(-inf, up));
+  // Between the two height thresholds a robot is neither upright nor fallen (kneeling).
+  EXPECT_FALSE(u.is_upright(S(0.5), S(0.9)));
+  EXPECT_FALSE(u.has_fallen(S(0.5), S(0.9)));
+  // Custom thresholds are honoured (the evaluator's --h-fall / --o-fall).
+  UprightCondition<S> c;
+  c.h_fall = S(0.2);
+  c.o_fall = S(0.1);
+  EXPECT_FALSE(c.has_fallen(S(0.3), S(0.2)));
+  EXPECT_TRUE(c.has_fallen(below(S(0.2)), S(0.2)));
+  // TrialTracker applies the same two rules: a sample exactly at h_fall after standing is no fall,
+  // one ulp below it is.
+  for (const bool at : {true, false}) {
+    UprightCondition<S> hold;
+    hold.t_hold = S(0.02);  // one step
+    TrialTracker<S> tr(S(0.02), hold);
+    TrialSample<S> s = metrics_upright<S>(0.1);
+    s.h = S(0.60);
+    s.o = S(0.85);  // exactly upright
+    tr.step(s);
+    EXPECT_TRUE(tr.stood());
+    s.h = at ? S(0.40) : below(S(0.40));
+    tr.step(s);
+    EXPECT_EQ(tr.fell(), !at);
+  }
+}
+
 TYPED_TEST(MetricsTest, CommandTrackingErrorEq15ByHand) {
   using S = TypeParam;
   TrialSample<S> s = metrics_upright<S>(0, 0.30, 0.1, 0.3);

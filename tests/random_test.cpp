@@ -37,6 +37,28 @@ TEST(Random, SplitMixAndXoshiroReferenceValues) {
   EXPECT_THROW(x.set_state({0, 0, 0, 0}), std::invalid_argument);
 }
 
+// The free mixer functions against published SplitMix64 outputs: seed 1234567 gives
+// 6457827717110365317, 3203168211198807973, 9817491932198370423, ... (the reference values of
+// Vigna's splitmix64.c, reproduced by an independent big-integer model).
+TEST(Random, SplitMix64FunctionsMatchReferenceOutputs) {
+  constexpr std::uint64_t kRef[] = {6457827717110365317ull, 3203168211198807973ull, 9817491932198370423ull,
+                                    4593380528125082431ull, 16408922859458223821ull};
+  unirelo::SplitMix64 sm(1234567);
+  std::uint64_t state = 1234567;
+  for (std::uint64_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(sm.next(), kRef[k]) << k;
+    EXPECT_EQ(unirelo::splitmix64(state), kRef[k]) << k;  // one step from the running state
+    EXPECT_EQ(unirelo::splitmix64_mix(1234567 + (k + 1) * unirelo::kSplitMix64Gamma), kRef[k]) << k;
+    state += unirelo::kSplitMix64Gamma;
+  }
+  static_assert(unirelo::splitmix64(1234567) == 6457827717110365317ull, "constexpr");
+  static_assert(unirelo::kSplitMix64Gamma % 2 == 1, "a Weyl increment must be odd");
+  // The mix fixes zero (a bijection with mix(0) = 0) and splitmix64(0) is SplitMix64(0)'s first output.
+  EXPECT_EQ(unirelo::splitmix64_mix(0), 0u);
+  EXPECT_EQ(unirelo::splitmix64_mix(1), 0x5692161D100B05E5ull);
+  EXPECT_EQ(unirelo::splitmix64(0), 0xE220A8397B1DCDAFull);
+}
+
 TYPED_TEST(RandomTest, UniformVariateRangeAndGrid) {
   using S = TypeParam;
   Xoshiro256ss r(3);

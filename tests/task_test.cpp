@@ -10,6 +10,8 @@
 #include <limits>
 #include <random>
 
+#include "unirelo/random.hpp"
+
 namespace unirelo {
 namespace {
 
@@ -244,7 +246,7 @@ TYPED_TEST(TaskTest, RetainRiseBlendByHandAndMonotone) {
   const S rise = S(5.5), cmd = S(1.65);
   EXPECT_LT(task_reward(S(1), rise, cmd, TaskBlend::kPaper), task_reward(S(0.5), rise, cmd, TaskBlend::kPaper));
   // Property: kRetainRise is non-decreasing in α for any non-negative R_rise, R_cmd.
-  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  std::uint64_t x = kSplitMix64Gamma;  // any non-zero xorshift seed
   auto u01 = [&x] {
     x ^= x << 13; x ^= x >> 7; x ^= x << 17;
     return S(static_cast<double>(x >> 11) * 0x1.0p-53);

@@ -36,6 +36,16 @@ struct UprightCondition {
   Scalar h_fall = Scalar(0.40);
   /// ... or the trunk tilts more than 60° from the terrain normal (cos 60° = 0.5).
   Scalar o_fall = Scalar(0.5);
+
+  /// The upright test of one step: h ≥ h_min ∧ o ≥ o_min. Both comparisons are false for NaN, so
+  /// a non-finite h or o is never upright.
+  [[nodiscard]] constexpr bool is_upright(Scalar h, Scalar o) const noexcept { return h >= h_min && o >= o_min; }
+  /// The fall test of one step: h < h_fall ∨ o < o_fall, written as ¬(h ≥ h_fall ∧ o ≥ o_fall) so
+  /// that a NaN h or o counts as a fall. The one definition of the fall rule: the trial metrics,
+  /// the simulator's EnvSignals::fallen and the trainer's episode log all call it.
+  [[nodiscard]] constexpr bool has_fallen(Scalar h, Scalar o) const noexcept {
+    return !(h >= h_fall && o >= o_fall);
+  }
 };
 
 /// Command-tracking evaluation (Eq. (15)) and the recovery-to-tracking success rule (RTSR).
@@ -156,16 +166,14 @@ class TrialTracker {
     ++step_;
     if (fall_step_ >= 0) return;  // window closed
     if (stood_step_ < 0) {
-      const bool upright = s.h >= up_.h_min && s.o >= up_.o_min;  // false for NaN
-      run_ = upright ? run_ + 1 : 0;
+      run_ = up_.is_upright(s.h, s.o) ? run_ + 1 : 0;  // false for NaN
       if (run_ >= hold_steps_) {
         stood_step_ = step_;
         record_post_stand(s);
       }
       return;
     }
-    const bool still_up = s.h >= up_.h_fall && s.o >= up_.o_fall;  // NaN → fall
-    if (!still_up) {
+    if (up_.has_fallen(s.h, s.o)) {  // NaN → fall
       fall_step_ = step_;
       return;
     }

@@ -13,18 +13,31 @@
 
 namespace unirelo {
 
+/// SplitMix64's Weyl increment γ = ⌊2⁶⁴/φ⌋ made odd (φ the golden ratio). The one place the
+/// constant is written: every seed mixer of the library and the examples goes through it.
+inline constexpr std::uint64_t kSplitMix64Gamma = 0x9E3779B97F4A7C15ull;
+
+/// SplitMix64's output function, a bijection of 64-bit words (Stafford's variant 13):
+///   z ← (z ⊕ (z ≫ 30)) · 0xBF58476D1CE4E5B9,  z ← (z ⊕ (z ≫ 27)) · 0x94D049BB133111EB,  return z ⊕ (z ≫ 31).
+[[nodiscard]] constexpr std::uint64_t splitmix64_mix(std::uint64_t z) noexcept {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+/// One SplitMix64 step as a hash of a word: splitmix64(x) = mix(x + γ), the first output of
+/// SplitMix64(x). The examples derive their per-env, per-rank and per-trial seeds with it.
+[[nodiscard]] constexpr std::uint64_t splitmix64(std::uint64_t x) noexcept {
+  return splitmix64_mix(x + kSplitMix64Gamma);
+}
+
 /// SplitMix64 (Steele, Lea, Flood 2014): one 64-bit state word, used here only to expand a user
-/// seed into the four state words of Xoshiro256ss. `next()` adds the golden-ratio increment
-/// 0x9E3779B97F4A7C15 and returns a bijective mix of the new state.
+/// seed into the four state words of Xoshiro256ss. The k-th `next()` (k = 1, 2, ...) returns
+/// mix(seed + k·γ) (kSplitMix64Gamma, splitmix64_mix), a bijective mix of the advanced state.
 class SplitMix64 {
  public:
   explicit constexpr SplitMix64(std::uint64_t seed) noexcept : state_(seed) {}
-  constexpr std::uint64_t next() noexcept {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+  constexpr std::uint64_t next() noexcept { return splitmix64_mix(state_ += kSplitMix64Gamma); }
 
  private:
   std::uint64_t state_;
