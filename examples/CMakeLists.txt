@@ -4,6 +4,10 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/minimal/CMakeLists.txt)
   add_subdirectory(minimal)
 endif()
+# The shared lower room (examples/common) comes first: every part may link it, it links no part.
+if(UNIRELO_EXAMPLE_PARTS)
+  add_subdirectory(common)
+endif()
 foreach(sub IN LISTS UNIRELO_EXAMPLE_PARTS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})

@@ -32,10 +32,10 @@ set(FUZZ_MOTION_SOURCES ${EX}/motion/src/clip.cpp ${EX}/motion/src/reference_set
                         ${EX}/motion/src/kinematics.cpp)
 foreach(name fuzz_clip_csv fuzz_manifest)
   unirelo_fuzzer(${name} ${FUZZ_MOTION_SOURCES})
-  target_include_directories(${name} PRIVATE ${EX}/motion/include)
+  target_include_directories(${name} PRIVATE ${EX}/motion/include ${EX}/common/include)
   target_link_libraries(${name} PRIVATE PkgConfig::FUZZ_URDFDOM)
 endforeach()
 
 unirelo_fuzzer(fuzz_templates ${EX}/sim/src/common.cpp)
-target_include_directories(fuzz_templates PRIVATE ${EX}/sim/include)
+target_include_directories(fuzz_templates PRIVATE ${EX}/sim/include ${EX}/common/include)
 target_compile_definitions(fuzz_templates PRIVATE G1SIM_MODEL_DIR="${EX}/models/g1" G1SIM_DATA_DIR="${EX}/data/templates")

@@ -111,16 +111,16 @@ void BM_sim_lying_threads(benchmark::State& state) {
 // {10, 0} is Bullet's default (our setting until the solver review), {5, 1} the current default.
 void BM_sim_lying_solver(benchmark::State& state) {
   g1sim::SimConfig c = sim_bench_config(1, 1);
-  c.solver_iterations = static_cast<int>(state.range(0));
-  c.articulated_warmstart = state.range(1) != 0;
+  c.bullet.solver_iterations = static_cast<int>(state.range(0));
+  c.bullet.articulated_warmstart = state.range(1) != 0;
   sim_bench_run(state, Terrain::kFlat, true, 1, 1, &c);
 }
 
 // Contact-row setup, lying on flat: arg0 = 0 Bullet's articulated-body pass per row, 1 the factored
-// mass matrix (SimConfig::factored_contacts, the default).
+// mass matrix (SimConfig::bullet.factored_contacts, the default).
 void BM_sim_lying_contacts(benchmark::State& state) {
   g1sim::SimConfig c = sim_bench_config(1, 1);
-  c.factored_contacts = state.range(0) != 0;
+  c.bullet.factored_contacts = state.range(0) != 0;
   sim_bench_run(state, Terrain::kFlat, true, 1, 1, &c);
 }
 

@@ -15,7 +15,7 @@ add_library(unirelo_motion STATIC
   src/reference_set.cpp
   src/clip_check.cpp)
 target_include_directories(unirelo_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(unirelo_motion PUBLIC unirelo::unirelo PkgConfig::URDFDOM
+target_link_libraries(unirelo_motion PUBLIC unirelo::unirelo PkgConfig::URDFDOM unirelo_g1_common
                       PRIVATE unirelo_warnings_relaxed)
 target_compile_definitions(unirelo_motion PUBLIC
   UNIRELO_G1_URDF_DEFAULT="${UNIRELO_G1_URDF}"

@@ -13,18 +13,6 @@
 
 namespace motion {
 
-const std::array<const char*, kNumJoints> kJointNames = {
-    "left_hip_pitch_joint",       "left_hip_roll_joint",        "left_hip_yaw_joint",
-    "left_knee_joint",            "left_ankle_pitch_joint",     "left_ankle_roll_joint",
-    "right_hip_pitch_joint",      "right_hip_roll_joint",       "right_hip_yaw_joint",
-    "right_knee_joint",           "right_ankle_pitch_joint",    "right_ankle_roll_joint",
-    "waist_yaw_joint",            "waist_roll_joint",           "waist_pitch_joint",
-    "left_shoulder_pitch_joint",  "left_shoulder_roll_joint",   "left_shoulder_yaw_joint",
-    "left_elbow_joint",           "left_wrist_roll_joint",      "left_wrist_pitch_joint",
-    "left_wrist_yaw_joint",       "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
-    "right_shoulder_yaw_joint",   "right_elbow_joint",          "right_wrist_roll_joint",
-    "right_wrist_pitch_joint",    "right_wrist_yaw_joint"};
-
 const std::array<Eigen::Vector3d, 4> kSolePoints_A = {
     Eigen::Vector3d(-0.05, 0.025, -0.03), Eigen::Vector3d(-0.05, -0.025, -0.03),
     Eigen::Vector3d(0.12, 0.03, -0.03), Eigen::Vector3d(0.12, -0.03, -0.03)};

@@ -26,6 +26,14 @@ const Vector3d kAnkleRoll(0.0, 0.0, -0.017558);
 
 std::array<double, motion::kNumJoints> zeros() { return {}; }
 
+// The motion part reads the one shared joint-name table (g1_common/joint_names.hpp), not a copy.
+TEST(MotionKinematics, JointNamesAreTheSharedTable) {
+  EXPECT_EQ(&motion::kJointNames, &g1_common::kJointNames);
+  static_assert(motion::kNumJoints == 29, "G1 29-DoF");
+  EXPECT_STREQ(motion::kJointNames[3], "left_knee_joint");
+  EXPECT_STREQ(motion::kJointNames[9], "right_knee_joint");
+}
+
 TEST(MotionKinematics, MassAndComMatchFigures) {
   MOTION_REQUIRE_MODEL(kin);
   // g1_29dof_figures.json: total_mass_kg = 33.341142.

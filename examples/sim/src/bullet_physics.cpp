@@ -111,7 +111,7 @@ class BulletWorld final : public PhysicsWorld {
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btMultiBodyConstraintSolver> solver_;
-  FactoredContactSolver* factored_ = nullptr;  // == solver_ when SimConfig::factored_contacts
+  FactoredContactSolver* factored_ = nullptr;  // == solver_ when SimConfig::bullet.factored_contacts
   std::unique_ptr<btMultiBodyDynamicsWorld> world_;
   std::unique_ptr<btMultiBody> mb_;
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
@@ -130,7 +130,7 @@ class BulletBackend final : public PhysicsBackend {
   BulletBackend(const ModelDesc& model, const SimConfig& cfg) : shared_{model, cfg, {}, {}, {}} {
     shared_.frames.resize(model.bodies.size());
     for (std::size_t b = 0; b < model.bodies.size(); ++b) {
-      const double arm = b == 0 ? 0.0 : std::max(cfg.armature[b - 1], cfg.armature_floor * cfg.gains.kd[b - 1] * cfg.dt);
+      const double arm = b == 0 ? 0.0 : effective_armature(cfg, static_cast<int>(b) - 1);
       shared_.frames[b] = principal_frame(model.bodies[b], arm);
     }
     for (std::size_t j = 0; j < static_cast<std::size_t>(kNumJoints); ++j) {
@@ -157,9 +157,9 @@ BulletWorld::BulletWorld(const BulletShared& shared) : S_(shared) {
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
-  if (cfg.factored_contacts) {
+  if (cfg.bullet.factored_contacts) {
     auto solver = std::make_unique<FactoredContactSolver>();
-    solver->set_check(cfg.check_contact_rows);
+    solver->set_check(cfg.bullet.check_contact_rows);
     factored_ = solver.get();
     solver_ = std::move(solver);
   } else {
@@ -168,13 +168,13 @@ BulletWorld::BulletWorld(const BulletShared& shared) : S_(shared) {
   world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
                                                       collision_config_.get());
   world_->setGravity(btVector3(0, 0, -9.81));
-  world_->getSolverInfo().m_numIterations = cfg.solver_iterations;
+  world_->getSolverInfo().m_numIterations = cfg.bullet.solver_iterations;
   // Warm-start the joint-limit rows from the previous step's impulses as Bullet already does for
   // contacts: with it 5 iterations hold the limits as well as 10 did without (docs/simulation.md).
-  if (cfg.articulated_warmstart) world_->getSolverInfo().m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
+  if (cfg.bullet.articulated_warmstart) world_->getSolverInfo().m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
   // Without split impulse the reported velocities are the ones that move the bodies (with split
   // impulse a body pressed into the ground can report a steady non-zero velocity while not moving).
-  world_->getSolverInfo().m_splitImpulse = cfg.split_impulse;
+  world_->getSolverInfo().m_splitImpulse = cfg.bullet.split_impulse;
   world_->getDispatchInfo().m_deterministicOverlappingPairs = true;
 
   const auto& B = S_.model.bodies;
@@ -314,12 +314,12 @@ void BulletWorld::clear_contacts() {
 
 // A joint-limit constraint costs two solver rows (each an O(links) response computation) even far
 // from the limit, so a joint's constraint is only in the world while the joint is within
-// SimConfig::limit_margin + twice the distance it travels in one step of a limit.
+// SimConfig::bullet.limit_margin + twice the distance it travels in one step of a limit.
 void BulletWorld::update_limits() {
   for (int j = 0; j < kNumJoints; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     const double q = mb_->getJointPos(j), qd = std::abs(mb_->getJointVel(j));
-    const double reach = S_.cfg.limit_margin + 2.0 * qd * S_.cfg.dt;
+    const double reach = S_.cfg.bullet.limit_margin + 2.0 * qd * S_.cfg.dt;
     const bool need = q - S_.q_lower[uj] < reach || S_.q_upper[uj] - q < reach;
     if (need != limit_active_[uj]) {
       if (need) world_->addMultiBodyConstraint(limits_[uj].get());
@@ -365,7 +365,7 @@ void BulletWorld::read_contacts() {
     const int body = col->m_link + 1;
     for (int k = 0; k < np; ++k) {
       const btManifoldPoint& pt = pm->getContactPoint(k);
-      if (pt.getDistance() > 0.005) continue;
+      if (pt.getDistance() > kContactDistance) continue;
       const btVector3 F = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
                           pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
       ContactPoint c;

@@ -1,4 +1,5 @@
 // common.cpp — joint names, default pose and gains, enum names, the fallen-template file format.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -7,23 +8,19 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "g1_common/joint_names.hpp"
 #include "g1sim/g1sim.hpp"
 
 namespace g1sim {
 
 const std::array<const char*, kNumJoints>& joint_names() {
-  static const std::array<const char*, kNumJoints> names{
-      "left_hip_pitch_joint",      "left_hip_roll_joint",       "left_hip_yaw_joint",
-      "left_knee_joint",           "left_ankle_pitch_joint",    "left_ankle_roll_joint",
-      "right_hip_pitch_joint",     "right_hip_roll_joint",      "right_hip_yaw_joint",
-      "right_knee_joint",          "right_ankle_pitch_joint",   "right_ankle_roll_joint",
-      "waist_yaw_joint",           "waist_roll_joint",          "waist_pitch_joint",
-      "left_shoulder_pitch_joint", "left_shoulder_roll_joint",  "left_shoulder_yaw_joint",
-      "left_elbow_joint",          "left_wrist_roll_joint",     "left_wrist_pitch_joint",
-      "left_wrist_yaw_joint",      "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
-      "right_shoulder_yaw_joint",  "right_elbow_joint",         "right_wrist_roll_joint",
-      "right_wrist_pitch_joint",   "right_wrist_yaw_joint"};
-  return names;
+  static_assert(kNumJoints == g1_common::kNumJoints, "one joint count");
+  return g1_common::kJointNames;
+}
+
+double effective_armature(const SimConfig& cfg, int joint) {
+  const auto j = static_cast<std::size_t>(joint);
+  return std::max(cfg.armature[j], cfg.armature_floor * cfg.gains.kd[j] * cfg.dt);
 }
 
 JointArray default_pose() {

@@ -115,8 +115,8 @@ void G1Task::extract() {
     }
   }
   s.timed_out = s.t >= M_.cfg.episode_seconds - 1e-9;
-  // The library's fall rule (as metrics.hpp's TrialTracker applies it): NaN counts as fallen.
-  s.fallen = !(s.h >= M_.fall_rule.h_fall && s.o >= M_.fall_rule.o_fall);
+  // The library's fall rule (the one TrialTracker applies): NaN counts as fallen.
+  s.fallen = M_.fall_rule.has_fallen(s.h, s.o);
 }
 
 void G1Task::make_frame(std::array<float, kFrameDim>& f) const {

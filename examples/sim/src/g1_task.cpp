@@ -7,20 +7,15 @@
 #include <cmath>
 #include <cstring>
 
+#include "unirelo/random.hpp"
+
 namespace g1sim::detail {
 
 namespace {
 
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+using unirelo::splitmix64;
 
-Eigen::Matrix3d R_WT(unirelo::Terrain xi) {
-  return Eigen::AngleAxisd(-slope_angle(xi), Eigen::Vector3d::UnitY()).toRotationMatrix();
-}
+Eigen::Matrix3d R_WT(unirelo::Terrain xi) { return slope_rotation(xi).toRotationMatrix(); }
 
 }  // namespace
 
@@ -83,7 +78,7 @@ G1Task::G1Task(const TaskModel& model, std::unique_ptr<PhysicsWorld> world, int 
   sig_.q_upper = M_.soft_upper;
   kp_ = M_.cfg.gains.kp;
   kd_ = M_.cfg.gains.kd;
-  rng_.seed(splitmix(M_.cfg.seed ^ splitmix(static_cast<std::uint64_t>(index) + 1)));
+  rng_.seed(splitmix64(M_.cfg.seed ^ splitmix64(static_cast<std::uint64_t>(index) + 1)));
 }
 
 void G1Task::set_gain_scale(double kp_scale, double kd_scale) {
@@ -168,8 +163,8 @@ void G1Task::set_state(const RobotState& x, bool place_on_ground) {
 void G1Task::reset(const ResetSpec& spec, const Pose& pose, float* obs) {
   const auto& dr = M_.cfg.dr;
   const bool on = dr.enabled;
-  rng_.seed(splitmix(M_.cfg.seed ^ splitmix(static_cast<std::uint64_t>(index_) * 0x100000001b3ULL +
-                                            splitmix(spec.seed + (spec.seed == 0 ? reset_count_ : 0)))));
+  rng_.seed(splitmix64(M_.cfg.seed ^ splitmix64(static_cast<std::uint64_t>(index_) * 0x100000001b3ULL +
+                                                splitmix64(spec.seed + (spec.seed == 0 ? reset_count_ : 0)))));
   ++reset_count_;
   std::uniform_real_distribution<double> U01(0.0, 1.0);
   auto U = [&](const std::array<double, 2>& r) { return r[0] + (r[1] - r[0]) * U01(rng_); };

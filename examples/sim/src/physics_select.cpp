@@ -6,7 +6,7 @@
 
 #include "bullet_physics.hpp"
 #ifdef G1SIM_HAS_MUJOCO
-#include "mujoco_physics.hpp"
+#include "mujoco/mujoco_physics.hpp"
 #endif
 
 namespace g1sim {

@@ -1,5 +1,5 @@
-// terrain.cpp — terrain geometry shared by the G1 task and the physics backends: slope angles, the
-// gravel heightfield's surface and normals, the standing pose on a slope.
+// terrain.cpp — terrain geometry shared by the G1 task and the physics backends: slope angles and the
+// slope rotation, the gravel heightfield's surface and normals, the standing pose on a slope.
 #include <algorithm>
 #include <cmath>
 
@@ -14,6 +14,10 @@ double slope_angle(unirelo::Terrain xi) noexcept {
     case unirelo::Terrain::kSlope15: return 15 * kDeg;
     default: return 0;
   }
+}
+
+Eigen::AngleAxisd slope_rotation(unirelo::Terrain xi) noexcept {
+  return Eigen::AngleAxisd(-slope_angle(xi), Eigen::Vector3d::UnitY());
 }
 
 JointArray standing_pose(unirelo::Terrain xi, double yaw) {
@@ -40,7 +44,7 @@ bool TerrainGeometry::set_kind(unirelo::Terrain xi) {
 }
 
 Eigen::Matrix3d TerrainGeometry::R_WT() const {
-  return Eigen::AngleAxisd(-slope_angle(kind_), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return slope_rotation(kind_).toRotationMatrix();
 }
 
 double TerrainGeometry::height(double x, double y) const {

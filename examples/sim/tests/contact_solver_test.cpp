@@ -1,4 +1,4 @@
-// contact_solver_test.cpp — the factored contact-row setup (SimConfig::factored_contacts) against
+// contact_solver_test.cpp — the factored contact-row setup (SimConfig::bullet.factored_contacts) against
 // Bullet's own: every row's Jacobian and response M⁻¹Jᵀ against Bullet's articulated-body pass
 // (an independent algorithm), and whole trajectories against the world that uses Bullet's setup.
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@ using unirelo::Terrain;
 SimConfig lying_config(int num_envs, bool factored) {
   SimConfig c = test::nominal_config(num_envs);
   c.templates_path = default_templates_path();
-  c.factored_contacts = factored;
+  c.bullet.factored_contacts = factored;
   return c;
 }
 
@@ -39,7 +39,7 @@ class FactoredRows : public testing::TestWithParam<Terrain> {};
 // masses and frictions randomized so the mass matrix is not the nominal one.
 TEST_P(FactoredRows, JacobianAndResponseMatchBulletsArticulatedPass) {
   SimConfig c = lying_config(4, true);
-  c.check_contact_rows = true;
+  c.bullet.check_contact_rows = true;
   c.dr.enabled = true;
   c.dr.push_interval_s = 1e9;  // no pushes: keep the contacts resting and varied by the actions
   VecEnv env(c);
@@ -85,7 +85,7 @@ TEST(FactoredContacts, SameTrajectoryAsBulletsSetup) {
   // A third world with one more solver iteration shows the tolerance can fail: a change in the
   // constraint solve this small already moves the state by orders of magnitude more.
   SimConfig other = lying_config(3, false);
-  other.solver_iterations += 1;
+  other.bullet.solver_iterations += 1;
   VecEnv fast(lying_config(3, true)), ref(lying_config(3, false)), changed(other);
   ResetSpec spec[3];
   spec[0].template_index = first_template(fast, Posture::kProne);

@@ -3,17 +3,21 @@
 
 #include <stdlib.h>  // mkdtemp
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "g1sim/physics.hpp"
+#include "model.hpp"
 #include "sim_test_util.hpp"
 
 namespace {
 
 using namespace g1sim;
+using unirelo::Terrain;
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path);
@@ -75,6 +79,66 @@ TEST(G1Model, ZeroPoseKinematicsMatchFigures) {
     EXPECT_NEAR(p.x(), left[c % 4][0], 1e-4) << c;
     EXPECT_NEAR(p.y(), y, 1e-4) << c;
     EXPECT_NEAR(p.z(), 0.006136 - 0.793 - 0.005, 1e-5) << c;
+  }
+}
+
+// The slope rotation against the rotation written out by hand: R_WT = R_y(−θ) =
+// [[cos θ, 0, −sin θ], [0, 1, 0], [sin θ, 0, cos θ]] with cos/sin of 10° and 15° to 17 digits.
+TEST(G1Terrain, SlopeRotationMatchesTheHandWrittenMatrix) {
+  struct Case { Terrain xi; double c, s; };
+  for (const Case& k : {Case{Terrain::kFlat, 1, 0}, Case{Terrain::kGravel, 1, 0},
+                        Case{Terrain::kSlope10, 0.98480775301220806, 0.17364817766693033},
+                        Case{Terrain::kSlope15, 0.96592582628906829, 0.25881904510252074}}) {
+    Eigen::Matrix3d hand;
+    hand << k.c, 0, -k.s,  //
+        0, 1, 0,           //
+        k.s, 0, k.c;
+    const Eigen::Matrix3d R = slope_rotation(k.xi).toRotationMatrix();
+    EXPECT_LT((R - hand).cwiseAbs().maxCoeff(), 1e-15) << static_cast<int>(k.xi);
+    // z_T is the surface normal (−sin θ, 0, cos θ); x_T = (cos θ, 0, sin θ) lies in z = tan θ · x.
+    EXPECT_NEAR(R.col(0).z(), std::tan(slope_angle(k.xi)) * R.col(0).x(), 1e-15);
+    EXPECT_NEAR(R.col(2).x(), -k.s, 1e-15);
+    // The terrain geometry's frame is this rotation, bit for bit; the quaternion form rotates alike.
+    TerrainGeometry g;
+    g.set_kind(k.xi);
+    EXPECT_TRUE(g.R_WT() == R);
+    EXPECT_LT((Eigen::Quaterniond(slope_rotation(k.xi)) * Eigen::Vector3d::UnitZ() - hand.col(2)).norm(), 1e-15);
+    if (k.xi != Terrain::kGravel) {
+      EXPECT_LT((g.normal(0.3, -0.2) - hand.col(2)).norm(), 1e-15);
+    }
+  }
+}
+
+// The armature both engines use: max(armature_j, armature_floor · kd_j · dt), computed by hand.
+TEST(G1Model, EffectiveArmatureIsTheLargerOfTableAndFloor) {
+  SimConfig c;
+  c.dt = 0.005;
+  c.armature_floor = 1.0;
+  c.armature[0] = 0.02;
+  c.gains.kd[0] = 2;   // floor 1 · 2 · 0.005 = 0.01 < 0.02: the table value
+  c.armature[19] = 0.001;
+  c.gains.kd[19] = 1;  // floor 0.005 > 0.001: the floor
+  EXPECT_DOUBLE_EQ(effective_armature(c, 0), 0.02);
+  EXPECT_DOUBLE_EQ(effective_armature(c, 19), 0.005);
+  c.armature_floor = 3.0;  // 3 · 2 · 0.005 = 0.03 > 0.02
+  EXPECT_DOUBLE_EQ(effective_armature(c, 0), 0.03);
+  c.armature_floor = 0.0;  // no floor: the table
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(effective_armature(c, j), c.armature[static_cast<std::size_t>(j)]);
+}
+
+// One joint-name table (g1_common/joint_names.hpp) in motor order: the knees are joints 3 and 9,
+// the waist 12-14, every name unique and a URDF joint.
+TEST(G1Model, JointNamesInMotorOrder) {
+  const auto& n = joint_names();
+  EXPECT_STREQ(n[0], "left_hip_pitch_joint");
+  EXPECT_STREQ(n[3], "left_knee_joint");
+  EXPECT_STREQ(n[9], "right_knee_joint");
+  EXPECT_STREQ(n[12], "waist_yaw_joint");
+  EXPECT_STREQ(n[28], "right_wrist_yaw_joint");
+  const auto model = detail::load_model(default_model_path());
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_EQ(model.bodies[static_cast<std::size_t>(j + 1)].joint_name, n[static_cast<std::size_t>(j)]) << j;
+    for (int k = 0; k < j; ++k) EXPECT_STRNE(n[static_cast<std::size_t>(j)], n[static_cast<std::size_t>(k)]);
   }
 }
 

@@ -6,11 +6,12 @@
 #include <functional>
 #include <memory>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 
 #include "bullet_physics.hpp"
 #ifdef G1SIM_HAS_MUJOCO
-#include "mujoco_physics.hpp"
+#include "mujoco/mujoco_physics.hpp"
 #endif
 #include "g1sim/physics.hpp"
 #include "model.hpp"
@@ -153,6 +154,24 @@ TEST_P(PhysicsConformance, RestingRobotsContactsCarryItsWeight) {
   const double mg = model_.total_mass * 9.81;
   EXPECT_NEAR(f.z(), mg, 0.05 * mg);
   EXPECT_LT(f.head<2>().norm(), 0.05 * mg);
+}
+
+// The engine names every client uses (trainer env.backend, evaluator --sim) are the list's names,
+// parsed by physics_from_name and printed by physics_name; anything else is rejected by name.
+TEST(PhysicsNames, OneNameSetRoundTrips) {
+  for (const Backend& b : kBackends) {
+    const Physics p = physics_from_name(b.name);
+    EXPECT_STREQ(physics_name(p), b.name);
+    EXPECT_TRUE(has_physics(p));
+  }
+  EXPECT_EQ(physics_from_name("bullet"), Physics::kBullet);
+  EXPECT_EQ(physics_from_name("mujoco"), Physics::kMujoco);
+  try {
+    (void)physics_from_name("g1");  // the trainer's former alias is resolved by its config reader, not here
+    FAIL() << "accepted 'g1'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'g1'"), std::string::npos) << e.what();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, PhysicsConformance, testing::ValuesIn(kBackends),

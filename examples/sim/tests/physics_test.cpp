@@ -322,7 +322,7 @@ TEST(G1Robustness, RandomActionsWithFullDrNeverExplode) {
   c.seed = 9;
   c.templates_path = default_templates_path();
   c.dr.push_interval_s = 0.5;
-  if (const char* m = std::getenv("G1SIM_LIMIT_MARGIN")) c.limit_margin = std::atof(m);
+  if (const char* m = std::getenv("G1SIM_LIMIT_MARGIN")) c.bullet.limit_margin = std::atof(m);
   VecEnv env(c);
   for (int i = 0; i < c.num_envs; ++i) {
     ResetSpec spec;

@@ -56,7 +56,7 @@ TEST(G1Signals, FallenIsTheLibrarysFallRule) {
   const unirelo::UprightCondition<double> rule;
   auto check = [&](const char* what) {
     const auto& s = env.signals(0);
-    EXPECT_EQ(s.fallen, !(s.h >= rule.h_fall && s.o >= rule.o_fall)) << what << " h " << s.h << " o " << s.o;
+    EXPECT_EQ(s.fallen, rule.has_fallen(s.h, s.o)) << what << " h " << s.h << " o " << s.o;
   };
   check("standing");
   EXPECT_FALSE(env.signals(0).fallen);
@@ -74,6 +74,17 @@ TEST(G1Signals, FallenIsTheLibrarysFallRule) {
   env.reset_to_state(0, ResetSpec{}, x, false);
   EXPECT_TRUE(env.signals(0).fallen);
   check("tilted");
+  // Either side of the thresholds, 1 mm in height and 1° in tilt: h ≥ 0.40 and o = cos(tilt) ≥ 0.5.
+  const double deg = 3.14159265358979 / 180;
+  struct Case { double z, tilt; bool fallen; const char* what; };
+  for (const Case& c : {Case{0.401, 0, false, "1 mm above h_fall"}, Case{0.399, 0, true, "1 mm below h_fall"},
+                        Case{1.0, 59 * deg, false, "59 deg (o = 0.515)"}, Case{1.0, 61 * deg, true, "61 deg (o = 0.485)"}}) {
+    x.p_WB = Eigen::Vector3d(0, 0, c.z);
+    x.quat_WB = Eigen::Quaterniond(Eigen::AngleAxisd(c.tilt, Eigen::Vector3d::UnitX()));
+    env.reset_to_state(0, ResetSpec{}, x, false);
+    EXPECT_EQ(env.signals(0).fallen, c.fallen) << c.what;
+    check(c.what);
+  }
 }
 
 }  // namespace

@@ -10,13 +10,16 @@
 #include <string_view>
 #include <vector>
 
+#include "g1_common/joint_names.hpp"
+
 namespace motion {
 
 /// Number of actuated joints (Unitree motor order 0-28).
-inline constexpr int kNumJoints = 29;
+inline constexpr int kNumJoints = g1_common::kNumJoints;
 
-/// Joint names in Unitree motor order (index = motor index). The URDF must contain all of them.
-extern const std::array<const char*, kNumJoints> kJointNames;
+/// Joint names in Unitree motor order (index = motor index), the shared table of
+/// g1_common/joint_names.hpp. The URDF must contain all of them.
+inline constexpr const std::array<const char*, kNumJoints>& kJointNames = g1_common::kJointNames;
 
 /// Sole points in the ankle_roll link frame (the foot contact-sphere centres of the G1 URDF), in the
 /// order of unirelo::StepSignals::p_WFc: left heel +y, heel −y, toe +y, toe −y, then the right foot.

@@ -54,7 +54,7 @@ inline constexpr int kCriticObsDim = kObsDim + kPrivilegedDim;  // = 523
 
 using JointArray = std::array<double, kNumJoints>;
 
-/// Unitree joint names in motor order ("left_hip_pitch_joint", ...).
+/// Unitree joint names in motor order: the shared table g1_common::kJointNames (examples/common).
 [[nodiscard]] const std::array<const char*, kNumJoints>& joint_names();
 
 /// The default (standing) pose from the figures (unitree_rl_gym): hip_pitch -0.1, knee 0.3,
@@ -145,6 +145,26 @@ enum class Physics { kBullet, kMujoco };
 /// Whether this build can make worlds of engine p.
 [[nodiscard]] bool has_physics(Physics p) noexcept;
 
+/// Settings of the Bullet backend's constraint solver, which the MuJoCo backend does not read (it
+/// has its own solver and native joint limits). SimConfig::bullet.
+struct BulletSettings {
+  int solver_iterations = 5;    ///< sequential-impulse iterations (see articulated_warmstart).
+  /// Warm-start joint-limit rows (SOLVER_USE_ARTICULATED_WARMSTARTING). With it 5 iterations keep
+  /// every limit within the tested slack; without it 10 are needed.
+  bool articulated_warmstart = true;
+  bool split_impulse = false;   ///< split-impulse penetration recovery (off: Baumgarte/ERP).
+  /// Build robot–terrain contact rows from one sparse LᵀDL factorization of the joint-space mass
+  /// matrix per physics step instead of Bullet's articulated-body pass per row (same rows; ~30 %
+  /// fewer instructions per lying control step; docs/simulation.md). false = Bullet's own setup.
+  bool factored_contacts = true;
+  /// Test aid: also compute every factored row's response with Bullet's pass and record the largest
+  /// difference (VecEnv::contact_row_stats). Costs what factored_contacts saves.
+  bool check_contact_rows = false;
+  /// A joint's limit constraint is in the solver only while the joint is within
+  /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
+  double limit_margin = 0.1;
+};
+
 struct SimConfig {
   Physics physics = Physics::kBullet;  ///< engine; the task, observations and signals are the same.
   int num_envs = 16;
@@ -162,21 +182,7 @@ struct SimConfig {
   double armature_floor = 1.0;
   DomainRandomization dr;
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
-  int solver_iterations = 5;    ///< Bullet sequential-impulse iterations (see articulated_warmstart).
-  /// Warm-start joint-limit rows (SOLVER_USE_ARTICULATED_WARMSTARTING). With it 5 iterations keep
-  /// every limit within the tested slack; without it 10 are needed.
-  bool articulated_warmstart = true;
-  bool split_impulse = false;   ///< Bullet split-impulse penetration recovery (off: Baumgarte/ERP).
-  /// Build robot–terrain contact rows from one sparse LᵀDL factorization of the joint-space mass
-  /// matrix per physics step instead of Bullet's articulated-body pass per row (same rows; ~30 %
-  /// fewer instructions per lying control step; docs/simulation.md). false = Bullet's own setup.
-  bool factored_contacts = true;
-  /// Test aid: also compute every factored row's response with Bullet's pass and record the largest
-  /// difference (VecEnv::contact_row_stats). Costs what factored_contacts saves.
-  bool check_contact_rows = false;
-  /// A joint's limit constraint is in the solver only while the joint is within
-  /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
-  double limit_margin = 0.1;
+  BulletSettings bullet;        ///< read by the Bullet backend only (MuJoCo ignores them).
   /// Body the assistive wrench of VecEnv::step(actions, assist) acts on (a URDF link name).
   std::string assist_body = "torso_link";
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
@@ -188,6 +194,12 @@ struct SimConfig {
   double blowup_joint_speed = 100.0;
   bool log_blowups = true;      ///< print one line per blow-up to stderr.
 };
+
+/// The armature both engines give motor joint j [kg m²]:
+///   I_a,j = max(armature_j, armature_floor · kd_j · dt)
+/// (Bullet adds it to the child link's inertia about the joint axis, MuJoCo takes it as the joint's
+/// armature). With kd·dt/I ≤ 1 the explicit PD damping step cannot ring at the Nyquist frequency.
+[[nodiscard]] double effective_armature(const SimConfig& cfg, int joint);
 
 /// One fallen-pose template ψ_j = [q, g_b, θ_rel, v0, ω0] (Sec. III-D) plus what is needed to place it.
 struct FallenTemplate {
@@ -422,7 +434,7 @@ class VecEnv {
   [[nodiscard]] double signals_seconds() const noexcept;
   void set_timing(bool on);  ///< timing is off by default (it costs two clock reads per env step).
 
-  /// Contact-row bookkeeping summed over envs (SimConfig::factored_contacts / check_contact_rows).
+  /// Contact-row bookkeeping summed over envs (SimConfig::bullet: factored_contacts / check_contact_rows).
   struct ContactRowStats {
     long long factored_rows = 0;       ///< rows whose response came from the factored mass matrix
     long long bullet_manifolds = 0;    ///< manifolds left to Bullet's setup (unsupported pairs)
@@ -446,6 +458,13 @@ class VecEnv {
 /// Slope angle of a terrain class [rad] (0 for flat/gravel). Slopes rise toward +x: z = tan(θ) x,
 /// so the downhill direction is -x and n_W = (-sin θ, 0, cos θ).
 [[nodiscard]] double slope_angle(unirelo::Terrain xi) noexcept;
+
+/// The terrain frame's rotation R_WT: W turned by −θ = −slope_angle(xi) about y, so that
+///   R_WT = [[cos θ, 0, −sin θ], [0, 1, 0], [sin θ, 0, cos θ]],  z_T = R_WT e_z = n_W = (−sin θ, 0, cos θ),
+/// x_T = (cos θ, 0, sin θ) runs up the slope (identity on flat and gravel). The one definition of the
+/// slope rotation: the task, the terrain geometry, both physics engines and the trainer's clip
+/// starts take it from here (as a matrix or a quaternion).
+[[nodiscard]] Eigen::AngleAxisd slope_rotation(unirelo::Terrain xi) noexcept;
 
 /// Default model path compiled into the library (the repo's examples/models/g1/g1_29dof.urdf).
 [[nodiscard]] std::string default_model_path();

@@ -21,6 +21,11 @@ namespace g1sim {
 
 inline constexpr int kNumBodies = kNumJoints + 1;
 
+/// Contact detection distance d_c [m]: PhysicsWorld::contacts() reports the robot–terrain points
+/// whose signed gap is ≤ d_c (gap < 0: penetrating). Bullet filters its manifold points by it;
+/// MuJoCo gets it as every geom's margin (and gap, so only penetrating points carry force).
+inline constexpr double kContactDistance = 0.005;
+
 /// The ground of one environment: terrain class and, on gravel, the heightfield. Owned by the task
 /// (which samples the heights) and realised as collision geometry by the physics world, so both
 /// see the same surface. Pure geometry: every query is a const, allocation-free function.
@@ -117,7 +122,7 @@ class PhysicsWorld {
   virtual void joint_state(JointArray& q, JointArray& qd) const = 0;
   [[nodiscard]] virtual Eigen::Isometry3d link_pose(int body) const = 0;
   virtual void read_bodies(BodyStates& out) const = 0;
-  /// Robot–terrain contact points of the last step (within 5 mm of touching).
+  /// Robot–terrain contact points of the last step (within kContactDistance, 5 mm, of touching).
   [[nodiscard]] virtual const std::vector<ContactPoint>& contacts() const = 0;
   /// The engine found a non-finite or runaway state during the last step (MuJoCo's mj_check*
   /// warnings, after which MuJoCo resets its state on its own); the task then ends the episode as a

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "g1sim/g1sim.hpp"
+#include "g1sim/physics.hpp"
 #include "model.hpp"
 
 namespace g1sim::detail {
@@ -17,14 +18,6 @@ inline constexpr const char* kMjPlaneGeom = "terrain_plane";
 inline constexpr const char* kMjHfieldGeom = "terrain_gravel";
 inline constexpr const char* kMjApronGeom = "terrain_apron";
 inline constexpr const char* kMjHfieldAsset = "gravel";
-
-/// Contact detection distance [m]: contacts closer than this are reported (the interface's "within
-/// 5 mm of touching"); only penetrating ones carry force (margin = gap, so inactive above 0).
-inline constexpr double kMjContactMargin = 0.005;
-
-/// The armature MuJoCo adds to joint j: the same value the Bullet backend folds into the link
-/// inertia, max(armature_j, armature_floor · kd_j · dt).
-[[nodiscard]] double mj_armature(const SimConfig& cfg, int joint);
 
 /// MJCF of the G1 over the terrain geoms. Numbers are written with 17 significant digits, so the
 /// model MuJoCo compiles reproduces ModelDesc's doubles. The gravel heightfield is allocated

@@ -13,7 +13,7 @@
 #include "g1sim/g1sim.hpp"
 #include "g1sim/physics.hpp"
 #include "model.hpp"
-#include "mujoco_physics.hpp"
+#include "mujoco/mujoco_physics.hpp"
 #include "sim_test_util.hpp"
 
 namespace {

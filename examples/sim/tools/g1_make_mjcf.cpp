@@ -10,7 +10,7 @@
 #include <string>
 
 #include "g1sim/g1sim.hpp"
-#include "mjcf.hpp"
+#include "mujoco/mjcf.hpp"
 #include "model.hpp"
 
 int main(int argc, char** argv) {

@@ -69,7 +69,7 @@ class MujocoWorld final : public PhysicsWorld {
     enable_geom(S_.apron_geom, gravel);
     if (!gravel) {
       // The plane's normal (−sin θ, 0, cos θ) is its local z turned by −θ about y.
-      const Eigen::Quaterniond q(Eigen::AngleAxisd(-slope_angle(terrain.kind()), Eigen::Vector3d::UnitY()));
+      const Eigen::Quaterniond q(slope_rotation(terrain.kind()));
       mjtNum* gq = m_->geom_quat + 4 * S_.plane_geom;
       gq[0] = q.w(), gq[1] = q.x(), gq[2] = q.y(), gq[3] = q.z();
     } else {
@@ -235,7 +235,7 @@ class MujocoWorld final : public PhysicsWorld {
       const bool robot_is_2 = b1 == 0;  // the terrain geoms belong to the world body
       const int rb = robot_is_2 ? b2 : b1;
       if ((b1 == 0) == (b2 == 0)) continue;  // not a robot–terrain pair
-      if (c.dist > kMjContactMargin) continue;
+      if (c.dist > kContactDistance) continue;
       ContactPoint p;
       p.body = S_.our_body[static_cast<std::size_t>(rb)];
       p.p_W = v3(c.pos);

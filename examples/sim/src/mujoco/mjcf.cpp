@@ -69,7 +69,7 @@ void write_body(std::ostringstream& os, const ModelDesc& model, const SimConfig&
     const int j = bi - 1;
     os << in << "<body name=\"" << b.name << "\" " << pose_attrs(b.X_PL) << ">\n";
     os << in << "  <joint name=\"" << b.joint_name << "\" type=\"hinge\" axis=\"" << vec(b.axis) << "\" range=\""
-       << num(b.lower) << " " << num(b.upper) << "\" limited=\"true\" armature=\"" << num(mj_armature(cfg, j))
+       << num(b.lower) << " " << num(b.upper) << "\" limited=\"true\" armature=\"" << num(effective_armature(cfg, j))
        << "\" damping=\"0\" frictionloss=\"0\"/>\n";
   }
   write_inertial(os, b, in + "  ");
@@ -79,11 +79,6 @@ void write_body(std::ostringstream& os, const ModelDesc& model, const SimConfig&
 }
 
 }  // namespace
-
-double mj_armature(const SimConfig& cfg, int joint) {
-  const auto j = static_cast<std::size_t>(joint);
-  return std::max(cfg.armature[j], cfg.armature_floor * cfg.gains.kd[j] * cfg.dt);
-}
 
 std::string make_g1_mjcf(const ModelDesc& model, const SimConfig& cfg) {
   if (static_cast<int>(model.bodies.size()) != kNumBodies)
@@ -109,8 +104,8 @@ std::string make_g1_mjcf(const ModelDesc& model, const SimConfig& cfg) {
      // reverse. Terrain priority 1: a contact takes the terrain's friction, as Bullet's product
      // μ_terrain · 1 does. condim 3: sliding friction only, no torsional or rolling friction.
      << "  <default>\n"
-     << "    <geom contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"1 0 0\" margin=\"" << num(kMjContactMargin)
-     << "\" gap=\"" << num(kMjContactMargin) << "\"/>\n"
+     << "    <geom contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"1 0 0\" margin=\"" << num(kContactDistance)
+     << "\" gap=\"" << num(kContactDistance) << "\"/>\n"
      << "  </default>\n"
      << "  <asset>\n"
      << "    <hfield name=\"" << kMjHfieldAsset << "\" nrow=\"" << TerrainGeometry::kGridN << "\" ncol=\""
@@ -126,7 +121,7 @@ std::string make_g1_mjcf(const ModelDesc& model, const SimConfig& cfg) {
      // (prisms are inflated, planes are not): the geom sits one margin lower so the robot rests on
      // the gravel as on the plane (parity_test measures the offset).
      << "    <geom name=\"" << kMjHfieldGeom << "\" type=\"hfield\" hfield=\"" << kMjHfieldAsset << "\" pos=\"0 0 "
-     << num(-A - kMjContactMargin)
+     << num(-A - kContactDistance)
      << "\" quat=\"" << quat(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix())
      << "\" contype=\"0\" conaffinity=\"0\" priority=\"1\"/>\n"
      << "    <geom name=\"" << kMjApronGeom << "\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 "

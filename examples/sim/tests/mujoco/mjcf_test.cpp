@@ -14,7 +14,7 @@
 
 #include "g1sim/g1sim.hpp"
 #include "g1sim/physics.hpp"
-#include "mjcf.hpp"
+#include "mujoco/mjcf.hpp"
 #include "model.hpp"
 
 namespace {
@@ -65,7 +65,7 @@ TEST(Mjcf, CompiledModelIsTheUrdfRobot) {
     EXPECT_DOUBLE_EQ(m->jnt_range[2 * j], b.lower);
     EXPECT_DOUBLE_EQ(m->jnt_range[2 * j + 1], b.upper);
     EXPECT_TRUE(m->jnt_limited[j]);
-    EXPECT_DOUBLE_EQ(m->dof_armature[m->jnt_dofadr[j]], detail::mj_armature(cfg, i - 1));
+    EXPECT_DOUBLE_EQ(m->dof_armature[m->jnt_dofadr[j]], effective_armature(cfg, i - 1));
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(m->jnt_axis[3 * j + k], b.axis[k], 1e-15);
       EXPECT_NEAR(m->body_pos[3 * id + k], b.X_PL.translation()[k], 1e-15);
@@ -73,6 +73,17 @@ TEST(Mjcf, CompiledModelIsTheUrdfRobot) {
   }
   EXPECT_NEAR(total, model.total_mass, 1e-9);
   EXPECT_EQ(m->ngeom, geoms + 3);  // + plane, heightfield, apron
+  // Every robot geom detects contacts at the interface's distance (margin) and only penetrating
+  // ones carry force (gap = margin): 5 mm, the same number Bullet filters its manifold points by.
+  int robot_geoms = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_contype[g] != 1) continue;
+    ++robot_geoms;
+    EXPECT_EQ(m->geom_margin[g], 0.005) << g;
+    EXPECT_EQ(m->geom_gap[g], 0.005) << g;
+  }
+  EXPECT_EQ(robot_geoms, geoms);
+  EXPECT_EQ(kContactDistance, 0.005);
   EXPECT_DOUBLE_EQ(m->opt.timestep, cfg.dt);
   mj_deleteModel(m);
 }
@@ -90,7 +101,7 @@ TEST(Mjcf, BadModelIsRejectedWithANamedBody) {
 
 }  // namespace
 
-#include "mujoco_physics.hpp"
+#include "mujoco/mujoco_physics.hpp"
 
 namespace {
 
