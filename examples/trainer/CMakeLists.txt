@@ -45,28 +45,9 @@ if(UNIRELO_WITH_MPI)
 endif()
 set_target_properties(unirelo_rl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# ONNX export of the actor (libonnx-dev: ONNX's protobuf schema and checker), in its own small
-# library so the torch TUs never see protobuf's flags. Without ONNX the exporter reports that it is
-# unavailable and `unirelo export` writes the TorchScript file only.
-option(UNIRELO_WITH_ONNX "write policy.onnx on export when libonnx-dev is installed" ON)
-if(UNIRELO_WITH_ONNX)
-  find_package(Protobuf QUIET)
-  find_package(ONNX CONFIG QUIET)
-endif()
-add_library(unirelo_onnx STATIC src/onnx_export.cpp)
-target_include_directories(unirelo_onnx PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_features(unirelo_onnx PUBLIC cxx_std_17)
-target_link_libraries(unirelo_onnx PRIVATE unirelo_warnings_relaxed)
-set_target_properties(unirelo_onnx PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(UNIRELO_WITH_ONNX AND TARGET onnx AND Protobuf_FOUND)
-  message(STATUS "trainer: ONNX ${ONNX_VERSION} found: export writes policy.onnx")
-  target_link_libraries(unirelo_onnx PRIVATE onnx onnx_proto protobuf::libprotobuf)
-  target_compile_definitions(unirelo_onnx PRIVATE UNIRELO_HAS_ONNX=1)
-  set(UNIRELO_TRAINER_HAS_ONNX ON)
-else()
-  message(STATUS "trainer: ONNX not found (libonnx-dev): export writes TorchScript only")
-  set(UNIRELO_TRAINER_HAS_ONNX OFF)
-endif()
+# ONNX export of the actor: the file format lives in examples/common (library unirelo_onnx, shared
+# with the evaluator's reader); without libonnx-dev `unirelo export` writes the TorchScript file only.
+set(UNIRELO_TRAINER_HAS_ONNX ${UNIRELO_HAS_ONNX_FORMAT})
 target_link_libraries(unirelo_rl PRIVATE unirelo_onnx)
 target_link_libraries(unirelo_rl INTERFACE unirelo_onnx)
 

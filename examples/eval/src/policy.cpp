@@ -16,7 +16,7 @@
 #include <stdexcept>
 
 #include "g1sim/g1sim.hpp"
-#include "trainer/onnx_export.hpp"
+#include "onnx_actor/onnx_actor.hpp"
 
 namespace unirelo::eval {
 namespace {
@@ -402,11 +402,11 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
 
 namespace {
 
-// The exported actor read from its ONNX file (trainer::read_onnx_actor: this exporter's graph only),
+// The exported actor read from its ONNX file (onnx_actor::read_onnx_actor: this exporter's graph only),
 // evaluated with Eigen in float: normalize, clamp, ELU MLP — the TorchScript forward's arithmetic.
 class OnnxPolicy final : public Policy {
  public:
-  OnnxPolicy(const trainer::ActorWeights& a, JointMap map, int in_dim, std::string path, std::string variant)
+  OnnxPolicy(const onnx_actor::ActorWeights& a, JointMap map, int in_dim, std::string path, std::string variant)
       : map_(std::move(map)), in_dim_(in_dim), clip_(static_cast<float>(a.obs_clip)), path_(std::move(path)),
         variant_(std::move(variant)) {
     mean_ = Eigen::Map<const Eigen::VectorXf>(a.obs_mean.data(), a.obs_dim);
@@ -458,7 +458,7 @@ class OnnxPolicy final : public Policy {
 std::unique_ptr<Policy> load_onnx_policy(const std::string& path) {
   if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
   verify_policy_checksum(path, sidecar_path(path), "onnx_fnv1a64", "onnx_bytes");
-  const trainer::ActorWeights a = trainer::read_onnx_actor(path);
+  const onnx_actor::ActorWeights a = onnx_actor::read_onnx_actor(path);
   SidecarFacts facts = read_sidecar(path);
   if (a.obs_dim != facts.in_dim || a.action_dim != facts.map.size())
     throw std::runtime_error("policy " + path + ": the ONNX actor maps " + std::to_string(a.obs_dim) + " inputs to " +

@@ -1,6 +1,6 @@
 // export.cpp — the deployable actor as TorchScript built in C++ (no Python): parameters and the
 // observation normalization registered on a torch::jit::Module, forward() defined from source, plus
-// a JSON sidecar with the policy interface facts; and the same actor as ONNX (onnx_export.hpp).
+// a JSON sidecar with the policy interface facts; and the same actor as ONNX (onnx_actor/onnx_actor.hpp).
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -15,9 +15,11 @@
 #include "trainer/config.hpp"
 #include "trainer/rl_core.hpp"
 #include "trainer/trainer.hpp"
-#include "trainer/onnx_export.hpp"
+#include "onnx_actor/onnx_actor.hpp"
 
 namespace trainer {
+
+using namespace onnx_actor;  // the ONNX file format (examples/common)
 
 void export_policy(const std::string& checkpoint_path, const std::string& out_dir) {
   const Sections s = read_checkpoint_file(checkpoint_path);

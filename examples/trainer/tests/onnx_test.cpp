@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "trainer/onnx_export.hpp"
+#include "onnx_actor/onnx_actor.hpp"
 #include "trainer/app.hpp"
 #include "trainer/trainer.hpp"
 #include "test_support.hpp"
@@ -27,6 +27,7 @@ extern char** environ;
 namespace {
 
 using namespace trainer;
+using namespace onnx_actor;
 
 std::string test_dir(const std::string& name) { return test::fresh_dir("unirelo_onnx_test_" + name); }
 

@@ -1,5 +1,5 @@
-// onnx_export.cpp — ActorWeights → ONNX ModelProto (see onnx_export.hpp).
-#include "trainer/onnx_export.hpp"
+// onnx_actor.cpp — ActorWeights ↔ ONNX ModelProto (see onnx_actor/onnx_actor.hpp).
+#include "onnx_actor/onnx_actor.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -13,7 +13,7 @@
 #include <onnx/onnx_pb.h>
 #endif
 
-namespace trainer {
+namespace onnx_actor {
 
 #ifndef UNIRELO_HAS_ONNX
 
@@ -250,4 +250,4 @@ ActorWeights read_onnx_actor(const std::string& path) {
 
 #endif
 
-}  // namespace trainer
+}  // namespace onnx_actor

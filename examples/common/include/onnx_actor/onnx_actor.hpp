@@ -1,13 +1,15 @@
-// onnx_export.hpp — the deployable actor as an ONNX model (opset 13), written with ONNX's own
-// protobuf schema and validated by its checker: the observation normalizer folded in, then the MLP.
+// onnx_actor/onnx_actor.hpp — the deployable actor as an ONNX model (opset 13), written with ONNX's
+// own protobuf schema and validated by its checker: the observation normalizer folded in, then the MLP.
 //   obs [batch, O] → Sub(mean) → Div(denom) → Clip(−clip, clip) → (Gemm → Elu)* → Gemm → actions [batch, A]
-// The same arithmetic as the TorchScript export (export.cpp), so both files give the same actions.
+// The same arithmetic as the trainer's TorchScript export (examples/trainer/src/export.cpp), so both
+// files give the same actions. A room below the trainer (the writer's user) and the evaluator (the
+// reader's): library unirelo_onnx of examples/common, which links neither.
 #pragma once
 
 #include <string>
 #include <vector>
 
-namespace trainer {
+namespace onnx_actor {
 
 /// An exported actor in plain numbers (what the checkpoint's 'policy' section holds).
 struct ActorWeights {
@@ -41,4 +43,4 @@ void write_onnx_actor(const ActorWeights& actor, const std::string& path);
 /// @throws std::runtime_error naming the file and the node, initializer or shape that differs.
 [[nodiscard]] ActorWeights read_onnx_actor(const std::string& path);
 
-}  // namespace trainer
+}  // namespace onnx_actor
