@@ -3,7 +3,7 @@
 //     training on the same env; counters env_sps, train_sps, ratio (target ≥ 0.70) and the time
 //     split of an iteration (frac_sim, frac_inference, frac_ppo, frac_disc).
 //   trainer_PeakMemory256: one training iteration at 256 envs; counter vmhwm_gib (target ≤ 4).
-// Backend: env.backend = g1 when built with the sim, else the fake env (the ratio is then meaningless).
+// Backend: env.backend = bullet when built with the sim, else the fake env (the ratio is then meaningless).
 #include <benchmark/benchmark.h>
 
 #include <chrono>

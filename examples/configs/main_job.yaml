@@ -5,7 +5,7 @@
 # episodes start standing and a fallen standing start is cut (curriculum aids, docs/trainer.md).
 variant: full
 env:
-  backend: g1
+  backend: bullet
   num_envs: 32
   episode_seconds: 4
   terrains: [flat]

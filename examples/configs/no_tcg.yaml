@@ -3,7 +3,7 @@
 # documented in docs/trainer.md. This is a GPU-cluster-scale run; on a CPU box use main_job.yaml.
 variant: no-tcg
 env:
-  backend: g1
+  backend: bullet
   num_envs: 4096
   episode_seconds: 10
   terrains: [flat, gravel, slope10, slope15]

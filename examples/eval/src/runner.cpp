@@ -8,17 +8,13 @@
 #include <stdexcept>
 
 #include "unirelo/pipeline.hpp"
+#include "unirelo/random.hpp"
 #include "unirelo/task.hpp"
 
 namespace unirelo::eval {
 
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {
-  auto step = [](std::uint64_t x) {
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
-  };
+  constexpr auto step = unirelo::splitmix64;
   std::uint64_t h = step(a);
   h = step(h ^ b);
   h = step(h ^ c);

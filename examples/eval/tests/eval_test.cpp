@@ -396,6 +396,13 @@ TEST(EvalPolicy, BadPolicyFilesGiveClearErrors) {
   EXPECT_NE(run_eval(o), 0);
 }
 
+// The trial seeds hash (a, b, c, d) with four SplitMix64 steps (unirelo::splitmix64); pinned values
+// from an independent big-integer model, unchanged since the mixer moved to unirelo/random.hpp.
+TEST(EvalSeeds, MixSeedIsFourSplitMix64Steps) {
+  EXPECT_EQ(mix_seed(1, 0x5eed, 2), 0x2D7AC7EC3CD245EAull);
+  EXPECT_EQ(mix_seed(7, 3, 5, 11), 0x53DD7579751BC4A4ull);
+}
+
 TEST(EvalOptions, RejectsBadValues) {
   EvalOptions o;
   o.policies = {{"zero", "zero"}};

@@ -5,16 +5,16 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "unirelo/random.hpp"
+
 namespace trainer {
 
 void SerialComm::abort(int code) { std::_Exit(code); }
 
 std::uint64_t rank_seed(std::uint64_t seed, int rank) noexcept {
   if (rank == 0) return seed;
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(rank) + 1);  // SplitMix64
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+  // The (rank + 1)-th output of SplitMix64(seed).
+  return unirelo::splitmix64_mix(seed + unirelo::kSplitMix64Gamma * (static_cast<std::uint64_t>(rank) + 1));
 }
 
 std::string config_difference(const std::string& mine, const std::string& root) {

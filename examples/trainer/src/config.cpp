@@ -207,7 +207,11 @@ const Registry& registry() {
     reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
     reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);
     reg_double(r, "command.zero_fraction", [](TrainConfig& c) -> auto& { return c.command.zero_fraction; }, 0, 1);
-    reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"g1", "mujoco", "fake"});
+    reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"bullet", "g1", "mujoco", "fake"});
+    r["env.backend"].set = [set = r["env.backend"].set](TrainConfig& c, const YAML::Node& n) {
+      set(c, n);
+      if (c.env.backend == "g1") c.env.backend = "bullet";  // the former name of bullet (old configs, checkpoints)
+    };
     reg_string(r, "reward.task_blend", [](TrainConfig& c) -> auto& { return c.reward.task_blend; },
                {"paper", "retain_rise"});
     reg_string(r, "reward.rise_form", [](TrainConfig& c) -> auto& { return c.reward.rise_form; }, {"sum", "product"});

@@ -17,8 +17,7 @@ namespace trainer {
 /// The fall rule of the library's trial metrics (UprightCondition h_fall / o_fall, the defaults the
 /// TrialTracker and the evaluator use). NaN counts as a fall, as in TrialTracker.
 [[nodiscard]] inline bool fallen(double h, double o) {
-  static const unirelo::UprightCondition<double> kUpright{};
-  return !(h >= kUpright.h_fall && o >= kUpright.o_fall);
+  return unirelo::UprightCondition<double>{}.has_fallen(h, o);
 }
 
 class EpisodeLog {

@@ -156,7 +156,7 @@ class G1Env final : public TrainEnv {
     const auto& c = clips_.at(static_cast<std::size_t>(k));
     const int f = std::clamp(static_cast<int>(std::lround(phase * (c.num_frames() - 1))), 0, c.num_frames() - 1);
     g1sim::RobotState x;
-    const Eigen::Quaterniond R_WT(Eigen::AngleAxisd(-g1sim::slope_angle(terrain), Eigen::Vector3d::UnitY()));
+    const Eigen::Quaterniond R_WT(g1sim::slope_rotation(terrain));
     x.p_WB = R_WT * c.p_WR.col(f);
     x.quat_WB = (R_WT * c.orientation(f)).normalized();
     x.v_WB.setZero();
@@ -236,9 +236,10 @@ class G1Reference final : public ReferenceSource {
 
 G1Parts make_g1_parts(const TrainConfig& cfg) {
   g1sim::SimConfig sc;
-  sc.physics = cfg.env.backend == "mujoco" ? g1sim::Physics::kMujoco : g1sim::Physics::kBullet;
+  sc.physics = g1sim::physics_from_name(cfg.env.backend);
   if (!g1sim::has_physics(sc.physics))
-    throw std::runtime_error("env.backend 'mujoco': this build has no MuJoCo (install libmujoco-dev and reconfigure)");
+    throw std::runtime_error(std::string("env.backend '") + g1sim::physics_name(sc.physics) +
+                             "': this build has no MuJoCo (install libmujoco-dev and reconfigure)");
   sc.num_envs = cfg.env.num_envs;
   sc.num_threads = cfg.env.sim_threads > 0 ? cfg.env.sim_threads : cfg.run.threads;
   sc.seed = cfg.run.seed;

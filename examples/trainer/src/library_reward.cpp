@@ -56,7 +56,7 @@ class LibraryReward final : public RewardStage {
       const auto& s = step.sig(e);
       // reward.collision_after_upright: a robot that is not upright (the fall rule) pays no
       // collision cost for the contacts a get-up needs (StepSignals::num_undesired_contacts).
-      if (collision_after_upright_ && s.num_undesired_contacts != 0 && !(s.h >= kUpright.h_fall && s.o >= kUpright.o_fall)) {
+      if (collision_after_upright_ && s.num_undesired_contacts != 0 && kUpright.has_fallen(s.h, s.o)) {
         unirelo::StepSignals<double> lying = s;
         lying.num_undesired_contacts = 0;
         unirelo::evaluate(lying, tracker_, e, p_, b);

@@ -73,7 +73,7 @@ void Trainer::Impl::init() {
   critic_norm = RunningNorm(privileged ? critic_dim : 0);
   starts = std::make_unique<StartPolicy>(cfg, *env);
   assist = AssistSchedule(cfg.assist);
-  rng = Rng(cfg.run.seed * 0x9E3779B97F4A7C15ull + 17);
+  rng = Rng(cfg.run.seed * unirelo::kSplitMix64Gamma + 17);
   storage = RolloutStorage(steps_per_env, num_envs, obs_dim, privileged ? critic_dim : 0, action_dim);
   episodes.assign(static_cast<std::size_t>(num_envs), Episode{});
   tracker.clear();

@@ -258,6 +258,12 @@ TEST(EpisodeLog, SuccessPerLabelOverTheLastHundred) {
   EXPECT_TRUE(fallen(0.7, 0.4));
   EXPECT_TRUE(fallen(std::nan(""), 1.0));
   EXPECT_FALSE(fallen(0.7, 0.9));
+  // At the thresholds (h_fall 0.40 m, o_fall 0.5): exactly at is not a fall, one ulp below is.
+  EXPECT_FALSE(fallen(0.40, 0.5));
+  EXPECT_TRUE(fallen(std::nextafter(0.40, 0.0), 0.5));
+  EXPECT_TRUE(fallen(0.40, std::nextafter(0.5, 0.0)));
+  EXPECT_FALSE(fallen(std::nextafter(0.40, 1.0), std::nextafter(0.5, 1.0)));
+  EXPECT_TRUE(fallen(0.7, std::nan("")));
   ByteWriter w;
   log.save(w);
   const std::string bytes = w.take();

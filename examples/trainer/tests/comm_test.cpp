@@ -23,6 +23,11 @@ TEST(RankSeed, RankZeroKeepsTheRunSeedOthersDiffer) {
   std::set<std::uint64_t> seen{42};
   for (int r = 1; r < 64; ++r) EXPECT_TRUE(seen.insert(rank_seed(42, r)).second) << r;
   EXPECT_NE(rank_seed(42, 1), rank_seed(43, 1));
+  // Rank r > 0 gets the (r + 1)-th SplitMix64(seed) output; pinned values from an independent
+  // big-integer model (unchanged since the mixer moved to unirelo/random.hpp).
+  EXPECT_EQ(rank_seed(42, 1), 0x28EFE333B266F103ull);
+  EXPECT_EQ(rank_seed(42, 2), 0x47526757130F9F52ull);
+  EXPECT_EQ(rank_seed(42, 3), 0x581CE1FF0E4AE394ull);
 }
 
 TEST(ConfigDifference, NamesTheFirstDifferingKey) {

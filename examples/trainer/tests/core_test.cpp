@@ -110,6 +110,25 @@ TEST(TrainerConfig, OverridesAndRoundTrip) {
   EXPECT_DOUBLE_EQ(back.start.below_floor, 0.25);
 }
 
+// One engine name set with the evaluator (--sim bullet|mujoco, g1sim::physics_from_name): "bullet" is
+// the default and the name a config is saved with; "g1", the former name, still reads (as "bullet").
+TEST(TrainerConfig, BackendNamesAreTheEngineNamesWithG1AsAnAlias) {
+  EXPECT_EQ(TrainConfig{}.env.backend, "bullet");
+  EXPECT_EQ(parse_config("env:\n  backend: bullet\n", "b.yaml").env.backend, "bullet");
+  EXPECT_EQ(parse_config("env:\n  backend: mujoco\n", "m.yaml").env.backend, "mujoco");
+  EXPECT_EQ(parse_config("env:\n  backend: fake\n", "f.yaml").env.backend, "fake");
+  const TrainConfig old = parse_config("env:\n  backend: g1\n", "old.yaml");
+  EXPECT_EQ(old.env.backend, "bullet");
+  EXPECT_NE(to_yaml(old).find("env.backend: \"bullet\""), std::string::npos);
+  TrainConfig c;
+  apply_override(c, "env.backend=g1");
+  EXPECT_EQ(c.env.backend, "bullet");
+  expect_error("env:\n  backend: physx\n", {"env.backend", "physx", "bullet", "mujoco"});
+  // A shipped run's saved config says "g1" (written before the rename): it loads as bullet.
+  const std::string saved = std::string(UNIRELO_SOURCE_DIR) + "/examples/policies/g1_getup_flat/run/config.yaml";
+  EXPECT_EQ(load_config(saved).env.backend, "bullet");
+}
+
 TEST(TrainerConfig, ShippedConfigsParse) {
   for (const char* name : {"main_job.yaml", "full.yaml", "no_tcg.yaml", "no_tpp.yaml", "single_scale.yaml",
                            "hard_gated.yaml"}) {

@@ -61,7 +61,10 @@ struct CommandConfig {
 };
 
 struct EnvConfig {
-  std::string backend = "g1";              ///< "g1" (the G1 on Bullet), "mujoco" (the same G1 task on MuJoCo) or "fake" (tests, benchmarks).
+  /// "bullet" (the G1 on Bullet), "mujoco" (the same G1 task on MuJoCo) — the engine names of
+  /// g1sim::physics_from_name and the evaluator's --sim — or "fake" (tests, benchmarks). A config
+  /// saying "g1" (the former name of bullet) reads as "bullet".
+  std::string backend = "bullet";
   int num_envs = 64;
   double episode_seconds = 10.0;
   std::vector<std::string> terrains{"flat", "gravel", "slope10", "slope15"};
