@@ -296,6 +296,36 @@ TEST(LibraryReward, RiseFormSwitchReachesTheLibrary) {
   EXPECT_NEAR(rise_of("sum"), 4.5 * 0.45 / 0.78 + 1.0 * 0.25, 1e-9);      // Eq. (11) as written
   EXPECT_NEAR(rise_of("product"), 5.5 * (0.45 / 0.78) * 0.25, 1e-9);     // the aid
 }
+
+// reward.collision_after_upright waives the collision cost exactly when the library's fall rule
+// says fallen: at h = h_fall (0.40 m) and o = o_fall (0.5) the cost is charged, one ulp below either
+// it is not; without the option it is charged everywhere.
+TEST(LibraryReward, CollisionAfterUprightFollowsTheFallRuleAtItsThresholds) {
+  unirelo::StepSignals<double> s;
+  s.num_undesired_contacts = 3;
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto collision_at = [&](double h, double o, bool after_upright) {
+    auto cfg = base();
+    cfg.reward.collision_after_upright = after_upright;
+    auto r = make_library_reward(1, cfg);
+    const auto names = r->term_names();
+    const auto it = std::find(names.begin(), names.end(), "reg_collision");
+    EXPECT_NE(it, names.end());
+    s.h = h;
+    s.o = o;
+    r->evaluate(step);
+    return r->term(0, static_cast<int>(it - names.begin()));
+  };
+  const double charged = collision_at(0.40, 0.5, false);
+  EXPECT_NE(charged, 0.0);
+  EXPECT_EQ(collision_at(0.40, 0.5, true), charged);                      // at both thresholds: up
+  EXPECT_EQ(collision_at(std::nextafter(0.40, 0.0), 0.5, true), 0.0);      // just below h_fall: fallen
+  EXPECT_EQ(collision_at(0.40, std::nextafter(0.5, 0.0), true), 0.0);      // just below o_fall: fallen
+  EXPECT_EQ(collision_at(std::nan(""), 1.0, true), 0.0);                   // NaN: fallen
+  EXPECT_EQ(collision_at(std::nextafter(0.40, 0.0), 0.5, false), charged); // option off: always charged
+}
 #endif
 
 }  // namespace
