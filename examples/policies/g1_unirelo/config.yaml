@@ -6,7 +6,7 @@
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
 variant: full
 env:
-  backend: g1
+  backend: bullet
   num_envs: 128
   episode_seconds: 10          # Protocol A/B horizon
   terrains: [flat]             # stage 1: flat; the four terrains from the schedule's second stage
