@@ -9,7 +9,7 @@ env:
   backend: bullet
   num_envs: 128
   episode_seconds: 10          # Protocol A/B horizon
-  terrains: [flat]             # stage 1: flat; the four terrains from the schedule's second stage
+  terrains: [flat]             # flat; the four terrains from 36 M (schedule)
   domain_randomization: false  # on from the schedule's first mark (the evaluator's default DR)
   pushes: false                # the evaluator applies none; pushes collapsed the last DR stage
   sim_threads: 2
@@ -17,14 +17,14 @@ env:
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
 start:
-  clip_fraction: 0.5           # aid: half the fallen starts begin on a get-up clip frame
+  clip_fraction: 0.82          # aid: stage 1: 70 % of all starts on a get-up clip frame (squat first)
   phase_min: 0.85
   phase_floor: 0.0
   phase_step: 0.05
   promote: 0.8
   demote: 0.3
   window: 64
-  below_floor: 0.5             # aid: half the clip starts are lying/sitting frames below the floor
+  below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 16 M
 assist:
   force: 200                   # aid (HoST): upward pull on the torso, decays with success to 0
   full_height: 0.45
@@ -37,8 +37,8 @@ reward:
   task_blend: retain_rise      # docs/equations.md: Eq. (11) as written penalizes becoming viable
   rise_form: product           # aid: the sum form's upside-down pike optimum (docs/getup.md)
   collision_after_upright: true
-  sigma_lin: 0.25              # stage 1: balance first (run 1: full walking pressure from step 0
-  cmd_scale: 1.0               #   kept standing starts up 1.5 s at 7 M steps); stage 2 sharpens both
+  sigma_lin: 0.25              # balance first (run 1: full walking pressure from step 0 kept
+  cmd_scale: 1.0               #   standing starts up 1.5 s at 7 M steps); sharpened at 20 M
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
@@ -86,11 +86,13 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
-  - at: 10000000               # 10 M: walking on command pays (sigma_v 0.05, tracking x3), full ranges
+  - at: 16000000               # 16 M: starts from lying (run 2: too few near-standing starts stalled balance)
+    set: {start.clip_fraction: 0.5, start.below_floor: 0.5}
+  - at: 20000000               # 20 M: walking on command pays (sigma_v 0.05, tracking x3), full ranges
     set: {reward.sigma_lin: 0.05, reward.cmd_scale: 3.0, command.vx: [0.0, 0.6], command.vy: [-0.2, 0.2], command.wz: [-0.4, 0.4], command.zero_fraction: 0.25}
-  - at: 16000000               # 16 M: the evaluator's domain randomization
+  - at: 28000000               # 28 M: the evaluator's domain randomization
     set: {env.domain_randomization: true, ppo.lr: 2.0e-4}
-  - at: 24000000               # 24 M: all four terrains, TPP over terrain-template cells
+  - at: 36000000               # 36 M: all four terrains, TPP over terrain-template cells
     set: {env.terrains: [flat, gravel, slope10, slope15], ppo.lr: 1.5e-4}
-  - at: 60000000               # 60 M: fewer clip starts, more fallen templates; finer steps
+  - at: 64000000               # 64 M: fewer clip starts, more fallen templates; finer steps
     set: {start.clip_fraction: 0.25, ppo.lr: 1.0e-4}
