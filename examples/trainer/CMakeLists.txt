@@ -18,6 +18,7 @@ endif()
 add_library(unirelo_rl STATIC
   src/config.cpp
   src/checkpoint.cpp
+  src/cli_checks.cpp
   src/modules.cpp
   src/ppo.cpp
   src/amp.cpp

@@ -35,6 +35,15 @@ void write_all(int fd, const char* p, std::size_t n, const std::string& path) {
   }
 }
 
+/// An empty file, or one that begins with the checkpoint magic (what a writer killed mid-write leaves).
+bool starts_like_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[sizeof kMagic] = {};
+  in.read(head, sizeof head);
+  const auto n = in.gcount();
+  return n == 0 || std::memcmp(head, kMagic, static_cast<std::size_t>(n)) == 0;
+}
+
 }  // namespace
 
 std::uint64_t fnv1a64(const char* data, std::size_t n, std::uint64_t h) {
@@ -130,7 +139,8 @@ Sections parse_checkpoint_bytes(const std::string& all, const std::string& path)
                         std::to_string(held));
   std::uint64_t sum;
   std::memcpy(&sum, all.data() + kHead + held, sizeof sum);
-  if (fnv1a64(all.data() + kHead, held) != sum) ckpt_fail(path, "corrupt (checksum mismatch)");
+  if (fnv1a64(all.data() + kHead, held) != sum && fnv1a64(all.data() + kHead, held, kFnv1a64LegacyBasis) != sum)
+    ckpt_fail(path, "corrupt (checksum mismatch)");
   const std::string body = all.substr(kHead, held);
   ByteReader r(body, "checkpoint " + path);
   Sections out;
@@ -150,16 +160,18 @@ std::vector<std::string> remove_stale_checkpoint_temps(const std::string& dir) {
   std::vector<std::string> removed;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    // Only what write_checkpoint_file makes: "<name>.bin.tmp.<pid>" holding the container's magic
+    // (or nothing yet, if the writer died right after creating it). A user's "notes.tmp.123" stays.
     const std::string name = e.path().filename().string();
-    const auto at = name.rfind(".tmp.");
-    if (at == std::string::npos || at + 5 >= name.size()) continue;
-    const std::string pid_text = name.substr(at + 5);
+    const auto at = name.rfind(".bin.tmp.");
+    if (at == std::string::npos || at == 0 || at + 9 >= name.size()) continue;
+    const std::string pid_text = name.substr(at + 9);
     if (pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
     const long pid = std::stol(pid_text);
     if (pid <= 0) continue;
     // a live writer (this process or another) keeps its temp; a dead one's is an orphan
     if (pid == static_cast<long>(::getpid()) || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
-    if (!e.is_regular_file(ec)) continue;
+    if (!e.is_regular_file(ec) || !starts_like_checkpoint(e.path().string())) continue;
     if (std::filesystem::remove(e.path(), ec)) removed.push_back(e.path().string());
   }
   return removed;

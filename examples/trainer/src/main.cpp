@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "trainer/app.hpp"
+#include "trainer/cli_checks.hpp"
 #include "trainer/comm.hpp"
 #include "trainer/config.hpp"
 #include "trainer/trainer.hpp"
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    trainer::refuse_repeated_overrides(sets);
     if (*train) {
       auto cfg = trainer::load_config(config_path);
       for (const auto& s : sets) trainer::apply_override(cfg, s);

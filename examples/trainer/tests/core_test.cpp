@@ -5,15 +5,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include "trainer/checkpoint.hpp"
+#include "trainer/cli_checks.hpp"
 #include "trainer/config.hpp"
 #include "trainer/rl_core.hpp"
 #include "test_support.hpp"
@@ -26,6 +30,13 @@ using test::error_of;
 /// A fresh directory of its own per call (mkdtemp), so concurrent test runs never share files.
 std::string tmp_dir() { return test::fresh_dir("unirelo_core_test"); }
 
+
+std::string slurp_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
 
 std::string write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
@@ -371,15 +382,24 @@ TEST(TrainerCheckpoint, StaleTemporariesOfDeadWritersAreRemoved) {
   if (child == 0) ::_exit(0);
   ASSERT_GT(child, 0);
   ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // reaped: this pid runs nothing now
-  const std::string dead = dir + "/checkpoint.bin.tmp." + std::to_string(child);
+  const std::string pid = std::to_string(child);
+  const std::string dead = dir + "/checkpoint.bin.tmp." + pid;
+  const std::string dead_empty = dir + "/checkpoint.optimizer.bin.tmp." + pid;  // killed right after open
   const std::string mine = dir + "/checkpoint.bin.tmp." + std::to_string(::getpid());
   const std::string other = dir + "/notes.tmp.txt";
-  for (const auto& p : {dead, mine, other}) std::ofstream(p) << "x";
-  const auto removed = remove_stale_checkpoint_temps(dir);
-  EXPECT_EQ(removed, std::vector<std::string>{dead});
+  const std::string user_tmp = dir + "/notes.tmp." + pid;          // a user's file in the writer's pid style
+  const std::string user_bin = dir + "/data.bin.tmp." + pid;       // the writer's name, not its bytes
+  for (const auto& p : {dead, mine}) std::ofstream(p) << "UNIRELOC\x01";
+  std::ofstream{dead_empty};
+  for (const auto& p : {other, user_tmp, user_bin}) std::ofstream(p) << "x";
+  auto removed = remove_stale_checkpoint_temps(dir);
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{dead, dead_empty}));
   EXPECT_FALSE(std::filesystem::exists(dead));
-  EXPECT_TRUE(std::filesystem::exists(mine));   // a live writer's temp is kept
-  EXPECT_TRUE(std::filesystem::exists(other));  // not a writer's temp
+  EXPECT_TRUE(std::filesystem::exists(mine));      // a live writer's temp is kept
+  EXPECT_TRUE(std::filesystem::exists(other));     // not a writer's temp
+  EXPECT_TRUE(std::filesystem::exists(user_tmp));  // *.tmp.<digits> is not enough
+  EXPECT_TRUE(std::filesystem::exists(user_bin));  // nor the name without the checkpoint magic
   std::filesystem::remove_all(dir);
 }
 
@@ -421,3 +441,38 @@ TEST(TrainerConfig, ErrorsCarryTheLine) {
 }
 
 }  // namespace
+
+TEST(TrainerCheckpoint, NewFilesUseTheStandardFnvBasisAndOlderOnesStillLoad) {
+  const std::string dir = tmp_dir();
+  // the standard FNV-1a 64 offset basis: what standard tools compute ("a" -> af63dc4c8601ec8c)
+  EXPECT_EQ(fnv1a64("a", 1), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(kFnv1a64Basis, 14695981039346656037ull);
+  write_checkpoint_file(dir + "/new.bin", {{"x", "payload"}});
+  const std::string bytes = slurp_file(dir + "/new.bin");
+  const std::string body = bytes.substr(20, bytes.size() - 28);
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  EXPECT_EQ(stored, fnv1a64(body.data(), body.size(), 14695981039346656037ull));
+  // a file checksummed with the older basis (1469598103934665603) still reads
+  std::string old = bytes.substr(0, bytes.size() - 8);
+  const std::uint64_t legacy = fnv1a64(body.data(), body.size(), kFnv1a64LegacyBasis);
+  old.append(reinterpret_cast<const char*>(&legacy), 8);
+  write_bytes(dir + "/old.bin", old);
+  EXPECT_EQ(read_checkpoint_file(dir + "/old.bin").at("x"), "payload");
+  // and the shipped checkpoint, written before the change
+  const std::string shipped = std::string(UNIRELO_SOURCE_DIR) + "/examples/policies/g1_getup_flat/run/checkpoint.bin";
+  EXPECT_EQ(read_checkpoint_file(shipped).count("actor_critic"), 1u);
+  // any other checksum is still damage
+  std::string bad = bytes;
+  bad[bad.size() - 1] ^= 1;
+  write_bytes(dir + "/bad.bin", bad);
+  EXPECT_EQ(error_of([&] { (void)read_checkpoint_file(dir + "/bad.bin"); }),
+            "checkpoint " + dir + "/bad.bin: corrupt (checksum mismatch)");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainerCli, RepeatedSetKeysAreRefusedNamingBoth) {
+  EXPECT_EQ(error_of([] { refuse_repeated_overrides({"ppo.lr=1e-4", "run.seed=2", "ppo.lr=2e-4"}); }),
+            "--set ppo.lr is given twice (ppo.lr=1e-4 and ppo.lr=2e-4); give each key once");
+  EXPECT_EQ(error_of([] { refuse_repeated_overrides({"ppo.lr=1e-4", "run.seed=2"}); }), "(no error)");
+}

@@ -29,11 +29,18 @@ void write_checkpoint_file(const std::string& path, const Sections& sections);
 /// Reads a whole regular file of at most `max_bytes` (a directory, FIFO or device is refused, so
 /// /dev/zero cannot grow memory). @throws std::runtime_error "<what> <path>: ...".
 [[nodiscard]] std::string read_whole_file(const std::string& path, const std::string& what, std::uint64_t max_bytes);
-/// Deletes `<name>.tmp.<pid>` files in `dir` left by a writer that no longer runs (a kill during
-/// write_checkpoint_file); a live process's temp is kept. Returns the removed paths.
+/// Deletes `<name>.bin.tmp.<pid>` files in `dir` left by a writer that no longer runs (a kill during
+/// write_checkpoint_file): only regular files that are empty or begin with the checkpoint magic; a
+/// live process's temp and every other file (a user's `notes.tmp.123`) are kept. Returns the
+/// removed paths.
 std::vector<std::string> remove_stale_checkpoint_temps(const std::string& dir);
 /// Section lookup with an error naming the file and the missing section.
 [[nodiscard]] const std::string& section(const Sections& s, const std::string& name, const std::string& path);
-[[nodiscard]] std::uint64_t fnv1a64(const char* data, std::size_t n, std::uint64_t h = 1469598103934665603ull);
+/// FNV-1a 64's standard offset basis (what `fnv1a64` starts from and what new files record).
+inline constexpr std::uint64_t kFnv1a64Basis = 14695981039346656037ull;
+/// The basis earlier checkpoints and exports used (a digit short of the standard one); readers
+/// accept a checksum made with either, so old files still load.
+inline constexpr std::uint64_t kFnv1a64LegacyBasis = 1469598103934665603ull;
+[[nodiscard]] std::uint64_t fnv1a64(const char* data, std::size_t n, std::uint64_t h = kFnv1a64Basis);
 
 }  // namespace trainer
