@@ -3,9 +3,28 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace trainer {
+namespace {
+
+/// The replay section starts with its capacity; the bytes that follow tell what it must be
+/// (capacity, dim, head, size, data[capacity·dim], alpha[capacity]). A damaged capacity field is an
+/// error here, not a silently dropped buffer.
+void replay_capacity_consistent(const std::string& bytes, int capacity, const std::string& path) {
+  ByteReader r(bytes, "checkpoint " + path + " section 'replay'");
+  const int cap = r.pod<int>(), dim = r.pod<int>();
+  (void)r.pod<int>();
+  (void)r.pod<int>();
+  const auto data_n = r.pod<std::uint64_t>();
+  if (cap != capacity || cap < 1 || dim < 1 || data_n % static_cast<std::uint64_t>(dim) != 0 ||
+      data_n / static_cast<std::uint64_t>(dim) != static_cast<std::uint64_t>(cap))
+    r.fail("capacity field " + std::to_string(cap) + " does not match the " + std::to_string(data_n) +
+           " stored values of " + std::to_string(dim) + " per window (corrupt)");
+}
+
+}  // namespace
 
 AmpLearner::AmpLearner(int num_envs, int amp_dim, unirelo::GateMode mode, const AmpConfig& cfg, double gp_weight)
     : N_(num_envs), D_(amp_dim), mode_(mode), cfg_(cfg), w_gp_(gp_weight), norm_(amp_dim),
@@ -161,14 +180,15 @@ void AmpLearner::save(Sections& s, bool with_replay) const {
     s["disc" + std::to_string(i)] = module_bytes(*disc_[static_cast<std::size_t>(i)]);
     s["disc_optimizer" + std::to_string(i)] = optim_bytes(*opt_[static_cast<std::size_t>(i)]);
   }
-  ByteWriter n, h;
+  ByteWriter n;
   norm_.save(n);
   s["amp_norm"] = n.take();
-  std::vector<float> hist(static_cast<std::size_t>(N_) * kMaxHorizon * D_);
-  history_->gather(kMaxHorizon, hist.data(), kMaxHorizon * D_, N_);
-  h.vec(hist);
-  s["amp_history"] = h.take();
-  if (with_replay) {
+  if (with_replay) {  // a full checkpoint: the envs' windows too, for a bit-identical resume
+    ByteWriter h;
+    std::vector<float> hist(static_cast<std::size_t>(N_) * kMaxHorizon * D_);
+    history_->gather(kMaxHorizon, hist.data(), kMaxHorizon * D_, N_);
+    h.vec(hist);
+    s["amp_history"] = h.take();
     ByteWriter rp;
     replay_.save(rp);
     s["replay"] = rp.take();
@@ -187,9 +207,9 @@ void AmpLearner::load(const Sections& s, const std::string& path, bool with_hist
   }
   ByteReader rn(section(s, "amp_norm", path), "checkpoint " + path + " section 'amp_norm'");
   norm_.load(rn, D_);
-  ByteReader rh(section(s, "amp_history", path), "checkpoint " + path + " section 'amp_history'");
-  const auto hist = rh.vec<float>();
-  if (with_history) {
+  if (with_history && s.count("amp_history")) {  // lean checkpoints have none
+    ByteReader rh(section(s, "amp_history", path), "checkpoint " + path + " section 'amp_history'");
+    const auto hist = rh.vec<float>();
     if (!rh.done() || hist.size() != static_cast<std::size_t>(N_) * kMaxHorizon * D_)
       rh.fail("history does not match num_envs " + std::to_string(N_));
     for (int e = 0; e < N_; ++e) {
@@ -202,7 +222,11 @@ void AmpLearner::load(const Sections& s, const std::string& path, bool with_hist
   const auto it = s.find("replay");
   int saved_capacity = -1;  // the section starts with the buffer's capacity
   if (it != s.end() && it->second.size() >= sizeof(int)) std::memcpy(&saved_capacity, it->second.data(), sizeof(int));
+  if (it != s.end()) replay_capacity_consistent(it->second, saved_capacity, path);
   const bool same_capacity = saved_capacity == cfg_.replay_capacity;
+  if (it != s.end() && !same_capacity)
+    std::fprintf(stderr, "[unirelo] note: checkpoint %s: its replay buffer holds %d windows, this run's holds %d: the "
+                         "replay buffer starts empty\n", path.c_str(), saved_capacity, cfg_.replay_capacity);
   if (it != s.end() && same_capacity) {
     ByteReader rr(it->second, "checkpoint " + path + " section 'replay'");
     replay_.load(rr);

@@ -130,7 +130,19 @@ std::string start_success_text(const std::vector<std::string>& cols, const std::
 }
 
 nlohmann::json eval_json(const EvalSummary& e) {
-  return {{"episodes", e.episodes},          {"mean_return", e.mean_return},
+  // Success per start kind: the get-up rate (fallen starts) is the headline; "success_rate" stays
+  // the share of all starts (standing ones included) for readers of older summaries.
+  int fallen = 0, fallen_ok = 0, standing = 0, standing_ok = 0;
+  for (const auto& [label, c] : e.by_start) {
+    (label == "standing" ? standing : fallen) += c.first;
+    (label == "standing" ? standing_ok : fallen_ok) += c.second;
+  }
+  auto rate = [](int ok, int n) { return n > 0 ? nlohmann::json(static_cast<double>(ok) / n) : nlohmann::json(); };
+  return {{"getup_success_rate", rate(fallen_ok, fallen)},
+          {"success_by_start_kind",
+           {{"fallen", {{"episodes", fallen}, {"successes", fallen_ok}, {"success_rate", rate(fallen_ok, fallen)}}},
+            {"standing", {{"episodes", standing}, {"successes", standing_ok}, {"success_rate", rate(standing_ok, standing)}}}}},
+          {"episodes", e.episodes},          {"mean_return", e.mean_return},
           {"mean_step_reward", e.mean_step_reward}, {"mean_alpha", e.mean_alpha},
           {"success_rate", e.success_rate},  {"mean_return_without_style", e.mean_return_without_style},
           {"standing_episodes", e.standing_episodes},
@@ -423,7 +435,9 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
     std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
     summary["trained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
     summary["trained_stochastic"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
-    const std::string init_path = out_dir + "/initial_policy.bin";
+    std::string init_path = out_dir + "/initial_policy.bin";
+    if (!std::filesystem::exists(init_path) && !resume_checkpoint.empty())  // resume --out NEWDIR
+      init_path = (std::filesystem::path(resume_checkpoint).parent_path() / "initial_policy.bin").string();
     if (std::filesystem::exists(init_path)) {
       std::fprintf(stderr, "[unirelo] evaluating the untrained policy (same initial states, final discriminators)...\n");
       const std::string trained = tr->policy_snapshot();
@@ -467,6 +481,21 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
                                                     summary["untrained"]["standing_upright_s"].get<double>();
     }
     std::ofstream(summary_path) << summary.dump(2) << "\n";
+    const auto& tr_eval = summary["trained"];
+    std::printf("get-up success (fallen starts): %s of %d | standing starts: %s of %d\n",
+                tr_eval["success_by_start_kind"]["fallen"]["successes"].dump().c_str(),
+                tr_eval["success_by_start_kind"]["fallen"]["episodes"].get<int>(),
+                tr_eval["success_by_start_kind"]["standing"]["successes"].dump().c_str(),
+                tr_eval["success_by_start_kind"]["standing"]["episodes"].get<int>());
+    if (!summary.contains("untrained")) {
+      std::printf("stochastic policy: trained mean return %.4g (without style %.4g) | mean action: trained mean return "
+                  "%.4g, mean alpha %.4f (no untrained policy to compare: %s not found)\n",
+                  summary["trained_stochastic"]["mean_return"].get<double>(),
+                  summary["trained_stochastic"]["mean_return_without_style"].get<double>(),
+                  summary["trained"]["mean_return"].get<double>(), summary["trained"]["mean_alpha"].get<double>(),
+                  init_path.c_str());
+      return 0;
+    }
     const auto us = summary.value("untrained_stochastic", nlohmann::json::object());
     std::printf("stochastic policy: untrained mean return %.4g (without style %.4g) | trained %.4g (without style %.4g)\n",
                 us.value("mean_return", NAN), us.value("mean_return_without_style", NAN),

@@ -6,9 +6,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "trainer/checkpoint.hpp"
@@ -19,9 +21,80 @@
 
 namespace trainer {
 
+namespace {
+
+/// The actor in the layout of the older checkpoints' 'policy' section (obs_dim, action_dim, layers,
+/// normalizer mean and denominator, clip), read from the networks ('actor_critic') and the
+/// observation normalizer ('obs_norm'): a checkpoint no longer stores the actor twice.
+std::string policy_from_networks(const Sections& s, const std::string& path) {
+  ByteReader dims(section(s, "dims", path), "checkpoint " + path + " section 'dims'");
+  (void)dims.pod<int>();
+  const int O = dims.pod<int>(), A = dims.pod<int>();
+  if (O <= 0 || A <= 0) dims.fail("bad policy shape");
+  ByteWriter w;
+  w.pod(O);
+  w.pod(A);
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> layers;
+  try {
+    torch::serialize::InputArchive ar, actor;
+    std::istringstream is(section(s, "actor_critic", path));
+    ar.load_from(is);
+    ar.read("actor", actor);
+    for (int l = 0; l < 64; ++l) {
+      torch::serialize::InputArchive layer;
+      if (!actor.try_read("l" + std::to_string(l), layer)) break;
+      torch::Tensor W, b;
+      layer.read("weight", W);
+      layer.read("bias", b);
+      layers.emplace_back(W.to(torch::kFloat32).contiguous(), b.to(torch::kFloat32).contiguous());
+    }
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("checkpoint " + path + " section 'actor_critic': the actor does not read: " +
+                             e.what_without_backtrace());
+  }
+  if (layers.empty()) throw std::runtime_error("checkpoint " + path + " section 'actor_critic': no actor layers");
+  w.pod(static_cast<int>(layers.size()));
+  for (const auto& [W, b] : layers) {
+    if (W.dim() != 2 || b.dim() != 1 || b.size(0) != W.size(0))
+      throw std::runtime_error("checkpoint " + path + " section 'actor_critic': malformed actor layer");
+    w.pod(static_cast<int>(W.size(0)));
+    w.pod(static_cast<int>(W.size(1)));
+    w.vec(std::vector<float>(W.data_ptr<float>(), W.data_ptr<float>() + W.numel()));
+    w.vec(std::vector<float>(b.data_ptr<float>(), b.data_ptr<float>() + b.numel()));
+  }
+  RunningNorm norm(O);
+  ByteReader rn(section(s, "obs_norm", path), "checkpoint " + path + " section 'obs_norm'");
+  norm.load(rn, O);
+  std::vector<float> mean(static_cast<std::size_t>(O)), denom(static_cast<std::size_t>(O));
+  for (int i = 0; i < O; ++i) {
+    mean[static_cast<std::size_t>(i)] = static_cast<float>(norm.mean(i));
+    denom[static_cast<std::size_t>(i)] = static_cast<float>(norm.stddev(i) + RunningNorm::kEps);
+  }
+  w.vec(mean);
+  w.vec(denom);
+  w.pod(RunningNorm::kClip);
+  return w.take();
+}
+
+/// Refuses NaN / inf in what is about to be exported (the export would otherwise exit 0 and every
+/// evaluated trial blow up).
+void refuse_nonfinite(const std::vector<float>& v, const std::string& what, const std::string& path,
+                      const char* sec) {
+  std::size_t bad = 0;
+  for (const float x : v) bad += std::isfinite(x) ? 0 : 1;
+  if (bad > 0)
+    throw std::runtime_error("checkpoint " + path + " section '" + sec + "': " + what + " holds " + std::to_string(bad) +
+                             " non-finite value(s) (NaN or inf) of " + std::to_string(v.size()) + "; nothing exported");
+}
+
+}  // namespace
+
 void export_policy(const std::string& checkpoint_path, const std::string& out_dir) {
   const Sections s = read_checkpoint_file(checkpoint_path);
-  ByteReader r(section(s, "policy", checkpoint_path), "checkpoint " + checkpoint_path + " section 'policy'");
+  const bool old_layout = s.count("policy") > 0;
+  const char* sec = old_layout ? "policy" : "actor_critic";
+  const std::string policy = old_layout ? s.at("policy") : policy_from_networks(s, checkpoint_path);
+  ByteReader r(policy, "checkpoint " + checkpoint_path + " section '" + sec + "'");
   const int O = r.pod<int>();
   const int A = r.pod<int>();
   const int L = r.pod<int>();
@@ -42,6 +115,8 @@ void export_policy(const std::string& checkpoint_path, const std::string& out_di
     const int out = layer.out, in = layer.in;
     if (in != prev || layer.W.size() != static_cast<std::size_t>(out) * in || layer.b.size() != static_cast<std::size_t>(out))
       r.fail("layer " + std::to_string(l) + " shape");
+    refuse_nonfinite(layer.W, "actor layer " + std::to_string(l) + " weight", checkpoint_path, sec);
+    refuse_nonfinite(layer.b, "actor layer " + std::to_string(l) + " bias", checkpoint_path, sec);
     prev = out;
     m.register_parameter("w" + std::to_string(l), torch::from_blob(layer.W.data(), {out, in}).clone(), false);
     m.register_parameter("b" + std::to_string(l), torch::from_blob(layer.b.data(), {out}).clone(), false);
@@ -56,6 +131,8 @@ void export_policy(const std::string& checkpoint_path, const std::string& out_di
   auto& mean = actor.obs_mean;
   auto& denom = actor.obs_denom;
   const double clip = actor.obs_clip;
+  refuse_nonfinite(mean, "the observation mean", checkpoint_path, old_layout ? sec : "obs_norm");
+  refuse_nonfinite(denom, "the observation scale", checkpoint_path, old_layout ? sec : "obs_norm");
   if (mean.size() != static_cast<std::size_t>(O) || denom.size() != mean.size()) r.fail("normalizer size");
   m.register_buffer("obs_mean", torch::from_blob(mean.data(), {O}).clone());
   m.register_buffer("obs_denom", torch::from_blob(denom.data(), {O}).clone());

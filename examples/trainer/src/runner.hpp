@@ -115,6 +115,8 @@ struct Trainer::Impl {
   [[nodiscard]] std::string policy_bytes() const;
   [[nodiscard]] Sections make_sections() const;
   void load_sections(const Sections& s, const std::string& path);
+  /// @throws std::runtime_error naming the file and section if a loaded network holds NaN or inf.
+  void refuse_nonfinite_networks(const std::string& path) const;
   int saved_terrains = 0;  ///< terrain count of the checkpoint being loaded (load_sections)
   [[nodiscard]] std::string state_bytes() const;
   /// `saved_envs`: how many episodes the section holds (the writer's envs per process).

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 
 #include "runner.hpp"
@@ -140,6 +141,14 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
 }
 
 namespace {
+std::string join_names(const std::vector<std::string>& v) {
+  std::string t;
+  for (const auto& x : v) t += (t.empty() ? "" : ", ") + x;
+  return t;
+}
+std::int64_t nonfinite_count(const torch::Tensor& t) {
+  return t.is_floating_point() && t.numel() > 0 ? (~torch::isfinite(t.detach())).sum().item<std::int64_t>() : 0;
+}
 std::string list_text(const std::vector<int>& v) {
   std::string t;
   for (int x : v) t += std::to_string(x) + " ";
@@ -152,6 +161,23 @@ std::vector<int> dims_of(const Trainer::Impl& m) {
           m.starts->sampler().num_terrains(), m.critic_dim};
 }
 }  // namespace
+
+// Loaded numbers are checked at load: a NaN weight with a valid checksum would otherwise resume
+// and never learn (every update non-finite).
+void Trainer::Impl::refuse_nonfinite_networks(const std::string& path) const {
+  auto refuse = [&](const char* sec, const std::string& name, std::int64_t bad, std::int64_t n) {
+    throw std::runtime_error("checkpoint " + path + ": section '" + sec + "': " + name + " holds " + std::to_string(bad) +
+                             " non-finite value(s) (NaN or inf) of " + std::to_string(n) +
+                             "; the checkpoint cannot be resumed or exported");
+  };
+  for (const auto& p : ac->named_parameters(true))
+    if (const auto bad = nonfinite_count(p.value()); bad > 0) refuse("actor_critic", "parameter '" + p.key() + "'", bad, p.value().numel());
+  std::vector<float> disc;
+  amp->append_parameters(disc);
+  std::int64_t bad = 0;
+  for (const float v : disc) bad += std::isfinite(v) ? 0 : 1;
+  if (bad > 0) refuse("disc*", "the discriminator parameters", bad, static_cast<std::int64_t>(disc.size()));
+}
 
 Sections Trainer::Impl::make_sections() const {
   Sections s;
@@ -182,7 +208,6 @@ Sections Trainer::Impl::make_sections() const {
   std::string env_state;
   s["env_state_valid"] = env->save_state(&env_state) ? "1" : "0";
   s["env_state"] = env_state;
-  s["policy"] = policy_bytes();
   s["metadata"] = env->policy_metadata_json();
   return s;
 }
@@ -218,8 +243,11 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
                                  " in the checkpoint but " + std::to_string(mine[k]) + " in this run");
     }
   }
+  const TrainConfig stored = parse_config(section(s, "config", path), "checkpoint " + path + " config");
+  // Another terrain set of the same size ([flat] -> [gravel]) is another set too: the sampler's
+  // cells are per terrain, so its statistics are compared by name, not by count.
+  const bool terrain_names_changed = stored.env.terrains != cfg.env.terrains;
   {  // network shapes: compare the structural config keys
-    const TrainConfig stored = parse_config(section(s, "config", path), "checkpoint " + path + " config");
     const std::pair<const char*, std::pair<std::string, std::string>> checks[] = {
         {"policy.actor_hidden", {list_text(stored.policy.actor_hidden), list_text(cfg.policy.actor_hidden)}},
         {"policy.critic_hidden", {list_text(stored.policy.critic_hidden), list_text(cfg.policy.critic_hidden)}},
@@ -236,22 +264,26 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
   } catch (const c10::Error& e) {
     throw std::runtime_error("checkpoint " + path + ": network/optimizer state does not load: " + e.what_without_backtrace());
   }
-  amp->load(s, path, saved_envs == num_envs);
+  // A lean checkpoint carries no AMP history: the envs then start new episodes (their AMP windows
+  // would not match the restored episodes).
+  const bool has_history = s.count("amp_history") > 0;
+  amp->load(s, path, saved_envs == num_envs && has_history);
+  refuse_nonfinite_networks(path);
   ByteReader r1(section(s, "obs_norm", path), "checkpoint " + path + " section 'obs_norm'");
   obs_norm.load(r1, obs_dim);
   if (privileged) {
     ByteReader r2(section(s, "critic_norm", path), "checkpoint " + path + " section 'critic_norm'");
     critic_norm.load(r2, critic_dim);
   }
-  const bool terrains_changed = saved_terrains != starts->sampler().num_terrains();
+  const bool terrains_changed = saved_terrains != starts->sampler().num_terrains() || terrain_names_changed;
   starts->load(section(s, "start", path), "checkpoint " + path, terrains_changed);
   if (rank == 0 && terrains_changed)
-    std::fprintf(stderr, "[unirelo] note: the checkpoint was trained on %d terrain(s), this run has %d: the TPP sampler "
-                         "starts afresh and every env starts a new episode (the networks are restored exactly)\n",
-                 saved_terrains, starts->sampler().num_terrains());
+    std::fprintf(stderr, "[unirelo] note: the checkpoint was trained on terrains [%s], this run has [%s]: the TPP "
+                         "sampler starts afresh and every env starts a new episode (the networks are restored exactly)\n",
+                 join_names(stored.env.terrains).c_str(), join_names(cfg.env.terrains).c_str());
   if (restore_local) reward->load_state(section(s, "reward_state", path));
   bool env_ok = false;
-  if (restore_local && !terrains_changed && section(s, "env_state_valid", path) == "1")
+  if (restore_local && has_history && !terrains_changed && section(s, "env_state_valid", path) == "1")
     env_ok = env->load_state(section(s, "env_state", path));
   if (rank == 0 && restore_local && !env_ok)
     std::fprintf(stderr, "[unirelo] note: this environment cannot restore its physics state; every env starts a "
@@ -359,8 +391,77 @@ void Trainer::verify_ranks_agree() {
                           ": the learning state of rank(s)" + differ + " differs from rank 0's");
 }
 
-void Trainer::save_checkpoint(const std::string& path) const { write_checkpoint_file(path, impl_->make_sections()); }
-void Trainer::load_checkpoint(const std::string& path) { impl_->load_sections(read_checkpoint_file(path), path); }
+namespace {
+
+bool is_optimizer_section(const std::string& name) {
+  return name == "optimizer" || name.rfind("disc_optimizer", 0) == 0;
+}
+
+/// What ties an optimizer file to its checkpoint: the iteration and the checksum of the networks.
+std::string optimizer_stamp(const Sections& s) {
+  ByteWriter w;
+  const std::string& nets = s.at("actor_critic");
+  w.pod(fnv1a64(nets.data(), nets.size()));
+  w.pod(fnv1a64(s.at("state").data(), s.at("state").size()));
+  return w.take();
+}
+
+}  // namespace
+
+std::string optimizer_file_path(const std::string& checkpoint_path) {
+  std::filesystem::path p(checkpoint_path);
+  const std::string stem = p.extension() == ".bin" ? p.stem().string() : p.filename().string();
+  return (p.parent_path() / (stem + ".optimizer.bin")).string();
+}
+
+void Trainer::save_checkpoint(const std::string& path) const {
+  Sections s = impl_->make_sections();
+  if (!impl_->cfg.run.checkpoint_replay) {
+    // Lean: the Adam moments (about as large as the networks, twice) go to their own file beside
+    // the checkpoint, so the checkpoint that ships with a policy stays small.
+    Sections opt;
+    for (auto it = s.begin(); it != s.end();)
+      if (is_optimizer_section(it->first)) {
+        opt.insert(*it);
+        it = s.erase(it);
+      } else {
+        ++it;
+      }
+    opt["for_checkpoint"] = optimizer_stamp(s);
+    write_checkpoint_file(optimizer_file_path(path), opt);
+  }
+  write_checkpoint_file(path, s);
+}
+
+void Trainer::load_checkpoint(const std::string& path) {
+  Sections s = read_checkpoint_file(path);
+  if (s.count("optimizer") == 0 && s.count("actor_critic") && s.count("state")) {  // lean layout
+    const std::string opt_path = optimizer_file_path(path);
+    std::string why;
+    if (std::filesystem::exists(opt_path)) {
+      Sections opt = read_checkpoint_file(opt_path);
+      if (section(opt, "for_checkpoint", opt_path) == optimizer_stamp(s)) {
+        for (auto& [name, bytes] : opt)
+          if (is_optimizer_section(name)) s[name] = std::move(bytes);
+      } else {
+        why = opt_path + " belongs to another save of the checkpoint";
+      }
+    } else {
+      why = "there is no " + opt_path;
+    }
+    if (s.count("optimizer") == 0) {  // the freshly built optimizers' (empty) state
+      s["optimizer"] = impl_->ppo->optimizer_bytes();
+      Sections fresh;
+      impl_->amp->save(fresh, false);
+      for (auto& [name, bytes] : fresh)
+        if (is_optimizer_section(name)) s[name] = std::move(bytes);
+      if (impl_->rank == 0)
+        std::fprintf(stderr, "[unirelo] note: %s: %s, so the Adam moments start from zero (the networks and "
+                             "everything else are restored)\n", path.c_str(), why.c_str());
+    }
+  }
+  impl_->load_sections(s, path);
+}
 
 EvalSummary Trainer::evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic) {
   return impl_->evaluate(episodes_per_env, seed, stochastic);

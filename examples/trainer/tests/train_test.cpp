@@ -20,6 +20,11 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+#include <torch/script.h>
+
+#include <limits>
+
 #include "trainer/app.hpp"
 #include "trainer/checkpoint.hpp"
 #include "trainer/fake_env.hpp"
@@ -206,7 +211,7 @@ TEST(TrainerCheckpoint, LeanCheckpointOmitsTheReplayAndResumes) {
   a->save_checkpoint(dir + "/lean.bin");
   const auto s = read_checkpoint_file(dir + "/lean.bin");
   EXPECT_EQ(s.count("replay"), 0u);
-  EXPECT_EQ(s.count("amp_history"), 1u);
+  EXPECT_EQ(s.count("amp_history"), 0u);  // lean: the envs start new episodes on resume
   auto b = make_trainer(cfg);
   b->load_checkpoint(dir + "/lean.bin");
   EXPECT_EQ(b->flat_parameters(), a->flat_parameters());
@@ -437,7 +442,7 @@ TEST(TrainerApp, ResumeTruncatesTheLogRecordsTheChangesAndRemovesStaleTemps) {
   if (child == 0) ::_exit(0);
   ASSERT_EQ(::waitpid(child, nullptr, 0), child);
   const std::string stale = dir + "/checkpoint.bin.tmp." + std::to_string(child);
-  std::ofstream(stale) << "partial";
+  std::ofstream(stale) << "UNIRELOCpartial";  // the header of the write it was killed in
   auto cfg2 = checkpoint_config(dir + "/checkpoint.bin");
   cfg2.run.iterations = 4;
   cfg2.ppo.entropy_coef = 0.02;
@@ -631,6 +636,249 @@ TEST(TrainerExport, SidecarCarriesTheChecksumOfThePolicyFile) {
   const std::string js = slurp(dir + "/out/policy.json");
   EXPECT_NE(js.find("\"policy_fnv1a64\": \"" + std::string(hex) + "\""), std::string::npos) << js;
   EXPECT_NE(js.find("\"policy_bytes\": " + std::to_string(pt.size())), std::string::npos) << js;
+}
+
+// --- issue 22: lean checkpoints, NaN refused at load, replay capacity, terrain names, summary ---------
+
+/// What `f` wrote to stderr (fd 2 redirected to a file meanwhile).
+std::string stderr_of(const std::function<void()>& f) {
+  const std::string path = test_dir("stderr") + "/err.txt";
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(fd, 2);
+  ::close(fd);
+  try {
+    f();
+  } catch (...) {
+    std::fflush(stderr);
+    ::dup2(saved, 2);
+    ::close(saved);
+    throw;
+  }
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  return slurp(path);
+}
+
+/// A torch::nn archive (a checkpoint's network section) with the first value of its first tensor
+/// whose name contains `name` replaced by `v`.
+std::string poison_archive(const std::string& bytes, float v, const std::string& name = "") {
+  std::istringstream in(bytes);
+  torch::jit::Module m = torch::jit::load(in);
+  torch::NoGradGuard no_grad;
+  bool done = false;
+  for (const auto& p : m.named_parameters(true)) {
+    if (done || p.name.find(name) == std::string::npos) continue;
+    p.value.view(-1)[0] = v;
+    done = true;
+  }
+  if (!done) throw std::runtime_error("poison_archive: no tensor named like " + name);
+  std::ostringstream out;
+  m.save(out);
+  return out.str();
+}
+
+TEST(TrainerCheckpoint, LeanCheckpointKeepsOneActorNoHistoryAndTheOptimizerInItsOwnFile) {
+  const std::string dir = test_dir("lean_layout");
+  auto cfg = tiny();
+  cfg.run.checkpoint_replay = false;
+  auto a = make_trainer(cfg);
+  for (int i = 0; i < 2; ++i) (void)a->run_iteration();
+  a->save_checkpoint(dir + "/checkpoint.bin");
+  const auto s = read_checkpoint_file(dir + "/checkpoint.bin");
+  for (const char* gone : {"policy", "amp_history", "optimizer", "disc_optimizer0", "disc_optimizer1", "disc_optimizer2",
+                           "replay"})
+    EXPECT_EQ(s.count(gone), 0u) << gone;
+  EXPECT_EQ(optimizer_file_path(dir + "/checkpoint.bin"), dir + "/checkpoint.optimizer.bin");
+  const auto opt = read_checkpoint_file(dir + "/checkpoint.optimizer.bin");
+  for (const char* here : {"optimizer", "disc_optimizer0", "disc_optimizer1", "disc_optimizer2", "for_checkpoint"})
+    EXPECT_EQ(opt.count(here), 1u) << here;
+  // resumed with the optimizer file: the same next update as a second resume (Adam state restored);
+  // without it: a note, and Adam starts from zero (another update)
+  auto b1 = make_trainer(cfg), b2 = make_trainer(cfg), b3 = make_trainer(cfg);
+  b1->load_checkpoint(dir + "/checkpoint.bin");
+  b2->load_checkpoint(dir + "/checkpoint.bin");
+  EXPECT_EQ(b1->flat_parameters(), a->flat_parameters());
+  std::filesystem::rename(dir + "/checkpoint.optimizer.bin", dir + "/elsewhere.bin");
+  const std::string note = stderr_of([&] { b3->load_checkpoint(dir + "/checkpoint.bin"); });
+  EXPECT_NE(note.find("[unirelo] note: " + dir + "/checkpoint.bin: there is no " + dir +
+                      "/checkpoint.optimizer.bin, so the Adam moments start from zero"),
+            std::string::npos)
+      << note;
+  EXPECT_EQ(b3->flat_parameters(), a->flat_parameters());
+  (void)b1->run_iteration();
+  (void)b2->run_iteration();
+  (void)b3->run_iteration();
+  EXPECT_EQ(b1->flat_parameters(), b2->flat_parameters());
+  EXPECT_NE(b1->flat_parameters(), b3->flat_parameters());
+  // an optimizer file of another save is not used
+  std::filesystem::rename(dir + "/elsewhere.bin", dir + "/checkpoint.optimizer.bin");
+  b1->save_checkpoint(dir + "/later.bin");
+  std::filesystem::copy_file(dir + "/checkpoint.optimizer.bin", dir + "/later.optimizer.bin",
+                             std::filesystem::copy_options::overwrite_existing);
+  auto b4 = make_trainer(cfg);
+  const std::string other = stderr_of([&] { b4->load_checkpoint(dir + "/later.bin"); });
+  EXPECT_NE(other.find(dir + "/later.optimizer.bin belongs to another save of the checkpoint"), std::string::npos)
+      << other;
+}
+
+TEST(TrainerCheckpoint, OldLayoutWithTheDuplicateActorStillLoadsAndExportsTheSame) {
+  const std::string dir = test_dir("old_layout");
+  // The shipped checkpoint (old layout: 'policy', 'amp_history', optimizer inside, older FNV basis)
+  // exports; the same networks in the lean layout export the same actor.
+  const std::string shipped = std::string(UNIRELO_SOURCE_DIR) + "/examples/policies/g1_getup_flat/run/checkpoint.bin";
+  Sections s = read_checkpoint_file(shipped);
+  ASSERT_EQ(s.count("policy"), 1u);
+  ASSERT_NO_THROW(export_policy(shipped, dir + "/old"));
+  for (const char* k : {"policy", "amp_history", "optimizer", "disc_optimizer0", "disc_optimizer1", "disc_optimizer2"})
+    s.erase(k);
+  write_checkpoint_file(dir + "/lean.bin", s);
+  ASSERT_NO_THROW(export_policy(dir + "/lean.bin", dir + "/lean"));
+  std::vector<float> obs(480);
+  for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = std::sin(0.37f * static_cast<float>(i));
+  EXPECT_EQ(run_exported_policy(dir + "/old/policy.pt", obs), run_exported_policy(dir + "/lean/policy.pt", obs));
+  EXPECT_LE(std::filesystem::file_size(dir + "/lean.bin"), std::uintmax_t(4) << 20);
+  // a fake-env checkpoint in the old layout (with the old 'policy' section) resumes
+  auto cfg = tiny();
+  auto a = make_trainer(cfg);
+  (void)a->run_iteration();
+  a->save_checkpoint(dir + "/full.bin");
+  Sections f = read_checkpoint_file(dir + "/full.bin");
+  f["policy"] = "the actor again, as older checkpoints stored it";
+  write_checkpoint_file(dir + "/full_old.bin", f);
+  auto b = make_trainer(cfg);
+  ASSERT_NO_THROW(b->load_checkpoint(dir + "/full_old.bin"));
+  EXPECT_EQ(b->flat_parameters(), a->flat_parameters());
+}
+
+TEST(TrainerCheckpoint, NonFiniteNetworksAreRefusedByResumeAndExport) {
+  const std::string dir = test_dir("nan_nets");
+  auto cfg = tiny();
+  cfg.run.checkpoint_replay = false;
+  auto a = make_trainer(cfg);
+  (void)a->run_iteration();
+  a->save_checkpoint(dir + "/ok.bin");
+  const Sections good = read_checkpoint_file(dir + "/ok.bin");
+  for (const char* sec : {"actor_critic", "disc1"}) {
+    Sections bad = good;
+    bad[sec] = poison_archive(bad[sec], std::numeric_limits<float>::quiet_NaN(),
+                              std::string(sec) == "actor_critic" ? "actor.l0.weight" : "");
+    const std::string path = dir + "/" + sec + ".bin";
+    write_checkpoint_file(path, bad);
+    auto b = make_trainer(cfg);
+    const std::string msg = error_of([&] { b->load_checkpoint(path); });
+    if (std::string(sec) == "actor_critic")
+      EXPECT_NE(msg.find("checkpoint " + path + ": section 'actor_critic': parameter 'actor.l0.weight' holds 1 "
+                         "non-finite value(s) (NaN or inf) of"),
+                std::string::npos)
+          << msg;
+    else
+      EXPECT_NE(msg.find("checkpoint " + path + ": section 'disc*': the discriminator parameters holds 1 non-finite"),
+                std::string::npos)
+          << msg;
+  }
+  Sections inf = good;
+  inf["actor_critic"] = poison_archive(inf["actor_critic"], std::numeric_limits<float>::infinity(), "actor.l0.weight");
+  write_checkpoint_file(dir + "/inf.bin", inf);
+  const std::string exp = error_of([&] { export_policy(dir + "/inf.bin", dir + "/out"); });
+  EXPECT_EQ(exp.rfind("checkpoint " + dir + "/inf.bin section 'actor_critic': actor layer 0 weight holds 1 non-finite "
+                      "value(s) (NaN or inf) of ", 0), 0u) << exp;
+  EXPECT_NE(exp.find("; nothing exported"), std::string::npos) << exp;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/policy.pt"));
+}
+
+TEST(TrainerCheckpoint, DamagedReplayCapacityIsAnErrorAndAnotherCapacityIsNoted) {
+  const std::string dir = test_dir("replay_cap");
+  auto cfg = tiny();  // full checkpoint: with the replay buffer
+  auto a = make_trainer(cfg);
+  (void)a->run_iteration();
+  a->save_checkpoint(dir + "/ck.bin");
+  Sections s = read_checkpoint_file(dir + "/ck.bin");
+  ASSERT_EQ(s.count("replay"), 1u);
+  int cap = 0;
+  std::memcpy(&cap, s["replay"].data(), sizeof cap);
+  ASSERT_EQ(cap, 64);
+  const int damaged = 65;
+  std::memcpy(s["replay"].data(), &damaged, sizeof damaged);
+  write_checkpoint_file(dir + "/damaged.bin", s);
+  auto b = make_trainer(cfg);
+  const std::string msg = error_of([&] { b->load_checkpoint(dir + "/damaged.bin"); });
+  EXPECT_NE(msg.find("checkpoint " + dir + "/damaged.bin section 'replay': malformed (capacity field 65 does not match "
+                     "the "),
+            std::string::npos)
+      << msg;
+  // a run with another (honest) capacity: the buffer is dropped with a note, not silently
+  auto other = cfg;
+  other.amp.replay_capacity = 32;
+  Sections t = read_checkpoint_file(dir + "/ck.bin");
+  t["config"] = to_yaml(other);
+  write_checkpoint_file(dir + "/other.bin", t);
+  auto c = make_trainer(other);
+  const std::string note = stderr_of([&] { c->load_checkpoint(dir + "/other.bin"); });
+  EXPECT_NE(note.find("its replay buffer holds 64 windows, this run's holds 32: the replay buffer starts empty"),
+            std::string::npos)
+      << note;
+}
+
+TEST(TrainerCheckpoint, ResumeOntoAnotherTerrainOfTheSameCountRestartsTheSampler) {
+  const std::string dir = test_dir("terrain_names");
+  auto flat = tiny();
+  flat.env.terrains = {"flat"};
+  auto a = make_trainer(flat);
+  for (int i = 0; i < 2; ++i) (void)a->run_iteration();
+  a->save_checkpoint(dir + "/flat.bin");
+  auto gravel = flat;
+  gravel.env.terrains = {"gravel"};
+  auto b = make_trainer(gravel);
+  const std::string note = stderr_of([&] { b->load_checkpoint(dir + "/flat.bin"); });
+  EXPECT_NE(note.find("the checkpoint was trained on terrains [flat], this run has [gravel]: the TPP sampler starts "
+                      "afresh"),
+            std::string::npos)
+      << note;
+  b->save_checkpoint(dir + "/gravel.bin");
+  // the sampler's statistics were not carried over: a fresh gravel trainer's sampler, not the flat one's
+  auto fresh = make_trainer(gravel);
+  fresh->save_checkpoint(dir + "/fresh.bin");
+  EXPECT_EQ(read_checkpoint_file(dir + "/gravel.bin").at("start"), read_checkpoint_file(dir + "/fresh.bin").at("start"));
+  EXPECT_NE(read_checkpoint_file(dir + "/flat.bin").at("start"), read_checkpoint_file(dir + "/fresh.bin").at("start"));
+  // the same terrain set: no note
+  auto c = make_trainer(flat);
+  EXPECT_EQ(stderr_of([&] { c->load_checkpoint(dir + "/flat.bin"); }).find("TPP sampler"), std::string::npos);
+}
+
+TEST(TrainerApp, SummaryHeadlinesFallenStartsAndResumeIntoANewDirectoryComparesWithTheUntrainedPolicy) {
+  const std::string dir = test_dir("summary"), next = test_dir("summary_next");
+  auto cfg = tiny();
+  cfg.run.iterations = 2;
+  cfg.run.checkpoint_every = 2;
+  cfg.run.eval_episodes = 1;
+  cfg.env.standing_fraction = 0.5;
+  ASSERT_EQ(run_training(cfg, dir, ""), 0);
+  auto summary = nlohmann::json::parse(slurp(dir + "/summary.json"));
+  const auto& t = summary.at("trained");
+  int fallen = 0, fallen_ok = 0, standing = 0, standing_ok = 0;
+  for (const auto& [label, c] : t.at("success_by_start").items()) {
+    (label == "standing" ? standing : fallen) += c.at("episodes").get<int>();
+    (label == "standing" ? standing_ok : fallen_ok) += c.at("successes").get<int>();
+  }
+  ASSERT_GT(fallen, 0);
+  EXPECT_EQ(t.at("success_by_start_kind").at("fallen").at("episodes").get<int>(), fallen);
+  EXPECT_EQ(t.at("success_by_start_kind").at("fallen").at("successes").get<int>(), fallen_ok);
+  EXPECT_EQ(t.at("success_by_start_kind").at("standing").at("episodes").get<int>(), standing);
+  EXPECT_EQ(t.at("success_by_start_kind").at("standing").at("successes").get<int>(), standing_ok);
+  EXPECT_DOUBLE_EQ(t.at("getup_success_rate").get<double>(), static_cast<double>(fallen_ok) / fallen);
+  EXPECT_DOUBLE_EQ(t.at("success_rate").get<double>(), static_cast<double>(fallen_ok + standing_ok) / (fallen + standing));
+  // resume --out NEWDIR: the untrained policy beside the checkpoint is found and evaluated
+  auto cfg2 = checkpoint_config(dir + "/checkpoint.bin");
+  cfg2.run.iterations = 3;
+  ASSERT_EQ(run_training(cfg2, next, dir + "/checkpoint.bin"), 0);
+  const auto s2 = nlohmann::json::parse(slurp(next + "/summary.json"));
+  ASSERT_TRUE(s2.contains("untrained"));
+  EXPECT_TRUE(s2.at("untrained").is_object());
+  EXPECT_TRUE(std::isfinite(s2.at("untrained").at("mean_return").get<double>()));
+  EXPECT_TRUE(s2.at("return_improvement").is_number());
 }
 
 }  // namespace

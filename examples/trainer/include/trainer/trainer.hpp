@@ -126,6 +126,10 @@ class Trainer {
 
 /// Reads the config stored in a checkpoint (for `resume`). @throws std::runtime_error.
 [[nodiscard]] TrainConfig checkpoint_config(const std::string& path);
+/// Where a lean checkpoint (run.checkpoint_replay: false) keeps its optimizer state:
+/// "<dir>/checkpoint.bin" → "<dir>/checkpoint.optimizer.bin". Resume uses it when it belongs to the
+/// same save; without it the Adam moments start from zero (with a note).
+[[nodiscard]] std::string optimizer_file_path(const std::string& checkpoint_path);
 
 /// Writes the actor (observation normalization folded in) as TorchScript `<dir>/policy.pt` and the
 /// sidecar `<dir>/policy.json`. @throws std::runtime_error naming the file.
