@@ -34,7 +34,7 @@ target_link_libraries(unirelo_eval_cli PRIVATE unirelo_eval CLI11::CLI11 unirelo
 if(UNIRELO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_executable(eval_test tests/eval_test.cpp tests/sim2sim_test.cpp)
+  add_executable(eval_test tests/eval_test.cpp tests/sim2sim_test.cpp tests/hardening_test.cpp)
   target_include_directories(eval_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(eval_test PRIVATE unirelo_eval g1sim ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json
                         GTest::gtest GTest::gtest_main unirelo_warnings_relaxed)

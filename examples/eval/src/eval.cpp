@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "eval_limits.hpp"
 #include "policy.hpp"
 #include "recorder.hpp"
 #include "runner.hpp"
@@ -27,20 +28,69 @@ void write_file(const fs::path& path, const std::string& text) {
   f << text;
 }
 
+[[noreturn]] void refuse(const std::string& what) { throw std::invalid_argument(what); }
+
+std::string range_text(double lo, double hi) {
+  std::ostringstream os;
+  os << "[" << lo << ", " << hi << "]";
+  return os.str();
+}
+
+template <typename T>
+void check_range(const char* name, T v, double lo, double hi) {
+  const double d = static_cast<double>(v);
+  if (!(std::isfinite(d) && d >= lo && d <= hi)) {
+    std::ostringstream os;
+    os << name << " " << v << " is outside " << range_text(lo, hi);
+    refuse(os.str());
+  }
+}
+
+void refuse_duplicates(const char* flag, const std::vector<std::string>& keys) {
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (keys[i] == keys[k]) refuse(std::string(flag) + " lists \"" + keys[i] + "\" twice (each trial would run twice)");
+}
+
+// The same bounds as the CLI flags (cli.cpp), for options set in code.
 void validate(const EvalOptions& o) {
-  UNIRELO_THROW_UNLESS(o.seeds >= 1, "seeds =", o.seeds);
-  UNIRELO_THROW_UNLESS(o.trials >= 1, "trials =", o.trials);
-  UNIRELO_THROW_UNLESS(o.batch_envs >= 1, "batch_envs =", o.batch_envs);
-  UNIRELO_THROW_UNLESS(std::isfinite(o.horizon_s) && o.horizon_s > 0, "horizon_s =", o.horizon_s);
-  UNIRELO_THROW_UNLESS(std::isfinite(o.forward_cmd), "forward_cmd =", o.forward_cmd);
-  UNIRELO_THROW_UNLESS(!o.terrains.empty(), "no terrains");
-  UNIRELO_THROW_UNLESS(!o.postures.empty(), "no postures");
+  check_range("--seeds", o.seeds, 1, limits::kMaxSeeds);
+  check_range("--trials", o.trials, 1, limits::kMaxTrials);
+  check_range("--threads", o.threads, 0, limits::kMaxThreads);
+  check_range("--batch-envs", o.batch_envs, 1, limits::kMaxBatchEnvs);
+  check_range("--horizon", o.horizon_s, limits::kMinHorizon, limits::kMaxHorizon);
+  check_range("--forward-cmd", o.forward_cmd, -limits::kMaxCommand, limits::kMaxCommand);
+  check_range("--record-trials", o.record_trials, 0, limits::kMaxTrials);
+  if (o.terrains.empty()) refuse("no terrains");
+  if (o.postures.empty()) refuse("no postures");
   for (const auto& t : o.terrains) (void)parse_terrain(t);
   for (const auto& p : o.postures) (void)parse_posture(p);
+  refuse_duplicates("--terrains", o.terrains);
+  refuse_duplicates("--postures", o.postures);
+  const double jobs = static_cast<double>(o.terrains.size()) * static_cast<double>(o.postures.size()) * o.seeds * o.trials;
+  if (jobs > static_cast<double>(limits::kMaxJobs)) {
+    std::ostringstream os;
+    os << o.terrains.size() << " terrains x " << o.postures.size() << " postures x " << o.seeds << " seeds x "
+       << o.trials << " trials = " << jobs << " trials per policy, more than " << limits::kMaxJobs;
+    refuse(os.str());
+  }
+  const int policies = o.policies.empty() ? 2 : static_cast<int>(o.policies.size());
+  check_range("--policy count", policies, 1, limits::kMaxPolicies);
+  check_range("--fig9-a", o.fig9_policy_a, 0, policies - 1);
+  check_range("--fig9-b", o.fig9_policy_b, -1, policies - 1);
   (void)parse_terrain(o.fig9_terrain);
   (void)parse_posture(o.fig9_posture);
   // TrialTracker validates the upright / tracking parameters.
   (void)unirelo::TrialTracker<double>(0.02, o.upright, o.tracking);
+}
+
+/// Two policies with one row label would share every table row.
+void refuse_duplicate_labels(const std::vector<PolicySpec>& specs) {
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (specs[i].label == specs[k].label)
+        refuse("two policies are labelled \"" + specs[i].label + "\" (" + specs[k].source + " and " + specs[i].source +
+               "); name them with LABEL=SOURCE");
 }
 
 /// Per-seed summaries of the outcomes that pass `keep`, then mean ± std over seeds.
@@ -161,8 +211,9 @@ void write_terrain_maps(const EvalOptions& o, const fs::path& dir) {
 /// for policies a and b: forward velocity, pelvis pitch, α and the gates over time.
 void write_fig9(const EvalOptions& o, const std::vector<PolicySpec>& specs,
                 std::vector<std::unique_ptr<Policy>>& policies, const fs::path& dir) {
-  const int a = std::clamp(o.fig9_policy_a, 0, static_cast<int>(policies.size()) - 1);
-  const int b = std::clamp(o.fig9_policy_b, 0, static_cast<int>(policies.size()) - 1);
+  const int last = static_cast<int>(policies.size()) - 1;
+  const int a = std::clamp(o.fig9_policy_a, 0, last);
+  const int b = o.fig9_policy_b < 0 ? std::min(a + 1, last) : std::clamp(o.fig9_policy_b, 0, last);
   std::ostringstream os;
   os << "policy,t,v_x,pitch_deg,h,o,alpha,g_frame,g_seq,g_gait,dominant,stood,fell\n";
   EvalOptions one = o;
@@ -176,12 +227,7 @@ void write_fig9(const EvalOptions& o, const std::vector<PolicySpec>& specs,
     g1sim::VecEnv env(sim_config(one, 1));
     const double dt = env.config().dt * env.config().decimation;
     const int steps = std::max(1, static_cast<int>(std::lround(o.horizon_s / dt)));
-    g1sim::ResetSpec spec;
-    spec.terrain = jobs[0].terrain;
-    spec.template_index = jobs[0].template_index;
-    spec.seed = jobs[0].reset_seed;
-    spec.command = Eigen::Vector3d(o.forward_cmd, 0, 0);
-    env.reset(0, spec);
+    env.reset(0, trial_reset_spec(jobs[0], Eigen::Vector3d(o.forward_cmd, 0, 0)));
     unirelo::TrialTracker<double> tracker(dt, o.upright, o.tracking);
     std::vector<float> act(g1sim::kNumJoints, 0.0f);
     for (int k = 0; k < steps; ++k) {
@@ -218,7 +264,9 @@ PolicySpec parse_policy_spec(const std::string& text) {
     s.label = text.substr(0, eq);
     s.source = text.substr(eq + 1);
   }
-  UNIRELO_THROW_UNLESS(!s.label.empty() && !s.source.empty(), "policy spec \"" + text + "\" needs LABEL=SOURCE");
+  if (s.label.empty() || s.source.empty())
+    throw std::invalid_argument("policy \"" + text + "\" needs a non-empty LABEL=SOURCE or SOURCE (zero, untrained, "
+                                "a .pt or .onnx file)");
   return s;
 }
 
@@ -227,9 +275,11 @@ int run_rollout(const RolloutOptions& ro) {
     EvalOptions o;
     o.terrains = {ro.terrain};
     o.postures = {ro.posture};
-    o.seeds = 1;
-    o.trials = ro.trial + 1;
+    o.seeds = 1;   // the one job is made directly (make_job), not from a list of seeds x trials
+    o.trials = 1;
     o.base_seed = ro.seed;
+    o.pushes = ro.pushes;
+    o.sim = ro.sim;
     o.batch_envs = 1;
     o.horizon_s = ro.seconds;
     o.domain_randomization = ro.domain_randomization;
@@ -238,7 +288,8 @@ int run_rollout(const RolloutOptions& ro) {
     o.model_path = ro.model_path;
     o.figures = false;
     UNIRELO_THROW_UNLESS(!ro.out.empty(), "--out is empty");
-    UNIRELO_THROW_UNLESS(ro.trial >= 0, "trial =", ro.trial);
+    check_range("--trial", ro.trial, 0, limits::kMaxTrials - 1);
+    check_range("--seed-index", ro.seed_index, 0, limits::kMaxSeeds - 1);
     validate(o);
     PolicySpec spec = parse_policy_spec(ro.policy);
     auto policy = make_policy(spec);
@@ -248,9 +299,8 @@ int run_rollout(const RolloutOptions& ro) {
     std::vector<TrialJob> jobs;
     {
       g1sim::VecEnv probe(sim_config(o, 1));
-      jobs = make_jobs(o, probe.templates());
+      jobs = {make_job(o, probe.templates(), 0, 0, ro.seed_index, ro.trial)};
     }
-    jobs = {jobs.back()};  // trial `ro.trial` of seed 0 (the last job of the list)
     const fs::path out(ro.out);
     if (out.has_parent_path()) fs::create_directories(out.parent_path());
     RolloutRecorder rec(o, jobs, RecordContext{spec.label, spec.source, policy->describe(), ro.command_protocol}, "",
@@ -281,6 +331,7 @@ int run_eval(const EvalOptions& options) {
       policies.push_back(make_policy(s));
       if (s.auto_label && !policies.back()->label_hint().empty()) s.label = policies.back()->label_hint();
     }
+    refuse_duplicate_labels(specs);
     torch::set_num_threads(1);  // inference batches are small; the sim owns the cores (TBB)
 
     const fs::path dir(options.out_dir);
@@ -325,6 +376,20 @@ int run_eval(const EvalOptions& options) {
       if (r) recorded.insert(recorded.end(), r->entries().begin(), r->entries().end());
     };
 
+    // Trials that blew up end at the blow-up: their rows measure the sim, not the policy.
+    std::vector<std::string> blown_up;  // "<label> protocol X: k of n trials"
+    std::string all_blew_up;  // the first policy and protocol whose every trial blew up
+    auto count_blowups = [&](const std::string& label, const char* protocol, const std::vector<TrialOutcome>& out) {
+      std::size_t k = 0;
+      for (const auto& t : out) k += t.blew_up ? 1 : 0;
+      if (k == 0) return;
+      std::ostringstream os;
+      os << label << " protocol " << protocol << ": " << k << " of " << out.size() << " trials";
+      blown_up.push_back(os.str());
+      std::cerr << "[eval] warning: " << os.str() << " blew up (non-finite or runaway sim state; the trial ends there)\n";
+      if (k == out.size() && all_blew_up.empty()) all_blew_up = os.str();
+    };
+
     for (std::size_t p = 0; p < policies.size(); ++p) {
       const std::string& label = specs[p].label;
       std::cerr << "[eval] " << label << ": " << policies[p]->describe() << "\n";
@@ -334,6 +399,7 @@ int run_eval(const EvalOptions& options) {
         const auto out = run_trials(*policies[p], false, jobs, options, options.figures ? &acc : nullptr, &blowups,
                                     rec.get());
         keep_records(rec);
+        count_blowups(label, "A", out);
         append_trials_csv(trials_csv, label, "zero", options, out);
         if (options.figures) series << series_csv(label, options, acc, dt);
         t2.rows.push_back(label);
@@ -356,6 +422,7 @@ int run_eval(const EvalOptions& options) {
         auto rec = record ? recorder_for(p, true) : nullptr;
         const auto out = run_trials(*policies[p], true, jobs, options, nullptr, &blowups, rec.get());
         keep_records(rec);
+        count_blowups(label, "B", out);
         append_trials_csv(trials_csv, label, "command", options, out);
         t3.rows.push_back(label);
         for (std::size_t q = 0; q < options.postures.size(); ++q) {
@@ -375,6 +442,12 @@ int run_eval(const EvalOptions& options) {
        << " trials per posture–terrain combination, horizon " << options.horizon_s << " s, base seed "
        << options.base_seed << "; mean ± std over seeds; physics " << options.sim << ". Sim blow-ups: " << blowups
        << ".\n\n";
+    if (!blown_up.empty()) {
+      md << "**Warning: trials blew up** (non-finite or runaway sim state; each such trial ends at the blow-up, so "
+            "these rows do not measure the policy):\n\n";
+      for (const auto& b : blown_up) md << "- " << b << "\n";
+      md << "\n";
+    }
     if (run_a) {
       const std::string s = table2_markdown(t2);
       write_file(dir / "table2.md", s);
@@ -408,6 +481,11 @@ int run_eval(const EvalOptions& options) {
       if (run_a) write_file(dir / "fig6_series.csv", series.str());
       write_terrain_maps(options, dir);
       write_fig9(options, specs, policies, dir);
+    }
+    if (!all_blew_up.empty()) {
+      std::cerr << "unirelo eval: error: every trial blew up (" << all_blew_up << "); see "
+                << (dir / "report.md").string() << "\n";
+      return 3;
     }
     return 0;
   } catch (const std::exception& e) {

@@ -11,11 +11,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
 #include "g1sim/g1sim.hpp"
+#include "trainer/checkpoint.hpp"
 #include "trainer/onnx_export.hpp"
 
 namespace unirelo::eval {
@@ -131,12 +133,17 @@ std::vector<float> json_per_joint(const nlohmann::json& j, const char* key, cons
   if (fallback_vec) out = *fallback_vec;
   if (!j.contains(key)) return out;
   const auto& v = j.at(key);
+  // Read as double: a float conversion of 1e300 is undefined (and an inf at best).
+  auto num = [&](const nlohmann::json& x) {
+    const double d = x.get<double>();
+    return std::isfinite(d) && std::abs(d) < 1e30 ? static_cast<float>(d) : std::numeric_limits<float>::infinity();
+  };
   if (v.is_number()) {
-    std::fill(out.begin(), out.end(), v.get<float>());
+    std::fill(out.begin(), out.end(), num(v));
   } else if (v.is_array() && v.size() == k) {
-    for (std::size_t i = 0; i < k; ++i) out[i] = v[i].get<float>();
+    for (std::size_t i = 0; i < k; ++i) out[i] = num(v[i]);
   } else if (v.is_array() && v.size() == static_cast<std::size_t>(kSimJoints)) {
-    for (std::size_t i = 0; i < k; ++i) out[i] = v[static_cast<std::size_t>(joints[i])].get<float>();
+    for (std::size_t i = 0; i < k; ++i) out[i] = num(v[static_cast<std::size_t>(joints[i])]);
   } else {
     throw std::runtime_error("sidecar " + file + ": \"" + key + "\" must be a number or an array of " +
                              std::to_string(k) + " (policy joints) or 29 (all joints) numbers");
@@ -244,35 +251,74 @@ std::string sidecar_path(const std::string& path) {
 
 namespace {
 
-std::string file_fnv1a64(const std::string& path) {
+constexpr std::uint64_t kSidecarMaxBytes = std::uint64_t(1) << 20;  // a sidecar is a few kB
+constexpr std::uint64_t kPolicyMaxBytes = std::uint64_t(1) << 31;   // an exported actor is ~1 MB
+
+/// Refuses a missing path, a directory, FIFO, socket or device (a FIFO would block the open for
+/// ever, /dev/zero would never end) and a file larger than max_bytes, before anything opens it.
+void require_regular_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw std::runtime_error(what + " \"" + path + "\" does not exist");
+  if (!fs::is_regular_file(st))
+    throw std::runtime_error(what + " \"" + path + "\" is not a regular file (a directory, FIFO or device)");
+  const auto size = fs::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    throw std::runtime_error(what + " \"" + path + "\" has " + std::to_string(size) + " bytes, more than the " +
+                             std::to_string(max_bytes) + " accepted");
+}
+
+/// The file's FNV-1a 64 with the standard offset basis and with the basis exports used before
+/// (1469598103934665603, a digit short): a sidecar may record either.
+std::pair<std::string, std::string> file_fnv1a64(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error("policy file \"" + path + "\" cannot be read");
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64, as the exporter's fnv1a64
+  std::uint64_t h = trainer::kFnv1a64Basis, legacy = trainer::kFnv1a64LegacyBasis;
   char buf[1 << 16];
   while (f) {
     f.read(buf, sizeof buf);
     for (std::streamsize i = 0; i < f.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ull;
+      const auto c = static_cast<unsigned char>(buf[i]);
+      h = (h ^ c) * 1099511628211ull;
+      legacy = (legacy ^ c) * 1099511628211ull;
     }
   }
-  char hex[19];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+  auto hex = [](std::uint64_t v) {
+    char t[19];
+    std::snprintf(t, sizeof t, "%016llx", static_cast<unsigned long long>(v));
+    return std::string(t);
+  };
+  return {hex(h), hex(legacy)};
+}
+
+/// The sidecar as a JSON object (null when there is none). @throws std::runtime_error naming the
+/// sidecar for a special file, a file over 1 MiB, invalid JSON or JSON that is not an object.
+nlohmann::json read_sidecar_json(const std::string& side) {
+  if (side.empty()) return nullptr;
+  require_regular_file(side, "sidecar", kSidecarMaxBytes);
+  nlohmann::json j;
+  try {
+    std::ifstream f(side);
+    f >> j;
+  } catch (const std::exception& e) {
+    throw std::runtime_error("sidecar " + side + " is not valid JSON: " + e.what());
+  }
+  if (!j.is_object())
+    throw std::runtime_error("sidecar " + side + " is not a JSON object (it holds a " + std::string(j.type_name()) +
+                             "); `unirelo export` writes {\"obs_dim\": ..., \"policy_fnv1a64\": ...}");
+  return j;
 }
 
 // key / bytes_key: the sidecar's checksum entries of this file ("policy_fnv1a64" for the TorchScript
 // file, "onnx_fnv1a64" for the ONNX one).
-void verify_policy_checksum(const std::string& path, const std::string& side, const char* key = "policy_fnv1a64",
-                            const char* bytes_key = "policy_bytes") {
-  if (side.empty()) return;
-  nlohmann::json j = nlohmann::json::parse(std::ifstream(side), nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains(key)) return;  // reported later / older export
+void verify_policy_checksum(const std::string& path, const std::string& side, const nlohmann::json& j,
+                            const char* key = "policy_fnv1a64", const char* bytes_key = "policy_bytes") {
+  if (!j.is_object() || !j.contains(key)) return;  // no sidecar / older export
   if (!j.at(key).is_string())
     throw std::runtime_error("sidecar " + side + ": \"" + std::string(key) + "\" is not a string");
   const std::string want = j.at(key).get<std::string>();
-  const std::string have = file_fnv1a64(path);
-  if (have != want) {
+  const auto [have, have_legacy] = file_fnv1a64(path);
+  if (have != want && have_legacy != want) {
     std::error_code ec;
     const auto size = fs::file_size(path, ec);
     std::string sizes;
@@ -285,6 +331,40 @@ void verify_policy_checksum(const std::string& path, const std::string& side, co
   }
 }
 
+/// An integer entry of the sidecar in [lo, hi] (a fraction or 1e20 is refused, not truncated).
+int sidecar_int(const nlohmann::json& v, const std::string& what, const std::string& side, long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!v.is_number_integer())
+    throw std::runtime_error("sidecar " + side + ": " + what + " " + v.dump() + " is not an integer in " + range);
+  const bool negative = v.is_number_unsigned() ? false : v.get<std::int64_t>() < 0;
+  const long long x = negative ? v.get<std::int64_t>()
+                               : static_cast<long long>(std::min<std::uint64_t>(v.get<std::uint64_t>(), 1ull << 62));
+  if (x < lo || x > hi) throw std::runtime_error("sidecar " + side + ": " + what + " " + v.dump() + " is outside " + range);
+  return static_cast<int>(x);
+}
+
+/// Refuses per-joint values outside [lo, hi] (an action scale of 0 or 1e300 would blow up every trial).
+void check_per_joint(const std::vector<float>& v, const char* key, float lo, float hi, const std::string& side) {
+  for (const float x : v)
+    if (!(std::isfinite(x) && x >= lo && x <= hi)) {
+      std::ostringstream os;
+      os << "sidecar " << side << ": \"" << key << "\" entry " << x << " is outside [" << lo << ", " << hi << "]";
+      throw std::runtime_error(os.str());
+    }
+}
+
+void refuse_nonfinite(const std::string& path, const char* kind, const std::string& name, const torch::Tensor& t) {
+  if (!t.is_floating_point() || t.numel() == 0) return;
+  const std::int64_t bad = (~torch::isfinite(t)).sum().item<std::int64_t>();
+  if (bad > 0)
+    throw std::runtime_error("policy file \"" + path + "\": " + kind + " '" + name + "' holds " + std::to_string(bad) +
+                             " non-finite value(s) (NaN or inf) of " + std::to_string(t.numel()) +
+                             "; export it again from a finite checkpoint");
+}
+
+constexpr float kMaxJointAngle = 6.3f;    // |default joint angle| [rad], about 2π
+constexpr float kMinActionScale = 1e-3f;  // [rad per action unit]
+constexpr float kMaxActionScale = 10.0f;
 
 // The sidecar facts every exported policy file shares (TorchScript or ONNX): joint map, input rows,
 // variant label.
@@ -294,7 +374,7 @@ struct SidecarFacts {
   std::string variant;
 };
 
-SidecarFacts read_sidecar(const std::string& path) {
+SidecarFacts read_sidecar(const std::string& path) {  // NOLINT(readability-function-size)
   SidecarFacts out;
   JointMap& map = out.map;
   map = JointMap::identity();
@@ -302,22 +382,16 @@ SidecarFacts read_sidecar(const std::string& path) {
   std::string& variant = out.variant;
   const std::string side = sidecar_path(path);
   if (!side.empty()) {
-    nlohmann::json j;
-    try {
-      std::ifstream f(side);
-      f >> j;
-    } catch (const std::exception& e) {
-      throw std::runtime_error("sidecar " + side + " is not valid JSON: " + e.what());
-    }
+    const nlohmann::json j = read_sidecar_json(side);
     try {
       if (j.contains("variant") && j.at("variant").is_string()) variant = j.at("variant").get<std::string>();
       if (j.contains("joint_names")) {
         map.joint = joint_indices(j.at("joint_names").get<std::vector<std::string>>());
       } else if ((j.contains("joint_set") && j.at("joint_set").get<std::string>() == "23dof") ||
-                 (j.contains("action_dim") && j.at("action_dim").get<int>() == 23)) {
+                 (j.contains("action_dim") && sidecar_int(j.at("action_dim"), "action_dim", side, 1, kSimJoints) == 23)) {
         map.joint = g1_23dof_joints();
-      } else if (j.contains("action_dim") && j.at("action_dim").get<int>() != kSimJoints) {
-        throw std::runtime_error("sidecar " + side + ": action_dim " + std::to_string(j.at("action_dim").get<int>()) +
+      } else if (j.contains("action_dim") && sidecar_int(j.at("action_dim"), "action_dim", side, 1, kSimJoints) != kSimJoints) {
+        throw std::runtime_error("sidecar " + side + ": action_dim " + j.at("action_dim").dump() +
                                  " needs \"joint_names\" (only 29 and 23 = all but the wrists are implied)");
       }
       const std::size_t k = map.joint.size();
@@ -329,6 +403,8 @@ SidecarFacts read_sidecar(const std::string& path) {
       const char* dkey = j.contains("default_angles") ? "default_angles" : "default_joint_angles";
       const std::vector<float> d_pol = json_per_joint(j, dkey, map.joint, 0.0f, &d_default, side);
       const std::vector<float> s_pol = json_per_joint(j, "action_scale", map.joint, s_sim, nullptr, side);
+      check_per_joint(d_pol, dkey, -kMaxJointAngle, kMaxJointAngle, side);
+      check_per_joint(s_pol, "action_scale", kMinActionScale, kMaxActionScale, side);
       map.offset.resize(k);
       map.gain.resize(k);
       for (std::size_t i = 0; i < k; ++i) {
@@ -336,17 +412,16 @@ SidecarFacts read_sidecar(const std::string& path) {
         map.gain[i] = s_pol[i] / s_sim;
       }
       if (j.contains("obs_indices")) {
-        map.obs_rows = j.at("obs_indices").get<std::vector<int>>();
-        for (int r : map.obs_rows)
-          if (r < 0 || r >= g1sim::kObsDim)
-            throw std::runtime_error("sidecar " + side + ": obs_indices entry " + std::to_string(r) +
-                                     " outside [0, " + std::to_string(g1sim::kObsDim) + ")");
+        const auto& rows = j.at("obs_indices");
+        if (!rows.is_array() || rows.empty() || rows.size() > static_cast<std::size_t>(g1sim::kObsDim) * 4)
+          throw std::runtime_error("sidecar " + side + ": \"obs_indices\" must be a non-empty array of row indices");
+        for (const auto& r : rows) map.obs_rows.push_back(sidecar_int(r, "obs_indices entry", side, 0, g1sim::kObsDim - 1));
       } else if (j.contains("obs") && j.at("obs").is_string() && j.at("obs").get<std::string>() == "joint_subset") {
         map.obs_rows = joint_subset_obs_rows(map.joint);
       }
       if (!map.obs_rows.empty()) in_dim = static_cast<int>(map.obs_rows.size());
-      if (j.contains("obs_dim") && j.at("obs_dim").get<int>() != in_dim)
-        throw std::runtime_error("sidecar " + side + ": obs_dim " + std::to_string(j.at("obs_dim").get<int>()) +
+      if (j.contains("obs_dim") && (!j.at("obs_dim").is_number_integer() || j.at("obs_dim").dump() != std::to_string(in_dim)))
+        throw std::runtime_error("sidecar " + side + ": obs_dim " + j.at("obs_dim").dump() +
                                  " but the evaluator feeds " + std::to_string(in_dim) +
                                  " inputs (set \"obs_indices\" or \"obs\": \"joint_subset\")");
     } catch (const nlohmann::json::exception& e) {
@@ -362,8 +437,9 @@ SidecarFacts read_sidecar(const std::string& path) {
 }  // namespace
 
 std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
-  if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
-  verify_policy_checksum(path, sidecar_path(path));
+  require_regular_file(path, "policy file", kPolicyMaxBytes);
+  const std::string side = sidecar_path(path);
+  verify_policy_checksum(path, side, read_sidecar_json(side));
   torch::jit::Module module;
   try {
     module = torch::jit::load(path);
@@ -374,6 +450,9 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
     throw std::runtime_error("policy file \"" + path + "\" is not a loadable TorchScript module: " + e.what());
   }
   module.eval();
+  // Loaded numbers are checked at load: a NaN weight would otherwise blow up every trial.
+  for (const auto& p : module.named_parameters(true)) refuse_nonfinite(path, "parameter", p.name, p.value);
+  for (const auto& b : module.named_buffers(true)) refuse_nonfinite(path, "buffer", b.name, b.value);
   SidecarFacts facts = read_sidecar(path);
   JointMap map = std::move(facts.map);
   const int in_dim = facts.in_dim;
@@ -456,8 +535,9 @@ class OnnxPolicy final : public Policy {
 }  // namespace
 
 std::unique_ptr<Policy> load_onnx_policy(const std::string& path) {
-  if (!fs::exists(path)) throw std::runtime_error("policy file \"" + path + "\" does not exist");
-  verify_policy_checksum(path, sidecar_path(path), "onnx_fnv1a64", "onnx_bytes");
+  require_regular_file(path, "policy file", kPolicyMaxBytes);
+  const std::string side = sidecar_path(path);
+  verify_policy_checksum(path, side, read_sidecar_json(side), "onnx_fnv1a64", "onnx_bytes");
   const trainer::ActorWeights a = trainer::read_onnx_actor(path);
   SidecarFacts facts = read_sidecar(path);
   if (a.obs_dim != facts.in_dim || a.action_dim != facts.map.size())

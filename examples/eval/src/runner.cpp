@@ -116,41 +116,81 @@ int parse_posture(const std::string& key) {
   throw std::invalid_argument("unknown posture \"" + key + "\" (prone, supine, side, standing)");
 }
 
+namespace {
+
+/// The template pool of (terrain, posture): templates of the posture made on that terrain if any,
+/// else of the posture on any terrain; empty for standing starts.
+std::vector<int> template_pool(unirelo::Terrain terrain, int posture, const std::string& posture_key,
+                               const g1sim::TemplateSet& templates) {
+  std::vector<int> same, any;
+  if (posture < 0) return any;
+  for (int k = 0; k < templates.size(); ++k) {
+    if (static_cast<int>(templates[k].posture) != posture) continue;
+    any.push_back(k);
+    if (templates[k].made_on == terrain) same.push_back(k);
+  }
+  if (any.empty())
+    throw std::invalid_argument("no fallen-pose template with posture \"" + posture_key + "\" (" +
+                                std::to_string(templates.size()) + " templates loaded)");
+  return same.empty() ? any : same;
+}
+
+TrialJob job_from_pool(const EvalOptions& o, const std::vector<int>& pool, int terrain_i, int posture_i, int seed_i,
+                       int trial) {
+  TrialJob j;
+  j.terrain_i = terrain_i;
+  j.posture_i = posture_i;
+  j.seed_i = seed_i;
+  j.trial = trial;
+  j.terrain = parse_terrain(o.terrains[static_cast<std::size_t>(terrain_i)]);
+  const int posture = parse_posture(o.postures[static_cast<std::size_t>(posture_i)]);
+  j.reset_seed = mix_seed(o.base_seed + static_cast<std::uint64_t>(seed_i), static_cast<std::uint64_t>(j.terrain),
+                          static_cast<std::uint64_t>(posture + 1), static_cast<std::uint64_t>(trial));
+  if (!pool.empty()) j.template_index = pool[j.reset_seed % pool.size()];
+  return j;
+}
+
+}  // namespace
+
+TrialJob make_job(const EvalOptions& o, const g1sim::TemplateSet& templates, int terrain_i, int posture_i, int seed_i,
+                  int trial) {
+  UNIRELO_THROW_UNLESS(terrain_i >= 0 && static_cast<std::size_t>(terrain_i) < o.terrains.size() && posture_i >= 0 &&
+                           static_cast<std::size_t>(posture_i) < o.postures.size() && seed_i >= 0 && trial >= 0,
+                       "job (terrain", terrain_i, "posture", posture_i, "seed", seed_i, "trial", trial, ") out of range");
+  const auto ti = static_cast<std::size_t>(terrain_i), pi = static_cast<std::size_t>(posture_i);
+  const std::vector<int> pool =
+      template_pool(parse_terrain(o.terrains[ti]), parse_posture(o.postures[pi]), o.postures[pi], templates);
+  return job_from_pool(o, pool, terrain_i, posture_i, seed_i, trial);
+}
+
 std::vector<TrialJob> make_jobs(const EvalOptions& o, const g1sim::TemplateSet& templates) {
   std::vector<TrialJob> jobs;
   for (std::size_t ti = 0; ti < o.terrains.size(); ++ti) {
     const unirelo::Terrain terrain = parse_terrain(o.terrains[ti]);
     for (std::size_t pi = 0; pi < o.postures.size(); ++pi) {
-      const int posture = parse_posture(o.postures[pi]);
-      std::vector<int> same, any;
-      if (posture >= 0) {
-        for (int k = 0; k < templates.size(); ++k) {
-          if (static_cast<int>(templates[k].posture) != posture) continue;
-          any.push_back(k);
-          if (templates[k].made_on == terrain) same.push_back(k);
-        }
-        if (any.empty())
-          throw std::invalid_argument("no fallen-pose template with posture \"" + o.postures[pi] + "\" (" +
-                                      std::to_string(templates.size()) + " templates loaded)");
-      }
-      const std::vector<int>& pool = same.empty() ? any : same;
-      for (int s = 0; s < o.seeds; ++s) {
-        for (int k = 0; k < o.trials; ++k) {
-          TrialJob j;
-          j.terrain_i = static_cast<int>(ti);
-          j.posture_i = static_cast<int>(pi);
-          j.seed_i = s;
-          j.trial = k;
-          j.terrain = terrain;
-          j.reset_seed = mix_seed(o.base_seed + static_cast<std::uint64_t>(s), static_cast<std::uint64_t>(terrain),
-                                  static_cast<std::uint64_t>(posture + 1), static_cast<std::uint64_t>(k));
-          if (!pool.empty()) j.template_index = pool[j.reset_seed % pool.size()];
-          jobs.push_back(j);
-        }
-      }
+      const std::vector<int> pool = template_pool(terrain, parse_posture(o.postures[pi]), o.postures[pi], templates);
+      for (int s = 0; s < o.seeds; ++s)
+        for (int k = 0; k < o.trials; ++k)
+          jobs.push_back(job_from_pool(o, pool, static_cast<int>(ti), static_cast<int>(pi), s, k));
     }
   }
   return jobs;
+}
+
+g1sim::ResetSpec trial_reset_spec(const TrialJob& j, const Eigen::Vector3d& command) {
+  g1sim::ResetSpec spec;
+  spec.terrain = j.terrain;
+  spec.template_index = j.template_index;
+  spec.seed = j.reset_seed;
+  spec.command = command;
+  spec.standalone = true;  // the trial's stream: not its slot in the batch, not the trials before it
+  return spec;
+}
+
+void act_per_env(Policy& policy, const float* obs, int n, float* actions) {
+  for (int e = 0; e < n; ++e)
+    policy.act(obs + static_cast<std::ptrdiff_t>(e) * g1sim::kObsDim, 1,
+               actions + static_cast<std::ptrdiff_t>(e) * g1sim::kNumJoints);
 }
 
 std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, const std::vector<TrialJob>& jobs,
@@ -177,11 +217,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
     for (int e = 0; e < n_env; ++e) {
       g1sim::ResetSpec spec;
       if (e < count) {
-        const TrialJob& j = jobs[start + static_cast<std::size_t>(e)];
-        spec.terrain = j.terrain;
-        spec.template_index = j.template_index;
-        spec.seed = j.reset_seed;
-        spec.command = command;
+        spec = trial_reset_spec(jobs[start + static_cast<std::size_t>(e)], command);
       } else {
         spec.seed = mix_seed(o.base_seed, 0xfeedu, static_cast<std::uint64_t>(e));  // idle filler env
       }
@@ -192,7 +228,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
     if (observer)
       for (int e = 0; e < count; ++e) observer->on_step(start + static_cast<std::size_t>(e), 0, env, e);
     for (int k = 0; k < steps; ++k) {
-      policy.act(env.observations(), n_env, actions.data());
+      act_per_env(policy, env.observations(), n_env, actions.data());
       env.step(actions.data());
       for (int e = 0; e < count; ++e) {
         if (dead[static_cast<std::size_t>(e)]) continue;

@@ -72,6 +72,17 @@ struct Roi {
 /// (templates of the posture made on the same terrain if any, else of the posture on any terrain).
 /// @throws std::invalid_argument if a posture has no template.
 [[nodiscard]] std::vector<TrialJob> make_jobs(const EvalOptions& o, const g1sim::TemplateSet& templates);
+/// One job of that list (o.terrains[terrain_i], o.postures[posture_i], seed seed_i, trial `trial`),
+/// made without the list: the same template and reset seed whatever o.seeds and o.trials are.
+/// @throws std::invalid_argument as make_jobs, or for an index out of range.
+[[nodiscard]] TrialJob make_job(const EvalOptions& o, const g1sim::TemplateSet& templates, int terrain_i,
+                                int posture_i, int seed_i, int trial);
+/// The reset of a trial: its terrain, template, command and reset seed, as a standalone episode
+/// (ResetSpec::standalone), so the trial runs the same in any batch and in `unirelo rollout`.
+[[nodiscard]] g1sim::ResetSpec trial_reset_spec(const TrialJob& job, const Eigen::Vector3d& command);
+/// The policy's actions for n envs, one env at a time: a batched matrix product may round
+/// differently for other batch sizes, and an env's actions must not depend on its batch.
+void act_per_env(Policy& policy, const float* obs, int n, float* actions);
 
 /// Per-step observer of run_trials (the rollout recorder is one). Called from the stepping thread.
 class TrialObserver {

@@ -168,8 +168,11 @@ void G1Task::set_state(const RobotState& x, bool place_on_ground) {
 void G1Task::reset(const ResetSpec& spec, const Pose& pose, float* obs) {
   const auto& dr = M_.cfg.dr;
   const bool on = dr.enabled;
-  rng_.seed(splitmix(M_.cfg.seed ^ splitmix(static_cast<std::uint64_t>(index_) * 0x100000001b3ULL +
-                                            splitmix(spec.seed + (spec.seed == 0 ? reset_count_ : 0)))));
+  if (spec.standalone)  // the episode's own stream: no env index, no reset count
+    rng_.seed(splitmix(M_.cfg.seed ^ splitmix(spec.seed ^ 0x5374616e64616c6eULL)));
+  else
+    rng_.seed(splitmix(M_.cfg.seed ^ splitmix(static_cast<std::uint64_t>(index_) * 0x100000001b3ULL +
+                                              splitmix(spec.seed + (spec.seed == 0 ? reset_count_ : 0)))));
   ++reset_count_;
   std::uniform_real_distribution<double> U01(0.0, 1.0);
   auto U = [&](const std::array<double, 2>& r) { return r[0] + (r[1] - r[0]) * U01(rng_); };

@@ -6,6 +6,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -128,6 +129,16 @@ const FrameDesc& ModelDesc::frame(const std::string& name) const {
 }
 
 ModelDesc load_model(const std::string& path) {
+  // A FIFO would block the open for ever and /dev/zero would never end: regular files only, and
+  // no larger than a robot description can be (the G1's URDF is ~60 kB).
+  constexpr std::uintmax_t kMaxModelBytes = std::uintmax_t(64) << 20;
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    fail(path, "not a regular file (a directory, FIFO or device); --model takes a URDF file");
+  if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxModelBytes)
+    fail(path, std::to_string(size) + " bytes, more than the " + std::to_string(kMaxModelBytes) +
+                   " a URDF may have here");
   std::ifstream in(path);
   if (!in) fail(path, "cannot open file");
   std::stringstream ss;

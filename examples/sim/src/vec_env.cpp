@@ -110,7 +110,8 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
   I.cfg = config;
   UNIRELO_THROW_UNLESS(config.num_envs > 0, "num_envs =", config.num_envs);
-  UNIRELO_THROW_UNLESS(config.num_threads >= 0, "num_threads =", config.num_threads);
+  UNIRELO_THROW_UNLESS(config.num_threads >= 0 && config.num_threads <= 1024, "num_threads =", config.num_threads,
+                       "outside [0, 1024]");
   UNIRELO_THROW_UNLESS(config.dt > 0 && config.decimation > 0, "dt =", config.dt, "decimation =", config.decimation);
   UNIRELO_THROW_UNLESS(config.dr.max_delay_steps >= 0, "max_delay_steps =", config.dr.max_delay_steps);
   UNIRELO_THROW_UNLESS(config.blowup_joint_excess > 0 && config.blowup_joint_speed > 0, "blowup_joint_excess =",
@@ -143,6 +144,9 @@ void VecEnv::reset(int env, const ResetSpec& spec) {
   UNIRELO_THROW_UNLESS(spec.command.allFinite(), "command not finite");
   detail::Pose pose;
   pose.psi = spec.template_index >= 0 ? &impl_->templates[spec.template_index] : nullptr;
+  if (spec.standalone)  // nothing of the slot's past (world caches, terrain, gain scale) carries over
+    impl_->tasks[static_cast<std::size_t>(env)] =
+        std::make_unique<detail::G1Task>(*impl_->task_model, impl_->backend->make_world(), env);
   impl_->task(env).reset(spec, pose, impl_->obs_column(env));
   impl_->critic_stale = true;
 }

@@ -72,8 +72,8 @@ struct EvalOptions {
   // --- output ------------------------------------------------------------------------------------
   std::string out_dir = "eval_out";          ///< tables (.md/.csv) and figure CSVs go here.
   bool figures = true;                       ///< write the figure CSVs (fig3/5/6/7/9_*.csv).
-  int fig9_policy_a = 0;                     ///< Fig. 9: indices into `policies` (b = a if only one).
-  int fig9_policy_b = 1;
+  int fig9_policy_a = 0;                     ///< Fig. 9: indices into `policies`.
+  int fig9_policy_b = -1;                    ///< -1: the policy after a (a itself if there is none).
   std::string fig9_terrain = "slope10";
   std::string fig9_posture = "prone";
   bool verbose = false;
@@ -85,8 +85,9 @@ struct EvalOptions {
   int record_trials = 0;                     ///< record only trials with index < this (≤ 0: all).
 };
 
-/// One trial recorded to one file (`unirelo rollout`): the start of trial `trial` of seed 0 of the
-/// evaluator's job list for (terrain, posture) with base seed `seed`, run for `seconds`.
+/// One trial recorded to one file (`unirelo rollout`): trial `trial` of seed `seed_index` of the
+/// evaluator's job list for (terrain, posture) with base seed `seed`, run for `seconds`. With the
+/// evaluation's --seed, --no-dr, --pushes and --sim it replays that row of trials.csv bit for bit.
 struct RolloutOptions {
   std::string policy = "zero";               ///< LABEL=SOURCE or SOURCE, as --policy of the evaluator.
   std::string terrain = "flat";
@@ -94,8 +95,11 @@ struct RolloutOptions {
   double seconds = 10.0;
   std::string out = "trial.rollout";
   std::uint64_t seed = 1;
+  int seed_index = 0;                        ///< the "seed" column of trials.csv (0 .. seeds-1).
   int trial = 0;
   bool command_protocol = false;             ///< Protocol B command u = [forward_cmd, 0, 0].
+  bool pushes = false;                       ///< as the evaluator's --pushes.
+  std::string sim = "bullet";                ///< bullet | mujoco, as the evaluator's --sim.
   double forward_cmd = 0.25;
   bool domain_randomization = true;
   std::string templates_path;

@@ -6,7 +6,8 @@
 // Joint order everywhere is the Unitree motor order 0-28 (knees are joints 3 and 9).
 //
 // Thread model: every environment owns its own btMultiBodyDynamicsWorld and its own RNG seeded from
-// (SimConfig::seed, env index, reset count). VecEnv::step runs a tbb::parallel_for over envs, so for a
+// (SimConfig::seed, env index, reset count), or from (SimConfig::seed, ResetSpec::seed) alone after a
+// ResetSpec::standalone reset. VecEnv::step runs a tbb::parallel_for over envs, so for a
 // given seed, N and call sequence the trajectories are bitwise identical whatever the thread count.
 // VecEnv itself is not thread-safe: call its members from one thread at a time.
 #pragma once
@@ -236,6 +237,11 @@ struct ResetSpec {
   Eigen::Vector3d command = Eigen::Vector3d::Zero();  ///< u = [v_x, v_y, ω_z] in the heading frame H.
   std::uint64_t seed = 0;    ///< mixed with (SimConfig::seed, env) for this episode's randomization.
   double yaw = 0;            ///< heading of the base about n_W at reset [rad].
+  /// true: the env starts over in a freshly built physics world and terrain, and the episode's
+  /// randomization (gravel field, DR, delay, pushes, observation noise) comes from
+  /// (SimConfig::seed, seed) alone: not from the env's index or from what ran in it before. The
+  /// episode is then the same in any VecEnv, at any batch position (the evaluator's trials).
+  bool standalone = false;
 };
 
 /// An external wrench in world frame W acting at the centre of mass of one body.
