@@ -438,6 +438,7 @@ TEST(EvalSim, StandingStartWithZeroPolicyMatchesHandReplay) {
   spec.terrain = jobs[0].terrain;
   spec.template_index = -1;
   spec.seed = jobs[0].reset_seed;
+  spec.standalone = true;  // as every evaluator trial (trial_reset_spec)
   env.reset(0, spec);
   const double dt = env.config().dt * env.config().decimation;
   const int steps = static_cast<int>(std::lround(o.horizon_s / dt));

@@ -285,7 +285,10 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
   bool env_ok = false;
   if (restore_local && has_history && !terrains_changed && section(s, "env_state_valid", path) == "1")
     env_ok = env->load_state(section(s, "env_state", path));
-  if (rank == 0 && restore_local && !env_ok)
+  if (rank == 0 && restore_local && !has_history)
+    std::fprintf(stderr, "[unirelo] note: a lean checkpoint keeps no AMP history; every env starts a new episode on "
+                         "resume (learning state is restored exactly)\n");
+  else if (rank == 0 && restore_local && !env_ok)
     std::fprintf(stderr, "[unirelo] note: this environment cannot restore its physics state; every env starts a "
                          "new episode on resume (learning state is restored exactly)\n");
   if (rank == 0 && saved_envs != num_envs)
