@@ -23,10 +23,10 @@ function(unirelo_fuzzer name)
 endfunction()
 
 unirelo_fuzzer(fuzz_checkpoint ${EX}/trainer/src/checkpoint.cpp)
-target_include_directories(fuzz_checkpoint PRIVATE ${EX}/trainer/include ${EX}/trainer/src)
+target_include_directories(fuzz_checkpoint PRIVATE ${EX}/trainer/include ${EX}/trainer/src ${EX}/common/include)
 
 unirelo_fuzzer(fuzz_config ${EX}/trainer/src/config.cpp ${EX}/trainer/src/checkpoint.cpp)
-target_include_directories(fuzz_config PRIVATE ${EX}/trainer/include)
+target_include_directories(fuzz_config PRIVATE ${EX}/trainer/include ${EX}/common/include)
 target_link_libraries(fuzz_config PRIVATE yaml-cpp)
 
 set(FUZZ_MOTION_SOURCES ${EX}/motion/src/clip.cpp ${EX}/motion/src/reference_set.cpp ${EX}/motion/src/amp_obs.cpp

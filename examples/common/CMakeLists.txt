@@ -1,5 +1,6 @@
 # The examples' shared lower room: what more than one part needs and no part owns. It links no part.
-#   unirelo_g1_common (header-only): facts of the G1 read by motion and sim (the joint-name table).
+#   unirelo_g1_common (header-only): facts of the G1 read by motion and sim (the joint-name table),
+#                 and the FNV-1a 64 checksum of the files the trainer writes and the evaluator reads.
 #   unirelo_onnx: the actor's ONNX file, written by the trainer (`unirelo export`) and read by the
 #                 evaluator (`-p policy.onnx`), so the evaluator does not include the trainer.
 add_library(unirelo_g1_common INTERFACE)

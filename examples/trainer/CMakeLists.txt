@@ -18,6 +18,7 @@ endif()
 add_library(unirelo_rl STATIC
   src/config.cpp
   src/checkpoint.cpp
+  src/cli_checks.cpp
   src/modules.cpp
   src/ppo.cpp
   src/amp.cpp
@@ -30,7 +31,7 @@ add_library(unirelo_rl STATIC
   src/comm.cpp)
 target_include_directories(unirelo_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(unirelo_rl PUBLIC cxx_std_17)
-target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json
+target_link_libraries(unirelo_rl PUBLIC unirelo::unirelo nlohmann_json::nlohmann_json unirelo_g1_common
                       PRIVATE ${TORCH_LIBRARIES} yaml-cpp ${CMAKE_DL_LIBS} unirelo_warnings_relaxed)
 target_include_directories(unirelo_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(unirelo_rl INTERFACE ${TORCH_LIBRARIES} yaml-cpp ${CMAKE_DL_LIBS})
