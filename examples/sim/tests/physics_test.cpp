@@ -2,6 +2,7 @@
 // observation layout of the Bullet G1.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -435,6 +436,79 @@ TEST(G1Signals, FootVelocityAndCoMVelocityMatchFiniteDifferences) {
     EXPECT_NEAR(((s.p_WC - c0) / dt - 0.5 * (vc0 + s.v_WC)).norm(), 0, 0.05 + 0.1 * vc0.norm()) << k;
     EXPECT_NEAR(((s.p_WB - b0) / dt - 0.5 * (vb0 + s.v_WR)).norm(), 0, 0.05 + 0.1 * vb0.norm()) << k;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The domain randomization's ranges at their boundaries: every draw of a reset lies inside the
+// documented range (DomainRandomization), the draws reach close to both ends, and with the
+// randomization off every episode gets the nominal value.
+TEST(G1Randomization, ResetDrawsStayInsideTheirRangesAndReachBothEnds) {
+  SimConfig c;
+  c.num_envs = 2;
+  c.num_threads = 1;
+  c.seed = 3;
+  c.templates_path = default_templates_path();
+  c.dr.pushes = false;
+  auto draw = [&](bool enabled, int n) {
+    SimConfig cc = c;
+    cc.dr.enabled = enabled;
+    VecEnv env(cc);
+    struct Draws {
+      std::vector<double> mu_flat, mu_gravel, mass;
+      std::vector<int> delay;
+    } d;
+    for (int k = 0; k < n; ++k) {
+      ResetSpec flat, gravel;
+      flat.seed = gravel.seed = static_cast<std::uint64_t>(k + 1);
+      gravel.terrain = Terrain::kGravel;
+      env.reset(0, flat);
+      env.reset(1, gravel);
+      d.mu_flat.push_back(env.signals(0).friction);
+      d.mu_gravel.push_back(env.signals(1).friction);
+      d.mass.push_back(env.signals(0).mass);
+      d.delay.push_back(env.signals(0).delay_steps);
+    }
+    return d;
+  };
+  const auto nominal = draw(false, 3);
+  const double M = nominal.mass[0];
+  ASSERT_GT(M, 20.0);
+  for (int k = 0; k < 3; ++k) {  // off: the nominal model every time
+    EXPECT_EQ(nominal.mu_flat[static_cast<std::size_t>(k)], 1.0);
+    EXPECT_DOUBLE_EQ(nominal.mu_gravel[static_cast<std::size_t>(k)], 0.45);  // midpoint of the paper's U(0.3, 0.6)
+    EXPECT_EQ(nominal.mass[static_cast<std::size_t>(k)], M);
+    EXPECT_EQ(nominal.delay[static_cast<std::size_t>(k)], 0);
+  }
+  const auto d = draw(true, 200);
+  const DomainRandomization& dr = c.dr;
+  auto minmax = [](const std::vector<double>& v) {
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return std::make_pair(*lo, *hi);
+  };
+  const auto [mf_lo, mf_hi] = minmax(d.mu_flat);
+  EXPECT_GE(mf_lo, dr.friction[0]);
+  EXPECT_LE(mf_hi, dr.friction[1]);
+  // 200 uniform draws over a width of 0.75: both ends within 3 % of the width (p(miss) ≈ 2e-3 each)
+  EXPECT_LT(mf_lo, dr.friction[0] + 0.03 * 0.75);
+  EXPECT_GT(mf_hi, dr.friction[1] - 0.03 * 0.75);
+  const auto [mg_lo, mg_hi] = minmax(d.mu_gravel);
+  EXPECT_GE(mg_lo, dr.gravel_friction[0]);
+  EXPECT_LE(mg_hi, dr.gravel_friction[1]);
+  EXPECT_LT(mg_lo, dr.gravel_friction[0] + 0.03 * 0.3);
+  EXPECT_GT(mg_hi, dr.gravel_friction[1] - 0.03 * 0.3);
+  // mass: every link scaled by U(0.9, 1.1) plus U(−1, 3) kg on the pelvis
+  const auto [m_lo, m_hi] = minmax(d.mass);
+  EXPECT_GE(m_lo, dr.mass_scale[0] * M + dr.added_base_mass[0]);
+  EXPECT_LE(m_hi, dr.mass_scale[1] * M + dr.added_base_mass[1]);
+  EXPECT_GT(m_hi - m_lo, 2.0);  // the payload alone spans 4 kg
+  const int zero = static_cast<int>(std::count(d.delay.begin(), d.delay.end(), 0));
+  const int one = static_cast<int>(std::count(d.delay.begin(), d.delay.end(), 1));
+  EXPECT_EQ(zero + one, 200) << "delay in {0, .., max_delay_steps = 1}";
+  EXPECT_GT(zero, 60);
+  EXPECT_GT(one, 60);
 }
 
 }  // namespace
