@@ -1,0 +1,89 @@
+// g1_glue_test.cpp — the trainer ↔ library glue on the real backend (the Bullet G1), not the fake
+// env: on every control step of a short run, the logged reward terms of every env are recomputed
+// from that env's own StepSignals with the library's functions and the config's keys, and the total
+// is checked against Eq. (1) over the logged terms.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "trainer/app.hpp"
+#include "trainer/trainer.hpp"
+#include "unirelo/task.hpp"
+#include "unirelo/terms.hpp"
+
+namespace trainer {
+namespace {
+
+TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
+  TrainConfig c;
+  c.env.backend = "bullet";
+  c.env.num_envs = 4;
+  c.env.episode_seconds = 1.0;
+  c.env.terrains = {"flat", "slope10"};
+  c.env.domain_randomization = false;
+  c.env.standing_fraction = 0.5;
+  c.env.sim_threads = 1;
+  c.run.threads = 1;
+  c.run.steps_per_env = 30;
+  c.run.progress = false;
+  c.policy.actor_hidden = {16};
+  c.policy.critic_hidden = {16};
+  c.amp.disc_hidden = {16};
+  c.amp.batch = 16;
+  c.amp.updates = 1;
+  c.amp.replay_capacity = 256;
+  c.amp.rho = 2.0;
+  c.ppo.minibatches = 2;
+  c.ppo.epochs = 1;
+  c.reward.task_blend = "retain_rise";
+  c.reward.rise_form = "product";
+  c.reward.sigma_lin = 0.1;
+  c.reward.cmd_scale = 2.0;
+  c.reward.free_joint_weight = 0.1;
+  auto t = make_trainer(c);
+  unirelo::TaskParams<double> tp;
+  tp.rise_form = unirelo::RiseForm::kProduct;
+  tp.sigma_lin = 0.1;
+  tp.w_lin *= 2.0;
+  tp.w_yaw *= 2.0;
+  int checked = 0, upright = 0;
+  t->set_observer([&](const StepView& v) {
+    if (!v.training) return;
+    const auto names = v.rewards->term_names();
+    auto term = [&](int e, const char* n) {
+      const auto it = std::find(names.begin(), names.end(), n);
+      EXPECT_NE(it, names.end()) << n;
+      return v.rewards->term(e, static_cast<int>(it - names.begin()));
+    };
+    for (int e = 0; e < v.result->num_envs; ++e) {
+      if (v.result->blew_up[static_cast<std::size_t>(e)]) continue;
+      const auto& s = v.result->sig(e);
+      const double rise = unirelo::rise_reward(s.h, s.o, tp);
+      const double cmd = unirelo::command_reward(s.v_WR, s.w_WR, s.n_W, s.R_WB, s.command, tp);
+      EXPECT_NEAR(term(e, "rise"), rise, 1e-9) << "env " << e << " step " << v.step;
+      EXPECT_NEAR(term(e, "cmd"), cmd, 1e-9);
+      const double alpha = v.alpha[e];
+      EXPECT_NEAR(term(e, "task"), unirelo::task_reward(alpha, rise, cmd, unirelo::TaskBlend::kRetainRise), 1e-9);
+      double q2 = 0;
+      for (int j : {2, 8, 12, 13, 17, 19, 20, 21, 24, 26, 27, 28}) q2 += s.q[j] * s.q[j];
+      EXPECT_NEAR(term(e, "free_joint"), -0.1 * q2, 1e-9);
+      // Eq. (1) over the logged terms (reg_total is logged as the subtracted, non-negative sum)
+      const double total = unirelo::total_reward(term(e, "task"), term(e, "tcg"), 2.0, term(e, "style"),
+                                                 term(e, "reg_total")) +
+                           term(e, "free_joint");
+      EXPECT_NEAR(term(e, "total"), total, 1e-9);
+      EXPECT_NEAR(v.reward[e], total, 1e-9);
+      upright += s.h > 0.6 ? 1 : 0;
+      ++checked;
+    }
+  });
+  (void)t->run_iteration();
+  EXPECT_EQ(checked, 4 * 30);
+  EXPECT_GT(upright, 0) << "standing starts exercise the command and α > 0 paths";
+}
+
+}  // namespace
+}  // namespace trainer
