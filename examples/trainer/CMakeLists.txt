@@ -23,6 +23,9 @@ add_library(unirelo_rl STATIC
   src/amp.cpp
   src/start_policy.cpp
   src/trainer.cpp
+  src/episodes.cpp
+  src/log_row.cpp
+  src/sync.cpp
   src/evaluate.cpp
   src/trainer_io.cpp
   src/export.cpp
@@ -73,7 +76,7 @@ target_link_libraries(unirelo_rl INTERFACE unirelo_onnx)
 # unirelo_app: backend selection + training driver; with the Bullet G1 backend (sim + motion +
 # library reward pipeline) when those parts are configured. Kept apart from unirelo_rl so the
 # learner's tests never depend on the other parts' build state (they compile app.cpp fake-only).
-add_library(unirelo_app STATIC src/app.cpp src/recipe.cpp)
+add_library(unirelo_app STATIC src/app.cpp src/recipe.cpp src/run_log.cpp)
 target_link_libraries(unirelo_app PUBLIC unirelo_rl PRIVATE unirelo_warnings_relaxed)
 set(UNIRELO_TRAINER_HAS_G1 OFF)
 if(TARGET g1sim AND TARGET unirelo_motion AND EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
@@ -117,7 +120,8 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(trainer_aids_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_include_directories(trainer_aids_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   add_test(NAME trainer_aids_test COMMAND trainer_aids_test)
-  add_executable(trainer_train_test tests/train_test.cpp tests/recipe_test.cpp src/app.cpp src/recipe.cpp)
+  add_executable(trainer_train_test tests/train_test.cpp tests/recipe_test.cpp src/app.cpp src/recipe.cpp
+               src/run_log.cpp)
   target_link_libraries(trainer_train_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_train_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         UNIRELO_PYTHON3="/usr/bin/python3")

@@ -2,6 +2,7 @@
 #include "trainer/app.hpp"
 
 #include "recipe.hpp"
+#include "run_log.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -12,9 +13,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "trainer/checkpoint.hpp"
 #include "trainer/comm.hpp"
@@ -151,356 +153,232 @@ void fault_drill(int rank, int iteration) {
     throw std::runtime_error("fault drill (UNIRELO_FAULT=" + std::string(f) + ") after iteration " + std::to_string(iteration));
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
+/// One `train`/`resume` call: what the driver's steps share.
+struct Run {
+  Run(const TrainConfig& c, std::string out, std::string resume, Comm* cm)
+      : cfg(c), out_dir(std::move(out)), resume_checkpoint(std::move(resume)), comm(cm) {}
+  const TrainConfig& cfg;
+  std::string out_dir, resume_checkpoint;
+  Comm* comm = nullptr;
+  bool writer = true;  ///< rank 0 (or the single process): writes every file
+  int rank = 0;
+  TrainConfig current;  ///< the recipe stage's config
+  std::unique_ptr<Trainer> tr;
+  nlohmann::json summary;
+  double wall_offset = 0;  ///< wall_s the log had reached before this trainer's clock started
+  [[nodiscard]] std::string path(const char* name) const { return out_dir + "/" + name; }
+};
 
-/// Per-iteration cost figures of a data-parallel run (medians written to <out>/parallel.json).
-struct ParallelStats {
-  std::vector<double> iter_s, steps_per_s, comm_s[Comm::kChannels], bytes, calls;
-  CommStats last[Comm::kChannels];
-  void sample(const Comm& c, double iteration_s, double sps) {
-    iter_s.push_back(iteration_s);
-    steps_per_s.push_back(sps);
-    double b = 0, n = 0;
-    for (int k = 0; k < Comm::kChannels; ++k) {
-      const auto& s = c.stats(k);
-      comm_s[k].push_back(s.seconds - last[k].seconds);
-      b += static_cast<double>(s.bytes - last[k].bytes);
-      n += static_cast<double>(s.calls - last[k].calls);
-      last[k] = s;
+/// Training-curve summary: mean return of the last 100 completed (stochastic) training episodes at
+/// the first iteration where it exists vs at the end.
+struct Curve {
+  double first_ret = NAN, last_ret = NAN, first_alpha = NAN, last_alpha = NAN;
+  int first_it = -1;
+  void sample(int it, double ret, double alpha) {
+    if (!std::isfinite(ret)) return;
+    if (first_it < 0) {
+      first_it = it;
+      first_ret = ret;
+      first_alpha = alpha;
     }
-    bytes.push_back(b);
-    calls.push_back(n);
-  }
-  nlohmann::json json(const Comm& c, const TrainConfig& cfg) const {
-    // the first iteration (warm-up: allocation, first checkpoint) is left out when there are more
-    auto tail = [this](const std::vector<double>& v) {
-      return v.size() > 1 ? std::vector<double>(v.begin() + 1, v.end()) : v;
-    };
-    const double it = median(tail(iter_s)), c0 = median(tail(comm_s[0])), c1 = median(tail(comm_s[1]));
-    return {{"ranks", c.size()},
-            {"communicator", c.name()},
-            {"envs_per_rank", cfg.env.num_envs / c.size()},
-            {"iterations_measured", static_cast<int>(tail(iter_s).size())},
-            {"median_iteration_s", it},
-            {"median_env_steps_per_s", median(tail(steps_per_s))},
-            {"median_comm_s_rollout_and_ppo", c0},
-            {"median_comm_s_discriminators", c1},
-            {"comm_share_rollout_and_ppo", it > 0 ? c0 / it : NAN},
-            {"median_bytes_per_iteration", median(tail(bytes))},
-            {"median_collectives_per_iteration", median(tail(calls))},
-            {"note", "per rank; comm seconds include waiting for the slowest rank; the discriminator channel "
-                     "overlaps the PPO update (its own thread)"}};
+    last_ret = ret;
+    last_alpha = alpha;
   }
 };
 
-/// Iteration in the first field of a log row, or -1 if it is not a plain non-negative integer.
-long log_row_iteration(const std::string& line) {
-  const auto comma = line.find(',');
-  const std::string f = line.substr(0, comma);
-  if (f.empty() || f.size() > 12 || f.find_first_not_of("0123456789") != std::string::npos) return -1;
-  return std::stol(f);
+void append_line(const std::string& path, const std::string& line) {
+  std::ofstream rl(path, std::ios::app);
+  rl << line << "\n";
+  rl.close();
+  if (!rl) throw std::runtime_error(path + ": write failed");
 }
+
+/// Loads the checkpoint; the writer truncates the log to it and records the resume.
+void resume_run(Run& r) {
+  const std::string changes = config_changes(checkpoint_config(r.resume_checkpoint), r.cfg);
+  r.tr->load_checkpoint(r.resume_checkpoint);
+  if (r.writer) {
+    r.wall_offset = truncate_log_to_iteration(r.path("train_log.csv"), r.tr->iteration(), r.tr->log_columns());
+    append_line(r.path("resumes.txt"), "iteration " + std::to_string(r.tr->iteration()) + " | checkpoint " +
+                                           r.resume_checkpoint + " | " + (changes.empty() ? "config unchanged" : changes));
+  }
+  std::ifstream sf(r.path("summary.json"));
+  if (sf) r.summary = nlohmann::json::parse(sf, nullptr, false);
+  if (r.summary.is_discarded()) r.summary = nlohmann::json::object();
+  if (r.writer)
+    std::fprintf(stderr, "[unirelo] resumed %s at iteration %d\n", r.resume_checkpoint.c_str(), r.tr->iteration());
+}
+
+/// A new run: the config, and the untrained policy (so that, after training, both policies are
+/// evaluated under the SAME final discriminators and reward: the style reward of an untrained
+/// discriminator is not comparable with that of a trained one).
+void start_run(const Run& r) {
+  std::ofstream(r.path("config.yaml")) << to_yaml(r.cfg);
+  if (r.cfg.run.eval_episodes > 0)
+    write_checkpoint_file(r.path("initial_policy.bin"), {{"policy", r.tr->policy_snapshot()}});
+}
+
+/// Enters the recipe's stage for the trainer's step count, if it changed; true when it did.
+bool enter_recipe_stage(Run& r) {
+  const std::string changes = enter_stage(r.tr, r.current, r.path("checkpoint.bin"), r.comm, r.writer);
+  if (changes.empty()) return false;
+  if (!r.writer) return true;
+  append_line(r.path("resumes.txt"), "iteration " + std::to_string(r.tr->iteration()) + " | schedule stage at " +
+                                         std::to_string(r.tr->env_steps()) + " env steps | " + changes);
+  std::fprintf(stderr, "[unirelo] stage at %lld env steps: %s\n", static_cast<long long>(r.tr->env_steps()),
+               changes.c_str());
+  return true;
+}
+
+std::size_t column_index(const std::vector<std::string>& cols, const char* name) {
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] == name) return i;
+  return 0;
+}
+
+/// The iterations: stage, iterate, log, progress, checkpoint.
+void train_loop(Run& r, Curve& curve, ParallelStats& pstats) {
+  const auto& cfg = r.cfg;
+  std::optional<TrainLog> csv;
+  const std::string csv_path = r.path("train_log.csv");
+  if (r.writer)
+    csv.emplace(csv_path, r.resume_checkpoint.empty() || !std::filesystem::exists(csv_path), r.tr->log_columns());
+  const std::string ckpt = r.path("checkpoint.bin");
+  const auto t0 = std::chrono::steady_clock::now();
+  const int start = r.tr->iteration();
+  const auto& cols0 = r.tr->log_columns();
+  const std::size_t c_sps = column_index(cols0, "steps_per_s"), c_ret = column_index(cols0, "mean_step_reward");
+  const std::size_t c_alpha = column_index(cols0, "mean_alpha"), c_epret = column_index(cols0, "mean_return");
+  const std::size_t c_wall = column_index(cols0, "wall_s");
+  double last_wall = r.wall_offset;
+  if (enter_recipe_stage(r)) r.wall_offset = last_wall;
+  while (r.tr->iteration() < cfg.run.iterations) {
+    if (enter_recipe_stage(r)) r.wall_offset = last_wall;  // a rebuilt trainer's clock starts at 0; the log's goes on
+    auto row = r.tr->run_iteration();
+    if (c_wall > 0) row[c_wall] += r.wall_offset;  // wall_s continues the resumed run's clock
+    if (c_wall > 0) last_wall = row[c_wall];
+    const int it = r.tr->iteration();
+    if (r.comm) pstats.sample(*r.comm, r.tr->last_timing().total, row[c_sps], r.tr->gradient_collectives());
+    fault_drill(r.rank, it);
+    if (csv && (it % cfg.run.log_every == 0 || it == cfg.run.iterations)) csv->write(row);
+    curve.sample(it, row[c_epret], row[c_alpha]);
+    if (r.writer && cfg.run.progress) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el,
+               start_success_text(r.tr->log_columns(), row));
+    }
+    if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) {
+      r.tr->verify_ranks_agree();  // data parallel: every rank holds rank 0's learning state
+      if (r.writer) r.tr->save_checkpoint(ckpt);
+    }
+  }
+  if (r.writer && cfg.run.progress) std::fprintf(stderr, "\n");
+  if (r.writer && r.tr->iteration() == start) r.tr->save_checkpoint(ckpt);
+}
+
+/// The trained and the untrained policy, deterministic and stochastic, from the same starts.
+void evaluate_policies(Run& r) {
+  const auto& cfg = r.cfg;
+  auto& summary = r.summary;
+  const std::uint64_t eval_seed = cfg.run.seed * 7919 + 1;
+  std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
+  summary["trained"] = eval_json(r.tr->evaluate(cfg.run.eval_episodes, eval_seed));
+  summary["trained_stochastic"] = eval_json(r.tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
+  const std::string init_path = r.path("initial_policy.bin");
+  if (std::filesystem::exists(init_path)) {
+    std::fprintf(stderr, "[unirelo] evaluating the untrained policy (same initial states, final discriminators)...\n");
+    const std::string trained = r.tr->policy_snapshot();
+    r.tr->restore_policy(section(read_checkpoint_file(init_path), "policy", init_path));
+    summary["untrained"] = eval_json(r.tr->evaluate(cfg.run.eval_episodes, eval_seed));
+    summary["untrained_stochastic"] = eval_json(r.tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
+    r.tr->restore_policy(trained);
+  }
+  summary["evaluation"] =
+      "trained/untrained: deterministic (mean action); *_stochastic: actions sampled from the Gaussian policy "
+      "(the objective PPO optimizes) with the same noise stream; same initial states and seeds for both "
+      "policies, reward computed with the final discriminators";
+}
+
+/// The run's figures and the trained − untrained differences.
+void summarize(Run& r, const Curve& curve) {
+  auto& summary = r.summary;
+  summary["iterations"] = r.tr->iteration();
+  summary["env_steps"] = r.tr->env_steps();
+  summary["variant"] = variant_name(r.cfg.variant);
+  if (curve.first_it >= 0)
+    summary["training_curve"] = {{"first_iteration_with_episodes", curve.first_it},
+                                 {"first_mean_episode_return", curve.first_ret},
+                                 {"last_mean_episode_return", curve.last_ret},
+                                 {"first_mean_alpha", curve.first_alpha},
+                                 {"last_mean_alpha", curve.last_alpha},
+                                 {"note", "stochastic training episodes (last 100), rewards under the discriminators "
+                                          "of their time"}};
+  auto diff = [&summary](const char* a, const char* b, const char* key) {
+    return summary[a][key].get<double>() - summary[b][key].get<double>();
+  };
+  if (summary.contains("untrained_stochastic")) {
+    summary["stochastic_return_improvement"] = diff("trained_stochastic", "untrained_stochastic", "mean_return");
+    summary["stochastic_return_without_style_improvement"] =
+        diff("trained_stochastic", "untrained_stochastic", "mean_return_without_style");
+  }
+  if (summary.contains("untrained")) {
+    summary["return_improvement"] = diff("trained", "untrained", "mean_return");
+    summary["return_without_style_improvement"] = diff("trained", "untrained", "mean_return_without_style");
+    summary["alpha_improvement"] = diff("trained", "untrained", "mean_alpha");
+    if (summary["trained"]["standing_upright_s"].is_number() && summary["untrained"]["standing_upright_s"].is_number())
+      summary["standing_upright_improvement_s"] = diff("trained", "untrained", "standing_upright_s");
+  }
+}
+
+void print_summary(const nlohmann::json& summary) {
+  const auto us = summary.value("untrained_stochastic", nlohmann::json::object());
+  std::printf("stochastic policy: untrained mean return %.4g (without style %.4g) | trained %.4g (without style %.4g)\n",
+              us.value("mean_return", NAN), us.value("mean_return_without_style", NAN),
+              summary["trained_stochastic"]["mean_return"].get<double>(),
+              summary["trained_stochastic"]["mean_return_without_style"].get<double>());
+  const auto u = summary.value("untrained", nlohmann::json::object());
+  std::printf("mean action:       untrained: mean return %.4g (without style %.4g), mean alpha %.4f | trained: mean return %.4g "
+              "(without style %.4g), mean alpha %.4f\n",
+              u.value("mean_return", NAN), u.value("mean_return_without_style", NAN), u.value("mean_alpha", NAN),
+              summary["trained"]["mean_return"].get<double>(),
+              summary["trained"]["mean_return_without_style"].get<double>(), summary["trained"]["mean_alpha"].get<double>());
+}
+
 
 }  // namespace
 
-double truncate_log_to_iteration(const std::string& csv_path, int iteration, const std::vector<std::string>& columns) {
-  std::ifstream in(csv_path, std::ios::binary);
-  if (!in) return 0;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  in.close();
-  auto split = [](const std::string& line) {
-    std::vector<std::string> f;
-    std::size_t p = 0;
-    for (;;) {
-      const auto c = line.find(',', p);
-      f.push_back(line.substr(p, c == std::string::npos ? std::string::npos : c - p));
-      if (c == std::string::npos) return f;
-      p = c + 1;
-    }
-  };
-  std::string header_now;
-  for (std::size_t i = 0; i < columns.size(); ++i) header_now += (i ? "," : "") + columns[i];
-  // A resume whose configuration adds or drops log columns (e.g. a new start label) rewrites the log
-  // under the new header: each old row keeps its values by column name, new columns stay empty.
-  std::vector<long> source_of;  // new column -> old column index, -1 = absent; empty = same header
-  std::size_t wall_col = 0;
-  bool have_wall = false;
-  for (std::size_t i = 0; i < columns.size(); ++i)
-    if (columns[i] == "wall_s") {
-      wall_col = i;
-      have_wall = true;
-    }
-  std::string kept;
-  double wall = 0;
-  std::size_t pos = 0;
-  bool header = true;
-  while (pos < text.size()) {
-    const auto nl = text.find('\n', pos);
-    if (nl == std::string::npos) break;  // an unterminated last row was cut by a kill: dropped
-    const std::string line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    if (header) {
-      header = false;
-      if (!columns.empty() && line != header_now) {
-        const auto old = split(line);
-        for (const auto& c : columns) {
-          const auto it = std::find(old.begin(), old.end(), c);
-          source_of.push_back(it == old.end() ? -1 : static_cast<long>(it - old.begin()));
-        }
-        kept += header_now + "\n";
-      } else {
-        kept += line + "\n";
-      }
-      continue;
-    }
-    const long it = log_row_iteration(line);
-    if (it < 0 || it > iteration) continue;  // after the checkpoint (rerun now) or not a row
-    std::vector<std::string> fields = split(line);
-    if (!source_of.empty()) {
-      std::vector<std::string> mapped;
-      for (const long k : source_of)
-        mapped.push_back(k >= 0 && static_cast<std::size_t>(k) < fields.size() ? fields[static_cast<std::size_t>(k)] : "");
-      fields = std::move(mapped);
-      for (std::size_t i = 0; i < fields.size(); ++i) kept += (i ? "," : "") + fields[i];
-      kept += "\n";
-    } else {
-      kept += line + "\n";
-    }
-    if (have_wall && wall_col < fields.size()) {
-      const std::string& f = fields[wall_col];
-      char* end = nullptr;
-      const double w = std::strtod(f.c_str(), &end);
-      if (!f.empty() && end == f.c_str() + f.size() && std::isfinite(w) && w >= 0) wall = w;
-    }
-  }
-  if (kept != text) {
-    const std::string tmp = csv_path + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      out << kept;
-      out.close();
-      if (!out) throw std::runtime_error(tmp + ": write failed");
-    }
-    std::filesystem::rename(tmp, csv_path);
-  }
-  return wall;
-}
-
-std::string config_changes(const TrainConfig& before, const TrainConfig& after) {
-  auto lines = [](const std::string& yaml) {
-    std::map<std::string, std::string> m;
-    std::istringstream is(yaml);
-    for (std::string l; std::getline(is, l);) {
-      if (l.empty() || l[0] == '#') continue;
-      const auto colon = l.find(": ");
-      if (colon != std::string::npos) m[l.substr(0, colon)] = l.substr(colon + 2);
-    }
-    return m;
-  };
-  const auto a = lines(to_yaml(before)), b = lines(to_yaml(after));
-  std::string out;
-  for (const auto& [key, v] : b) {
-    const auto it = a.find(key);
-    const std::string old = it == a.end() ? "(absent)" : it->second;
-    if (old != v) out += (out.empty() ? "" : " | ") + key + ": " + old + " -> " + v;
-  }
-  return out;
-}
-
 int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::string& resume_checkpoint, Comm* comm) {
   // Data parallel: every rank trains, rank 0 alone writes (log, checkpoints, summary, progress).
-  const bool writer = comm == nullptr || comm->rank() == 0;
-  const int rank = comm ? comm->rank() : 0;
+  Run r(cfg, out_dir, resume_checkpoint, comm);
+  r.writer = comm == nullptr || comm->rank() == 0;
+  r.rank = comm ? comm->rank() : 0;
   if (comm) check_same_config(cfg, *comm);
-  if (writer) {
+  if (r.writer) {
     std::filesystem::create_directories(out_dir);
     for (const auto& stale : remove_stale_checkpoint_temps(out_dir))
       std::fprintf(stderr, "[unirelo] removed %s (left by a writer that no longer runs)\n", stale.c_str());
   }
   // The recipe's stage: a new run starts in the stage of 0 env steps; a resume runs the
-  // checkpoint's own config and enter_stage below moves it on if its step count says so.
-  TrainConfig current = resume_checkpoint.empty() ? config_at(cfg, 0) : cfg;
-  auto tr = make_trainer(current, comm);
-  const std::uint64_t eval_seed = cfg.run.seed * 7919 + 1;
-  nlohmann::json summary;
-  const std::string summary_path = out_dir + "/summary.json";
-  double wall_offset = 0;
-  if (!resume_checkpoint.empty()) {
-    const std::string changes = config_changes(checkpoint_config(resume_checkpoint), cfg);
-    tr->load_checkpoint(resume_checkpoint);
-    if (writer) {
-      wall_offset = truncate_log_to_iteration(out_dir + "/train_log.csv", tr->iteration(), tr->log_columns());
-      std::ofstream rl(out_dir + "/resumes.txt", std::ios::app);
-      rl << "iteration " << tr->iteration() << " | checkpoint " << resume_checkpoint << " | "
-         << (changes.empty() ? "config unchanged" : changes) << "\n";
-      rl.close();
-      if (!rl) throw std::runtime_error(out_dir + "/resumes.txt: write failed");
-    }
-    std::ifstream sf(summary_path);
-    if (sf) summary = nlohmann::json::parse(sf, nullptr, false);
-    if (summary.is_discarded()) summary = nlohmann::json::object();
-    if (writer) std::fprintf(stderr, "[unirelo] resumed %s at iteration %d\n", resume_checkpoint.c_str(), tr->iteration());
-  } else if (writer) {
-    std::ofstream(out_dir + "/config.yaml") << to_yaml(cfg);
-    // The untrained policy is kept so that, after training, both policies are evaluated under the
-    // SAME final discriminators and reward (the style reward of an untrained discriminator is not
-    // comparable with that of a trained one).
-    if (cfg.run.eval_episodes > 0) write_checkpoint_file(out_dir + "/initial_policy.bin", {{"policy", tr->policy_snapshot()}});
-  }
-  const std::string csv_path = out_dir + "/train_log.csv";
-  const bool fresh_csv = resume_checkpoint.empty() || !std::filesystem::exists(csv_path);
-  std::ofstream csv;
-  if (writer) {
-    csv.open(csv_path, fresh_csv ? std::ios::trunc : std::ios::app);
-    if (!csv) throw std::runtime_error(csv_path + ": cannot open for writing");
-  }
-  if (writer && fresh_csv) {
-    const auto& cols = tr->log_columns();
-    for (std::size_t i = 0; i < cols.size(); ++i) csv << (i ? "," : "") << cols[i];
-    csv << "\n";
-  }
-  const std::string ckpt = out_dir + "/checkpoint.bin";
-  const auto t0 = std::chrono::steady_clock::now();
-  const int start = tr->iteration();
-  const auto& cols = tr->log_columns();
-  auto col = [&cols](const char* name) {
-    for (std::size_t i = 0; i < cols.size(); ++i)
-      if (cols[i] == name) return i;
-    return std::size_t(0);
-  };
-  const std::size_t c_sps = col("steps_per_s"), c_ret = col("mean_step_reward"), c_alpha = col("mean_alpha");
-  const std::size_t c_epret = col("mean_return"), c_wall = col("wall_s");
-  // Training-curve summary: mean return of the last 100 completed (stochastic) training episodes at
-  // the first iteration where it exists vs at the end.
-  double first_ret = NAN, last_ret = NAN, first_alpha = NAN, last_alpha = NAN;
-  int first_it = -1;
+  // checkpoint's own config and enter_stage moves it on if its step count says so.
+  r.current = resume_checkpoint.empty() ? config_at(cfg, 0) : cfg;
+  r.tr = make_trainer(r.current, comm);
+  if (!resume_checkpoint.empty())
+    resume_run(r);
+  else if (r.writer)
+    start_run(r);
+  Curve curve;
   ParallelStats pstats;
-  const std::string resumes_path = out_dir + "/resumes.txt";
-  auto stage = [&] {
-    const std::string changes = enter_stage(tr, current, ckpt, comm, writer);
-    if (changes.empty()) return false;
-    if (!writer) return true;
-    std::ofstream rl(resumes_path, std::ios::app);
-    rl << "iteration " << tr->iteration() << " | schedule stage at " << tr->env_steps() << " env steps | " << changes
-       << "\n";
-    if (!rl) throw std::runtime_error(resumes_path + ": write failed");
-    std::fprintf(stderr, "[unirelo] stage at %lld env steps: %s\n", static_cast<long long>(tr->env_steps()),
-                 changes.c_str());
-    return true;
-  };
-  double last_wall = wall_offset;
-  if (stage()) wall_offset = last_wall;
-  while (tr->iteration() < cfg.run.iterations) {
-    if (stage()) wall_offset = last_wall;  // a rebuilt trainer's clock starts at 0; the log's goes on
-    auto row = tr->run_iteration();
-    if (c_wall > 0) row[c_wall] += wall_offset;  // wall_s continues the resumed run's clock
-    if (c_wall > 0) last_wall = row[c_wall];
-    const int it = tr->iteration();
-    if (comm) pstats.sample(*comm, tr->last_timing().total, row[c_sps]);
-    fault_drill(rank, it);
-    if (writer && (it % cfg.run.log_every == 0 || it == cfg.run.iterations)) {
-      for (std::size_t i = 0; i < row.size(); ++i) {
-        if (i) csv << ",";
-        if (std::isfinite(row[i])) {
-          char buf[40];
-          std::snprintf(buf, sizeof buf, "%.9g", row[i]);
-          csv << buf;
-        }
-      }
-      csv << "\n";
-      csv.flush();
-    }
-    if (std::isfinite(row[c_epret])) {
-      if (first_it < 0) {
-        first_it = it;
-        first_ret = row[c_epret];
-        first_alpha = row[c_alpha];
-      }
-      last_ret = row[c_epret];
-      last_alpha = row[c_alpha];
-    }
-    if (writer && cfg.run.progress) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      progress(it - start, cfg.run.iterations - start, row[c_sps], row[c_ret], row[c_alpha], el,
-               start_success_text(cols, row));
-    }
-    if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) {
-      tr->verify_ranks_agree();  // data parallel: every rank holds rank 0's learning state
-      if (writer) tr->save_checkpoint(ckpt);
-    }
-  }
-  if (writer && cfg.run.progress) std::fprintf(stderr, "\n");
-  if (writer && tr->iteration() == start) tr->save_checkpoint(ckpt);
-  if (writer && comm && (comm->size() > 1 || std::string(comm->name()) == "mpi"))
-    std::ofstream(out_dir + "/parallel.json") << pstats.json(*comm, cfg).dump(2) << "\n";
+  if (comm) comm->start_watchdog(watchdog_seconds());  // MPI: a rank that stops is named, the job ends
+  train_loop(r, curve, pstats);
+  if (comm) comm->stop_watchdog();  // rank 0 evaluates alone; the others are done
+  if (r.writer && comm && (comm->size() > 1 || std::string(comm->name()) == "mpi"))
+    std::ofstream(r.path("parallel.json")) << pstats.json(*comm, cfg).dump(2) << "\n";
   // Evaluation runs on rank 0's envs alone (no collectives); the other ranks are done.
-  if (writer && cfg.run.eval_episodes > 0) {
-    std::fprintf(stderr, "[unirelo] evaluating the trained policy...\n");
-    summary["trained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
-    summary["trained_stochastic"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
-    const std::string init_path = out_dir + "/initial_policy.bin";
-    if (std::filesystem::exists(init_path)) {
-      std::fprintf(stderr, "[unirelo] evaluating the untrained policy (same initial states, final discriminators)...\n");
-      const std::string trained = tr->policy_snapshot();
-      tr->restore_policy(section(read_checkpoint_file(init_path), "policy", init_path));
-      summary["untrained"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed));
-      summary["untrained_stochastic"] = eval_json(tr->evaluate(cfg.run.eval_episodes, eval_seed, true));
-      tr->restore_policy(trained);
-    }
-    summary["evaluation"] =
-        "trained/untrained: deterministic (mean action); *_stochastic: actions sampled from the Gaussian policy "
-        "(the objective PPO optimizes) with the same noise stream; same initial states and seeds for both "
-        "policies, reward computed with the final discriminators";
-    summary["iterations"] = tr->iteration();
-    summary["env_steps"] = tr->env_steps();
-    summary["variant"] = variant_name(cfg.variant);
-    if (first_it >= 0)
-      summary["training_curve"] = {{"first_iteration_with_episodes", first_it},
-                                   {"first_mean_episode_return", first_ret},
-                                   {"last_mean_episode_return", last_ret},
-                                   {"first_mean_alpha", first_alpha},
-                                   {"last_mean_alpha", last_alpha},
-                                   {"note", "stochastic training episodes (last 100), rewards under the discriminators "
-                                            "of their time"}};
-    if (summary.contains("untrained_stochastic")) {
-      summary["stochastic_return_improvement"] = summary["trained_stochastic"]["mean_return"].get<double>() -
-                                                 summary["untrained_stochastic"]["mean_return"].get<double>();
-      summary["stochastic_return_without_style_improvement"] =
-          summary["trained_stochastic"]["mean_return_without_style"].get<double>() -
-          summary["untrained_stochastic"]["mean_return_without_style"].get<double>();
-    }
-    if (summary.contains("untrained")) {
-      summary["return_improvement"] =
-          summary["trained"]["mean_return"].get<double>() - summary["untrained"]["mean_return"].get<double>();
-      summary["return_without_style_improvement"] =
-          summary["trained"]["mean_return_without_style"].get<double>() -
-          summary["untrained"]["mean_return_without_style"].get<double>();
-      summary["alpha_improvement"] =
-          summary["trained"]["mean_alpha"].get<double>() - summary["untrained"]["mean_alpha"].get<double>();
-      if (summary["trained"]["standing_upright_s"].is_number() && summary["untrained"]["standing_upright_s"].is_number())
-        summary["standing_upright_improvement_s"] = summary["trained"]["standing_upright_s"].get<double>() -
-                                                    summary["untrained"]["standing_upright_s"].get<double>();
-    }
-    std::ofstream(summary_path) << summary.dump(2) << "\n";
-    const auto us = summary.value("untrained_stochastic", nlohmann::json::object());
-    std::printf("stochastic policy: untrained mean return %.4g (without style %.4g) | trained %.4g (without style %.4g)\n",
-                us.value("mean_return", NAN), us.value("mean_return_without_style", NAN),
-                summary["trained_stochastic"]["mean_return"].get<double>(),
-                summary["trained_stochastic"]["mean_return_without_style"].get<double>());
-    const auto u = summary.value("untrained", nlohmann::json::object());
-    std::printf("mean action:       untrained: mean return %.4g (without style %.4g), mean alpha %.4f | trained: mean return %.4g "
-                "(without style %.4g), mean alpha %.4f\n",
-                u.value("mean_return", NAN), u.value("mean_return_without_style", NAN), u.value("mean_alpha", NAN),
-                summary["trained"]["mean_return"].get<double>(),
-                summary["trained"]["mean_return_without_style"].get<double>(),
-                summary["trained"]["mean_alpha"].get<double>());
+  if (r.writer && cfg.run.eval_episodes > 0) {
+    evaluate_policies(r);
+    summarize(r, curve);
+    std::ofstream(r.path("summary.json")) << r.summary.dump(2) << "\n";
+    print_summary(r.summary);
   }
   return 0;
 }

@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace trainer {
 
@@ -33,6 +35,15 @@ std::string config_difference(const std::string& mine, const std::string& root) 
     };
     return "key '" + key + "': '" + value(ga, la) + "' here but '" + value(gb, lb) + "' on rank 0";
   }
+}
+
+double watchdog_seconds() {
+  const char* v = std::getenv("UNIRELO_WATCHDOG_S");
+  if (v == nullptr || *v == '\0') return 60.0;
+  char* end = nullptr;
+  const double s = std::strtod(v, &end);
+  if (end == v || *end != '\0' || !(s >= 0)) throw std::runtime_error(std::string("UNIRELO_WATCHDOG_S='") + v + "' is not a number of seconds >= 0");
+  return s;
 }
 
 #ifndef UNIRELO_TRAINER_HAS_MPI

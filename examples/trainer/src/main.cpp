@@ -41,6 +41,119 @@ int spawn_and_wait(const std::vector<std::string>& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
+/// The command line: every subcommand, its options and where their values land.
+struct Cli {
+  CLI::App app{"unirelo: UniReLo reference trainer (PPO + gated multi-scale AMP, TCG, TPP)"};
+  std::string config_path, out_dir = "runs/latest", checkpoint, run_dir, export_out;
+  std::vector<std::string> sets;
+  CLI::App *train = nullptr, *resume = nullptr, *exp = nullptr, *plot = nullptr;
+#ifdef UNIRELO_TRAINER_HAS_G1
+  trainer::ProbeOptions probe_opts;
+  CLI::App* probe = nullptr;
+#endif
+#ifdef UNIRELO_TRAINER_HAS_EVAL
+  unirelo::eval::EvalOptions eval_opts;
+  unirelo::eval::RolloutOptions rollout_opts;
+  CLI::App *eval = nullptr, *rollout = nullptr;
+#endif
+#ifdef UNIRELO_TRAINER_HAS_VIEWER
+  unirelo::viewer::ServeOptions view_opts;
+  CLI::App* view = nullptr;
+#endif
+};
+
+void add_training_commands(Cli& c) {
+  c.train = c.app.add_subcommand("train", "train a policy from a YAML config");
+  c.train->add_option("--config", c.config_path, "YAML config (examples/configs/*.yaml)")->required();
+  c.train->add_option("--set", c.sets, "override a key: --set ppo.lr=1e-4 (repeatable)");
+  c.train->add_option("--out", c.out_dir, "output directory (log, checkpoint, config)");
+
+  c.resume = c.app.add_subcommand("resume", "continue training from a checkpoint");
+  c.resume->add_option("--checkpoint", c.checkpoint, "checkpoint.bin written by train")->required();
+  c.resume->add_option("--set", c.sets, "override a key (e.g. run.iterations=2000)");
+  c.resume->add_option("--out", c.out_dir, "output directory (default: the checkpoint's directory)");
+
+  c.exp = c.app.add_subcommand("export", "export the actor as TorchScript + JSON sidecar");
+  c.exp->add_option("--checkpoint", c.checkpoint, "checkpoint.bin")->required();
+  c.exp->add_option("--out", c.export_out, "output directory")->required();
+
+  c.plot = c.app.add_subcommand("plot", "plot a run's training curves (PNG) with scripts/plot_training.py");
+  c.plot->add_option("--run", c.run_dir, "run directory holding train_log.csv")->required();
+
+#ifdef UNIRELO_TRAINER_HAS_G1
+  c.probe = c.app.add_subcommand("probe", "PD-track the get-up clips with an assist force (get-up stage 0)");
+  c.probe->add_option("--config", c.config_path, "YAML config (env, assist window, clips)")->required();
+  c.probe->add_option("--set", c.sets, "override a key (repeatable)");
+  c.probe->add_option("--force", c.probe_opts.forces, "peak assist forces [N]")->delimiter(',');
+  c.probe->add_option("--slow", c.probe_opts.slowdowns, "clip time stretch factors")->delimiter(',');
+  c.probe->add_option("--hold", c.probe_opts.hold_seconds, "seconds to hold the last frame");
+#endif
+}
+
+void add_evaluation_commands(Cli& c) {
+#ifdef UNIRELO_TRAINER_HAS_EVAL
+  c.eval = c.app.add_subcommand("eval", "evaluate a policy (examples/eval)");
+  unirelo::eval::add_eval_cli_options(*c.eval, c.eval_opts);
+  c.rollout = c.app.add_subcommand("rollout", "record one trial as a rollout file (for `unirelo view`)");
+  unirelo::eval::add_rollout_cli_options(*c.rollout, c.rollout_opts);
+#endif
+#ifdef UNIRELO_TRAINER_HAS_VIEWER
+  c.view = c.app.add_subcommand("view", "serve the browser viewer of a recorded evaluation or run directory");
+  c.view_opts.site_dir = unirelo::viewer::default_site_dir();
+  c.view->add_option("dir", c.view_opts.data_dir, "directory: `unirelo eval --record` output, a run, or .rollout files")
+      ->required();
+  c.view->add_option("--port", c.view_opts.port, "TCP port (0 = any free port)")->capture_default_str();
+  c.view->add_option("--host", c.view_opts.host, "listen address")->capture_default_str();
+  c.view->add_option("--site", c.view_opts.site_dir, "built viewer folder")->capture_default_str();
+  c.view->add_flag("--log", c.view_opts.log_requests, "log every request on stderr");
+#endif
+  (void)c;
+}
+
+/// The chosen subcommand's exit status (may throw).
+int dispatch(Cli& c, trainer::Comm* world) {
+  if (*c.train) {
+    auto cfg = trainer::load_config(c.config_path);
+    for (const auto& s : c.sets) trainer::apply_override(cfg, s);
+    return trainer::run_training(cfg, c.out_dir, "", world);
+  }
+  if (*c.resume) {
+    auto cfg = trainer::checkpoint_config(c.checkpoint);
+    for (const auto& s : c.sets) trainer::apply_override(cfg, s);
+    if (c.resume->count("--out") == 0) {
+      const auto slash = c.checkpoint.find_last_of('/');
+      c.out_dir = slash == std::string::npos ? "." : c.checkpoint.substr(0, slash);
+    }
+    return trainer::run_training(cfg, c.out_dir, c.checkpoint, world);
+  }
+  if (*c.exp) {
+    trainer::export_policy(c.checkpoint, c.export_out);
+    std::printf("wrote %s/policy.pt and %s/policy.json\n", c.export_out.c_str(), c.export_out.c_str());
+    return 0;
+  }
+  if (*c.plot) {
+    const std::string script = std::string(UNIRELO_SOURCE_DIR) + "/scripts/plot_training.py";
+    const int rc = spawn_and_wait({"/usr/bin/python3", script, c.run_dir});
+    if (rc != 0) std::fprintf(stderr, "unirelo plot: /usr/bin/python3 %s <run> failed (%d)\n", script.c_str(), rc);
+    return rc == 0 ? 0 : 1;
+  }
+#ifdef UNIRELO_TRAINER_HAS_G1
+  if (*c.probe) {
+    auto cfg = trainer::load_config(c.config_path);
+    for (const auto& s : c.sets) trainer::apply_override(cfg, s);
+    return trainer::run_getup_probe(cfg, c.probe_opts);
+  }
+#endif
+#ifdef UNIRELO_TRAINER_HAS_EVAL
+  if (*c.eval) return unirelo::eval::run_eval(c.eval_opts);
+  if (*c.rollout) return unirelo::eval::run_rollout(c.rollout_opts);
+#endif
+#ifdef UNIRELO_TRAINER_HAS_VIEWER
+  if (*c.view) return unirelo::viewer::run_view(c.view_opts);
+#endif
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -54,102 +167,13 @@ int main(int argc, char** argv) {
   }
   trainer::Comm* const world = comm.get();
   if (world == nullptr) return 1;
-  CLI::App app{"unirelo: UniReLo reference trainer (PPO + gated multi-scale AMP, TCG, TPP)"};
-  app.require_subcommand(1);
-
-  std::string config_path, out_dir = "runs/latest", checkpoint, run_dir;
-  std::vector<std::string> sets;
-
-  auto* train = app.add_subcommand("train", "train a policy from a YAML config");
-  train->add_option("--config", config_path, "YAML config (examples/configs/*.yaml)")->required();
-  train->add_option("--set", sets, "override a key: --set ppo.lr=1e-4 (repeatable)");
-  train->add_option("--out", out_dir, "output directory (log, checkpoint, config)");
-
-  auto* resume = app.add_subcommand("resume", "continue training from a checkpoint");
-  resume->add_option("--checkpoint", checkpoint, "checkpoint.bin written by train")->required();
-  resume->add_option("--set", sets, "override a key (e.g. run.iterations=2000)");
-  resume->add_option("--out", out_dir, "output directory (default: the checkpoint's directory)");
-
-  std::string export_out;
-  auto* exp = app.add_subcommand("export", "export the actor as TorchScript + JSON sidecar");
-  exp->add_option("--checkpoint", checkpoint, "checkpoint.bin")->required();
-  exp->add_option("--out", export_out, "output directory")->required();
-
-  auto* plot = app.add_subcommand("plot", "plot a run's training curves (PNG) with scripts/plot_training.py");
-  plot->add_option("--run", run_dir, "run directory holding train_log.csv")->required();
-
-#ifdef UNIRELO_TRAINER_HAS_G1
-  trainer::ProbeOptions probe_opts;
-  auto* probe = app.add_subcommand("probe", "PD-track the get-up clips with an assist force (get-up stage 0)");
-  probe->add_option("--config", config_path, "YAML config (env, assist window, clips)")->required();
-  probe->add_option("--set", sets, "override a key (repeatable)");
-  probe->add_option("--force", probe_opts.forces, "peak assist forces [N]")->delimiter(',');
-  probe->add_option("--slow", probe_opts.slowdowns, "clip time stretch factors")->delimiter(',');
-  probe->add_option("--hold", probe_opts.hold_seconds, "seconds to hold the last frame");
-#endif
-
-#ifdef UNIRELO_TRAINER_HAS_EVAL
-  auto* eval = app.add_subcommand("eval", "evaluate a policy (examples/eval)");
-  unirelo::eval::EvalOptions eval_opts;
-  unirelo::eval::add_eval_cli_options(*eval, eval_opts);
-  auto* rollout = app.add_subcommand("rollout", "record one trial as a rollout file (for `unirelo view`)");
-  unirelo::eval::RolloutOptions rollout_opts;
-  unirelo::eval::add_rollout_cli_options(*rollout, rollout_opts);
-#endif
-
-#ifdef UNIRELO_TRAINER_HAS_VIEWER
-  auto* view = app.add_subcommand("view", "serve the browser viewer of a recorded evaluation or run directory");
-  unirelo::viewer::ServeOptions view_opts;
-  view_opts.site_dir = unirelo::viewer::default_site_dir();
-  view->add_option("dir", view_opts.data_dir, "directory: `unirelo eval --record` output, a run, or .rollout files")
-      ->required();
-  view->add_option("--port", view_opts.port, "TCP port (0 = any free port)")->capture_default_str();
-  view->add_option("--host", view_opts.host, "listen address")->capture_default_str();
-  view->add_option("--site", view_opts.site_dir, "built viewer folder")->capture_default_str();
-  view->add_flag("--log", view_opts.log_requests, "log every request on stderr");
-#endif
-
-  CLI11_PARSE(app, argc, argv);
+  Cli cli;
+  cli.app.require_subcommand(1);
+  add_training_commands(cli);
+  add_evaluation_commands(cli);
+  CLI11_PARSE(cli.app, argc, argv);
   try {
-    if (*train) {
-      auto cfg = trainer::load_config(config_path);
-      for (const auto& s : sets) trainer::apply_override(cfg, s);
-      return trainer::run_training(cfg, out_dir, "", world);
-    }
-    if (*resume) {
-      auto cfg = trainer::checkpoint_config(checkpoint);
-      for (const auto& s : sets) trainer::apply_override(cfg, s);
-      if (resume->count("--out") == 0) {
-        const auto slash = checkpoint.find_last_of('/');
-        out_dir = slash == std::string::npos ? "." : checkpoint.substr(0, slash);
-      }
-      return trainer::run_training(cfg, out_dir, checkpoint, world);
-    }
-    if (*exp) {
-      trainer::export_policy(checkpoint, export_out);
-      std::printf("wrote %s/policy.pt and %s/policy.json\n", export_out.c_str(), export_out.c_str());
-      return 0;
-    }
-    if (*plot) {
-      const std::string script = std::string(UNIRELO_SOURCE_DIR) + "/scripts/plot_training.py";
-      const int rc = spawn_and_wait({"/usr/bin/python3", script, run_dir});
-      if (rc != 0) std::fprintf(stderr, "unirelo plot: /usr/bin/python3 %s <run> failed (%d)\n", script.c_str(), rc);
-      return rc == 0 ? 0 : 1;
-    }
-#ifdef UNIRELO_TRAINER_HAS_G1
-    if (*probe) {
-      auto cfg = trainer::load_config(config_path);
-      for (const auto& s : sets) trainer::apply_override(cfg, s);
-      return trainer::run_getup_probe(cfg, probe_opts);
-    }
-#endif
-#ifdef UNIRELO_TRAINER_HAS_EVAL
-    if (*eval) return unirelo::eval::run_eval(eval_opts);
-    if (*rollout) return unirelo::eval::run_rollout(rollout_opts);
-#endif
-#ifdef UNIRELO_TRAINER_HAS_VIEWER
-    if (*view) return unirelo::viewer::run_view(view_opts);
-#endif
+    return dispatch(cli, world);
   } catch (const trainer::CollectiveError& e) {  // every rank raised it: one message, a plain exit
     if (world->rank() == 0) std::fprintf(stderr, "unirelo: error: %s\n", e.what());
     return 1;
@@ -163,5 +187,4 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "unirelo: error: %s\n", e.what());
     return 1;
   }
-  return 0;
 }

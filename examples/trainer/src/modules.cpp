@@ -39,12 +39,14 @@ ActorCriticImpl::ActorCriticImpl(int actor_obs, int critic_obs, int act, const P
   head->bias.zero_();
 }
 
-void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientReducer& reduce) {
+void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientReducer& reduce, float* extra,
+                      std::size_t n_extra) {
   if (!reduce) return;
   std::size_t total = 0;
   for (const auto& p : params)
     if (p.grad().defined()) total += static_cast<std::size_t>(p.grad().numel());
-  std::vector<float> flat(total);
+  std::vector<float> flat(total + n_extra);
+  std::copy(extra, extra + n_extra, flat.begin() + static_cast<std::ptrdiff_t>(total));
   std::size_t at = 0;
   for (const auto& p : params) {
     if (!p.grad().defined()) continue;
@@ -53,6 +55,7 @@ void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientRe
     at += static_cast<std::size_t>(g.numel());
   }
   reduce(flat.data(), flat.size());
+  std::copy(flat.begin() + static_cast<std::ptrdiff_t>(total), flat.end(), extra);
   at = 0;
   torch::NoGradGuard ng;
   for (const auto& p : params) {

@@ -37,7 +37,9 @@ TORCH_MODULE(ActorCritic);
 using GradientReducer = std::function<void(float* data, std::size_t count)>;
 
 /// Applies `reduce` to the gradients of `params` through one flat buffer (no-op when null).
-void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientReducer& reduce);
+/// `extra` (n_extra floats) rides at the end of the same buffer and is reduced with it (PPO's KL).
+void reduce_gradients(const std::vector<torch::Tensor>& params, const GradientReducer& reduce,
+                      float* extra = nullptr, std::size_t n_extra = 0);
 /// Sets every gradient of `params` to NaN (defining it if needed): a rank that has no valid
 /// gradient still takes part in the all-reduce, and the NaN makes every rank skip the step.
 void poison_gradients(const std::vector<torch::Tensor>& params);

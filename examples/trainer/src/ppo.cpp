@@ -75,16 +75,9 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
       }
       const double lv = loss.item<double>();
       const bool finite_loss = std::isfinite(lv);
-      if (!finite_loss && !average_kl_) {
+      if (!finite_loss && !shared_kl_) {
         warn("non-finite PPO loss: minibatch skipped");
         continue;
-      }
-      if (average_kl_) kl_v = average_kl_(finite_loss ? kl_v : std::nan(""));
-      if (cfg_.schedule == "adaptive" && std::isfinite(kl_v)) {
-        if (kl_v > 2.0 * cfg_.desired_kl)
-          set_lr(std::max(1e-5, lr_ / 1.5));
-        else if (kl_v < 0.5 * cfg_.desired_kl && kl_v > 0.0)
-          set_lr(std::min(1e-2, lr_ * 1.5));
       }
       opt_->zero_grad();
       if (finite_loss) {
@@ -93,7 +86,16 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
         warn("non-finite PPO loss: minibatch skipped on every rank");
         poison_gradients(ac_->parameters());
       }
-      reduce_gradients(ac_->parameters(), reduce_);
+      float kl_f = finite_loss ? static_cast<float>(kl_v) : std::nanf("");
+      reduce_gradients(ac_->parameters(), reduce_, shared_kl_ ? &kl_f : nullptr, shared_kl_ ? 1 : 0);
+      if (shared_kl_) kl_v = kl_f;
+      // (decided after the backward pass, which does not read the rate: only the step below does)
+      if (cfg_.schedule == "adaptive" && std::isfinite(kl_v)) {
+        if (kl_v > 2.0 * cfg_.desired_kl)
+          set_lr(std::max(1e-5, lr_ / 1.5));
+        else if (kl_v < 0.5 * cfg_.desired_kl && kl_v > 0.0)
+          set_lr(std::min(1e-2, lr_ * 1.5));
+      }
       bool grads_ok = true;
       for (const auto& p : ac_->parameters())
         if (p.grad().defined() && !torch::isfinite(p.grad()).all().item<bool>()) grads_ok = false;

@@ -27,10 +27,11 @@ class PpoUpdate {
   [[nodiscard]] std::string optimizer_bytes() const { return optim_bytes(*opt_); }
   void load_optimizer(const std::string& bytes) { optim_load(*opt_, bytes); }
   void set_gradient_reducer(GradientReducer r) { reduce_ = std::move(r); }
-  /// Data-parallel mode: `average` returns the mean over ranks of each minibatch's KL (for the
-  /// adaptive learning rate and the log). Every rank then takes part in every minibatch's
-  /// collectives: a rank whose loss is not finite sends NaN gradients, so all ranks skip that step.
-  void set_kl_averager(std::function<double(double)> average) { average_kl_ = std::move(average); }
+  /// Data-parallel mode: each minibatch's KL rides at the end of the gradient buffer, so the
+  /// reducer (a mean over ranks) averages it in the same all-reduce; the adaptive learning rate and
+  /// the log read the mean (in float). Every rank then takes part in every minibatch's all-reduce:
+  /// a rank whose loss is not finite sends NaN gradients (and KL), so all ranks skip that step.
+  void share_kl_with_gradients() { shared_kl_ = true; }
   std::function<void(const std::string&)> warn = [](const std::string&) {};
 
  private:
@@ -39,7 +40,7 @@ class PpoUpdate {
   std::unique_ptr<torch::optim::Adam> opt_;
   double lr_;
   GradientReducer reduce_;
-  std::function<double(double)> average_kl_;
+  bool shared_kl_ = false;
 };
 
 }  // namespace trainer

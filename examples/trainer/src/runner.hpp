@@ -1,10 +1,12 @@
 // runner.hpp — the trainer's runner state (internal): the env, reward stage and reference source,
 // the actor-critic and its PPO update, the AMP learner, the start policy and the assist schedule,
 // per-env episode state and the log. trainer.cpp holds the loop (rollout → rewards → update → log),
-// trainer_io.cpp the checkpoint sections and the exported policy bytes.
+// episodes.cpp the episode bookkeeping, log_row.cpp the log's columns, sync.cpp the data-parallel
+// merges, trainer_io.cpp the checkpoint sections and the exported policy bytes.
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +14,8 @@
 #include "amp.hpp"
 #include "assist.hpp"
 #include "episode_log.hpp"
+#include "episodes.hpp"
+#include "log_row.hpp"
 #include "modules.hpp"
 #include "ppo.hpp"
 #include "rollout_storage.hpp"
@@ -22,25 +26,6 @@
 #include "unirelo/metrics.hpp"
 
 namespace trainer {
-
-/// A finished (not blown-up) episode as the shared learning state sees it: what the TPP sampler,
-/// the clip curriculum, the assist schedule and the episode log are told. Data-parallel ranks
-/// exchange these every control step and apply all of them in rank order.
-struct EpisodeOutcome {
-  EpisodeStart start;
-  bool stood = false, kept_up = false;
-  double ret = 0;
-  int len = 0;
-  double upright_s = 0;  ///< standing starts: seconds before the first fall
-};
-
-/// Per-env state of the running episode.
-struct Episode {
-  EpisodeStart start;
-  double ret = 0;
-  int len = 0;
-  std::vector<double> ho;  ///< (h, o) per step (replayed into the tracker on resume)
-};
 
 struct Trainer::Impl {
   TrainConfig cfg;
@@ -82,6 +67,9 @@ struct Trainer::Impl {
   int rank = 0, ranks = 1;
   long nonfinite_logged = 0;  ///< the job-wide count of the last log row (what rank 0 saves)
   long blowups_logged = 0;
+  RunningNorm pending_obs, pending_critic;       ///< this iteration's samples, not yet merged
+  std::vector<EpisodeOutcome> pending_outcomes;  ///< this iteration's outcomes, not yet merged
+  std::atomic<std::uint64_t> gradient_collectives{0};  ///< gradient all-reduces so far (both channels)
 
   // one control step's scratch (act_and_step)
   std::vector<float> obs_buf, critic_buf, act_buf, mu_buf, val_buf, logp_buf, phi_buf;
@@ -91,25 +79,71 @@ struct Trainer::Impl {
 
   void warn(const std::string& what);
   void init();
-  void build_columns();
-  void start_episode(int e, const EpisodeStart& s);
-  void restart(int e) { start_episode(e, starts->draw(rng, rng.next())); }
   /// Normalized actor (and critic) inputs of every env into obs_buf / critic_buf; an env whose
   /// observation is not finite is restarted first.
   void observe(bool update_norm);
   /// observe → act → env step → rewards (stage 1, AMP frames, Φ, style) for every env. training:
   /// sampled actions, values and log-probs, assist wrenches; otherwise the mean (+ noise if given).
   void act_and_step(bool training, Rng* noise, int step_index);
-  /// Data parallel: merges every rank's observation batch into the normalizers (one all-reduce).
-  void update_norms_merged();
-  /// Tells the learning state about one finished episode (sampler, curricula, log).
-  void apply_outcome(const EpisodeOutcome& o, int& finished, double& finished_success);
-  /// Data parallel: every rank's outcomes of this step, in rank order.
-  std::vector<EpisodeOutcome> merge_outcomes(const std::vector<EpisodeOutcome>& mine);
-  /// Data parallel: the log row's per-rank figures summed/averaged over ranks (in place).
-  void merge_row_sums(std::vector<double>& sums);
+  /// One iteration: rollout → rewards → update → log; returns the log row (columns: `columns`).
   std::vector<double> iterate();
   EvalSummary evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic);
+
+  // trainer.cpp: the rollout's rooms
+  /// The step's inputs, actions, log-probs, values and scaled rewards into rollout row `off`.
+  void store_step(std::size_t off);
+  /// The step's rewards, α, gates and logging terms into `sums`; α into the AMP learner's record.
+  void record_rewards(RolloutSums& sums);
+  /// The two updates' figures (PpoUpdate::update, AmpLearner::update) and their wall seconds.
+  struct UpdateStats {
+    std::vector<double> ppo;
+    DiscStats disc{};
+    double t_ppo = 0, t_disc = 0;
+  };
+  /// The update: last values, GAE, then the PPO and discriminator updates side by side.
+  UpdateStats update();
+
+  // episodes.cpp
+  void start_episode(int e, const EpisodeStart& s);
+  void restart(int e) { start_episode(e, starts->draw(rng, rng.next())); }
+  /// Adds the step to every env's episode and sets rollout row `off`'s done flags: a blow-up, a
+  /// non-finite step, a time-out (or standing-fall cut) and a fall termination end an episode.
+  /// Returns the envs whose episode ended by time-out (bootstrapped).
+  std::vector<int> advance_episodes(std::size_t off);
+  /// Time-out bootstrap: rewards of `timed_out` in row `off` += γ V(post-step observation).
+  void bootstrap_timeouts(const std::vector<int>& timed_out, std::size_t off);
+  /// Every env done in row `off`: its outcome (unless it blew up) to the learning state (serial)
+  /// or to pending_outcomes (data parallel), then a new episode.
+  void finish_episodes(std::size_t off, RolloutSums& sums);
+  [[nodiscard]] EpisodeOutcome outcome_of(int e) const;
+  /// Tells the learning state about one finished episode (sampler, curricula, log).
+  void apply_outcome(const EpisodeOutcome& o, RolloutSums& sums);
+
+  // log_row.cpp
+  /// The one list of log columns: puts every (name, value) of the row of figures `f`.
+  void fill_row(LogRow& row, const RowFigures& f) const;
+  void build_columns();
+  [[nodiscard]] std::vector<double> log_row(const RowFigures& f) const;
+
+  // sync.cpp (data parallel only)
+  /// Merges every rank's pending normalizer moments into the normalizers (one all-reduce).
+  void merge_norms();
+  /// Every rank's outcomes, in rank order (one gather).
+  std::vector<EpisodeOutcome> merge_outcomes(const std::vector<EpisodeOutcome>& mine);
+  /// End of the rollout: merge_norms, then every rank's pending outcomes applied in rank order.
+  void sync_rollout(RolloutSums& sums);
+  /// The log row's per-rank figures summed/averaged over ranks, in place (one all-reduce).
+  void merge_row_figures(RowFigures& f);
+  /// This rank's per-process sections (kLocalSections) as one blob, for rank 0's checkpoint.
+  [[nodiscard]] std::string local_sections() const;
+  /// Rank 0's checkpoint: every other rank's local_sections() of this iteration as "rank<r>".
+  void add_peer_sections(Sections& s) const;
+  /// The checkpoint as this rank loads it: a rank > 0 of the writer's rank count and envs per
+  /// rank sees its own "rank<r>" sections in place of rank 0's (and sets own_local).
+  [[nodiscard]] Sections own_view(Sections s, const std::string& path);
+  std::vector<std::string> peer_sections;  ///< rank 0: every rank's local_sections() (verify_ranks_agree)
+  int peer_sections_iter = -1;              ///< the iteration peer_sections were gathered at
+  bool own_local = false;                   ///< this rank's own per-process sections were loaded
 
   // trainer_io.cpp
   [[nodiscard]] std::string policy_bytes() const;

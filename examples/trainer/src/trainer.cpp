@@ -1,7 +1,8 @@
 // trainer.cpp — the runner's loop: PPO with a Gaussian MLP policy and three gated least-squares
 // AMP discriminators (Sec. III-B, Eq. 1–5), TPP episode starts (Sec. III-D), NaN guards. One
 // iteration reads rollout → rewards → update → log; the rooms it calls are rollout_storage, ppo,
-// amp, start_policy, assist and episode_log. trainer_io.cpp writes and reads checkpoints.
+// amp, start_policy, assist, episodes (episode bookkeeping and outcomes), sync (data parallel) and
+// log_row (the log's columns). trainer_io.cpp writes and reads checkpoints.
 #include <torch/torch.h>
 
 #include <chrono>
@@ -101,32 +102,6 @@ void Trainer::Impl::init() {
   for (int e = 0; e < num_envs; ++e) restart(e);
 }
 
-void Trainer::Impl::build_columns() {
-  columns = {"iteration", "env_steps", "wall_s", "steps_per_s", "mean_return", "mean_episode_length",
-             "mean_step_reward", "mean_alpha", "standing_upright_s"};
-  for (const auto& t : terms) columns.push_back("r_" + t);
-  for (const char* b : {"frame", "seq", "gait"})
-    for (const char* k : {"_ref", "_pol", "_loss", "_gp", "_pol_gated"}) columns.push_back(std::string("d_") + b + k);
-  for (const char* b : {"frame", "seq", "gait"}) columns.push_back(std::string("gate_") + b);
-  for (const char* c : {"loss_policy", "loss_value", "entropy", "kl", "lr", "action_std", "tpp_success_rate",
-                        "tpp_episodes", "tpp_max_prob", "tpp_mean_plasticity", "blowups", "nonfinite", "t_sim",
-                        "t_inference", "t_ppo", "t_disc"})
-    columns.push_back(c);
-  for (const auto& l : starts->labels()) columns.push_back("success_" + l);
-  columns.push_back("start_phase_min");
-  columns.push_back("assist_scale");
-}
-
-void Trainer::Impl::start_episode(int e, const EpisodeStart& s) {
-  const auto& res = env->reset(e, s.request);
-  reward->reset_env(e);
-  amp->reset_env(e, res.amp(e));
-  auto& ep = episodes[static_cast<std::size_t>(e)];
-  ep = Episode{};
-  ep.start = s;
-  tracker[static_cast<std::size_t>(e)].reset();
-}
-
 void Trainer::Impl::observe(bool update_norm) {
   for (int e = 0; e < num_envs; ++e) {
     const auto& res = env->result();
@@ -140,97 +115,15 @@ void Trainer::Impl::observe(bool update_norm) {
     if (privileged)
       copy_finite(env->result().critic(e), critic_buf.data() + static_cast<std::size_t>(e) * critic_dim, critic_dim);
   }
-  if (update_norm && dp) update_norms_merged();
-  if (update_norm && !dp) obs_norm.update(obs_buf.data(), num_envs);
+  // Data parallel: this step's moments wait for the iteration's merge (sync.cpp); the rollout is
+  // normalized with the statistics of the iteration's start, the same on every rank.
+  if (update_norm) (dp ? pending_obs : obs_norm).update(obs_buf.data(), num_envs);
   obs_norm.normalize(obs_buf.data(), num_envs);
   if (privileged) {
-    if (update_norm && !dp) critic_norm.update(critic_buf.data(), num_envs);
+    if (update_norm) (dp ? pending_critic : critic_norm).update(critic_buf.data(), num_envs);
     critic_norm.normalize(critic_buf.data(), num_envs);
   }
 }
-
-void Trainer::Impl::update_norms_merged() {
-  // Per rank: n, n·mean, M2 + n·mean² per dimension (the sums that make the pooled moments).
-  const int d1 = obs_dim, d2 = privileged ? critic_dim : 0;
-  const double n = num_envs;
-  std::vector<double> buf(1 + 2 * static_cast<std::size_t>(d1 + d2)), bm, bm2;
-  buf[0] = n;
-  auto pack = [&](const RunningNorm& norm, const float* x, int d, std::size_t at) {
-    bm.resize(static_cast<std::size_t>(d));
-    bm2.resize(static_cast<std::size_t>(d));
-    norm.batch_moments(x, num_envs, bm.data(), bm2.data());
-    for (int i = 0; i < d; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      buf[at + ui] = n * bm[ui];
-      buf[at + static_cast<std::size_t>(d) + ui] = bm2[ui] + n * bm[ui] * bm[ui];
-    }
-  };
-  auto unpack = [&](RunningNorm& norm, int d, std::size_t at) {
-    const double total = buf[0];
-    bm.resize(static_cast<std::size_t>(d));
-    bm2.resize(static_cast<std::size_t>(d));
-    for (int i = 0; i < d; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      bm[ui] = buf[at + ui] / total;
-      bm2[ui] = std::max(0.0, buf[at + static_cast<std::size_t>(d) + ui] - total * bm[ui] * bm[ui]);
-    }
-    norm.merge(total, bm.data(), bm2.data());
-  };
-  pack(obs_norm, obs_buf.data(), d1, 1);
-  if (d2 > 0) pack(critic_norm, critic_buf.data(), d2, 1 + 2 * static_cast<std::size_t>(d1));
-  comm->sum(buf.data(), buf.size(), 0);
-  unpack(obs_norm, d1, 1);
-  if (d2 > 0) unpack(critic_norm, d2, 1 + 2 * static_cast<std::size_t>(d1));
-}
-
-void Trainer::Impl::apply_outcome(const EpisodeOutcome& o, int& finished, double& finished_success) {
-  starts->report(o.start, o.stood, o.kept_up, o.ret);
-  // The pull is for rising from lying: only fallen-template starts decide when it shrinks
-  // (clip starts near standing succeed without it and would switch it off too early).
-  if (o.start.kind == StartKind::kTemplate) assist.report(o.kept_up);
-  log.push(starts->label(o.start), o.ret, o.len, o.stood, o.kept_up);
-  if (o.start.kind == StartKind::kStanding) log.push_upright_seconds(o.upright_s);
-  ++finished;
-  finished_success += o.stood ? 1 : 0;
-}
-
-std::vector<EpisodeOutcome> Trainer::Impl::merge_outcomes(const std::vector<EpisodeOutcome>& mine) {
-  ByteWriter w;
-  w.pod(static_cast<int>(mine.size()));
-  for (const auto& o : mine) {
-    w.pod(static_cast<int>(o.start.kind));
-    w.pod(o.start.cell.template_index);
-    w.pod(o.start.cell.terrain_index);
-    w.pod(o.start.request.template_index);
-    w.pod(static_cast<std::uint8_t>((o.stood ? 1 : 0) | (o.kept_up ? 2 : 0)));
-    w.pod(o.ret);
-    w.pod(o.len);
-    w.pod(o.upright_s);
-  }
-  std::vector<EpisodeOutcome> all;
-  const auto parts = comm->gather_all(w.take(), 0);
-  for (std::size_t r = 0; r < parts.size(); ++r) {
-    ByteReader rd(parts[r], "episode outcomes of rank " + std::to_string(r));
-    const int n = rd.pod<int>();
-    for (int k = 0; k < n; ++k) {
-      EpisodeOutcome o;
-      o.start.kind = static_cast<StartKind>(rd.pod<int>());
-      o.start.cell.template_index = rd.pod<int>();
-      o.start.cell.terrain_index = rd.pod<int>();
-      o.start.request.template_index = rd.pod<int>();
-      const auto flags = rd.pod<std::uint8_t>();
-      o.stood = (flags & 1) != 0;
-      o.kept_up = (flags & 2) != 0;
-      o.ret = rd.pod<double>();
-      o.len = rd.pod<int>();
-      o.upright_s = rd.pod<double>();
-      all.push_back(o);
-    }
-  }
-  return all;
-}
-
-void Trainer::Impl::merge_row_sums(std::vector<double>& sums) { comm->sum(sums.data(), sums.size(), 0); }
 
 void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
   const int N = num_envs, A = action_dim;
@@ -302,119 +195,41 @@ void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
                       rew_buf.data(), alpha_buf.data(), reward.get()});
 }
 
-std::vector<double> Trainer::Impl::iterate() {
-  const auto t_iter = Clock::now();
-  const double sim_before = sim_seconds;
-  double t_inf = 0;
-  const int N = num_envs, T = steps_per_env;
-  std::vector<double> term_sum(terms.size(), 0.0);
-  double alpha_sum = 0, reward_sum = 0;
-  std::array<double, 3> gate_sum{0, 0, 0};
-  int finished = 0;
-  double finished_success = 0;
-  ac->eval();
-  for (int t = 0; t < T; ++t) {
-    const auto t0 = Clock::now();
-    act_and_step(true, nullptr, t);
-    t_inf += seconds_since(t0);
-    const auto& res = env->result();
-    const std::size_t off = storage.at(t, 0);
-    std::copy(obs_buf.begin(), obs_buf.end(), storage.actor_obs.begin() + static_cast<std::ptrdiff_t>(off * obs_dim));
-    if (privileged)
-      std::copy(critic_buf.begin(), critic_buf.end(), storage.critic_obs.begin() + static_cast<std::ptrdiff_t>(off * critic_dim));
-    std::copy(act_buf.begin(), act_buf.end(), storage.actions.begin() + static_cast<std::ptrdiff_t>(off * action_dim));
-    std::copy(mu_buf.begin(), mu_buf.end(), storage.means.begin() + static_cast<std::ptrdiff_t>(off * action_dim));
-    std::vector<int> timed_out;
-    for (int e = 0; e < N; ++e) {
-      const auto ue = static_cast<std::size_t>(e);
-      auto& ep = episodes[ue];
-      const double r = rew_buf[ue], alpha = alpha_buf[ue];
-      alpha_sum += alpha;
-      reward_sum += r;
-      const auto g = unirelo::gate_weights(alpha, mode);
-      for (int i = 0; i < 3; ++i) gate_sum[static_cast<std::size_t>(i)] += g[i];
-      for (std::size_t k = 0; k < terms.size() && !res.blew_up[ue]; ++k) {
-        const double v = reward->term(e, static_cast<int>(k));
-        if (std::isfinite(v)) term_sum[k] += v;
-      }
-      amp->record(e, alpha);
-      storage.log_probs[off + ue] = logp_buf[ue];
-      storage.values[off + ue] = val_buf[ue];
-      storage.rewards[off + ue] = static_cast<float>(r * cfg.ppo.reward_scale);
-      ep.ret += r;
-      ep.len += 1;
-      const auto& s = res.sig(e);
-      unirelo::TrialSample<double> ts;
-      ts.h = s.h;
-      ts.o = s.o;
-      tracker[ue].step(ts);
-      ep.ho.push_back(s.h);
-      ep.ho.push_back(s.o);
-      const bool blew = res.blew_up[ue] != 0, bad = bad_buf[ue] != 0;
-      // A fall from upright: a termination under env.fall_termination (no bootstrap); otherwise a
-      // fallen standing start may end as a truncation (EnvConfig::standing_fall_reset).
-      const bool fell = fallen(s.h, s.o) && (ep.start.kind == StartKind::kStanding || tracker[ue].stood());
-      const bool terminated = cfg.env.fall_termination && fell;
-      const bool cut = !cfg.env.fall_termination && cfg.env.standing_fall_reset && fell &&
-                       ep.start.kind == StartKind::kStanding;
-      const bool timeout = !terminated && (ep.len >= max_episode_steps || cut);
-      storage.dones[off + ue] = (blew || bad || timeout || terminated) ? 1 : 0;
-      if (timeout && !blew && !bad) timed_out.push_back(e);
-    }
-    // time-out bootstrap: r += γ V(s_T) on the post-step observation (before the reset)
-    if (!timed_out.empty()) {
-      const auto t0b = Clock::now();
-      const int dim = privileged ? critic_dim : obs_dim;
-      std::vector<float> tob(timed_out.size() * static_cast<std::size_t>(dim));
-      for (std::size_t k = 0; k < timed_out.size(); ++k) {
-        const float* col = privileged ? res.critic(timed_out[k]) : res.actor(timed_out[k]);
-        std::copy(col, col + dim, tob.begin() + static_cast<std::ptrdiff_t>(k * dim));
-      }
-      if (all_finite(tob.data(), tob.size())) {
-        (privileged ? critic_norm : obs_norm).normalize(tob.data(), static_cast<int>(timed_out.size()));
-        torch::NoGradGuard ng;
-        auto v = ac->critic->forward(blob(tob.data(), static_cast<std::int64_t>(timed_out.size()), dim)).contiguous();
-        for (std::size_t k = 0; k < timed_out.size(); ++k)
-          storage.rewards[off + static_cast<std::size_t>(timed_out[k])] += static_cast<float>(cfg.ppo.gamma * v.data_ptr<float>()[k]);
-      }
-      t_inf += seconds_since(t0b);
-    }
-    // Finished episodes update the shared learning state. Serial: each at once, then its env
-    // restarts. Data parallel: every rank's outcomes of this step are applied on every rank in rank
-    // order, then the done envs restart from the updated sampler.
-    std::vector<EpisodeOutcome> outcomes;
-    std::vector<int> done_envs;
-    for (int e = 0; e < N; ++e) {
-      const auto ue = static_cast<std::size_t>(e);
-      if (!storage.dones[off + ue]) continue;
-      const auto& ep = episodes[ue];
-      if (!res.blew_up[ue]) {
-        EpisodeOutcome o;
-        o.start = ep.start;
-        o.stood = tracker[ue].stood();
-        o.kept_up = o.stood && !tracker[ue].fell();
-        o.ret = ep.ret;
-        o.len = ep.len;
-        if (ep.start.kind == StartKind::kStanding) o.upright_s = EpisodeLog::upright_seconds(ep.ho, env->control_dt());
-        if (dp)
-          outcomes.push_back(o);
-        else
-          apply_outcome(o, finished, finished_success);
-      }
-      if (dp)
-        done_envs.push_back(e);
-      else
-        restart(e);
-    }
-    if (dp) {
-      for (const auto& o : merge_outcomes(outcomes)) apply_outcome(o, finished, finished_success);
-      for (int e : done_envs) restart(e);
-    }
-    steps += static_cast<std::int64_t>(N) * ranks;
+void Trainer::Impl::store_step(std::size_t off) {
+  std::copy(obs_buf.begin(), obs_buf.end(), storage.actor_obs.begin() + static_cast<std::ptrdiff_t>(off * obs_dim));
+  if (privileged)
+    std::copy(critic_buf.begin(), critic_buf.end(), storage.critic_obs.begin() + static_cast<std::ptrdiff_t>(off * critic_dim));
+  std::copy(act_buf.begin(), act_buf.end(), storage.actions.begin() + static_cast<std::ptrdiff_t>(off * action_dim));
+  std::copy(mu_buf.begin(), mu_buf.end(), storage.means.begin() + static_cast<std::ptrdiff_t>(off * action_dim));
+  for (int e = 0; e < num_envs; ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    storage.log_probs[off + ue] = logp_buf[ue];
+    storage.values[off + ue] = val_buf[ue];
+    storage.rewards[off + ue] = static_cast<float>(rew_buf[ue] * cfg.ppo.reward_scale);
   }
+}
 
+void Trainer::Impl::record_rewards(RolloutSums& sums) {
+  const auto& res = env->result();
+  for (int e = 0; e < num_envs; ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    const double r = rew_buf[ue], alpha = alpha_buf[ue];
+    sums.alpha += alpha;
+    sums.reward += r;
+    const auto g = unirelo::gate_weights(alpha, mode);
+    for (int i = 0; i < 3; ++i) sums.gates[static_cast<std::size_t>(i)] += g[i];
+    for (std::size_t k = 0; k < terms.size() && !res.blew_up[ue]; ++k) {
+      const double v = reward->term(e, static_cast<int>(k));
+      if (std::isfinite(v)) sums.terms[k] += v;
+    }
+    amp->record(e, alpha);
+  }
+}
+
+Trainer::Impl::UpdateStats Trainer::Impl::update() {
   // bootstrap values for the last state, GAE, then the two updates side by side
   const auto t_ppo0 = Clock::now();
+  const int N = num_envs;
   observe(false);
   std::vector<float> last_v(static_cast<std::size_t>(N));
   {
@@ -428,16 +243,15 @@ std::vector<double> Trainer::Impl::iterate() {
   // share no state, so they run concurrently. The discriminator stream is seeded from the runner's
   // generator before PPO draws from it: results do not depend on thread timing.
   const std::uint64_t disc_seed = rng.next();
-  DiscStats dstats{};
-  double t_disc = 0;
+  UpdateStats out;
   int disc_skipped = 0;
   std::exception_ptr disc_error;
   auto disc_update = [&] {
     try {
       torch::set_num_threads(std::max(1, cfg.run.threads));  // per-thread setting under OpenMP
       const auto t_disc0 = Clock::now();
-      dstats = amp->update(*refs, disc_seed, disc_skipped);
-      t_disc = seconds_since(t_disc0);
+      out.disc = amp->update(*refs, disc_seed, disc_skipped);
+      out.t_disc = seconds_since(t_disc0);
     } catch (...) {
       disc_error = std::current_exception();
     }
@@ -446,82 +260,64 @@ std::vector<double> Trainer::Impl::iterate() {
   const bool concurrent = !dp || comm->concurrent_channels();
   std::thread disc_thread;
   if (concurrent) disc_thread = std::thread(disc_update);
-  std::vector<double> ppo_stats;
   try {
-    ppo_stats = ppo->update(storage, rng);
+    out.ppo = ppo->update(storage, rng);
   } catch (...) {
     if (disc_thread.joinable()) disc_thread.join();
     throw;
   }
-  const double t_ppo = seconds_since(t_ppo0);
+  out.t_ppo = seconds_since(t_ppo0);
   if (concurrent)
     disc_thread.join();
   else
     disc_update();
   if (disc_error) std::rethrow_exception(disc_error);
   for (int k = 0; k < disc_skipped; ++k) warn("non-finite discriminator loss: step skipped");
+  return out;
+}
 
+std::vector<double> Trainer::Impl::iterate() {
+  const auto t_iter = Clock::now();
+  const double sim_before = sim_seconds;
+  double t_inf = 0;
+  RowFigures f;
+  f.sums.terms.assign(terms.size(), 0.0);
+  ac->eval();
+  // rollout: act, step, rewards, episodes
+  for (int t = 0; t < steps_per_env; ++t) {
+    const auto t0 = Clock::now();
+    act_and_step(true, nullptr, t);
+    t_inf += seconds_since(t0);
+    if (dp) comm->mark_progress();  // the hang watchdog's evidence (trainer/comm.hpp)
+    const std::size_t off = storage.at(t, 0);
+    store_step(off);
+    record_rewards(f.sums);
+    const std::vector<int> timed_out = advance_episodes(off);
+    const auto t0b = Clock::now();
+    bootstrap_timeouts(timed_out, off);
+    if (!timed_out.empty()) t_inf += seconds_since(t0b);
+    finish_episodes(off, f.sums);
+    steps += static_cast<std::int64_t>(num_envs) * ranks;
+  }
+  if (dp) sync_rollout(f.sums);  // normalizer moments and episode outcomes, once per iteration
+  // update: GAE, then PPO and the discriminators side by side
+  const UpdateStats up = update();
+  // log
   ++iter;
-  const double dt_iter = seconds_since(t_iter);
-  wall += dt_iter;
+  f.seconds = seconds_since(t_iter);
+  wall += f.seconds;
   const double t_sim = sim_seconds - sim_before;
-  timing = Timing{t_sim, t_inf - t_sim, t_ppo, t_disc, dt_iter};
-  long blow_now = env->total_blowups();
-  long nonfinite_now = nonfinite;
-  const double samples = static_cast<double>(storage.samples()) * ranks;
-  if (dp) {  // job-wide figures: sums over ranks, per-rank means averaged (NaN entries skipped)
-    std::vector<double> sums = {reward_sum, alpha_sum, gate_sum[0], gate_sum[1], gate_sum[2],
-                                static_cast<double>(blow_now), static_cast<double>(nonfinite)};
-    sums.insert(sums.end(), term_sum.begin(), term_sum.end());
-    for (std::size_t k = 0; k < 4; ++k) sums.push_back(ppo_stats[k]);
-    for (double d : dstats) {
-      sums.push_back(std::isfinite(d) ? d : 0.0);
-      sums.push_back(std::isfinite(d) ? 1.0 : 0.0);
-    }
-    merge_row_sums(sums);
-    std::size_t at = 0;
-    reward_sum = sums[at++];
-    alpha_sum = sums[at++];
-    for (auto& g : gate_sum) g = sums[at++];
-    blow_now = std::lround(sums[at++]);
-    nonfinite_now = std::lround(sums[at++]);
-    for (auto& t : term_sum) t = sums[at++];
-    for (std::size_t k = 0; k < 4; ++k) ppo_stats[k] = sums[at++] / ranks;
-    for (auto& d : dstats) {
-      const double s = sums[at++], c = sums[at++];
-      d = c > 0 ? s / c : std::nan("");
-    }
-    nonfinite_logged = nonfinite_now;
-    blowups_logged = blow_now;
-  }
-  const double inv = 1.0 / samples;
-  std::vector<double> row = {static_cast<double>(iter), static_cast<double>(steps), wall, samples / dt_iter, log.mean_return(), log.mean_length(),
-                             reward_sum * inv, alpha_sum * inv, log.mean_upright()};
-  for (double s : term_sum) row.push_back(s * inv);
-  for (double d : dstats) row.push_back(d);
-  for (double g : gate_sum) row.push_back(g * inv);
-  for (double v : ppo_stats) row.push_back(v);
-  row.push_back(finished > 0 ? finished_success / finished : std::nan(""));
-  row.push_back(finished);
-  const auto& sm = starts->sampler();
-  double pmax = 0, plast = 0;
-  for (int j = 0; j < sm.num_templates(); ++j) {
-    plast += sm.plasticity(j);
-    for (int x = 0; x < sm.num_terrains(); ++x) pmax = std::max(pmax, sm.probability(j, x));
-  }
-  row.push_back(pmax);
-  row.push_back(plast / sm.num_templates());
-  row.push_back(static_cast<double>(blow_now));
-  row.push_back(static_cast<double>(nonfinite_now));
-  row.push_back(timing.sim);
-  row.push_back(timing.inference);
-  row.push_back(t_ppo);
-  row.push_back(t_disc);
-  for (const auto& l : starts->labels()) row.push_back(log.success(l));
-  row.push_back(starts->phase_min());
-  row.push_back(assist.scale());
-  blowups_seen = blow_now;
-  return row;
+  timing = Timing{t_sim, t_inf - t_sim, up.t_ppo, up.t_disc, f.seconds};
+  f.ppo = up.ppo;
+  f.disc = up.disc;
+  f.t_ppo = up.t_ppo;
+  f.t_disc = up.t_disc;
+  f.blowups = env->total_blowups();
+  f.nonfinite = nonfinite;
+  f.samples = static_cast<double>(storage.samples()) * ranks;
+  if (dp) merge_row_figures(f);
+  blowups_seen = f.blowups;
+  return log_row(f);
 }
 
 }  // namespace trainer

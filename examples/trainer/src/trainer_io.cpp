@@ -114,7 +114,7 @@ void Trainer::Impl::load_state_bytes(const std::string& bytes, const std::string
     cfg.assist.rearm = 0;
   }
   rng.set_state(st);
-  if (rank > 0) rng = Rng(rank_seed(st[0] ^ st[1] ^ st[2] ^ st[3], rank));  // the saved stream is rank 0's
+  if (rank > 0 && !own_local) rng = Rng(rank_seed(st[0] ^ st[1] ^ st[2] ^ st[3], rank));  // the saved stream is rank 0's
   if (dp) {  // rank 0 saved the job-wide count; the other ranks count anew
     nonfinite_logged = nonfinite;
     if (rank > 0) nonfinite = 0;
@@ -175,6 +175,7 @@ Sections Trainer::Impl::make_sections() const {
     p.pod(ranks);
     p.pod(num_envs);
     s["parallel"] = p.take();
+    add_peer_sections(s);
   }
   s["start"] = starts->save();
   s["state"] = state_bytes();
@@ -196,10 +197,10 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
     saved_envs = r.pod<int>();
     if (!r.done() || writer_ranks < 1 || saved_envs < 1) r.fail("malformed");
   }
-  // Per-process state (episodes, physics, AMP windows) comes back only on rank 0 and only with the
-  // same envs per process; elsewhere envs start new episodes. The learning state is restored on
-  // every rank alike.
-  const bool restore_local = rank == 0 && saved_envs == num_envs;
+  // Per-process state (episodes, physics, AMP windows) comes back with the same envs per process:
+  // rank 0's always, another rank's when the checkpoint holds its own (own_view, sync.cpp);
+  // elsewhere envs start new episodes. The learning state is restored on every rank alike.
+  const bool restore_local = (rank == 0 || own_local) && saved_envs == num_envs;
   {  // dimensions first: a mismatch is reported by name
     ByteReader r(section(s, "dims", path), "checkpoint " + path + " section 'dims'");
     const char* names[] = {"num_envs",     "obs_dim",     "action_dim",    "amp_dim",      "steps_per_env", "variant",
@@ -291,76 +292,10 @@ void Trainer::set_gradient_reducer(GradientHook hook) {
   impl_->amp->set_gradient_reducer(hook);
 }
 
-void Trainer::set_comm(Comm* comm) {
-  auto& m = *impl_;
-  if (comm == nullptr || comm->size() <= 1) return;
-  UNIRELO_THROW_UNLESS(m.iter == 0 && !m.dp, "set_comm: call once, before the first iteration");
-  m.comm = comm;
-  m.dp = true;
-  m.rank = comm->rank();
-  m.ranks = comm->size();
-  const float inv = 1.0f / static_cast<float>(m.ranks);
-  // One all-reduce per network and minibatch on its flat gradient buffer, then the mean.
-  auto averager = [comm, inv](int channel) {
-    return [comm, inv, channel](float* g, std::size_t n) {
-      comm->sum(g, n, channel);
-      for (std::size_t i = 0; i < n; ++i) g[i] *= inv;
-    };
-  };
-  m.ppo->set_gradient_reducer(averager(0));
-  m.amp->set_gradient_reducer(averager(1), /*collective=*/true);
-  m.amp->share_over(m.ranks);
-  const double k = m.ranks;
-  m.ppo->set_kl_averager([comm, k](double kl) {
-    comm->sum(&kl, 1, 0);
-    return kl / k;
-  });
-  if (m.rank > 0) {  // own episode stream (rank 0 keeps the serial one); the AMP normalizer was fitted before
-    const auto st = m.rng.state();
-    m.rng = Rng(rank_seed(st[0] ^ st[1] ^ st[2] ^ st[3], m.rank));
-    for (int e = 0; e < m.num_envs; ++e) m.restart(e);
-  }
-}
-
-std::uint64_t Trainer::Impl::learning_state_hash() const {
-  ByteWriter w;
-  const auto& ps = ac->parameters();
-  for (const auto& p : ps) {
-    auto c = p.detach().contiguous();
-    w.vec(std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel()));
-  }
-  std::vector<float> disc;
-  amp->append_parameters(disc);
-  w.vec(disc);
-  obs_norm.save(w);
-  critic_norm.save(w);
-  w.pod(ppo->lr());
-  w.str(starts->save());
-  assist.save(w);
-  log.save(w);
-  w.pod(iter);
-  w.pod(steps);
-  const std::string& b = w.bytes();
-  return fnv1a64(b.data(), b.size());
-}
-
-void Trainer::verify_ranks_agree() {
-  auto& m = *impl_;
-  if (!m.dp) return;
-  const std::uint64_t h = m.learning_state_hash();
-  std::string mine(sizeof h, '\0');
-  std::memcpy(mine.data(), &h, sizeof h);
-  const auto all = m.comm->gather_all(mine, 0);
-  std::string differ;
-  for (std::size_t r = 1; r < all.size(); ++r)
-    if (all[r] != all[0]) differ += " " + std::to_string(r);
-  if (!differ.empty())
-    throw CollectiveError("data-parallel ranks diverged at iteration " + std::to_string(m.iter) +
-                          ": the learning state of rank(s)" + differ + " differs from rank 0's");
-}
-
 void Trainer::save_checkpoint(const std::string& path) const { write_checkpoint_file(path, impl_->make_sections()); }
-void Trainer::load_checkpoint(const std::string& path) { impl_->load_sections(read_checkpoint_file(path), path); }
+void Trainer::load_checkpoint(const std::string& path) {
+  impl_->load_sections(impl_->own_view(read_checkpoint_file(path), path), path);
+}
 
 EvalSummary Trainer::evaluate(int episodes_per_env, std::uint64_t seed, bool stochastic) {
   return impl_->evaluate(episodes_per_env, seed, stochastic);

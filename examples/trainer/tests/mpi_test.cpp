@@ -1,7 +1,9 @@
 // mpi_test.cpp — `mpirun -np K unirelo train` end to end (label mpi): one rank under mpirun is the
 // plain process bit for bit; a fixed K is deterministic; 2 ranks × 4 envs follow the learning curve
 // of 1 process × 8 envs; checkpoints move between rank counts; a rank that throws or is killed
-// stops the job with a non-zero exit in bounded time and leaves the last checkpoint loadable; bad
+// stops the job with a non-zero exit in bounded time and leaves the last checkpoint loadable, and a
+// stopped rank is named by the hang watchdog; a resume at the same rank count continues every
+// rank's episodes; the merges outside the gradients are 3 collectives per iteration; bad
 // input (more ranks than envs, uneven split, different configs, missing hostfile) is a clear error;
 // a short G1 run on two ranks. The fake env does the exact checks.
 #include <fcntl.h>
@@ -295,6 +297,50 @@ TEST(MpiTwoRanks, CheckpointResumesUnderAnotherRankCount) {
   EXPECT_EQ(rows[7][1], "512");
 }
 
+TEST(MpiTwoRanks, ResumeAtTheSameRankCountContinuesEveryRanksEpisodes) {
+  // 2 ranks for 4 iterations, and 2 ranks for 2 iterations resumed to 4 at 2 ranks: every rank's
+  // episodes, env state, AMP windows and streams come back ("rank1" section), so the two runs
+  // write the same log and the same checkpoint, byte for byte.
+  const std::string dir = test_dir("same_k");
+  const std::string cfg = tiny_config(dir);
+  const auto a = run(cat(mpirun(2), train(cfg, dir + "/whole")), 300);
+  ASSERT_EQ(a.code, 0) << a.output;
+  const auto b = run(cat(mpirun(2), train(cfg, dir + "/split", {"run.iterations=2"})), 300);
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_TRUE(read_checkpoint_file(dir + "/split/checkpoint.bin").count("rank1"));
+  const auto c = run(cat(mpirun(2), {UNIRELO_CLI, "resume", "--checkpoint", dir + "/split/checkpoint.bin", "--set",
+                                     "run.iterations=4"}),
+                     300);
+  ASSERT_EQ(c.code, 0) << c.output;
+  EXPECT_EQ(c.output.find("every env starts a new episode"), std::string::npos) << c.output;
+  EXPECT_EQ(log_rows(dir + "/whole"), log_rows(dir + "/split"));
+  expect_same_sections(learning_sections(dir + "/whole/checkpoint.bin"), learning_sections(dir + "/split/checkpoint.bin"));
+}
+
+/// parallel.json's value of `key` (a number), NaN when absent.
+double parallel_figure(const std::string& dir, const std::string& key) {
+  std::ifstream pj(dir + "/parallel.json");
+  std::stringstream ss;
+  ss << pj.rdbuf();
+  const std::string text = ss.str(), tag = "\"" + key + "\": ";
+  const auto at = text.find(tag);
+  return at == std::string::npos ? NAN : std::stod(text.substr(at + tag.size()));
+}
+
+TEST(MpiTwoRanks, MergesOncePerIterationInThreeCollectivesBesidesTheGradients) {
+  // Per iteration, outside the gradient all-reduces (PPO's KL rides in PPO's): one sum of the
+  // normalizer moments, one gather of the episode outcomes, one sum of the log row; a checkpoint
+  // adds the agreement check (one gather). 16 steps per env: a per-step merge would make 32+.
+  const std::string dir = test_dir("count");
+  const auto r = run(cat(mpirun(2), train(tiny_config(dir, 8, 6), dir + "/run",
+                                          {"run.steps_per_env=16", "run.checkpoint_every=3"})),
+                     300);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(parallel_figure(dir + "/run", "median_collectives_per_iteration_outside_gradients"), 3.0);
+  EXPECT_EQ(parallel_figure(dir + "/run", "max_collectives_per_iteration_outside_gradients"), 4.0);
+  EXPECT_LE(parallel_figure(dir + "/run", "max_collectives_per_iteration_outside_gradients"), 10.0);
+}
+
 /// The last checkpoint of a stopped job is intact: it resumes in one process for one iteration.
 void expect_checkpoint_resumes(const std::string& dir) {
   ASSERT_TRUE(fs::exists(dir + "/checkpoint.bin"));
@@ -359,6 +405,36 @@ TEST(MpiFaults, AKilledRankStopsTheJobAndTheCheckpointSurvives) {
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_GT(r.code, 0) << "timed out: " << r.output;
   EXPECT_LT(r.seconds, 90);
+  expect_checkpoint_resumes(dir + "/run");
+}
+
+TEST(MpiFaults, AStoppedRankIsNamedByTheWatchdogAndTheJobEnds) {
+  // SIGSTOP rank 1 mid-run: no heartbeat comes from it, and with the default 60 s timeout rank 0's
+  // watchdog names it and ends the job, well within 120 s of the stop.
+  const std::string dir = test_dir("stop");
+  const std::string cfg = tiny_config(dir, 8, 100000);
+  pid_t victim = 0;
+  Clock::time_point stopped;
+  const auto r = run(cat(mpirun(2), train(cfg, dir + "/run", {"run.checkpoint_every=1"})), 200, {},
+                     [&](pid_t mpirun_pid) {
+                       if (!fs::exists(dir + "/run/checkpoint.bin")) return false;
+                       victim = child_rank(mpirun_pid, 1);
+                       if (victim > 0) {
+                         kill(victim, SIGSTOP);
+                         stopped = Clock::now();
+                       }
+                       return victim > 0;
+                     });
+  const double after_stop = std::chrono::duration<double>(Clock::now() - stopped).count();
+  if (victim > 0) {  // never leave a stopped process behind
+    kill(victim, SIGKILL);
+    kill(victim, SIGCONT);
+  }
+  ASSERT_GT(victim, 0) << "rank 1 not found: " << r.output;
+  EXPECT_GT(r.code, 0) << "timed out: " << r.output;
+  EXPECT_LT(after_stop, 120) << r.output;
+  EXPECT_GT(after_stop, 55) << r.output;  // the default timeout is 60 s: not a false alarm
+  EXPECT_NE(r.output.find("hang watchdog on rank 0 of 2: rank 1 sent no heartbeat for"), std::string::npos) << r.output;
   expect_checkpoint_resumes(dir + "/run");
 }
 

@@ -104,6 +104,34 @@ TEST(TrainerResume, BitIdenticalToUninterrupted) {
   EXPECT_EQ(a->env_steps(), c->env_steps());
 }
 
+TEST(TrainerLog, ColumnsAreTheLogFormatAndEachValueSitsUnderItsName) {
+  // The header of train_log.csv is a file format (a resumed run appends to the same file): this is
+  // the fake env's, column for column. The row is built by name in one place (log_row.cpp): the
+  // values checked here against the trainer's own figures sit under their names.
+  auto t = make_trainer(test::tiny_config());
+  const auto& cols = t->log_columns();
+  std::string header;
+  for (std::size_t i = 0; i < cols.size(); ++i) header += (i ? "," : "") + cols[i];
+  EXPECT_EQ(header,
+            "iteration,env_steps,wall_s,steps_per_s,mean_return,mean_episode_length,mean_step_reward,mean_alpha,standing_upright_s,r_task,r_style,r_reg,d_frame_ref,d_frame_pol,d_frame_loss,d_frame_gp,d_frame_pol_gated,d_seq_ref,d_seq_pol,d_seq_loss,d_seq_gp,d_seq_pol_gated,d_gait_ref,d_gait_pol,d_gait_loss,d_gait_gp,d_gait_pol_gated,gate_frame,gate_seq,gate_gait,loss_policy,loss_value,entropy,kl,lr,action_std,tpp_success_rate,tpp_episodes,tpp_max_prob,tpp_mean_plasticity,blowups,nonfinite,t_sim,t_inference,t_ppo,t_disc,success_standing,success_prone,success_supine,success_side,success_clip,start_phase_min,assist_scale");
+  const auto row = t->run_iteration();
+  ASSERT_EQ(row.size(), cols.size());
+  auto at = [&](const char* name) {
+    const auto it = std::find(cols.begin(), cols.end(), name);
+    return it == cols.end() ? std::nan("") : row[static_cast<std::size_t>(it - cols.begin())];
+  };
+  const auto timing = t->last_timing();
+  EXPECT_EQ(at("iteration"), 1.0);
+  EXPECT_EQ(at("env_steps"), 32.0);  // 4 envs × 8 steps
+  EXPECT_EQ(at("wall_s"), timing.total);
+  EXPECT_EQ(at("steps_per_s"), 32.0 / timing.total);
+  EXPECT_EQ(at("t_sim"), timing.sim);
+  EXPECT_EQ(at("t_inference"), timing.inference);
+  EXPECT_EQ(at("t_ppo"), timing.ppo);
+  EXPECT_EQ(at("t_disc"), timing.disc);
+  EXPECT_EQ(at("nonfinite"), static_cast<double>(t->nonfinite_events()));
+}
+
 TEST(TrainerResume, AssistRearmAppliesOnceAndIsNotSaved) {
   const std::string dir = test_dir("rearm");
   auto cfg = tiny();

@@ -5,6 +5,7 @@
 // finds MPI). Torch-free and MPI-free: MPI's headers stay in comm_mpi.cpp.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -56,9 +57,31 @@ class Comm {
 
   [[nodiscard]] const CommStats& stats(int channel) const { return stats_[static_cast<std::size_t>(channel)]; }
 
+  /// Marks that this rank is working (the trainer calls it every control step; every collective
+  /// marks it too). Cheap: one relaxed atomic increment. The hang watchdog's evidence of progress.
+  void mark_progress() noexcept { progress_.fetch_add(1, std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t progress() const noexcept { return progress_.load(std::memory_order_relaxed); }
+
+  /// Starts the hang watchdog (MPI: a thread that exchanges heartbeats with every other rank once
+  /// a second on a communicator of its own). A rank that sends no heartbeat for `timeout_s` seconds
+  /// (stopped, or its process or node gone), or whose progress() stands still for `timeout_s`
+  /// while it is not waiting in a collective (hung), is named on stderr by every rank that notices:
+  ///   "unirelo: hang watchdog on rank 0 of 2: rank 1 sent no heartbeat for 61 s (...)"
+  /// and the job ends through abort(3). `timeout_s` <= 0, one rank, or an MPI without
+  /// MPI_THREAD_MULTIPLE: no watchdog. Serial: no-op.
+  virtual void start_watchdog(double timeout_s) { (void)timeout_s; }
+  /// Stops the watchdog and tells the other ranks this one is done (no-op when none runs). Call
+  /// before a rank's work ends while others still run (rank 0's final evaluation, say).
+  virtual void stop_watchdog() {}
+
  protected:
   CommStats stats_[kChannels];
+  std::atomic<std::uint64_t> progress_{0};
+  std::atomic<int> in_collective_{0};  ///< collectives this rank is inside now (both channels)
 };
+
+/// The hang watchdog's timeout: UNIRELO_WATCHDOG_S when set (0 turns it off), else 60 s.
+[[nodiscard]] double watchdog_seconds();
 
 /// One process: rank 0 of 1, every collective the identity.
 class SerialComm final : public Comm {

@@ -109,11 +109,15 @@ class Trainer {
   void set_gradient_reducer(GradientHook hook);
   /// Data-parallel training over `comm`'s ranks (trainer/comm.hpp; not owned, must outlive the
   /// trainer). Each rank's env holds its share of the envs and its own seed (see make_trainer); this
-  /// installs the gradient and KL averaging, gives ranks > 0 their own episode stream, and from now
-  /// on merges normalizer moments, episode outcomes and log figures every step, so every rank holds
-  /// the same learning state. Call once, right after construction (before load_checkpoint). Null or
-  /// a one-rank comm: no-op (the serial trainer, bit for bit).
+  /// installs the gradient averaging (PPO's KL rides in the same all-reduce), gives ranks > 0 their
+  /// own episode stream, and from now on merges normalizer moments, episode outcomes and log figures
+  /// once per iteration, at the end of the rollout (docs/scaling.md), so every rank holds the same
+  /// learning state. Call once, right after construction (before load_checkpoint). Null or a
+  /// one-rank comm: no-op (the serial trainer, bit for bit).
   void set_comm(Comm* comm);
+  /// Data parallel: the gradient all-reduces made so far (both channels; the rest of
+  /// Comm::stats' calls are the once-per-iteration merges and checks). Serial: 0.
+  [[nodiscard]] std::uint64_t gradient_collectives() const;
   /// Data parallel: compares a hash of the learning state across ranks (a collective). @throws
   /// CollectiveError on every rank if any rank differs from rank 0. Serial: no-op.
   void verify_ranks_agree();
