@@ -24,6 +24,18 @@ long log_row_iteration(const std::string& line) {
   return std::stol(f);
 }
 
+/// The comma-separated fields of one CSV line.
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::size_t p = 0;
+  for (;;) {
+    const auto c = line.find(',', p);
+    f.push_back(line.substr(p, c == std::string::npos ? std::string::npos : c - p));
+    if (c == std::string::npos) return f;
+    p = c + 1;
+  }
+}
+
 }  // namespace
 
 double truncate_log_to_iteration(const std::string& csv_path, int iteration, const std::vector<std::string>& columns) {
@@ -33,16 +45,7 @@ double truncate_log_to_iteration(const std::string& csv_path, int iteration, con
   ss << in.rdbuf();
   const std::string text = ss.str();
   in.close();
-  auto split = [](const std::string& line) {
-    std::vector<std::string> f;
-    std::size_t p = 0;
-    for (;;) {
-      const auto c = line.find(',', p);
-      f.push_back(line.substr(p, c == std::string::npos ? std::string::npos : c - p));
-      if (c == std::string::npos) return f;
-      p = c + 1;
-    }
-  };
+  const auto split = split_fields;
   std::string header_now;
   for (std::size_t i = 0; i < columns.size(); ++i) header_now += (i ? "," : "") + columns[i];
   // A resume whose configuration adds or drops log columns (e.g. a new start label) rewrites the log
