@@ -117,12 +117,13 @@ void Trainer::Impl::observe(bool update_norm) {
   }
   // Data parallel: this step's moments wait for the iteration's merge (sync.cpp); the rollout is
   // normalized with the statistics of the iteration's start, the same on every rank.
+  // The run's first batch is merged at once (every rank's normalizer is empty at the same step),
+  // so no rollout is normalized with empty statistics.
   if (update_norm) (dp ? pending_obs : obs_norm).update(obs_buf.data(), num_envs);
+  if (update_norm && privileged) (dp ? pending_critic : critic_norm).update(critic_buf.data(), num_envs);
+  if (update_norm && dp && obs_norm.count() == 0) merge_norms();
   obs_norm.normalize(obs_buf.data(), num_envs);
-  if (privileged) {
-    if (update_norm) (dp ? pending_critic : critic_norm).update(critic_buf.data(), num_envs);
-    critic_norm.normalize(critic_buf.data(), num_envs);
-  }
+  if (privileged) critic_norm.normalize(critic_buf.data(), num_envs);
 }
 
 void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
