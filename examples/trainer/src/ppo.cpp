@@ -15,22 +15,55 @@ void PpoUpdate::set_lr(double lr) {
   for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
 }
 
+PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::Tensor& idx) {
+  MinibatchLoss out;
+  auto o = b.obs.index_select(0, idx);
+  auto co = b.separate_critic ? b.cobs.index_select(0, idx) : o;
+  auto a = b.act.index_select(0, idx);
+  auto lp_old = b.logp.index_select(0, idx);
+  auto v_old = b.val.index_select(0, idx);
+  auto r = b.ret.index_select(0, idx);
+  auto ad = b.adv.index_select(0, idx);
+  ad = (ad - ad.mean()) / (ad.std() + 1e-8);
+  auto mu = ac_->actor->forward(o);
+  auto log_std = ac_->log_std;
+  auto std_ = log_std.exp();
+  auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
+  auto ratio = (lp - lp_old).exp();
+  out.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).mean();
+  auto v = ac_->critic->forward(co).squeeze(1);
+  auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
+  out.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).mean();
+  out.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+  out.loss = out.surr + cfg_.value_coef * out.vloss - cfg_.entropy_coef * out.entropy;
+  {
+    torch::NoGradGuard ng;
+    auto mo = b.mu.index_select(0, idx);
+    auto kl = (torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
+                  .sum(1)
+                  .mean();
+    out.kl = kl.item<double>();
+  }
+  return out;
+}
+
 std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
   ac_->train();
   const auto S = static_cast<std::int64_t>(st.samples());
   const int O = st.actor_dim(), C = st.critic_dim(), A = st.action_dim();
-  auto t_obs = blob(st.actor_obs.data(), S, O);
-  auto t_cobs = blob(st.critic_inputs().data(), S, C);
-  auto t_act = blob(st.actions.data(), S, A);
-  auto t_mu = blob(st.means.data(), S, A);
-  auto t_logp = blob(st.log_probs.data(), S, 1).squeeze(1);
-  auto t_val = blob(st.values.data(), S, 1).squeeze(1);
-  auto t_adv = blob(st.advantages.data(), S, 1).squeeze(1);
-  auto t_ret = blob(st.returns.data(), S, 1).squeeze(1);
-  torch::Tensor old_std;
+  Batch b;
+  b.obs = blob(st.actor_obs.data(), S, O);
+  b.cobs = blob(st.critic_inputs().data(), S, C);
+  b.act = blob(st.actions.data(), S, A);
+  b.mu = blob(st.means.data(), S, A);
+  b.logp = blob(st.log_probs.data(), S, 1).squeeze(1);
+  b.val = blob(st.values.data(), S, 1).squeeze(1);
+  b.adv = blob(st.advantages.data(), S, 1).squeeze(1);
+  b.ret = blob(st.returns.data(), S, 1).squeeze(1);
+  b.separate_critic = st.separate_critic();
   {
     torch::NoGradGuard ng;
-    old_std = ac_->log_std.exp().clone();
+    b.old_std = ac_->log_std.exp().clone();
   }
   const int M = cfg_.minibatches;
   const std::int64_t mb = S / M;
@@ -45,35 +78,9 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
     auto t_perm = torch::from_blob(perm.data(), {S}, torch::kInt64);
     for (int m = 0; m < M; ++m) {
       auto idx = t_perm.slice(0, m * mb, (m + 1) * mb);
-      auto o = t_obs.index_select(0, idx);
-      auto co = st.separate_critic() ? t_cobs.index_select(0, idx) : o;
-      auto a = t_act.index_select(0, idx);
-      auto lp_old = t_logp.index_select(0, idx);
-      auto v_old = t_val.index_select(0, idx);
-      auto r = t_ret.index_select(0, idx);
-      auto ad = t_adv.index_select(0, idx);
-      ad = (ad - ad.mean()) / (ad.std() + 1e-8);
-      auto mu = ac_->actor->forward(o);
-      auto log_std = ac_->log_std;
-      auto std_ = log_std.exp();
-      auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
-      auto ratio = (lp - lp_old).exp();
-      auto surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).mean();
-      auto v = ac_->critic->forward(co).squeeze(1);
-      auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
-      auto vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).mean();
-      auto entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
-      auto loss = surr + cfg_.value_coef * vloss - cfg_.entropy_coef * entropy;
-      double kl_v = 0;
-      {
-        torch::NoGradGuard ng;
-        auto mo = t_mu.index_select(0, idx);
-        auto kl = (torch::log(std_ / old_std) + (old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
-                      .sum(1)
-                      .mean();
-        kl_v = kl.item<double>();
-      }
-      const double lv = loss.item<double>();
+      const MinibatchLoss l = minibatch_loss(b, idx);
+      double kl_v = l.kl;
+      const double lv = l.loss.item<double>();
       const bool finite_loss = std::isfinite(lv);
       if (!finite_loss && !shared_kl_) {
         warn("non-finite PPO loss: minibatch skipped");
@@ -81,7 +88,7 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
       }
       opt_->zero_grad();
       if (finite_loss) {
-        loss.backward();
+        l.loss.backward();
       } else {
         warn("non-finite PPO loss: minibatch skipped on every rank");
         poison_gradients(ac_->parameters());
@@ -106,9 +113,9 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
       }
       torch::nn::utils::clip_grad_norm_(ac_->parameters(), cfg_.max_grad_norm);
       opt_->step();
-      sp += surr.item<double>();
-      sv += vloss.item<double>();
-      se += entropy.item<double>();
+      sp += l.surr.item<double>();
+      sv += l.vloss.item<double>();
+      se += l.entropy.item<double>();
       sk += kl_v;
       ++count;
     }

@@ -35,6 +35,19 @@ class PpoUpdate {
   std::function<void(const std::string&)> warn = [](const std::string&) {};
 
  private:
+  /// The rollout as tensors (views of the storage) and the policy's σ before the update.
+  struct Batch {
+    torch::Tensor obs, cobs, act, mu, logp, val, adv, ret, old_std;
+    bool separate_critic = false;
+  };
+  /// One minibatch's clipped surrogate, value loss, entropy, their weighted sum, and the KL
+  /// from the rollout's policy (no gradient).
+  struct MinibatchLoss {
+    torch::Tensor loss, surr, vloss, entropy;
+    double kl = 0;
+  };
+  MinibatchLoss minibatch_loss(const Batch& b, const torch::Tensor& idx);
+
   ActorCritic ac_;
   PpoConfig cfg_;
   std::unique_ptr<torch::optim::Adam> opt_;
