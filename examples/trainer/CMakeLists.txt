@@ -24,6 +24,9 @@ add_library(unirelo_rl STATIC
   src/amp.cpp
   src/start_policy.cpp
   src/trainer.cpp
+  src/episodes.cpp
+  src/log_row.cpp
+  src/sync.cpp
   src/evaluate.cpp
   src/trainer_io.cpp
   src/export.cpp
@@ -55,7 +58,7 @@ target_link_libraries(unirelo_rl INTERFACE unirelo_onnx)
 # unirelo_app: backend selection + training driver; with the Bullet G1 backend (sim + motion +
 # library reward pipeline) when those parts are configured. Kept apart from unirelo_rl so the
 # learner's tests never depend on the other parts' build state (they compile app.cpp fake-only).
-add_library(unirelo_app STATIC src/app.cpp src/recipe.cpp)
+add_library(unirelo_app STATIC src/app.cpp src/recipe.cpp src/run_log.cpp)
 target_link_libraries(unirelo_app PUBLIC unirelo_rl PRIVATE unirelo_warnings_relaxed)
 set(UNIRELO_TRAINER_HAS_G1 OFF)
 if(TARGET g1sim AND TARGET unirelo_motion AND EXISTS ${PROJECT_SOURCE_DIR}/include/unirelo/pipeline.hpp)
@@ -99,7 +102,8 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(trainer_aids_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_include_directories(trainer_aids_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   add_test(NAME trainer_aids_test COMMAND trainer_aids_test)
-  add_executable(trainer_train_test tests/train_test.cpp tests/recipe_test.cpp src/app.cpp src/recipe.cpp)
+  add_executable(trainer_train_test tests/train_test.cpp tests/recipe_test.cpp src/app.cpp src/recipe.cpp
+               src/run_log.cpp)
   target_link_libraries(trainer_train_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_train_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                         UNIRELO_PYTHON3="/usr/bin/python3")
@@ -158,7 +162,7 @@ if(UNIRELO_BUILD_TESTS)
   target_include_directories(trainer_onnx_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_compile_definitions(trainer_onnx_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              UNIRELO_NODE="${UNIRELO_NODE}" UNIRELO_ONNX_NODE_MODULES="${UNIRELO_ONNX_NPM}/node_modules")
-  target_sources(trainer_onnx_test PRIVATE src/app.cpp src/recipe.cpp)
+  target_sources(trainer_onnx_test PRIVATE src/app.cpp src/recipe.cpp src/run_log.cpp)
   add_test(NAME trainer_onnx_test COMMAND trainer_onnx_test)
   set_tests_properties(trainer_onnx_test PROPERTIES LABELS "trainer;onnx" TIMEOUT 300)
 endif()

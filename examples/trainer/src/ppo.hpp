@@ -27,19 +27,33 @@ class PpoUpdate {
   [[nodiscard]] std::string optimizer_bytes() const { return optim_bytes(*opt_); }
   void load_optimizer(const std::string& bytes) { optim_load(*opt_, bytes); }
   void set_gradient_reducer(GradientReducer r) { reduce_ = std::move(r); }
-  /// Data-parallel mode: `average` returns the mean over ranks of each minibatch's KL (for the
-  /// adaptive learning rate and the log). Every rank then takes part in every minibatch's
-  /// collectives: a rank whose loss is not finite sends NaN gradients, so all ranks skip that step.
-  void set_kl_averager(std::function<double(double)> average) { average_kl_ = std::move(average); }
+  /// Data-parallel mode: each minibatch's KL rides at the end of the gradient buffer, so the
+  /// reducer (a mean over ranks) averages it in the same all-reduce; the adaptive learning rate and
+  /// the log read the mean (in float). Every rank then takes part in every minibatch's all-reduce:
+  /// a rank whose loss is not finite sends NaN gradients (and KL), so all ranks skip that step.
+  void share_kl_with_gradients() { shared_kl_ = true; }
   std::function<void(const std::string&)> warn = [](const std::string&) {};
 
  private:
+  /// The rollout as tensors (views of the storage) and the policy's σ before the update.
+  struct Batch {
+    torch::Tensor obs, cobs, act, mu, logp, val, adv, ret, old_std;
+    bool separate_critic = false;
+  };
+  /// One minibatch's clipped surrogate, value loss, entropy, their weighted sum, and the KL
+  /// from the rollout's policy (no gradient).
+  struct MinibatchLoss {
+    torch::Tensor loss, surr, vloss, entropy;
+    double kl = 0;
+  };
+  MinibatchLoss minibatch_loss(const Batch& b, const torch::Tensor& idx);
+
   ActorCritic ac_;
   PpoConfig cfg_;
   std::unique_ptr<torch::optim::Adam> opt_;
   double lr_;
   GradientReducer reduce_;
-  std::function<double(double)> average_kl_;
+  bool shared_kl_ = false;
 };
 
 }  // namespace trainer
