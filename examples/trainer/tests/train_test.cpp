@@ -288,6 +288,16 @@ TEST(TrainerCheckpoint, MismatchAndDamageNameTheProblem) {
   EXPECT_NO_THROW(ok->load_checkpoint(dir + "/ck.bin"));
 }
 
+/// The last log row, by column name, after three iterations of `t`.
+std::map<std::string, double> row_after_three(Trainer& t) {
+  std::vector<double> row;
+  for (int i = 0; i < 3; ++i) row = t.run_iteration();
+  const auto& cols = t.log_columns();
+  std::map<std::string, double> m;
+  for (std::size_t i = 0; i < cols.size(); ++i) m[cols[i]] = row[i];
+  return m;
+}
+
 TEST(TrainerCurriculum, StandingFallResetCutsOnlyFallenStandingStarts) {
   // Fake env: a standing start (template -1) begins at h ≈ 0.26 m < 0.40 m (h_fall), i.e. already fallen,
   // so with standing_fall_reset every such episode is cut after its first step; template starts
@@ -296,13 +306,7 @@ TEST(TrainerCurriculum, StandingFallResetCutsOnlyFallenStandingStarts) {
     TrainConfig c = tiny();
     c.env.standing_fraction = standing_fraction;
     c.env.standing_fall_reset = reset;
-    auto t = make_trainer(c);
-    std::vector<double> row;
-    for (int i = 0; i < 3; ++i) row = t->run_iteration();
-    const auto& cols = t->log_columns();
-    std::map<std::string, double> m;
-    for (std::size_t i = 0; i < cols.size(); ++i) m[cols[i]] = row[i];
-    return m;
+    return row_after_three(*make_trainer(c));
   };
   const auto cut = run(1.0, true);
   EXPECT_EQ(cut.at("mean_episode_length"), 1.0);
@@ -326,11 +330,7 @@ TEST(TrainerCurriculum, FallTerminationEndsFallenStandingStartsWithoutTheBootstr
     c.env.fall_termination = terminate;
     c.env.standing_fall_reset = cut;
     auto t = make_trainer(c);
-    std::vector<double> row;
-    for (int i = 0; i < 3; ++i) row = t->run_iteration();
-    const auto& cols = t->log_columns();
-    std::map<std::string, double> m;
-    for (std::size_t i = 0; i < cols.size(); ++i) m[cols[i]] = row[i];
+    const auto m = row_after_three(*t);
     return std::make_pair(m, t->policy_snapshot());
   };
   const auto [term, term_policy] = run(1.0, true, false);
