@@ -29,6 +29,7 @@ add_library(unirelo_rl STATIC
   src/sync.cpp
   src/evaluate.cpp
   src/trainer_io.cpp
+  src/checkpoint_files.cpp
   src/export.cpp
   src/fake_env.cpp
   src/comm.cpp)

@@ -1,5 +1,6 @@
 // run_log.cpp — the run directory's text files: train_log.csv (header, rows, truncation on
-// resume) and the config changes a resume records in resumes.txt (see trainer/app.hpp).
+// resume), the config changes a resume records in resumes.txt (see trainer/app.hpp) and the
+// evaluations of summary.json.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -203,6 +204,40 @@ nlohmann::json ParallelStats::json(const Comm& c, const TrainConfig& cfg) const 
           {"note", "per rank; comm seconds include waiting for the slowest rank; the discriminator channel "
                    "overlaps the PPO update (its own thread); outside gradients: the once-per-iteration merges "
                    "(normalizer, outcomes, log row) and the checks at checkpoints and stages"}};
+}
+
+namespace {
+
+nlohmann::json by_start_json(const EvalSummary& e) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [label, c] : e.by_start)
+    j[label] = {{"episodes", c.first}, {"successes", c.second},
+                {"success_rate", c.first > 0 ? static_cast<double>(c.second) / c.first : 0.0}};
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json eval_json(const EvalSummary& e) {
+  // Success per start kind: the get-up rate (fallen starts) is the headline; "success_rate" stays
+  // the share of all starts (standing ones included) for readers of older summaries.
+  int fallen = 0, fallen_ok = 0, standing = 0, standing_ok = 0;
+  for (const auto& [label, c] : e.by_start) {
+    (label == "standing" ? standing : fallen) += c.first;
+    (label == "standing" ? standing_ok : fallen_ok) += c.second;
+  }
+  auto rate = [](int ok, int n) { return n > 0 ? nlohmann::json(static_cast<double>(ok) / n) : nlohmann::json(); };
+  return {{"getup_success_rate", rate(fallen_ok, fallen)},
+          {"success_by_start_kind",
+           {{"fallen", {{"episodes", fallen}, {"successes", fallen_ok}, {"success_rate", rate(fallen_ok, fallen)}}},
+            {"standing", {{"episodes", standing}, {"successes", standing_ok}, {"success_rate", rate(standing_ok, standing)}}}}},
+          {"episodes", e.episodes},          {"mean_return", e.mean_return},
+          {"mean_step_reward", e.mean_step_reward}, {"mean_alpha", e.mean_alpha},
+          {"success_rate", e.success_rate},  {"mean_return_without_style", e.mean_return_without_style},
+          {"standing_episodes", e.standing_episodes},
+          {"standing_upright_s", std::isfinite(e.standing_upright_s) ? nlohmann::json(e.standing_upright_s) : nlohmann::json()},
+          {"fallen_success_rate", std::isfinite(e.fallen_success_rate) ? nlohmann::json(e.fallen_success_rate) : nlohmann::json()},
+          {"success_by_start", by_start_json(e)}};
 }
 
 }  // namespace trainer

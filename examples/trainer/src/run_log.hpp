@@ -10,6 +10,7 @@
 
 #include "trainer/comm.hpp"
 #include "trainer/config.hpp"
+#include "trainer/trainer.hpp"
 
 namespace trainer {
 
@@ -35,5 +36,9 @@ struct ParallelStats {
   void sample(const Comm& c, double iteration_s, double sps, std::uint64_t gradient_calls);
   [[nodiscard]] nlohmann::json json(const Comm& c, const TrainConfig& cfg) const;
 };
+
+/// One evaluation of summary.json: the get-up rate of fallen starts as the headline, success per
+/// start kind and per start label, returns and α.
+[[nodiscard]] nlohmann::json eval_json(const EvalSummary& e);
 
 }  // namespace trainer
