@@ -20,6 +20,7 @@
 #include "g1sim/g1sim.hpp"
 #include "policy.hpp"
 #include "runner.hpp"
+#include "eval_test_support.hpp"
 #include "tables.hpp"
 #include "unirelo/detail/tangent_frame.hpp"
 #include "unirelo/support.hpp"
@@ -55,18 +56,7 @@ def forward(self, x):
   m.save(path.string());
 }
 
-/// -1: the sim cannot be built (stub); otherwise the number of fallen-pose templates it loaded.
-int sim_templates() {
-  static const int n = [] {
-    try {
-      g1sim::VecEnv env(sim_config(EvalOptions{}, 1));
-      return env.templates().size();
-    } catch (const std::exception&) {
-      return -1;
-    }
-  }();
-  return n;
-}
+using unirelo::eval::test::sim_templates;
 
 #define REQUIRE_SIM() \
   if (sim_templates() < 0) GTEST_SKIP() << "g1sim not available (stub)"

@@ -24,6 +24,7 @@
 #include "g1sim/g1sim.hpp"
 #include "policy.hpp"
 #include "runner.hpp"
+#include "eval_test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace unirelo::eval;
@@ -43,17 +44,7 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-int sim_templates() {
-  static const int n = [] {
-    try {
-      g1sim::VecEnv env(sim_config(EvalOptions{}, 1));
-      return env.templates().size();
-    } catch (const std::exception&) {
-      return -1;
-    }
-  }();
-  return n;
-}
+using unirelo::eval::test::sim_templates;
 
 #define REQUIRE_TEMPLATES() \
   if (sim_templates() <= 0) GTEST_SKIP() << "g1sim or its fallen-pose templates not available"
