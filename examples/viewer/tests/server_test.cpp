@@ -134,21 +134,12 @@ std::string body_of(const std::string& response) {
   return at == std::string::npos ? "" : response.substr(at + 4);
 }
 
+/// One request on a fresh connection; the whole answer, read until the server closes (at most 10 s).
 std::string http_get(int port, const std::string& request) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return "connect failed";
-  }
+  const int fd = connect_to(port);
+  if (fd < 0) return "connect failed";
   ::send(fd, request.data(), request.size(), 0);
-  std::string out;
-  char buf[4096];
-  ssize_t k;
-  while ((k = ::recv(fd, buf, sizeof buf, 0)) > 0) out.append(buf, static_cast<std::size_t>(k));
+  std::string out = read_until_closed(fd, std::chrono::seconds(10));
   ::close(fd);
   return out;
 }
