@@ -133,18 +133,9 @@ async function main() {
                   (h) => { h.body.heightfield.nx = 'abc'; });
     rewriteHeader(path.join(recDir, trial.file), path.join(badDir, 'nx_neg.rollout'),
                   (h) => { h.body.heightfield.nx = -1; });
-    {  // 0 frames: a header with frames 0 and a body of the heights only
-      const h = JSON.parse(JSON.stringify(file.header));
-      h.body.frames = 0;
-      let json = JSON.stringify(h);
-      while (Buffer.byteLength(json) % 4 !== 0) json += ' ';
-      const head = Buffer.alloc(24);
-      head.write('unirelo-rollout\n', 0, 'latin1');
-      head.writeUInt32LE(1, 16);
-      head.writeUInt32LE(Buffer.byteLength(json), 20);
-      const heights = whole.subarray(24 + file.headerBytes + 4 * (file.channels.length + 1) * frames);
-      fs.writeFileSync(path.join(badDir, 'zero.rollout'), Buffer.concat([head, Buffer.from(json), heights]));
-    }
+    // 0 frames: a header with frames 0 and a body of the heights only
+    rewriteHeader(path.join(recDir, trial.file), path.join(badDir, 'zero.rollout'), (h) => { h.body.frames = 0; },
+                  (r) => r.bytes.subarray(24 + r.headerBytes + 4 * (r.channels.length + 1) * r.frames));
     // An index whose first entry is null: the rest of the list must still show.
     fs.writeFileSync(path.join(badDir, 'index.json'),
                      JSON.stringify({ format: 'unirelo-eval-index', trials: [null, { file: 'nan.rollout' }] }));

@@ -69,8 +69,11 @@ function readRolloutFile(path) {
   return { header, frames, channels, value, contacts, headerBytes: h, bytes: b };
 }
 
-/** Writes a copy of a rollout with a modified header (re-padded), for bad-input tests. */
-function rewriteHeader(src, dst, edit) {
+/**
+ * Writes a copy of a rollout with a modified header (re-padded), for bad-input tests. `body(r)`
+ * gives the bytes after the header (default: the source's own body).
+ */
+function rewriteHeader(src, dst, edit, body = (r) => r.bytes.subarray(24 + r.headerBytes)) {
   const r = readRolloutFile(src);
   const header = JSON.parse(JSON.stringify(r.header));
   edit(header);
@@ -80,7 +83,7 @@ function rewriteHeader(src, dst, edit) {
   head.write('unirelo-rollout\n', 0, 'latin1');
   head.writeUInt32LE(1, 16);
   head.writeUInt32LE(Buffer.byteLength(json), 20);
-  fs.writeFileSync(dst, Buffer.concat([head, Buffer.from(json), r.bytes.subarray(24 + r.headerBytes)]));
+  fs.writeFileSync(dst, Buffer.concat([head, Buffer.from(json), body(r)]));
 }
 
 module.exports = { chromiumPath, launchBrowser, startServer, run, readRolloutFile, rewriteHeader };
