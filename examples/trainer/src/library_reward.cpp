@@ -2,8 +2,10 @@
 #include "trainer/library_reward.hpp"
 
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include "g1_common/joint_names.hpp"
 #include "trainer/rl_core.hpp"
 #include "unirelo/metrics.hpp"
 #include "unirelo/pipeline.hpp"
@@ -106,13 +108,26 @@ class LibraryReward final : public RewardStage {
  private:
   double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
-  /// Σ q_j² over the joints the reference clips hold at 0 (motor order of the G1's 29 joints);
-  /// 0 for a state without joints.
+  /// Motor indices (the shared G1 joint table) of the joints the reference clips hold at 0 and whose
+  /// default angle is 0: hip yaw, waist yaw and roll, shoulder yaw and the six wrist joints.
+  static const std::vector<int>& free_joints() {
+    static const std::vector<int> idx = [] {
+      std::vector<int> v;
+      for (int j = 0; j < g1_common::kNumJoints; ++j) {
+        const std::string n = g1_common::kJointNames[static_cast<std::size_t>(j)];
+        if (n.find("hip_yaw") != std::string::npos || n == "waist_yaw_joint" || n == "waist_roll_joint" ||
+            n.find("shoulder_yaw") != std::string::npos || n.find("wrist") != std::string::npos)
+          v.push_back(j);
+      }
+      return v;
+    }();
+    return idx;
+  }
+  /// Σ q_j² over free_joints(); 0 for a state that is not the G1's 29 joints or not finite.
   static double free_joint_sq(const unirelo::StepSignals<double>& s) {
-    static constexpr int kFree[] = {2, 8, 12, 13, 17, 19, 20, 21, 24, 26, 27, 28};
-    if (s.q == nullptr || s.num_joints != 29) return 0.0;
+    if (s.q == nullptr || s.num_joints != g1_common::kNumJoints) return 0.0;
     double sum = 0;
-    for (int j : kFree) sum += s.q[j] * s.q[j];
+    for (int j : free_joints()) sum += s.q[j] * s.q[j];
     return std::isfinite(sum) ? sum : 0.0;
   }
   int n_;
