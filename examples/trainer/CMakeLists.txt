@@ -22,6 +22,7 @@ add_library(unirelo_rl STATIC
   src/modules.cpp
   src/ppo.cpp
   src/amp.cpp
+  src/amp_separation.cpp
   src/start_policy.cpp
   src/trainer.cpp
   src/episodes.cpp

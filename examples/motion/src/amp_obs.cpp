@@ -6,6 +6,32 @@
 
 namespace motion {
 
+std::string amp_feature_name(int d) {
+  using L = AmpObsLayout;
+  static constexpr std::array<const char*, 3> kAxis{"x", "y", "z"};
+  static constexpr std::array<const char*, kNumKeyBodies> kKey{"left_hand", "right_hand", "left_foot", "right_foot",
+                                                               "head"};
+  const auto joint = [](int j) {
+    std::string n = kJointNames[static_cast<std::size_t>(j)];
+    const std::string suffix = "_joint";
+    if (n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+      n.resize(n.size() - suffix.size());
+    return n;
+  };
+  const auto axis = [](int k) { return std::string(kAxis[static_cast<std::size_t>(k)]); };
+  if (d >= L::kJointPos && d < L::kJointVel) return "q." + joint(d - L::kJointPos);
+  if (d >= L::kJointVel && d < L::kHeight) return "qd." + joint(d - L::kJointVel);
+  if (d == L::kHeight) return "height";
+  if (d >= L::kLinVelH && d < L::kAngVelH) return "v_H." + axis(d - L::kLinVelH);
+  if (d >= L::kAngVelH && d < L::kGravityB) return "w_H." + axis(d - L::kAngVelH);
+  if (d >= L::kGravityB && d < L::kKeyBodies) return "g_B." + axis(d - L::kGravityB);
+  if (d >= L::kKeyBodies && d < L::kDim) {
+    const int k = d - L::kKeyBodies;
+    return "key." + std::string(kKey[static_cast<std::size_t>(k / 3)]) + "." + axis(k % 3);
+  }
+  return "f" + std::to_string(d);
+}
+
 std::array<KeyBody, kNumKeyBodies> default_key_bodies(const Kinematics&) {
   // Points on always-present links (independent of fixed/merged links and sites of a particular
   // URDF); they coincide with the site_* frames of examples/models/g1/g1_29dof.urdf.

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <random>
+#include <set>
+#include <string>
 
 #include "motion/amp_obs.hpp"
 #include "motion_test_util.hpp"
@@ -37,6 +39,23 @@ TEST(MotionAmpObs, LayoutCoversTheVectorWithoutGaps) {
   static_assert(L::kLinVelH == L::kHeight + 1 && L::kAngVelH == L::kLinVelH + 3 && L::kGravityB == L::kAngVelH + 3);
   static_assert(L::kKeyBodies == L::kGravityB + 3 && L::kDim == L::kKeyBodies + 3 * motion::kNumKeyBodies);
   EXPECT_EQ(motion::kAmpObsDim, 83);
+}
+
+TEST(MotionAmpObs, FeatureNamesFollowTheLayout) {
+  EXPECT_EQ(motion::amp_feature_name(0), "q.left_hip_pitch");
+  EXPECT_EQ(motion::amp_feature_name(26), "q.right_wrist_roll");         // motor 26
+  EXPECT_EQ(motion::amp_feature_name(29 + 12), "qd.waist_yaw");          // kJointVel + motor 12
+  EXPECT_EQ(motion::amp_feature_name(58), "height");
+  EXPECT_EQ(motion::amp_feature_name(61), "v_H.z");
+  EXPECT_EQ(motion::amp_feature_name(62), "w_H.x");
+  EXPECT_EQ(motion::amp_feature_name(67), "g_B.z");
+  EXPECT_EQ(motion::amp_feature_name(68 + 3 * 3 + 2), "key.right_foot.z");  // fourth key body
+  EXPECT_EQ(motion::amp_feature_name(82), "key.head.z");
+  EXPECT_EQ(motion::amp_feature_name(83), "f83");
+  EXPECT_EQ(motion::amp_feature_name(-1), "f-1");
+  std::set<std::string> all;  // one name per feature
+  for (int d = 0; d < motion::kAmpObsDim; ++d) all.insert(motion::amp_feature_name(d));
+  EXPECT_EQ(all.size(), static_cast<std::size_t>(motion::kAmpObsDim));
 }
 
 TEST(MotionAmpObs, StandingPoseByHand) {

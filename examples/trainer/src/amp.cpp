@@ -135,6 +135,32 @@ void AmpLearner::record(int env, double alpha) {
   replay_.push(history_->window(env, kMaxHorizon).data(), static_cast<float>(alpha));
 }
 
+std::array<std::vector<FeatureSeparation>, 3> AmpLearner::separation(ReferenceSource& refs, std::uint64_t seed,
+                                                                       int count) const {
+  std::array<std::vector<FeatureSeparation>, 3> out;
+  if (replay_.size() == 0 || count <= 0) return out;
+  Rng rng(seed);
+  std::vector<int> idx;
+  std::vector<float> ref, pol, alpha(static_cast<std::size_t>(count)), w(static_cast<std::size_t>(count));
+  for (int i = 0; i < 3; ++i) {
+    const int H = horizon_[static_cast<std::size_t>(i)];
+    if (H == 0) continue;
+    ref.resize(static_cast<std::size_t>(count) * H * D_);
+    pol.resize(static_cast<std::size_t>(count) * H * D_);
+    refs.sample(H, count, rng.next(), ref.data());
+    replay_.sample_indices(rng, count, idx);
+    for (int k = 0; k < count; ++k) {
+      const int j = idx[static_cast<std::size_t>(k)];
+      const float* src = replay_.window(j) + static_cast<std::size_t>(kMaxHorizon - H) * D_;
+      std::copy(src, src + static_cast<std::ptrdiff_t>(H) * D_, pol.begin() + static_cast<std::ptrdiff_t>(k) * H * D_);
+      alpha[static_cast<std::size_t>(k)] = replay_.alpha(j);
+    }
+    unirelo::gated_policy_weights(alpha.data(), count, i, mode_, w.data());
+    out[static_cast<std::size_t>(i)] = feature_separation(ref.data(), count, pol.data(), w.data(), count, H, D_);
+  }
+  return out;
+}
+
 DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& skipped) {
   Rng drng(seed);
   DiscStats out;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "trainer/amp_separation.hpp"
 #include "modules.hpp"
 #include "trainer/checkpoint.hpp"
 #include "trainer/env.hpp"
@@ -65,6 +66,13 @@ class AmpLearner {
   /// mean over the policy windows the branch's gate g_i(α) = w puts weight on, NaN when Σ w = 0);
   /// `skipped` counts non-finite steps.
   DiscStats update(ReferenceSource& refs, std::uint64_t seed, int& skipped);
+
+  /// Per used branch i (others empty): feature_separation() of `count` reference windows against
+  /// `count` replayed policy windows weighted by the gate g_i(α), on the raw frames. Its own
+  /// generator (seeded by `seed`); reads the replay and `refs` only, so training is unchanged.
+  /// Empty vectors while the replay is empty.
+  [[nodiscard]] std::array<std::vector<FeatureSeparation>, 3> separation(ReferenceSource& refs, std::uint64_t seed,
+                                                                         int count) const;
 
   /// `collective`: data-parallel mode, where every rank must take part in every step's all-reduce:
   /// a rank whose loss is not finite sends NaN gradients, and a non-finite reduced gradient makes

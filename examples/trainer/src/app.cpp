@@ -182,6 +182,7 @@ void resume_run(Run& r) {
   r.tr->load_checkpoint(r.resume_checkpoint);
   if (r.writer) {
     r.wall_offset = truncate_log_to_iteration(r.path("train_log.csv"), r.tr->iteration(), r.tr->log_columns());
+    truncate_log_to_iteration(r.path("amp_separation.csv"), r.tr->iteration(), amp_separation_columns());
     append_line(r.path("resumes.txt"), "iteration " + std::to_string(r.tr->iteration()) + " | checkpoint " +
                                            r.resume_checkpoint + " | " + (changes.empty() ? "config unchanged" : changes));
   }
@@ -252,7 +253,11 @@ void train_loop(Run& r, Curve& curve, ParallelStats& pstats) {
     }
     if (it % cfg.run.checkpoint_every == 0 || it == cfg.run.iterations) {
       r.tr->verify_ranks_agree();  // data parallel: every rank holds rank 0's learning state
-      if (r.writer) r.tr->save_checkpoint(ckpt);
+      if (r.writer) {
+        r.tr->save_checkpoint(ckpt);
+        append_amp_separation(r.path("amp_separation.csv"), it, r.tr->env_steps(), r.tr->amp_separation(2048),
+                              r.tr->env(), 8);
+      }
     }
   }
   if (r.writer && cfg.run.progress) std::fprintf(stderr, "\n");

@@ -68,6 +68,7 @@ class G1Env final : public TrainEnv {
   int critic_obs_dim() const override { return privileged_ ? g1sim::kObsDim + g1sim::kPrivilegedDim : g1sim::kObsDim; }
   int action_dim() const override { return g1sim::kNumJoints; }
   int amp_dim() const override { return motion::kAmpObsDim; }
+  std::string amp_feature_name(int d) const override { return motion::amp_feature_name(d); }
   int num_templates() const override { return sim_.templates().size(); }
   std::string template_posture(int j) const override { return g1sim::posture_name(sim_.templates()[j].posture); }
   int num_start_clips() const override { return static_cast<int>(clips_.size()); }

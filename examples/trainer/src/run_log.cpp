@@ -240,4 +240,35 @@ nlohmann::json eval_json(const EvalSummary& e) {
           {"success_by_start", by_start_json(e)}};
 }
 
+const std::vector<std::string>& amp_separation_columns() {
+  static const std::vector<std::string> c{"iteration", "env_steps", "branch",  "rank",    "feature",  "name",
+                                          "auc",       "separation", "ref_mean", "ref_std", "pol_mean", "pol_std"};
+  return c;
+}
+
+void append_amp_separation(const std::string& path, int iteration, std::int64_t env_steps,
+                           const std::vector<Trainer::BranchSeparation>& report, const TrainEnv& env, int top) {
+  const bool fresh = !std::filesystem::exists(path);
+  std::ofstream out(path, std::ios::app);
+  if (!out) throw std::runtime_error(path + ": cannot open for appending");
+  if (fresh) {
+    const auto& c = amp_separation_columns();
+    for (std::size_t i = 0; i < c.size(); ++i) out << (i ? "," : "") << c[i];
+    out << "\n";
+  }
+  char buf[256];
+  for (const auto& b : report) {
+    const int n = std::min<int>(top, static_cast<int>(b.features.size()));
+    for (int k = 0; k < n; ++k) {
+      const auto& f = b.features[static_cast<std::size_t>(k)];
+      std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.5g,%.5g,%.5g,%.5g", f.auc, f.separation(), f.ref_mean, f.ref_std,
+                    f.pol_mean, f.pol_std);
+      out << iteration << ',' << env_steps << ',' << b.branch << ',' << (k + 1) << ',' << f.feature << ','
+          << env.amp_feature_name(f.feature) << buf << "\n";
+    }
+  }
+  out.flush();
+  if (!out) throw std::runtime_error(path + ": write failed");
+}
+
 }  // namespace trainer

@@ -37,6 +37,15 @@ struct ParallelStats {
   [[nodiscard]] nlohmann::json json(const Comm& c, const TrainConfig& cfg) const;
 };
 
+/// Columns of <out>/amp_separation.csv (one row per branch and rank, appended at every checkpoint).
+[[nodiscard]] const std::vector<std::string>& amp_separation_columns();
+/// Appends the `top` most separating AMP features of every branch at this iteration (the file gets
+/// its header when new): iteration, env_steps, branch, rank, feature, name, auc, separation, and
+/// the reference and gate-weighted policy mean and std in raw units. Names from `env`.
+/// @throws std::runtime_error naming `path` if it cannot be written.
+void append_amp_separation(const std::string& path, int iteration, std::int64_t env_steps,
+                           const std::vector<Trainer::BranchSeparation>& report, const TrainEnv& env, int top);
+
 /// One evaluation of summary.json: the get-up rate of fallen starts as the headline, success per
 /// start kind and per start label, returns and α.
 [[nodiscard]] nlohmann::json eval_json(const EvalSummary& e);

@@ -321,6 +321,15 @@ const std::vector<std::string>& Trainer::log_columns() const { return impl_->col
 std::vector<double> Trainer::run_iteration() { return impl_->iterate(); }
 Trainer::Timing Trainer::last_timing() const { return impl_->timing; }
 long Trainer::nonfinite_events() const { return impl_->nonfinite; }
+std::vector<Trainer::BranchSeparation> Trainer::amp_separation(int count) const {
+  static constexpr std::array<const char*, 3> kBranch{"frame", "seq", "gait"};
+  const auto per_branch =
+      impl_->amp->separation(*impl_->refs, unirelo::splitmix64_mix(impl_->cfg.run.seed ^ (0xA5E9ull << 32) ^ static_cast<std::uint64_t>(impl_->iter)), count);
+  std::vector<BranchSeparation> out;
+  for (std::size_t i = 0; i < per_branch.size(); ++i)
+    if (!per_branch[i].empty()) out.push_back({kBranch[i], per_branch[i]});
+  return out;
+}
 void Trainer::set_observer(StepObserver observer) { impl_->observer = std::move(observer); }
 void Trainer::set_gradient_reducer(GradientHook hook) {
   impl_->ppo->set_gradient_reducer(hook);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "amp.hpp"
+#include "trainer/amp_separation.hpp"
 #include "test_support.hpp"
 #include "trainer/env.hpp"
 
@@ -170,5 +171,122 @@ TEST(MotionPrior, InstanceNoiseChangesTheUpdatesNotTheStyleInputs) {
   EXPECT_EQ(noisy.second, again.second);
 }
 
+
+// ---- which features separate the reference from the policy (amp_separation.hpp) ----
+
+/// P(x_ref > x_pol) + ½ P(x_ref = x_pol) by counting every pair, the policy weighted.
+double auc_by_pairs(const std::vector<float>& ref, const std::vector<float>& pol, const std::vector<float>& w) {
+  double num = 0, den = 0;
+  for (std::size_t j = 0; j < pol.size(); ++j) {
+    for (const float r : ref) num += w[j] * (r > pol[j] ? 1.0 : r == pol[j] ? 0.5 : 0.0);
+    den += w[j] * static_cast<double>(ref.size());
+  }
+  return num / den;
+}
+
+TEST(AmpSeparation, WeightedAucMatchesCountingEveryPair) {
+  Rng r(41);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n_ref = 1 + static_cast<int>(rng_below(r, 60)), n_pol = 1 + static_cast<int>(rng_below(r, 60));
+    std::vector<float> ref(static_cast<std::size_t>(n_ref)), pol(static_cast<std::size_t>(n_pol)),
+        w(static_cast<std::size_t>(n_pol));
+    // values on a coarse grid so that ties occur; the policy shifted by a trial-dependent amount
+    for (auto& x : ref) x = static_cast<float>(std::round(4 * rng_normal(r)) / 4);
+    for (auto& x : pol) x = static_cast<float>(std::round(4 * (rng_normal(r) + 0.1 * (trial - 10))) / 4);
+    for (auto& x : w) x = static_cast<float>(rng_uniform(r, 0.0, 2.0));
+    w[0] = 0;  // a zero weight counts for nothing
+    if (n_pol == 1) w[0] = 1;
+    EXPECT_NEAR(weighted_auc(ref.data(), n_ref, 1, pol.data(), w.data(), n_pol, 1), auc_by_pairs(ref, pol, w), 1e-12)
+        << "trial " << trial;
+  }
+}
+
+TEST(AmpSeparation, AucPropertiesSymmetryIdentityShiftAndNoWeight) {
+  Rng r(5);
+  std::vector<float> a(200), b(150), ones_a(200, 1.f), ones_b(150, 1.f);
+  for (auto& x : a) x = static_cast<float>(rng_normal(r));
+  for (auto& x : b) x = static_cast<float>(rng_normal(r) + 0.4);
+  const double ab = weighted_auc(a.data(), 200, 1, b.data(), ones_b.data(), 150, 1);
+  const double ba = weighted_auc(b.data(), 150, 1, a.data(), ones_a.data(), 200, 1);
+  EXPECT_NEAR(ab + ba, 1.0, 1e-12);  // swapping the sides mirrors the AUC
+  EXPECT_LT(ab, 0.5);                // the policy side (b) is larger
+  EXPECT_DOUBLE_EQ(weighted_auc(a.data(), 200, 1, a.data(), ones_a.data(), 200, 1), 0.5);  // the same set
+  std::vector<float> far(150);
+  for (std::size_t k = 0; k < far.size(); ++k) far[k] = b[k] + 100.f;
+  EXPECT_DOUBLE_EQ(weighted_auc(a.data(), 200, 1, far.data(), ones_b.data(), 150, 1), 0.0);  // no overlap
+  std::vector<float> zero(150, 0.f);
+  EXPECT_TRUE(std::isnan(weighted_auc(a.data(), 200, 1, b.data(), zero.data(), 150, 1)));
+  EXPECT_TRUE(std::isnan(weighted_auc(a.data(), 0, 1, b.data(), ones_b.data(), 150, 1)));
+  // Strides pick every other value: the same as the packed copy.
+  std::vector<float> strided(400);
+  for (std::size_t k = 0; k < 200; ++k) strided[2 * k] = a[k];
+  EXPECT_DOUBLE_EQ(weighted_auc(strided.data(), 200, 2, b.data(), ones_b.data(), 150, 1), ab);
+}
+
+TEST(AmpSeparation, FeatureSeparationRanksThePinnedFeatureFirstOnTheLastFrame) {
+  constexpr int H = 3, D = 4, N = 400;
+  Rng r(9);
+  std::vector<float> ref(static_cast<std::size_t>(N) * H * D), pol(ref.size()), w(N);
+  for (int k = 0; k < N; ++k)
+    for (int t = 0; t < H; ++t)
+      for (int d = 0; d < D; ++d) {
+        const std::size_t o = (static_cast<std::size_t>(k) * H + t) * D + d;
+        ref[o] = d == 2 ? 0.f : static_cast<float>(rng_normal(r));  // feature 2 pinned at 0 in the reference
+        pol[o] = static_cast<float>(rng_normal(r));
+        if (d == 2) pol[o] = 1.f + static_cast<float>(0.1 * rng_normal(r));  // ... and held near 1 by the policy
+        if (d == 1 && t < H - 1) pol[o] += 50.f;  // differs only before the last frame: not counted
+      }
+  for (int k = 0; k < N; ++k) w[static_cast<std::size_t>(k)] = k % 2 ? 1.f : 0.f;  // half the windows weigh 0
+  const auto s = feature_separation(ref.data(), N, pol.data(), w.data(), N, H, D);
+  ASSERT_EQ(s.size(), static_cast<std::size_t>(D));
+  EXPECT_EQ(s[0].feature, 2);
+  EXPECT_DOUBLE_EQ(s[0].separation(), 1.0);
+  EXPECT_DOUBLE_EQ(s[0].ref_mean, 0.0);
+  EXPECT_DOUBLE_EQ(s[0].ref_std, 0.0);
+  // The policy moments are the weighted ones: the mean over the odd windows' last frame, by hand.
+  double m = 0, m2 = 0;
+  for (int k = 1; k < N; k += 2) {
+    const double x = pol[(static_cast<std::size_t>(k) * H + H - 1) * D + 2];
+    m += x / (N / 2);
+    m2 += x * x / (N / 2);
+  }
+  EXPECT_NEAR(s[0].pol_mean, m, 1e-9);
+  EXPECT_NEAR(s[0].pol_std, std::sqrt(m2 - m * m), 1e-6);
+  for (std::size_t k = 1; k < s.size(); ++k) EXPECT_LT(s[k].separation(), 0.2) << "feature " << s[k].feature;
+  for (std::size_t k = 1; k < s.size(); ++k) EXPECT_LE(s[k].separation(), s[k - 1].separation());
+  EXPECT_THROW((void)feature_separation(ref.data(), N, pol.data(), w.data(), N, 0, D), std::invalid_argument);
+  EXPECT_THROW((void)feature_separation(nullptr, N, pol.data(), w.data(), N, H, D), std::invalid_argument);
+}
+
+TEST(AmpSeparation, TheLearnerReportsTheFeatureTheReferencePinsOnEveryBranch) {
+  // The reference pins q0 at 0 while the policy holds it at 1.19 rad (the measured wrist roll):
+  // the report names q0 first on every branch, with the policy mean at 1.19.
+  AmpLearner amp(2, kD, unirelo::GateMode::kContinuous, small_amp("reference"), 10.0);
+  PinnedReference refs;
+  amp.fit_normalizer(refs, 3);
+  // Policy frames with q0 at 1.19 and α spread over [0, 1] so every branch's gate weighs some.
+  Rng r(11);
+  std::vector<float> frames(2 * kD);
+  StepResult res;
+  res.num_envs = 2;
+  res.amp_dim = kD;
+  res.amp_frames = frames.data();
+  for (int t = 0; t < 200; ++t) {
+    for (int e = 0; e < 2; ++e)
+      for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? 1.19f : static_cast<float>(0.3 * rng_normal(r));
+    amp.push_frames(res);
+    for (int e = 0; e < 2; ++e) amp.record(e, (t % 5) / 4.0);
+  }
+  const auto rep = amp.separation(refs, 77, 512);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(rep[static_cast<std::size_t>(i)].size(), static_cast<std::size_t>(kD)) << "branch " << i;
+    EXPECT_EQ(rep[static_cast<std::size_t>(i)][0].feature, 0) << "branch " << i;
+    EXPECT_DOUBLE_EQ(rep[static_cast<std::size_t>(i)][0].separation(), 1.0);
+    EXPECT_NEAR(rep[static_cast<std::size_t>(i)][0].pol_mean, 1.19, 1e-5);
+  }
+  // Its own generator: the same seed gives the same report; the replay is not consumed.
+  const auto again = amp.separation(refs, 77, 512);
+  EXPECT_EQ(again[1][2].auc, rep[1][2].auc);
+}
 }  // namespace
 }  // namespace trainer

@@ -113,6 +113,16 @@ TEST(Recipe, RunTrainingEntersTheStageLogsItAndAResumeReDerivesIt) {
   ASSERT_EQ(run_training(cont, b, b + "/checkpoint.bin"), 0);
   EXPECT_EQ(checkpoint_config(b + "/checkpoint.bin").ppo.entropy_coef, 0.02);
   EXPECT_EQ(slurp(a + "/checkpoint.bin"), slurp(b + "/checkpoint.bin")) << "one sitting and two give the same bytes";
+  // The feature-separation report is written at every checkpoint (iterations 2 and 4), from the
+  // replay and its own generator: the same in one sitting and in two (rows past 2 dropped on resume).
+  const std::string sep = slurp(a + "/amp_separation.csv");
+  EXPECT_EQ(sep.substr(0, sep.find('\n')),
+            "iteration,env_steps,branch,rank,feature,name,auc,separation,ref_mean,ref_std,pol_mean,pol_std");
+  for (const char* b_name : {",frame,", ",seq,", ",gait,"}) {
+    EXPECT_NE(sep.find(std::string("2,64") + b_name + "1,"), std::string::npos) << b_name;
+    EXPECT_NE(sep.find(std::string("4,128") + b_name + "1,"), std::string::npos) << b_name;
+  }
+  EXPECT_EQ(sep, slurp(b + "/amp_separation.csv"));
   std::filesystem::remove_all(a);
   std::filesystem::remove_all(b);
 }

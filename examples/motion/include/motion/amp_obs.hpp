@@ -30,6 +30,11 @@ struct AmpObsLayout {
 inline constexpr int kAmpObsDim = AmpObsLayout::kDim;
 inline constexpr int kNumKeyBodies = 5;
 
+/// Name of feature d of z for reports: "q.<joint>" / "qd.<joint>" (URDF joint name without
+/// "_joint"), "height", "v_H.x|y|z", "w_H.x|y|z", "g_B.x|y|z", "key.<body>.x|y|z" (left_hand,
+/// right_hand, left_foot, right_foot, head); "f<d>" outside [0, kDim).
+[[nodiscard]] std::string amp_feature_name(int d);
+
 /// A point fixed in a link, used as a key body.
 struct KeyBody {
   std::string link;

@@ -81,6 +81,8 @@ class TrainEnv {
   [[nodiscard]] virtual int num_start_clips() const { return 0; }
   [[nodiscard]] virtual std::string start_clip_name(int /*k*/) const { return {}; }
   [[nodiscard]] virtual double control_dt() const = 0;
+  /// Name of AMP frame feature d (diagnostics such as run/amp_separation.csv); "f<d>" by default.
+  [[nodiscard]] virtual std::string amp_feature_name(int d) const { return "f" + std::to_string(d); }
   /// Starts a new episode in env and refreshes its column of the result.
   virtual const StepResult& reset(int env, const ResetRequest& request) = 0;
   /// One control step. actions: action_dim × N column-major (env-contiguous); assist: null or N

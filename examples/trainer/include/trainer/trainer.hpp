@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "trainer/amp_separation.hpp"
 #include "trainer/config.hpp"
 #include "trainer/env.hpp"
 
@@ -102,6 +103,15 @@ class Trainer {
   [[nodiscard]] std::vector<float> flat_parameters() const;
   /// Number of warnings issued for non-finite values (observations, rewards, losses).
   [[nodiscard]] long nonfinite_events() const;
+
+  /// Which AMP features tell the reference from this process's replayed policy windows, per branch
+  /// ("frame", "seq", "gait"; unused branches are left out), on `count` windows per side drawn with
+  /// a generator of its own seeded by the iteration (the training stream is untouched).
+  struct BranchSeparation {
+    std::string branch;
+    std::vector<FeatureSeparation> features;  ///< largest separation first
+  };
+  [[nodiscard]] std::vector<BranchSeparation> amp_separation(int count) const;
 
   /// Observer called after every control step (recorders, viewers); null removes it.
   void set_observer(StepObserver observer);
