@@ -8,8 +8,10 @@
 // by damped-least-squares leg IK. In every frame the root height is set by FK of the model so that
 // the lowest collision point touches z = 0.
 //
-// Usage: author_clips [--urdf PATH] [--out DIR] [--report] [--frames]
+// Usage: author_clips [--urdf PATH] [--out DIR] [--walk-height Z] [--stand-clip] [--report] [--frames]
 //        author_clips [--urdf PATH] --check DIR [--frames]
+//   --walk-height  pelvis height of the walks and their standing parts [m] (default 0.74);
+//   --stand-clip   also writes stand.csv (4 s standing still at that height; locomotion + transition);
 //   --report  prints the clip check (docs/motions.md) of every clip written;
 //   --frames  also prints it frame by frame for the get-ups, and the solved keys;
 //   --check   checks the clips already in DIR (and DIR/keyposes.txt if present), writes nothing.
@@ -993,7 +995,8 @@ int main(int argc, char** argv) {
   std::string urdf = UNIRELO_G1_URDF_DEFAULT;
   std::string out = UNIRELO_MOTION_DATA_DIR_DEFAULT;
   std::string check_dir;
-  bool report = false, frames = false;
+  bool report = false, frames = false, stand_clip = false;
+  double walk_height = Author::WalkParams{}.pelvis_z;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--urdf" && i + 1 < argc) {
@@ -1002,12 +1005,25 @@ int main(int argc, char** argv) {
       out = argv[++i];
     } else if (a == "--check" && i + 1 < argc) {
       check_dir = argv[++i];
+    } else if (a == "--walk-height" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      char* end = nullptr;
+      walk_height = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(walk_height >= 0.55 && walk_height <= 0.82)) {
+        std::fprintf(stderr, "author_clips: --walk-height: \"%s\" is not a pelvis height in [0.55, 0.82] m\n", v.c_str());
+        return 2;
+      }
+    } else if (a == "--stand-clip") {
+      stand_clip = true;
     } else if (a == "--report") {
       report = true;
     } else if (a == "--frames") {
       report = frames = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--urdf PATH] [--out DIR] [--report] [--frames] | [--urdf PATH] --check DIR\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--urdf PATH] [--out DIR] [--walk-height Z] [--stand-clip] [--report] [--frames] | "
+                   "[--urdf PATH] --check DIR\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -1060,10 +1076,14 @@ int main(int argc, char** argv) {
       double vx, vy, yaw_rate;
       int steps;
     };
-    for (const WalkSpec& s : {WalkSpec{"walk_slow", 0.25, 0.0, 0.0, 10}, WalkSpec{"walk_fast", 0.45, 0.0, 0.0, 14},
-                              WalkSpec{"walk_turn", 0.3, 0.0, 0.35, 14}, WalkSpec{"walk_back", -0.2, 0.0, 0.0, 8},
-                              WalkSpec{"walk_side", 0.0, 0.12, 0.0, 8}}) {
+    std::vector<WalkSpec> walks{WalkSpec{"walk_slow", 0.25, 0.0, 0.0, 10}, WalkSpec{"walk_fast", 0.45, 0.0, 0.0, 14},
+                                WalkSpec{"walk_turn", 0.3, 0.0, 0.35, 14}, WalkSpec{"walk_back", -0.2, 0.0, 0.0, 8},
+                                WalkSpec{"walk_side", 0.0, 0.12, 0.0, 8}};
+    if (stand_clip) walks.push_back(WalkSpec{"stand", 0.0, 0.0, 0.0, 0});  // standing still, no step
+    for (const WalkSpec& s : walks) {
       Author::WalkParams w;
+      w.pelvis_z = walk_height;
+      if (s.steps == 0) w.stand = 2.0;  // the stand clip: 4 s at rest
       w.vx = s.vx;
       w.vy = s.vy;
       w.yaw_rate = s.yaw_rate;
@@ -1072,9 +1092,9 @@ int main(int argc, char** argv) {
       motion::write_lafan_g1_csv(c, out + "/" + std::string(s.name) + ".csv");
       written.push_back(c);
       manifest += std::string("clip ") + s.name + ".csv locomotion 30\n";
-      // Standing still → first steps is a transition too.
+      // Standing still → first steps is a transition too (the whole of the stand clip).
       manifest += std::string("clip ") + s.name + ".csv transition 30 0 " +
-                  std::to_string(frame_of(w.stand + 2 * w.step_time)) + "\n";
+                  std::to_string(std::min(c.num_frames() - 1, frame_of(w.stand + 2 * w.step_time))) + "\n";
     }
     for (const auto& [file, text] : {std::pair<std::string, std::string>{"manifest.txt", manifest}, {"keyposes.txt", keyposes}}) {
       std::FILE* f = std::fopen((out + "/" + file).c_str(), "w");

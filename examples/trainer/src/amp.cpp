@@ -200,19 +200,33 @@ DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& ski
           for (float& x : *v) x += static_cast<float>(cfg_.input_noise * rng_normal(drng));
       }
       auto x_ref = blob(ref.data(), B, H * D_).clone().requires_grad_(true);
+      const bool gp_both = cfg_.gp_samples == "both";
       auto x_pol = blob(pol.data(), B, H * D_);
+      if (gp_both) x_pol = x_pol.clone().requires_grad_(true);
       auto phi_ref = disc_[ui]->forward(x_ref).squeeze(1);
       auto phi_pol = disc_[ui]->forward(x_pol).squeeze(1);
+      // ∇Φ at the reference inputs (the paper's penalty) and, with gp_samples = both, at the policy
+      // inputs too; each side then carries half the weight, so the penalty's scale is unchanged.
+      const float w_side = static_cast<float>(gp_both ? 0.5 * w_gp_ : w_gp_);
       auto grad_in = torch::autograd::grad({phi_ref.sum()}, {x_ref}, {}, /*retain_graph=*/true,
                                            /*create_graph=*/true)[0]
                          .contiguous();
+      torch::Tensor grad_pol;
+      if (gp_both)
+        grad_pol = torch::autograd::grad({phi_pol.sum()}, {x_pol}, {}, /*retain_graph=*/true, /*create_graph=*/true)[0]
+                       .contiguous();
       auto pr = phi_ref.detach().contiguous();
       auto pp = phi_pol.detach().contiguous();
       auto gi = grad_in.detach().contiguous();
       const auto l = unirelo::lsq_discriminator_loss(pr.data_ptr<float>(), B, pp.data_ptr<float>(), w.data(), B,
                                                      g_ref.data(), g_pol.data());
-      std::vector<float> d_gp(static_cast<std::size_t>(B) * H * D_);
-      const float gp = unirelo::gradient_penalty(gi.data_ptr<float>(), B, H * D_, static_cast<float>(w_gp_), d_gp.data());
+      std::vector<float> d_gp(static_cast<std::size_t>(B) * H * D_), d_gp_pol;
+      float gp = unirelo::gradient_penalty(gi.data_ptr<float>(), B, H * D_, w_side, d_gp.data());
+      if (gp_both) {
+        d_gp_pol.resize(d_gp.size());
+        auto gpi = grad_pol.detach().contiguous();
+        gp += unirelo::gradient_penalty(gpi.data_ptr<float>(), B, H * D_, w_side, d_gp_pol.data());
+      }
       const bool finite = std::isfinite(l.total) && std::isfinite(gp);
       if (!finite && !collective_) {
         ++skipped;
@@ -224,6 +238,7 @@ DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& ski
         auto surrogate = (blob(g_ref.data(), B, 1).squeeze(1) * phi_ref).sum() +
                          (blob(g_pol.data(), B, 1).squeeze(1) * phi_pol).sum() +
                          (blob(d_gp.data(), B, H * D_) * grad_in).sum();
+        if (gp_both) surrogate = surrogate + (blob(d_gp_pol.data(), B, H * D_) * grad_pol).sum();
         // amp.output_weight_decay: Adam's L2 on the logit layer raised from weight_decay to it, as
         // a loss term ½ (λ_out − λ) ‖W_out‖² (the same gradient a parameter group would give).
         if (cfg_.output_weight_decay >= 0 && cfg_.output_weight_decay != cfg_.weight_decay)

@@ -211,6 +211,7 @@ const Registry& registry() {
     reg_double(r, "reward.sigma_yaw", [](TrainConfig& c) -> auto& { return c.reward.sigma_yaw; }, 1e-4, 100);
     reg_double(r, "reward.cmd_scale", [](TrainConfig& c) -> auto& { return c.reward.cmd_scale; }, 0, 100);
     reg_double(r, "amp.input_noise", [](TrainConfig& c) -> auto& { return c.amp.input_noise; }, 0, 10);
+    reg_string(r, "amp.gp_samples", [](TrainConfig& c) -> auto& { return c.amp.gp_samples; }, {"reference", "both"});
     reg_double(r, "reward.free_joint_weight", [](TrainConfig& c) -> auto& { return c.reward.free_joint_weight; }, 0, 100);
     reg_bool(r, "env.fall_termination", [](TrainConfig& c) -> auto& { return c.env.fall_termination; });
     reg_string(r, "tpp.success", [](TrainConfig& c) -> auto& { return c.tpp.success; }, {"stood", "kept_up"});

@@ -171,6 +171,44 @@ TEST(MotionPrior, InstanceNoiseChangesTheUpdatesNotTheStyleInputs) {
   EXPECT_EQ(noisy.second, again.second);
 }
 
+TEST(MotionPrior, GradientPenaltyOnPolicySamplesFlattensPhiWhereThePolicyIs) {
+  // A separable pair: reference q0 pinned at 0, policy q0 at 0.5. With the penalty on reference
+  // windows only, Φ may be steep at the policy; with gp_samples = both it is penalized there too.
+  // The slope dΦ/dq0 at the policy is measured by central differences through discriminate().
+  PinnedReference refs;
+  auto slope_at_policy = [&](const char* samples, double* phi_pol) {
+    AmpConfig c = small_amp("joint");  // (the reference-fitted normalizer would clamp q0: no slope at all)
+    c.gp_samples = samples;
+    c.disc_lr = 3e-3;
+    torch::manual_seed(21);
+    AmpLearner amp(2, kD, unirelo::GateMode::kSingle, c, 10.0);
+    amp.fit_normalizer(refs, 1);
+    feed_policy(amp, 0.5f, 64, 3);
+    int skipped = 0;
+    DiscStats st{};
+    for (int it = 0; it < 60; ++it) st = amp.update(refs, 100 + it, skipped);
+    *phi_pol = st[1];  // mean Φ on the policy windows of the last update
+    std::vector<float> frames(2 * kD, 0.f), phi;
+    StepResult res;
+    res.num_envs = 2;
+    res.amp_dim = kD;
+    res.amp_frames = frames.data();
+    auto phi_at = [&](float q0) {  // a window of identical frames with q0, the rest at 0
+      for (int e = 0; e < 2; ++e) frames[static_cast<std::size_t>(e * kD)] = q0;
+      for (int k = 0; k < kMaxHorizon; ++k) amp.push_frames(res);
+      amp.discriminate(phi);
+      return static_cast<double>(phi[0]);  // env 0, branch 0 (single scale)
+    };
+    const double h = 0.02;
+    return std::abs(phi_at(0.5f + static_cast<float>(h)) - phi_at(0.5f - static_cast<float>(h))) / (2 * h);
+  };
+  double pol_ref = 0, pol_both = 0;
+  const double s_ref = slope_at_policy("reference", &pol_ref), s_both = slope_at_policy("both", &pol_both);
+  EXPECT_GT(s_ref, 0.0);
+  EXPECT_LT(s_both, 0.75 * s_ref) << "slope at the policy: reference-only " << s_ref << ", both " << s_both;
+  // ... and Φ on the policy windows sits further from the −1 target (less saturated).
+  EXPECT_GT(pol_both, pol_ref) << "mean Φ(pol): reference-only " << pol_ref << ", both " << pol_both;
+}
 
 // ---- which features separate the reference from the policy (amp_separation.hpp) ----
 

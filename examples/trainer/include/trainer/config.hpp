@@ -67,6 +67,10 @@ struct AmpConfig {
   /// sides; Φ for the style reward sees the clean windows). 0 = off. Distributions that do not
   /// overlap can be separated by a step; with noise they overlap, and Φ stays graded.
   double input_noise = 0.0;
+  /// Where the gradient penalty w_gp ‖∇Φ‖² is taken: "reference" (the paper's, on reference
+  /// windows) or "both" (also on the replayed policy windows, each side with half the weight), so
+  /// Φ is smooth where the policy is and the style reward keeps a slope there.
+  std::string gp_samples = "reference";
 };
 
 struct CommandConfig {
