@@ -37,6 +37,15 @@ if(UNIRELO_BUILD_TESTS)
     gtest_discover_tests(motion_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "motion"
                          SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
+  # The taller-gait variant of the clips (author_clips --walk-height/--stand-height/--walk-bob
+  # --stand-clip, docs/motions.md): authored into the build tree, then read back by the clip check
+  # (which loads every clip of the manifest, stand.csv included); an out-of-range height is refused.
+  set(_tall ${CMAKE_CURRENT_BINARY_DIR}/clips_tall_gait)
+  add_test(NAME motion_author_clips_tall_gait
+           COMMAND sh -c "$<TARGET_FILE:author_clips> --urdf ${UNIRELO_G1_URDF} --out ${_tall} --walk-height 0.76 --stand-height 0.78 --walk-bob 0.015 --stand-clip && grep -q 'clip stand.csv locomotion' ${_tall}/manifest.txt && $<TARGET_FILE:author_clips> --urdf ${UNIRELO_G1_URDF} --check ${_tall}")
+  add_test(NAME motion_author_clips_refuses_a_bad_height
+           COMMAND sh -c "$<TARGET_FILE:author_clips> --out ${_tall}_bad --walk-bob 0.2 2>&1 | grep -q 'walk-bob: \"0.2\" is not a height in'")
+  set_tests_properties(motion_author_clips_tall_gait motion_author_clips_refuses_a_bad_height PROPERTIES LABELS "motion")
 endif()
 
 # `cmake --build B --target motion_clips` rewrites examples/data/motions/ from the current URDF.

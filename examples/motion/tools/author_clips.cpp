@@ -8,9 +8,12 @@
 // by damped-least-squares leg IK. In every frame the root height is set by FK of the model so that
 // the lowest collision point touches z = 0.
 //
-// Usage: author_clips [--urdf PATH] [--out DIR] [--walk-height Z] [--stand-clip] [--report] [--frames]
+// Usage: author_clips [--urdf PATH] [--out DIR] [--walk-height Z] [--stand-height Z] [--walk-bob B]
+//                     [--stand-clip] [--report] [--frames]
 //        author_clips [--urdf PATH] --check DIR [--frames]
 //   --walk-height  pelvis height of the walks and their standing parts [m] (default 0.74);
+//   --stand-height pelvis height while standing still (default: the walking height);
+//   --walk-bob     pelvis rise over the stance leg and dip in double support while walking [m];
 //   --stand-clip   also writes stand.csv (4 s standing still at that height; locomotion + transition);
 //   --report  prints the clip check (docs/motions.md) of every clip written;
 //   --frames  also prints it frame by frame for the get-ups, and the solved keys;
@@ -166,6 +169,8 @@ class Author {
     double double_support = 0.2; ///< fraction of a step with both feet down.
     int steps = 12;
     double pelvis_z = 0.74;      ///< pelvis height while walking [m].
+    double stand_z = -1;         ///< pelvis height while standing (gait gain 0) [m]; < 0 = pelvis_z.
+    double bob = 0.0;            ///< pelvis rise at mid-stance / dip at double support [m].
     double foot_y = 0.12;        ///< lateral foot placement [m].
     double lift = 0.06;          ///< swing-foot clearance [m].
     double sway = 0.025;         ///< lateral pelvis sway amplitude [m].
@@ -279,7 +284,12 @@ class Author {
       const double phase = M_PI * (t - t_walk0) / w.step_time;
       const Vector3d x = state(t);
       const Vector2d sway = Eigen::Rotation2Dd(x.z()) * Vector2d(0.0, -w.sway * gain * std::sin(phase));
-      const Vector3d p_root(x.x() + sway.x(), x.y() + sway.y(), w.pelvis_z);
+      // Height: the standing height blends into the walking one with the gait gain; while walking
+      // the pelvis rises by `bob` over the stance leg (mid-swing of the other, phase π/2 mod π)
+      // and dips by as much in double support (phase 0 mod π), so the stance knee can straighten.
+      const double z_stand = w.stand_z < 0 ? w.pelvis_z : w.stand_z;
+      const double z = z_stand + gain * (w.pelvis_z - z_stand) - gain * w.bob * std::cos(2 * phase);
+      const Vector3d p_root(x.x() + sway.x(), x.y() + sway.y(), z);
       const double wiggle = 0.04 * gain * std::sin(phase);  // pelvis yaws toward the swing leg
       const Quaterniond R_root(Eigen::AngleAxisd(x.z() + wiggle, Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(0.03 * gain, Vector3d::UnitY()));
@@ -996,7 +1006,7 @@ int main(int argc, char** argv) {
   std::string out = UNIRELO_MOTION_DATA_DIR_DEFAULT;
   std::string check_dir;
   bool report = false, frames = false, stand_clip = false;
-  double walk_height = Author::WalkParams{}.pelvis_z;
+  double walk_height = Author::WalkParams{}.pelvis_z, stand_height = -1, walk_bob = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--urdf" && i + 1 < argc) {
@@ -1005,14 +1015,17 @@ int main(int argc, char** argv) {
       out = argv[++i];
     } else if (a == "--check" && i + 1 < argc) {
       check_dir = argv[++i];
-    } else if (a == "--walk-height" && i + 1 < argc) {
+    } else if ((a == "--walk-height" || a == "--stand-height" || a == "--walk-bob") && i + 1 < argc) {
       const std::string v = argv[++i];
+      const bool bob = a == "--walk-bob";
+      const double lo = bob ? 0.0 : 0.55, hi = bob ? 0.05 : 0.82;
       char* end = nullptr;
-      walk_height = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(walk_height >= 0.55 && walk_height <= 0.82)) {
-        std::fprintf(stderr, "author_clips: --walk-height: \"%s\" is not a pelvis height in [0.55, 0.82] m\n", v.c_str());
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(x >= lo && x <= hi)) {
+        std::fprintf(stderr, "author_clips: %s: \"%s\" is not a height in [%.2f, %.2f] m\n", a.c_str(), v.c_str(), lo, hi);
         return 2;
       }
+      (a == "--walk-height" ? walk_height : bob ? walk_bob : stand_height) = x;
     } else if (a == "--stand-clip") {
       stand_clip = true;
     } else if (a == "--report") {
@@ -1021,7 +1034,8 @@ int main(int argc, char** argv) {
       report = frames = true;
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--urdf PATH] [--out DIR] [--walk-height Z] [--stand-clip] [--report] [--frames] | "
+                   "usage: %s [--urdf PATH] [--out DIR] [--walk-height Z] [--stand-height Z] [--walk-bob B] [--stand-clip] "
+                   "[--report] [--frames] | "
                    "[--urdf PATH] --check DIR\n",
                    argv[0]);
       return 2;
@@ -1083,6 +1097,8 @@ int main(int argc, char** argv) {
     for (const WalkSpec& s : walks) {
       Author::WalkParams w;
       w.pelvis_z = walk_height;
+      w.stand_z = stand_height;
+      w.bob = walk_bob;
       if (s.steps == 0) w.stand = 2.0;  // the stand clip: 4 s at rest
       w.vx = s.vx;
       w.vy = s.vy;
