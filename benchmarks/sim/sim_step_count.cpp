@@ -1,5 +1,5 @@
 // sim_step_count.cpp — a fixed, short run of the Bullet G1 for instruction counting under callgrind:
-//   valgrind --tool=callgrind --instr-atstart=no sim_step_count lying|standing
+//   valgrind --tool=callgrind --instr-atstart=no sim_step_count lying|standing [flat|gravel|slope10|slope15]
 // One env, one thread, no domain randomization: 25 warm-up control steps, then 100 measured ones
 // (callgrind collects only those when run with --instr-atstart=no; divide its total Ir by 100).
 // Without valgrind it just runs the steps and prints where the robot ended up.
@@ -21,9 +21,9 @@ namespace {
 using g1sim::kNumJoints;
 
 // Hold the reset pose (the template's joints, or the standing pose with an ankle strategy).
-void sim_step_count_action(const g1sim::VecEnv& env, int tmpl, std::vector<float>& a) {
+void sim_step_count_action(const g1sim::VecEnv& env, int tmpl, unirelo::Terrain xi, std::vector<float>& a) {
   const g1sim::JointArray q0 = g1sim::default_pose();
-  const g1sim::JointArray target = tmpl >= 0 ? env.templates()[tmpl].q : g1sim::standing_pose(unirelo::Terrain::kFlat);
+  const g1sim::JointArray target = tmpl >= 0 ? env.templates()[tmpl].q : g1sim::standing_pose(xi);
   for (int j = 0; j < kNumJoints; ++j)
     a[static_cast<std::size_t>(j)] = static_cast<float>((target[static_cast<std::size_t>(j)] - q0[static_cast<std::size_t>(j)]) / 0.25);
   if (tmpl >= 0) return;
@@ -38,6 +38,20 @@ void sim_step_count_action(const g1sim::VecEnv& env, int tmpl, std::vector<float
 
 int main(int argc, char** argv) {
   const bool lying = argc < 2 || std::strcmp(argv[1], "standing") != 0;
+  unirelo::Terrain xi = unirelo::Terrain::kFlat;
+  if (argc >= 3) {
+    bool known = false;
+    for (unirelo::Terrain t : {unirelo::Terrain::kFlat, unirelo::Terrain::kGravel, unirelo::Terrain::kSlope10,
+                               unirelo::Terrain::kSlope15})
+      if (std::strcmp(argv[2], unirelo::terrain_name(t)) == 0) {
+        xi = t;
+        known = true;
+      }
+    if (!known) {
+      std::fprintf(stderr, "sim_step_count: unknown terrain '%s' (flat, gravel, slope10, slope15)\n", argv[2]);
+      return 2;
+    }
+  }
   g1sim::SimConfig c;
   c.num_envs = 1;
   c.num_threads = 1;
@@ -51,23 +65,25 @@ int main(int argc, char** argv) {
       if (env.templates()[i].posture == g1sim::Posture::kProne) tmpl = i;
   g1sim::ResetSpec spec;
   spec.template_index = tmpl;
+  spec.terrain = xi;
   env.reset(0, spec);
   std::vector<float> a(kNumJoints);
   for (int k = 0; k < 25; ++k) {
-    sim_step_count_action(env, tmpl, a);
+    sim_step_count_action(env, tmpl, xi, a);
     env.step(a.data());
   }
 #ifdef SIM_STEP_COUNT_HAVE_CALLGRIND
   CALLGRIND_START_INSTRUMENTATION;
 #endif
   for (int k = 0; k < 100; ++k) {
-    sim_step_count_action(env, tmpl, a);
+    sim_step_count_action(env, tmpl, xi, a);
     env.step(a.data());
   }
 #ifdef SIM_STEP_COUNT_HAVE_CALLGRIND
   CALLGRIND_STOP_INSTRUMENTATION;
 #endif
   const auto& s = env.signals(0);
-  std::printf("%s: h %.4f o %.4f contacts %d\n", lying ? "lying" : "standing", s.h, s.o, s.num_contact_points);
+  std::printf("%s on %s: h %.4f o %.4f contacts %d\n", lying ? "lying" : "standing", unirelo::terrain_name(xi), s.h, s.o,
+              s.num_contact_points);
   return 0;
 }
