@@ -16,6 +16,7 @@
 
 #include "bt_eigen.hpp"
 #include "contact_solver.hpp"
+#include "gravel_collision.hpp"
 
 #ifndef BT_USE_DOUBLE_PRECISION
 #error "g1sim is built against the float64 Bullet (pkg-config bullet-float64)"
@@ -108,6 +109,7 @@ class BulletWorld final : public PhysicsWorld {
 
   const BulletShared& S_;
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config_;
+  std::unique_ptr<GravelCollision> gravel_collision_;  // SimConfig::bullet.analytic_gravel; outlives dispatcher_
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btMultiBodyConstraintSolver> solver_;
@@ -156,6 +158,10 @@ BulletWorld::BulletWorld(const BulletShared& shared) : S_(shared) {
   const SimConfig& cfg = S_.cfg;
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
+  if (cfg.bullet.analytic_gravel) {
+    gravel_collision_ = std::make_unique<GravelCollision>();
+    gravel_collision_->register_with(*dispatcher_);
+  }
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   if (cfg.bullet.factored_contacts) {
     auto solver = std::make_unique<FactoredContactSolver>();
@@ -263,10 +269,9 @@ void BulletWorld::set_terrain(const TerrainGeometry& terrain) {
   const double A = terrain.amplitude();
   if (gravel) {
     constexpr int n = TerrainGeometry::kGridN;
-    // Bullet reads the heights in place (they are resampled at resets without a rebuild).
-    auto hf = std::make_unique<btHeightfieldTerrainShape>(n, n, terrain.heights().data(), -A, A, 2, false);
-    hf->setLocalScaling(btVector3(TerrainGeometry::kCell, TerrainGeometry::kCell, 1.0));
-    terrain_shape_ = std::move(hf);
+    // Bullet reads the heights in place (they are resampled at resets without a rebuild). The shape is
+    // Bullet's heightfield either way; the analytic algorithm (if registered) reads its grid from it.
+    terrain_shape_ = std::make_unique<GravelFieldShape>(n, terrain.heights().data(), A, TerrainGeometry::kCell);
   } else {
     const double th = slope_angle(terrain.kind());
     terrain_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(-std::sin(th), 0, std::cos(th)), 0);

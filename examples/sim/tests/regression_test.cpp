@@ -4,9 +4,11 @@
 // sequence; the positions and velocities, the observations and (separately) every signal but the
 // fall flag are hashed bit for bit.
 //
-// The expected values were recorded from the code before the task/physics split. If a change is
-// *meant* to alter trajectories, say so in the commit and record the new values (the test prints
-// them on failure).
+// The expected values were recorded from the code before the task/physics split, with Bullet's own
+// gravel contacts (SimConfig::bullet.analytic_gravel = false, kept for this); a second set pins the
+// default analytic gravel contacts, which change the gravel envs' trajectories (and so the hashes).
+// If a change is *meant* to alter trajectories, say so in the commit and record the new values (the
+// test prints them on failure).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -100,8 +102,9 @@ struct Hashes {
   int blowups = 0;
 };
 
-Hashes run_golden() {
+Hashes run_golden(bool analytic_gravel) {
   SimConfig c;
+  c.bullet.analytic_gravel = analytic_gravel;
   c.num_envs = 16;
   c.num_threads = 1;
   c.seed = 1234;
@@ -148,7 +151,7 @@ TEST(G1Golden, TrajectoryHashUnchanged) {
   constexpr std::uint64_t kStateHash = 0x69ce4038e0219a32ULL;
   constexpr std::uint64_t kObsHash = 0x4d4badb37bb6913bULL;
   constexpr std::uint64_t kSignalsHash = 0xb7616311b919bb27ULL;
-  const Hashes h = run_golden();
+  const Hashes h = run_golden(false);
   std::printf("state hash 0x%016llx, observation hash 0x%016llx, signals hash 0x%016llx, blow-ups %d\n",
               static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs),
               static_cast<unsigned long long>(h.signals), h.blowups);
@@ -157,9 +160,25 @@ TEST(G1Golden, TrajectoryHashUnchanged) {
   EXPECT_EQ(h.signals, kSignalsHash);
 }
 
+TEST(G1Golden, AnalyticGravelTrajectoryHash) {
+  // Recorded when the analytic gravel contacts became the default (the flat and slope envs are the
+  // same as above; the gravel envs follow the analytic contacts).
+  constexpr std::uint64_t kStateHash = 0xae68bb51af9cfae3ULL;
+  constexpr std::uint64_t kObsHash = 0x0e5a4d8d2b202e26ULL;
+  constexpr std::uint64_t kSignalsHash = 0xb35bb26347ec7c3cULL;
+  const Hashes h = run_golden(true);
+  std::printf("analytic gravel: state hash 0x%016llx, observation hash 0x%016llx, signals hash 0x%016llx, blow-ups %d\n",
+              static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs),
+              static_cast<unsigned long long>(h.signals), h.blowups);
+  EXPECT_EQ(h.state, kStateHash);
+  EXPECT_EQ(h.obs, kObsHash);
+  EXPECT_EQ(h.signals, kSignalsHash);
+  EXPECT_EQ(h.blowups, 0);
+}
+
 TEST(G1Golden, RunTwiceSameHash) {
   // The hash itself is deterministic (no uninitialised bytes, no address-dependent state).
-  const Hashes a = run_golden(), b = run_golden();
+  const Hashes a = run_golden(true), b = run_golden(true);
   EXPECT_EQ(a.state, b.state);
   EXPECT_EQ(a.obs, b.obs);
   EXPECT_EQ(a.signals, b.signals);

@@ -158,6 +158,12 @@ struct BulletSettings {
   /// matrix per physics step instead of Bullet's articulated-body pass per row (same rows; ~30 %
   /// fewer instructions per lying control step; docs/simulation.md). false = Bullet's own setup.
   bool factored_contacts = true;
+  /// Gravel contacts from our analytic sphere / capsule / box vs heightfield algorithm: per triangle
+  /// under a collider the exact closest points or penetration, instead of Bullet's GJK/EPA run per
+  /// triangle (same contact definition and manifolds; ~2x the gravel control-step rate,
+  /// docs/simulation.md). false = Bullet's own convex-concave path (kept to measure against and for
+  /// the golden trajectories recorded with it).
+  bool analytic_gravel = true;
   /// Test aid: also compute every factored row's response with Bullet's pass and record the largest
   /// difference (VecEnv::contact_row_stats). Costs what factored_contacts saves.
   bool check_contact_rows = false;

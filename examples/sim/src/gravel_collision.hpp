@@ -1,0 +1,59 @@
+// gravel_collision.hpp — the gravel heightfield's Bullet shape and an analytic collision algorithm for
+// sphere / capsule / box colliders against it (SimConfig::bullet.analytic_gravel, docs/simulation.md).
+#pragma once
+
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+
+#include <array>
+#include <memory>
+
+class btCollisionDispatcher;
+struct btCollisionAlgorithmCreateFunc;
+
+namespace g1sim::detail {
+
+/// Bullet's heightfield for the gravel grid, unchanged (same constructor arguments as before: n × n
+/// double heights read in place, range ±amplitude, z up, no quad-edge flip, x/y scaled by `cell`), that
+/// also tells the analytic algorithm where its grid is: vertex (i, j) is at
+///   ((i − (n − 1)/2) · cell, (j − (n − 1)/2) · cell, heights[j n + i])
+/// in the shape's frame — Bullet's getVertex — and cell (i, j) is split into the triangles
+/// (i,j)-(i,j+1)-(i+1,j) and (i+1,j)-(i,j+1)-(i+1,j+1), as Bullet's processAllTriangles does.
+class GravelFieldShape final : public btHeightfieldTerrainShape {
+ public:
+  /// @throws std::invalid_argument if n < 2, heights is null, cell ≤ 0 or amplitude < 0 (or any is
+  /// non-finite).
+  GravelFieldShape(int n, const double* heights, double amplitude, double cell);
+  [[nodiscard]] int grid_n() const noexcept { return n_; }
+  [[nodiscard]] double cell() const noexcept { return cell_; }
+  [[nodiscard]] const double* grid_heights() const noexcept { return heights_; }
+  /// x (or y) of grid column i, exactly as Bullet computes it.
+  [[nodiscard]] double grid_coord(int i) const noexcept { return (-(n_ - 1) / 2.0 + i) * cell_; }
+
+ private:
+  int n_;
+  double cell_;
+  const double* heights_;
+};
+
+/// The analytic sphere / capsule / box vs GravelFieldShape algorithm (both argument orders). Per
+/// collider it visits the triangles whose bounding box overlaps the collider's (Bullet's candidate
+/// set), and for each computes the exact closest points or penetration
+/// (triangle_contact.hpp) — the per-triangle contact Bullet's GJK/EPA path approximates — and adds it to
+/// the collider's persistent manifold, which reduces the points as Bullet's own path does.
+/// The create functions live here; keep this object alive as long as the dispatcher.
+class GravelCollision {
+ public:
+  GravelCollision();
+  ~GravelCollision();
+  GravelCollision(const GravelCollision&) = delete;
+  GravelCollision& operator=(const GravelCollision&) = delete;
+  /// Makes `dispatcher` use the analytic algorithm for SPHERE, CAPSULE and BOX against
+  /// TERRAIN_SHAPE_PROXYTYPE. A TERRAIN shape that is not a GravelFieldShape then throws
+  /// std::logic_error when a collider first meets it.
+  void register_with(btCollisionDispatcher& dispatcher);
+
+ private:
+  std::unique_ptr<btCollisionAlgorithmCreateFunc> create_, create_swapped_;
+};
+
+}  // namespace g1sim::detail
