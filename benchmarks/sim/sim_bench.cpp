@@ -124,6 +124,60 @@ void BM_sim_lying_contacts(benchmark::State& state) {
   sim_bench_run(state, Terrain::kFlat, true, 1, 1, &c);
 }
 
+// Gravel contacts, one env: arg0 = 0 Bullet's convex–concave path (GJK/EPA per triangle), 1 the analytic
+// algorithm (SimConfig::bullet.analytic_gravel, the default); arg1 = 1 lying, 0 standing.
+void BM_sim_gravel_contacts(benchmark::State& state) {
+  g1sim::SimConfig c = sim_bench_config(1, 1);
+  c.bullet.analytic_gravel = state.range(0) != 0;
+  sim_bench_run(state, Terrain::kGravel, state.range(1) != 0, 1, 1, &c);
+}
+
+// Both gravel contact paths stepped in alternation (25 control steps per turn, one env each, the same
+// field and start), so the machine's drift cancels; arg0 = 1 lying, 0 standing. Counter
+// `analytic_speedup` = Bullet path's time per control step / the analytic path's.
+void BM_sim_gravel_ratio(benchmark::State& state) {
+  const bool lying = state.range(0) != 0;
+  g1sim::SimConfig cb = sim_bench_config(1, 1), ca = sim_bench_config(1, 1);
+  cb.bullet.analytic_gravel = false;
+  ca.bullet.analytic_gravel = true;
+  g1sim::VecEnv bullet(cb), analytic(ca);
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints));
+  auto advance = [&](g1sim::VecEnv& env, int n) {
+    for (int k = 0; k < n; ++k) {
+      lying ? sim_bench_hold(env, a) : sim_bench_balance(env, Terrain::kGravel, a);
+      env.step(a.data());
+    }
+  };
+  for (g1sim::VecEnv* env : {&bullet, &analytic}) {
+    sim_bench_reset(*env, Terrain::kGravel, lying);
+    advance(*env, 25);
+  }
+  using clock = std::chrono::steady_clock;
+  double tb = 0, ta = 0;
+  long steps = 0;
+  for (auto _ : state) {
+    for (g1sim::VecEnv* env : {&bullet, &analytic}) {
+      const auto t0 = clock::now();
+      advance(*env, 25);
+      (env == &bullet ? tb : ta) += std::chrono::duration<double>(clock::now() - t0).count();
+    }
+    steps += 25;
+    if (!lying && steps % 250 == 0) {
+      state.PauseTiming();
+      sim_bench_reset(bullet, Terrain::kGravel, false);
+      sim_bench_reset(analytic, Terrain::kGravel, false);
+      state.ResumeTiming();
+    }
+  }
+  state.SetItemsProcessed(2 * steps);
+  state.counters["analytic_speedup"] = tb / std::max(1e-12, ta);
+  state.counters["steps_per_s_bullet"] = steps / std::max(1e-12, tb);
+  state.counters["steps_per_s_analytic"] = steps / std::max(1e-12, ta);
+  state.counters["contacts_bullet"] = bullet.signals(0).num_contact_points;
+  state.counters["contacts_analytic"] = analytic.signals(0).num_contact_points;
+  state.SetLabel(lying ? "lying" : "standing");
+}
+
 // 1 → 2 thread scaling measured so that drift of the machine's speed cancels: two vectors of 8 lying
 // envs (1 and 2 worker threads) are stepped in alternation, 25 control steps each, inside one
 // benchmark; counter `scaling` = (env steps/s with 2 threads) / (env steps/s with 1 thread).
@@ -220,6 +274,8 @@ BENCHMARK(BM_sim_engine_ratio)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->M
 #endif
 
 BENCHMARK(BM_sim_lying_contacts)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_gravel_contacts)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_sim_gravel_ratio)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
 BENCHMARK(BM_sim_lying_scaling)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
 BENCHMARK(BM_sim_lying_solver)->Args({10, 0})->Args({5, 1})->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_lying)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
