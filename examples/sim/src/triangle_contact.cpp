@@ -314,7 +314,43 @@ bool box_triangle(const BoxGeom& box, const Triangle& t, double threshold, Trian
     return true;
   }
 
-  // Separated by at most `threshold` along an axis: the exact distance from the feature pairs.
+  // Separated by sep = −best ≤ threshold along best_dir. The distance is at least sep; a pair of points
+  // of the witness features exactly sep apart proves it is sep (the generic case: the feature's
+  // witness lies inside the opposite face, or inside both edges).
+  const double sep = -best;
+  {
+    Vector3d on_box_w, on_tri_w;
+    bool exact = false;
+    if (best_kind == 0) {
+      on_box_w = corner_against(best_dir);
+      bool inside = false;
+      on_tri_w = closest_prepared(P, on_box_w - sep * best_dir, inside);
+      exact = inside;
+    } else if (best_kind == 1) {
+      int top = 0;  // the triangle vertex nearest the box along best_dir
+      for (int k = 1; k < 3; ++k)
+        if (t.v[k].dot(best_dir) > t.v[top].dot(best_dir)) top = k;
+      on_tri_w = t.v[top];
+      on_box_w = on_tri_w + sep * best_dir;
+      const Vector3d local = (box.R.transpose() * (on_box_w - box.center)).cwiseAbs();
+      exact = (local.array() <= box.half.array() * (1 + 1e-12) + 1e-15).all();
+    } else {
+      Vector3d base = corner_against(best_dir);
+      base -= box.R.col(best_i) * (box.R.col(best_i).dot(best_dir) > 0 ? -box.half[best_i] : box.half[best_i]);
+      const Vector3d h = box.R.col(best_i) * box.half[best_i];
+      const double d2 = closest_segments(base - h, base + h, t.v[best_k], t.v[(best_k + 1) % 3], on_box_w, on_tri_w);
+      exact = std::sqrt(d2) <= sep * (1 + 1e-12) + 1e-15;
+    }
+    if (exact && sep > kTouch) {
+      out.n_T = best_dir;
+      out.p_TB = on_tri_w;
+      out.distance = sep;
+      return true;
+    }
+  }
+
+  // Otherwise (the closest features are vertex–vertex or vertex–edge) the exact distance from all
+  // feature pairs.
   Vector3d corners[8];
   for (int c = 0; c < 8; ++c) {
     Vector3d p = box.center;
