@@ -271,7 +271,10 @@ void BulletWorld::set_terrain(const TerrainGeometry& terrain) {
     constexpr int n = TerrainGeometry::kGridN;
     // Bullet reads the heights in place (they are resampled at resets without a rebuild). The shape is
     // Bullet's heightfield either way; the analytic algorithm (if registered) reads its grid from it.
-    terrain_shape_ = std::make_unique<GravelFieldShape>(n, terrain.heights().data(), A, TerrainGeometry::kCell);
+    auto field = std::make_unique<GravelFieldShape>(n, terrain.heights().data(), A, TerrainGeometry::kCell);
+    // The analytic algorithm carries the apron itself (one terrain object, see below).
+    if (gravel_collision_) field->set_apron(-A - TerrainGeometry::kApronDrop);
+    terrain_shape_ = std::move(field);
   } else {
     const double th = slope_angle(terrain.kind());
     terrain_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(-std::sin(th), 0, std::cos(th)), 0);
@@ -281,7 +284,7 @@ void BulletWorld::set_terrain(const TerrainGeometry& terrain) {
   terrain_obj_->setWorldTransform(btTransform::getIdentity());
   terrain_obj_->setRestitution(0);
   world_->addCollisionObject(terrain_obj_.get(), kGroupTerrain, kGroupRobot);
-  if (gravel) {
+  if (gravel && !gravel_collision_) {
     // Beyond the 16 m field a robot would fall into the void: a plane 5 mm below the lowest possible
     // gravel height continues the ground (inside the field it never carries anything).
     apron_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -A - TerrainGeometry::kApronDrop);

@@ -28,18 +28,35 @@ class GravelFieldShape final : public btHeightfieldTerrainShape {
   [[nodiscard]] const double* grid_heights() const noexcept { return heights_; }
   /// x (or y) of grid column i, exactly as Bullet computes it.
   [[nodiscard]] double grid_coord(int i) const noexcept { return (-(n_ - 1) / 2.0 + i) * cell_; }
+  [[nodiscard]] double amplitude() const noexcept { return amplitude_; }
+
+  /// Makes the plane z = `z` (shape frame, normal +z, unbounded) part of this terrain for the analytic
+  /// algorithm — the apron that continues the ground beyond the field — and the shape's bounding box
+  /// unbounded in x and y and down to z (for a terrain object whose transform is a translation).
+  /// Only for the analytic algorithm: Bullet's own heightfield path knows no apron.
+  /// @throws std::invalid_argument if z is not finite or above the lowest height −amplitude.
+  void set_apron(double z);
+  [[nodiscard]] bool has_apron() const noexcept { return apron_; }
+  [[nodiscard]] double apron_z() const noexcept { return apron_z_; }
+  void getAabb(const btTransform& t, btVector3& aabbMin, btVector3& aabbMax) const override;
 
  private:
   int n_;
   double cell_;
   const double* heights_;
+  double amplitude_;
+  bool apron_ = false;
+  double apron_z_ = 0;
 };
 
-/// The analytic sphere / capsule / box vs GravelFieldShape algorithm (both argument orders). Per
-/// collider it visits the triangles whose bounding box overlaps the collider's (Bullet's candidate
+/// The analytic sphere / capsule / box vs GravelFieldShape algorithm (both argument orders), also for
+/// compounds of those (the link colliders: each child keeps its own manifolds, as under Bullet's
+/// compound algorithm, without that algorithm's per-child bookkeeping). Per collider it visits the triangles whose bounding box overlaps the collider's (Bullet's candidate
 /// set), and for each computes the exact closest points or penetration
 /// (triangle_contact.hpp) — the per-triangle contact Bullet's GJK/EPA path approximates — and adds it to
-/// the collider's persistent manifold, which reduces the points as Bullet's own path does.
+/// the collider's persistent manifold, which reduces the points as Bullet's own path does. With an
+/// apron (GravelFieldShape::set_apron) the plane's contacts — the collider's features within the
+/// threshold of it: sphere centre, capsule end centres, box corners — go to a second manifold.
 /// The create functions live here; keep this object alive as long as the dispatcher.
 class GravelCollision {
  public:
@@ -47,9 +64,9 @@ class GravelCollision {
   ~GravelCollision();
   GravelCollision(const GravelCollision&) = delete;
   GravelCollision& operator=(const GravelCollision&) = delete;
-  /// Makes `dispatcher` use the analytic algorithm for SPHERE, CAPSULE and BOX against
-  /// TERRAIN_SHAPE_PROXYTYPE. A TERRAIN shape that is not a GravelFieldShape then throws
-  /// std::logic_error when a collider first meets it.
+  /// Makes `dispatcher` use the analytic algorithm for SPHERE, CAPSULE, BOX and COMPOUND against
+  /// TERRAIN_SHAPE_PROXYTYPE. A TERRAIN shape that is not a GravelFieldShape, or a compound child of
+  /// another type, then throws std::logic_error when the collider first meets it.
   void register_with(btCollisionDispatcher& dispatcher);
 
  private:
