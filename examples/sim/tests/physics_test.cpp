@@ -100,43 +100,54 @@ TEST(G1Contact, OnSlopeFrictionHoldsTheRobot) {
 
 // The analytic gravel contacts (default) and Bullet's GJK/EPA path (analytic_gravel = false) on the
 // same field: a prone robot holding its template settles at the same height within millimetres and
-// the terrain carries its weight on both.
+// the terrain carries its weight on both — on the field and 9 m out, beyond its edge, on the apron
+// (the analytic path's own plane there, Bullet's plane object on the other).
 TEST(G1Terrain, GravelLyingSameOnBothContactPaths) {
-  double h[2] = {0, 0};
-  for (int analytic = 0; analytic < 2; ++analytic) {
-    SimConfig c = test::nominal_config();
-    c.templates_path = default_templates_path();
-    c.bullet.analytic_gravel = analytic != 0;
-    VecEnv env(c);
-    ResetSpec spec;
-    spec.terrain = Terrain::kGravel;
-    for (int i = 0; i < env.templates().size(); ++i)
-      if (env.templates()[i].posture == Posture::kProne) {
-        spec.template_index = i;
-        break;
+  for (double x_off : {0.0, 9.0}) {
+    double h[2] = {0, 0};
+    for (int analytic = 0; analytic < 2; ++analytic) {
+      SimConfig c = test::nominal_config();
+      c.templates_path = default_templates_path();
+      c.bullet.analytic_gravel = analytic != 0;
+      VecEnv env(c);
+      ResetSpec spec;
+      spec.terrain = Terrain::kGravel;
+      for (int i = 0; i < env.templates().size(); ++i)
+        if (env.templates()[i].posture == Posture::kProne) {
+          spec.template_index = i;
+          break;
+        }
+      env.reset(0, spec);
+      if (x_off != 0) {
+        RobotState x = env.state(0);
+        x.p_WB.x() += x_off;
+        env.reset_to_state(0, spec, x, true);
       }
-    env.reset(0, spec);
-    const JointArray q0 = default_pose();
-    std::vector<float> a(kNumJoints);
-    for (int j = 0; j < kNumJoints; ++j)
-      a[static_cast<std::size_t>(j)] = static_cast<float>(
-          (env.templates()[spec.template_index].q[static_cast<std::size_t>(j)] - q0[static_cast<std::size_t>(j)]) / 0.25);
-    Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    const int steps = 100, avg = 20;
-    for (int k = 0; k < steps; ++k) {
-      env.step(a.data());
-      if (k < steps - avg) continue;
-      for (const auto& fs : env.signals(0).f_WS) f += fs / avg;
+      const JointArray q0 = default_pose();
+      std::vector<float> a(kNumJoints);
+      for (int j = 0; j < kNumJoints; ++j)
+        a[static_cast<std::size_t>(j)] = static_cast<float>(
+            (env.templates()[spec.template_index].q[static_cast<std::size_t>(j)] - q0[static_cast<std::size_t>(j)]) / 0.25);
+      Eigen::Vector3d f = Eigen::Vector3d::Zero();
+      const int steps = 100, avg = 20;
+      for (int k = 0; k < steps; ++k) {
+        env.step(a.data());
+        if (k < steps - avg) continue;
+        for (const auto& fs : env.signals(0).f_WS) f += fs / avg;
+      }
+      const auto& s = env.signals(0);
+      const double mg = s.mass * 9.81;
+      EXPECT_NEAR(f.z(), mg, 0.05 * mg) << analytic << " " << x_off;
+      EXPECT_LT(f.head<2>().norm(), 0.05 * mg) << analytic << " " << x_off;
+      EXPECT_GE(s.num_contact_points, 4) << analytic << " " << x_off;
+      EXPECT_EQ(env.blowups(), 0);
+      if (x_off != 0) {
+        EXPECT_GT(s.p_WB.x(), 8.5);  // still off the field, lying on the apron
+      }
+      h[analytic] = s.h;
     }
-    const auto& s = env.signals(0);
-    const double mg = s.mass * 9.81;
-    EXPECT_NEAR(f.z(), mg, 0.05 * mg) << analytic;
-    EXPECT_LT(f.head<2>().norm(), 0.05 * mg) << analytic;
-    EXPECT_GE(s.num_contact_points, 4) << analytic;
-    EXPECT_EQ(env.blowups(), 0);
-    h[analytic] = s.h;
+    EXPECT_NEAR(h[0], h[1], 0.005) << x_off;
   }
-  EXPECT_NEAR(h[0], h[1], 0.005);
 }
 
 TEST(G1Terrain, GravelHeightsBoundedAndMatchContacts) {
