@@ -82,20 +82,28 @@ double closest_segment_prepared(const Prepared& P, const Vector3d& a, const Vect
       }
     }
   }
-  // Not crossing the interior: the closest pair has an endpoint of the segment against the triangle
-  // or the segment against an edge; if both endpoints project into the triangle (and the segment
-  // does not cross its plane) the nearer projection is the closest pair.
-  bool in_a = false, in_b = false;
-  const Vector3d qa = closest_prepared(P, a, in_a), qb = closest_prepared(P, b, in_b);
-  double best = (a - qa).squaredNorm();
-  on_seg = a;
-  on_tri = qa;
-  if ((b - qb).squaredNorm() < best) {
-    best = (b - qb).squaredNorm();
-    on_seg = b;
-    on_tri = qb;
+  // Not crossing the interior: the closest pair is an endpoint against the triangle's interior (its
+  // projection, if that falls inside) or the segment against an edge (which covers an endpoint whose
+  // nearest triangle point is on the boundary). Both endpoints projecting inside (and no crossing):
+  // the nearer projection is the closest pair.
+  double best = INFINITY;
+  int inside = 0;
+  for (const Vector3d* e : {&a, &b}) {
+    if (!P.ok) break;
+    const Vector3d w = *e - t.v[0];
+    const double b0 = w.dot(P.e0), b1 = w.dot(P.e1);
+    const double u = (P.g11 * b0 - P.g01 * b1) * P.inv_det, v = (P.g00 * b1 - P.g01 * b0) * P.inv_det;
+    if (!(u >= 0 && v >= 0 && u + v <= 1)) continue;
+    ++inside;
+    const Vector3d q = t.v[0] + u * P.e0 + v * P.e1;
+    const double d2 = (*e - q).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      on_seg = *e;
+      on_tri = q;
+    }
   }
-  if (in_a && in_b) return std::sqrt(best);
+  if (inside == 2) return std::sqrt(best);
   for (int k = 0; k < 3; ++k) {
     Vector3d ps, pt;
     const double d2 = closest_segments(a, b, t.v[k], t.v[(k + 1) % 3], ps, pt);
