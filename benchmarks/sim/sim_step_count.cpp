@@ -1,5 +1,6 @@
 // sim_step_count.cpp — a fixed, short run of the Bullet G1 for instruction counting under callgrind:
-//   valgrind --tool=callgrind --instr-atstart=no sim_step_count lying|standing [flat|gravel|slope10|slope15]
+//   valgrind --tool=callgrind --instr-atstart=no sim_step_count lying|standing [flat|gravel|slope10|slope15] [analytic|bullet]
+// (the last: gravel contacts from SimConfig::bullet.analytic_gravel, the default, or Bullet's own path).
 // One env, one thread, no domain randomization: 25 warm-up control steps, then 100 measured ones
 // (callgrind collects only those when run with --instr-atstart=no; divide its total Ir by 100).
 // Without valgrind it just runs the steps and prints where the robot ended up.
@@ -53,6 +54,14 @@ int main(int argc, char** argv) {
     }
   }
   g1sim::SimConfig c;
+  if (argc >= 4) {
+    if (std::strcmp(argv[3], "bullet") == 0) {
+      c.bullet.analytic_gravel = false;
+    } else if (std::strcmp(argv[3], "analytic") != 0) {
+      std::fprintf(stderr, "sim_step_count: unknown gravel contact path '%s' (analytic, bullet)\n", argv[3]);
+      return 2;
+    }
+  }
   c.num_envs = 1;
   c.num_threads = 1;
   c.dr.enabled = false;

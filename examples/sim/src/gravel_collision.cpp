@@ -100,6 +100,7 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
   Eigen::Vector3d a = X_TP.translation(), b = a, lo, hi;
   double radius = 0;
   BoxGeom box;
+  double rounding = 0;  // box: Bullet's margin (see below)
   switch (shape.getShapeType()) {
     case SPHERE_SHAPE_PROXYTYPE:
       radius = static_cast<const btSphereShape&>(shape).getRadius();
@@ -121,8 +122,13 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
       kind = Primitive::kBox;
       box.center = X_TP.translation();
       box.R = X_TP.linear();
-      box.half = eig(static_cast<const btBoxShape&>(shape).getHalfExtentsWithMargin());
-      const Eigen::Vector3d ext = box.R.cwiseAbs() * box.half;
+      // Bullet collides a box with the heightfield as its core (the half extents less the margin,
+      // 0.1 × the smallest half extent) grown by a sphere of the margin: a box with rounded edges and
+      // corners. Same shape here: the core box's contact, `rounding` further out.
+      const auto& bx = static_cast<const btBoxShape&>(shape);
+      box.half = eig(bx.getHalfExtentsWithoutMargin());
+      rounding = bx.getMargin();
+      const Eigen::Vector3d ext = (box.R.cwiseAbs() * box.half).array() + rounding;
       lo = box.center - ext;
       hi = box.center + ext;
       break;
@@ -165,13 +171,14 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
     const int i0 = std::max(0, static_cast<int>(std::floor(fx0))), i1 = std::min(n - 2, static_cast<int>(std::floor(fx1)));
     const int j0 = std::max(0, static_cast<int>(std::floor(fy0))), j1 = std::min(n - 2, static_cast<int>(std::floor(fy1)));
     const double* H = field.grid_heights();
-    const double core_reach = (kind == Primitive::kBox ? box.half.norm() : radius) + threshold;
+    const double core_reach = (kind == Primitive::kBox ? box.half.norm() + rounding : radius) + threshold;
     const double half_diag2 = 0.5 * cell * cell;  // (cell/2)² + (cell/2)²
     auto collide = [&](const Triangle& t, int part, int index) {
       TriangleContact tc;
-      const bool hit = kind == Primitive::kBox ? box_triangle(box, t, threshold, tc)
+      const bool hit = kind == Primitive::kBox ? box_triangle(box, t, threshold + rounding, tc)
                                                : capsule_triangle(a, b, radius, t, threshold, tc);
       if (!hit) return;
+      tc.distance -= rounding;
       set_terrain_part(c, part, index);
       add_point(c, tc.n_T, tc.p_TB, tc.distance);
     };
@@ -210,7 +217,8 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
 
   if (field.has_apron()) {
     // The plane z = apron_z (normal +z): the collider's features within the threshold of it — the
-    // sphere's centre, the capsule's two end centres, the box's corners.
+    // sphere's centre, the capsule's two end centres, the box's corners (sharp, as Bullet's plane
+    // algorithm takes them: its support points include the margin).
     const double z = field.apron_z();
     if (lo.z() - z > kApronReach) {  // far above: nothing to add, keep what still holds
       refresh(c, m.apron);
@@ -226,7 +234,7 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
     if (kind == Primitive::kBox) {
       for (int k = 0; k < 8; ++k) {
         Eigen::Vector3d p = box.center;
-        for (int i = 0; i < 3; ++i) p += box.R.col(i) * ((k >> i) & 1 ? box.half[i] : -box.half[i]);
+        for (int i = 0; i < 3; ++i) p += box.R.col(i) * ((k >> i) & 1 ? 1.0 : -1.0) * (box.half[i] + rounding);
         point(p, 0);
       }
     } else {

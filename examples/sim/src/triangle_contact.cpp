@@ -105,8 +105,17 @@ double closest_segment_prepared(const Prepared& P, const Vector3d& a, const Vect
   }
   if (inside == 2) return std::sqrt(best);
   for (int k = 0; k < 3; ++k) {
+    // An edge can hold the closest point of a point only if the point lies on its outer side (in the
+    // plane through the edge perpendicular to the triangle; its end vertices belong to the other
+    // edges too): skip it when the whole segment is strictly inside.
+    const Vector3d& v = t.v[k];
+    const Vector3d& w = t.v[(k + 1) % 3];
+    if (P.ok) {
+      const Vector3d m = (w - v).cross(P.n);  // outward in-plane normal of edge k
+      if (m.dot(a - v) < 0 && m.dot(b - v) < 0) continue;
+    }
     Vector3d ps, pt;
-    const double d2 = closest_segments(a, b, t.v[k], t.v[(k + 1) % 3], ps, pt);
+    const double d2 = closest_segments(a, b, v, w, ps, pt);
     if (d2 < best) {
       best = d2;
       on_seg = ps;

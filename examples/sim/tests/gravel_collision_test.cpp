@@ -1,7 +1,7 @@
 // gravel_collision_test.cpp — the analytic gravel algorithm inside Bullet's collision pipeline, against
 // Bullet's own convex–concave path on the same random field: single spheres, capsules and boxes (bare
-// and as compound children, as the G1's link colliders are) at random poses touching the surface, the
-// deepest contact of each path compared; the apron plane against Bullet's plane algorithm; and the
+// and as compound children, as the G1's link colliders are; boxes with Bullet's margin-rounded edges on
+// both paths) at random poses touching the surface, the deepest contact of each path compared; the apron plane against Bullet's plane algorithm; and the
 // errors for a terrain that is not a GravelFieldShape.
 #include <gtest/gtest.h>
 
@@ -123,10 +123,9 @@ TEST(GravelCollision, DeepestContactMatchesBulletsPath) {
       d_analytic = w.deepest(&n_analytic);
     }
     if (!std::isfinite(d_bullet) && !std::isfinite(d_analytic)) continue;
-    // Spheres: both exact. Capsules: GJK/EPA's tolerance. Boxes: Bullet rounds a box's edges and
-    // corners by its margin (0.1 × the smallest half extent), so corner contacts differ by up to
-    // (√3 − 1) · margin; face contacts agree.
-    const double tol = kind == 0 ? 1e-9 : kind == 1 ? 2e-4 : (std::sqrt(3.0) - 1) * shape->getMargin() + 2e-4;
+    // Spheres: both exact. Capsules and boxes (rounded by Bullet's margin on both paths): GJK/EPA's
+    // tolerance.
+    const double tol = kind == 0 ? 1e-9 : 2e-4;
     // Near the contact-breaking threshold (or within the tolerance of touching) one path may have a
     // point the other does not.
     if (!std::isfinite(d_bullet) || !std::isfinite(d_analytic)) {

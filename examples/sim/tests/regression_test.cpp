@@ -163,9 +163,9 @@ TEST(G1Golden, TrajectoryHashUnchanged) {
 TEST(G1Golden, AnalyticGravelTrajectoryHash) {
   // Recorded when the analytic gravel contacts became the default (the flat and slope envs are the
   // same as above; the gravel envs follow the analytic contacts).
-  constexpr std::uint64_t kStateHash = 0x09c65ff957a24b86ULL;
-  constexpr std::uint64_t kObsHash = 0x85459e8c937d1fd8ULL;
-  constexpr std::uint64_t kSignalsHash = 0x97d3ca62ceece434ULL;
+  constexpr std::uint64_t kStateHash = 0x8e17ba4243acc9c0ULL;
+  constexpr std::uint64_t kObsHash = 0x658c72c8b4fa83f5ULL;
+  constexpr std::uint64_t kSignalsHash = 0xcbba39c1aebc1fa3ULL;
   const Hashes h = run_golden(true);
   std::printf("analytic gravel: state hash 0x%016llx, observation hash 0x%016llx, signals hash 0x%016llx, blow-ups %d\n",
               static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs),
