@@ -36,8 +36,9 @@ double checked_amplitude(int n, const double* heights, double amplitude, double 
 
 enum class Primitive { kSphere, kCapsule, kBox };
 
-// A collider whose bounding box is further than this above the apron [m] cannot have new apron
-// contacts: more than any contact-breaking threshold (Bullet's 0.02 × a link's bounding radius).
+// A collider whose bounding box is further above the apron than its contact-breaking threshold cannot
+// have new apron contacts; the bound used is the largest threshold Bullet could give the pair (its
+// global one, or the collider's relative one) and at least this [m].
 constexpr double kApronReach = 0.05;
 
 // A Bullet transform as an isometry, basis copied as is (no round trip through a quaternion).
@@ -63,6 +64,7 @@ struct TerrainContext {
   btDispatcher* dispatcher;
   btManifoldResult* result;
   bool robot_first;  // the result's body 0 is the robot
+  double apron_reach;  // ≥ the pair's contact-breaking threshold
   Eigen::Isometry3d X_WT, X_TW;
 };
 
@@ -220,7 +222,7 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
     // sphere's centre, the capsule's two end centres, the box's corners (sharp, as Bullet's plane
     // algorithm takes them: its support points include the margin).
     const double z = field.apron_z();
-    if (lo.z() - z > kApronReach) {  // far above: nothing to add, keep what still holds
+    if (lo.z() - z > c.apron_reach) {  // far above: nothing to add, keep what still holds
       refresh(c, m.apron);
       return;
     }
@@ -246,8 +248,9 @@ void collide_collider(const TerrainContext& c, const btCollisionShape& shape, co
 }
 
 TerrainContext make_context(const btCollisionObjectWrapper* robot, const btCollisionObjectWrapper* terr,
-                            btDispatcher* dispatcher, btManifoldResult* result) {
+                            btDispatcher* dispatcher, btManifoldResult* result, double apron_reach) {
   TerrainContext c;
+  c.apron_reach = apron_reach;
   c.terr = terr;
   c.field = static_cast<const GravelFieldShape*>(terr->getCollisionShape());
   c.robot = robot->getCollisionObject();
@@ -288,6 +291,8 @@ class GravelAlgorithm final : public btActivatingCollisionAlgorithm {
                                  comp->getChildShape(i)->getName() + " (only sphere, capsule, box)");
     }
     manifolds_.resize(count);
+    apron_reach_ = std::max({kApronReach, static_cast<double>(gContactBreakingThreshold),
+                             static_cast<double>(shape->getContactBreakingThreshold(gContactBreakingThreshold))});
   }
   ~GravelAlgorithm() override {
     for (int i = 0; i < manifolds_.size(); ++i) {
@@ -301,7 +306,7 @@ class GravelAlgorithm final : public btActivatingCollisionAlgorithm {
   void processCollision(const btCollisionObjectWrapper* w0, const btCollisionObjectWrapper* w1, const btDispatcherInfo&,
                         btManifoldResult* result) override {
     const btCollisionObjectWrapper* robot = swapped_ ? w1 : w0;
-    const TerrainContext c = make_context(robot, swapped_ ? w0 : w1, m_dispatcher, result);
+    const TerrainContext c = make_context(robot, swapped_ ? w0 : w1, m_dispatcher, result, apron_reach_);
     const btCollisionShape* shape = robot->getCollisionShape();
     if (shape->isCompound()) {
       const auto* comp = static_cast<const btCompoundShape*>(shape);
@@ -325,6 +330,7 @@ class GravelAlgorithm final : public btActivatingCollisionAlgorithm {
 
  private:
   bool swapped_;
+  double apron_reach_ = kApronReach;
   btAlignedObjectArray<ColliderManifolds> manifolds_;  // one per compound child (or one)
 };
 

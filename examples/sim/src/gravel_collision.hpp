@@ -51,12 +51,13 @@ class GravelFieldShape final : public btHeightfieldTerrainShape {
 
 /// The analytic sphere / capsule / box vs GravelFieldShape algorithm (both argument orders), also for
 /// compounds of those (the link colliders: each child keeps its own manifolds, as under Bullet's
-/// compound algorithm, without that algorithm's per-child bookkeeping). Per collider it visits the triangles whose bounding box overlaps the collider's (Bullet's candidate
-/// set), and for each computes the exact closest points or penetration
-/// (triangle_contact.hpp) — the per-triangle contact Bullet's GJK/EPA path approximates — and adds it to
-/// the collider's persistent manifold, which reduces the points as Bullet's own path does. With an
-/// apron (GravelFieldShape::set_apron) the plane's contacts — the collider's features within the
-/// threshold of it: sphere centre, capsule end centres, box corners — go to a second manifold.
+/// compound algorithm, without that algorithm's per-child bookkeeping). Per collider it visits the
+/// triangles whose bounding box overlaps the collider's (Bullet's candidate set) and for each computes
+/// the exact closest points or penetration (triangle_contact.hpp) — the per-triangle contact Bullet's
+/// GJK/EPA path approximates; a box is Bullet's, its core rounded by the margin — and adds it to the
+/// collider's persistent manifold, which reduces the points as Bullet's own path does. With an apron
+/// (GravelFieldShape::set_apron) the plane's contacts — the collider's features within the threshold
+/// of it: sphere centre, capsule end centres, box corners — go to a second manifold.
 /// The create functions live here; keep this object alive as long as the dispatcher.
 class GravelCollision {
  public:
