@@ -43,9 +43,26 @@ AmpLearner::AmpLearner(int num_envs, int amp_dim, unirelo::GateMode mode, const 
   }
 }
 
+void AmpLearner::mask_features(std::vector<int> indices) {
+  for (const int d : indices)
+    if (d < 0 || d >= D_)
+      throw std::invalid_argument("amp.masked_joints: feature " + std::to_string(d) + " is outside the AMP frame of " +
+                                  std::to_string(D_));
+  std::sort(indices.begin(), indices.end());
+  indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
+  masked_ = std::move(indices);
+}
+
+void AmpLearner::apply_mask(float* x, int frames) const {
+  if (masked_.empty()) return;
+  for (int k = 0; k < frames; ++k)
+    for (const int d : masked_) x[static_cast<std::ptrdiff_t>(k) * D_ + d] = 0.f;
+}
+
 void AmpLearner::fit_normalizer(ReferenceSource& refs, std::uint64_t seed) {
   std::vector<float> frames(static_cast<std::size_t>(4096) * D_);
   refs.sample_frames(4096, seed, frames.data());
+  apply_mask(frames.data(), 4096);
   norm_.update(frames.data(), 4096);
 }
 
@@ -103,6 +120,7 @@ void AmpLearner::reset_env(int env, const float* frame) {
     float* prev = prev_q_.data() + static_cast<std::size_t>(env) * fd_n_;
     for (int j = 0; j < fd_n_; ++j) prev[j] = frame_[static_cast<std::size_t>(fd_q_ + j)];
   }
+  apply_mask(frame_.data(), 1);
   history_->reset(env, frame_.data());
 }
 
@@ -112,6 +130,7 @@ void AmpLearner::push_frames(const StepResult& step) {
     std::copy(z, z + D_, frame_.begin());
     if (!all_finite(frame_.data(), frame_.size())) std::fill(frame_.begin(), frame_.end(), 0.f);
     if (fd_n_ > 0) difference_velocity(e);
+    apply_mask(frame_.data(), 1);
     history_->push(e, frame_.data());
   }
 }
@@ -148,6 +167,7 @@ std::array<std::vector<FeatureSeparation>, 3> AmpLearner::separation(ReferenceSo
     ref.resize(static_cast<std::size_t>(count) * H * D_);
     pol.resize(static_cast<std::size_t>(count) * H * D_);
     refs.sample(H, count, rng.next(), ref.data());
+    apply_mask(ref.data(), count * H);
     replay_.sample_indices(rng, count, idx);
     for (int k = 0; k < count; ++k) {
       const int j = idx[static_cast<std::size_t>(k)];
@@ -180,6 +200,7 @@ DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& ski
       ref.resize(static_cast<std::size_t>(B) * H * D_);
       pol.resize(static_cast<std::size_t>(B) * H * D_);
       refs.sample(H, B, drng.next(), ref.data());
+      apply_mask(ref.data(), B * H);
       replay_.sample_indices(drng, B, idx);
       for (int k = 0; k < B; ++k) {
         const int j = idx[static_cast<std::size_t>(k)];

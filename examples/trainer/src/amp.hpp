@@ -41,6 +41,10 @@ class AmpLearner {
   /// qd_offset) become (q_t − q_{t−1}) / dt of the joint positions at q_offset, the convention of
   /// the reference clips. Call before the first reset_env.
   void use_difference_velocity(int q_offset, int qd_offset, int n, double dt);
+  /// amp.masked_joints: the features at `indices` read 0 on both sides from now on (policy frames,
+  /// reference samples, the normalizer's fit). Call before fit_normalizer and the first reset_env.
+  /// @throws std::invalid_argument on an index outside [0, D).
+  void mask_features(std::vector<int> indices);
   /// env's current 10-frame window, oldest frame first, raw (tests inspect it).
   [[nodiscard]] std::vector<float> window(int env) const {
     const auto w = history_->window(env, kMaxHorizon);
@@ -117,6 +121,9 @@ class AmpLearner {
   int fd_q_ = -1, fd_qd_ = -1, fd_n_ = 0;
   double fd_dt_ = 0;
   std::vector<float> prev_q_;
+  std::vector<int> masked_;
+  /// Zeroes the masked features of `frames` consecutive frames at x.
+  void apply_mask(float* x, int frames) const;
   void difference_velocity(int env);
   int ranks_ = 1;
   /// amp.norm = joint: folds a batch of n raw frames into the normalizer (merged over ranks).

@@ -74,4 +74,24 @@ std::vector<FeatureSeparation> feature_separation(const float* ref, int n_ref, c
   return out;
 }
 
+std::vector<int> masked_amp_features(const std::vector<std::string>& entries, const TrainEnv& env) {
+  std::vector<int> out;
+  const int D = env.amp_dim();
+  for (const auto& e : entries) {
+    bool found = false;
+    for (int d = 0; d < D; ++d) {
+      const std::string n = env.amp_feature_name(d);
+      if (n == e || n == "q." + e || n == "qd." + e) {
+        out.push_back(d);
+        found = true;
+      }
+    }
+    if (!found)
+      throw std::invalid_argument("amp.masked_joints: '" + e + "' names no AMP feature of this env (a joint such as " +
+                                  "left_wrist_roll, or a feature such as " + env.amp_feature_name(std::min(D - 1, 0)) +
+                                  ")");
+  }
+  return out;
+}
+
 }  // namespace trainer

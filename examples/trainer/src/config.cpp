@@ -4,6 +4,7 @@
 
 #include "trainer/checkpoint.hpp"  // read_whole_file
 
+#include <algorithm>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
@@ -246,6 +247,23 @@ const Registry& registry() {
                                 for (const auto& t : c.env.terrains) s += (s.size() > 1 ? ", " : "") + t;
                                 return s + "]";
                               }};
+    r["amp.masked_joints"] = Entry{[](TrainConfig& c, const YAML::Node& n) {
+                                     if (!n.IsSequence()) throw BadValue("expected a list of joint or feature names");
+                                     std::vector<std::string> out;
+                                     for (const auto& x : n) {
+                                       const auto s = config_scalar<std::string>(x);
+                                       if (s.empty()) throw BadValue("an empty name");
+                                       if (std::find(out.begin(), out.end(), s) != out.end())
+                                         throw BadValue("'" + s + "' is listed twice");
+                                       out.push_back(s);
+                                     }
+                                     c.amp.masked_joints = out;
+                                   },
+                                   [](const TrainConfig& c) {
+                                     std::string s = "[";
+                                     for (const auto& t : c.amp.masked_joints) s += (s.size() > 1 ? ", " : "") + t;
+                                     return s + "]";
+                                   }};
     reg_bool(r, "env.domain_randomization", [](TrainConfig& c) -> auto& { return c.env.domain_randomization; });
     reg_bool(r, "env.pushes", [](TrainConfig& c) -> auto& { return c.env.pushes; });
     reg_bool(r, "env.standing_fall_reset", [](TrainConfig& c) -> auto& { return c.env.standing_fall_reset; });

@@ -77,6 +77,7 @@ void Trainer::Impl::init() {
                                std::to_string(amp_dim) + ")");
     amp->use_difference_velocity(0, 29, 29, env->control_dt());
   }
+  if (!cfg.amp.masked_joints.empty()) amp->mask_features(masked_amp_features(cfg.amp.masked_joints, *env));
   obs_norm = RunningNorm(obs_dim);
   critic_norm = RunningNorm(privileged ? critic_dim : 0);
   starts = std::make_unique<StartPolicy>(cfg, *env);

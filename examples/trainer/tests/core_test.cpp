@@ -94,6 +94,15 @@ TEST(TrainerConfig, ErrorsNameFileKeyAndValue) {
   expect_error("env:\n  terrains: [flat, ice]\n", {"env.terrains", "ice"});
   expect_error("policy:\n  actor_hidden: []\n", {"policy.actor_hidden", "empty"});
   expect_error("run:\n  iterations: -3\n", {"run.iterations", "-3"});
+  expect_error("amp:\n  masked_joints: [waist_roll, waist_roll]\n", {"amp.masked_joints", "'waist_roll' is listed twice"});
+  expect_error("amp:\n  masked_joints: waist_roll\n", {"amp.masked_joints", "expected a list"});
+}
+
+TEST(TrainerConfig, MaskedJointsParseAndRoundTrip) {
+  const TrainConfig c = parse_config("amp:\n  masked_joints: [left_wrist_roll, key.head.z]\n", "m.yaml");
+  EXPECT_EQ(c.amp.masked_joints, (std::vector<std::string>{"left_wrist_roll", "key.head.z"}));
+  EXPECT_EQ(parse_config(to_yaml(c), "again.yaml").amp.masked_joints, c.amp.masked_joints);
+  EXPECT_TRUE(parse_config("variant: full\n", "d.yaml").amp.masked_joints.empty());  // the paper's: all features
 }
 
 TEST(TrainerConfig, OverridesAndRoundTrip) {

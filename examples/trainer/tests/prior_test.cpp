@@ -209,6 +209,83 @@ TEST(MotionPrior, GradientPenaltyOnPolicySamplesFlattensPhiWhereThePolicyIs) {
   // ... and Φ on the policy windows sits further from the −1 target (less saturated).
   EXPECT_GT(pol_both, pol_ref) << "mean Φ(pol): reference-only " << pol_ref << ", both " << pol_both;
 }
+/// kD = 6 features named like the G1's: q.a, q.b, q.c, qd.a, qd.b, qd.c.
+struct NamedEnv final : TrainEnv {
+  StepResult res;
+  int num_envs() const override { return 1; }
+  int obs_dim() const override { return 1; }
+  int action_dim() const override { return 1; }
+  int amp_dim() const override { return kD; }
+  int num_templates() const override { return 1; }
+  double control_dt() const override { return 0.02; }
+  std::string amp_feature_name(int d) const override {
+    return std::string(d < 3 ? "q." : "qd.") + static_cast<char>('a' + d % 3);
+  }
+  const StepResult& reset(int, const ResetRequest&) override { return res; }
+  const StepResult& step(const float*, const Wrench*) override { return res; }
+  const StepResult& result() const override { return res; }
+  long total_blowups() const override { return 0; }
+  std::string policy_metadata_json() const override { return "{}"; }
+};
+
+TEST(MotionPrior, MaskedJointsResolveByNameAndAnUnknownNameIsRefused) {
+  const NamedEnv env;
+  EXPECT_EQ(masked_amp_features({"a"}, env), (std::vector<int>{0, 3}));   // a joint: its q and q̇
+  EXPECT_EQ(masked_amp_features({"qd.c", "b"}, env), (std::vector<int>{5, 1, 4}));  // one feature, a joint
+  try {
+    (void)masked_amp_features({"wrist"}, env);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("amp.masked_joints: 'wrist' names no AMP feature"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionPrior, AMaskedFeatureIsZeroOnBothSidesSoNoBranchCanReadIt) {
+  // The reference pins q0 at 0 and the policy holds it at 1.19: without the mask q0 separates the
+  // sides on its own (TheLearnerReportsTheFeatureTheReferencePinsOnEveryBranch); masked (with its
+  // velocity, index 3), both sides read 0 there, the report puts it at AUC ½, and Φ does not
+  // depend on it.
+  AmpLearner amp(2, kD, unirelo::GateMode::kContinuous, small_amp("joint"), 10.0);
+  amp.mask_features({0, 3, 0});
+  EXPECT_THROW(amp.mask_features({kD}), std::invalid_argument);
+  PinnedReference refs;
+  amp.fit_normalizer(refs, 3);
+  Rng r(4);
+  std::vector<float> frames(2 * kD);
+  StepResult res;
+  res.num_envs = 2;
+  res.amp_dim = kD;
+  res.amp_frames = frames.data();
+  for (int t = 0; t < 100; ++t) {
+    for (int e = 0; e < 2; ++e)
+      for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? 1.19f : static_cast<float>(0.3 * rng_normal(r));
+    amp.push_frames(res);
+    for (int e = 0; e < 2; ++e) amp.record(e, (t % 5) / 4.0);
+  }
+  const auto w = amp.window(0);
+  for (int k = 0; k < kMaxHorizon; ++k) {
+    EXPECT_EQ(w[static_cast<std::size_t>(k * kD)], 0.f);
+    EXPECT_EQ(w[static_cast<std::size_t>(k * kD + 3)], 0.f);
+    EXPECT_NE(w[static_cast<std::size_t>(k * kD + 1)], 0.f);
+  }
+  const auto rep = amp.separation(refs, 5, 256);
+  for (const auto& branch : rep)
+    for (const auto& f : branch)
+      if (f.feature == 0 || f.feature == 3) {
+        EXPECT_DOUBLE_EQ(f.auc, 0.5);
+        EXPECT_EQ(f.pol_mean, 0.0);
+      }
+  int skipped = 0;
+  (void)amp.update(refs, 6, skipped);
+  std::vector<float> phi_a, phi_b;
+  for (int e = 0; e < 2; ++e) frames[e * kD] = 0.2f;
+  for (int k = 0; k < kMaxHorizon; ++k) amp.push_frames(res);
+  amp.discriminate(phi_a);
+  for (int e = 0; e < 2; ++e) frames[e * kD] = 5.0f;
+  for (int k = 0; k < kMaxHorizon; ++k) amp.push_frames(res);
+  amp.discriminate(phi_b);
+  EXPECT_EQ(phi_a, phi_b);
+}
 
 // ---- which features separate the reference from the policy (amp_separation.hpp) ----
 

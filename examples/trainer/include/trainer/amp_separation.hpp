@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "trainer/env.hpp"
+
 namespace trainer {
 
 /// Weighted single-feature AUC: P(x_ref > x_pol) + ½ P(x_ref = x_pol), the policy samples counted
@@ -36,5 +38,10 @@ struct FeatureSeparation {
 /// separation(), largest first. @throws std::invalid_argument on non-positive H or D or null data.
 [[nodiscard]] std::vector<FeatureSeparation> feature_separation(const float* ref, int n_ref, const float* pol,
                                                                 const float* w_pol, int n_pol, int H, int D);
+
+/// amp.masked_joints resolved to AMP feature indices by `env`'s feature names: an entry e selects
+/// the features named "q.e" and "qd.e" (a joint) or the one named e. @throws std::invalid_argument
+/// naming the entry when it selects nothing.
+[[nodiscard]] std::vector<int> masked_amp_features(const std::vector<std::string>& entries, const TrainEnv& env);
 
 }  // namespace trainer

@@ -71,6 +71,12 @@ struct AmpConfig {
   /// windows) or "both" (also on the replayed policy windows, each side with half the weight), so
   /// Φ is smooth where the policy is and the style reward keeps a slope there.
   std::string gp_samples = "reference";
+  /// AMP features both sides see as 0, so no discriminator can read them: each entry is a joint
+  /// (its position and velocity: "left_wrist_roll" masks q.left_wrist_roll and qd.left_wrist_roll)
+  /// or one feature by its name (TrainEnv::amp_feature_name, e.g. "key.left_hand.z"). Meant for
+  /// the joints the reference clips hold at one value: a policy that does not hold them exactly
+  /// is told apart by them alone. Empty = every feature (the paper's).
+  std::vector<std::string> masked_joints;
 };
 
 struct CommandConfig {
