@@ -17,6 +17,7 @@ endif()
 
 add_library(unirelo_rl STATIC
   src/config.cpp
+  src/config_registry.cpp
   src/checkpoint.cpp
   src/cli_checks.cpp
   src/modules.cpp
