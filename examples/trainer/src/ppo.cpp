@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 namespace trainer {
 
@@ -47,6 +49,96 @@ PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::
   return out;
 }
 
+PpoUpdate::MinibatchLoss PpoUpdate::split_minibatch_gradients(const Batch& b, const torch::Tensor& idx) {
+  const std::int64_t n = idx.size(0);
+  const int K = static_cast<int>(std::min<std::int64_t>(std::max(1, cfg_.update_threads), n));
+  const double inv_n = 1.0 / static_cast<double>(n);
+  torch::Tensor ad_all;
+  {
+    torch::NoGradGuard ng;
+    auto ad = b.adv.index_select(0, idx);
+    ad_all = (ad - ad.mean()) / (ad.std() + 1e-8);
+  }
+  const auto params = ac_->parameters();
+  struct Part {
+    torch::Tensor surr, vloss;
+    double kl_sum = 0;
+    std::vector<torch::Tensor> grads;
+  };
+  std::vector<Part> parts(static_cast<std::size_t>(K));
+  torch::Tensor entropy;
+  auto run_part = [&](int k) {
+    const std::int64_t lo = n * k / K, hi = n * (k + 1) / K;
+    auto ix = idx.slice(0, lo, hi);
+    auto ad = ad_all.slice(0, lo, hi);
+    auto o = b.obs.index_select(0, ix);
+    auto co = b.separate_critic ? b.cobs.index_select(0, ix) : o;
+    auto a = b.act.index_select(0, ix);
+    auto lp_old = b.logp.index_select(0, ix);
+    auto v_old = b.val.index_select(0, ix);
+    auto r = b.ret.index_select(0, ix);
+    auto mu = ac_->actor->forward(o);
+    auto log_std = ac_->log_std;
+    auto std_ = log_std.exp();
+    auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
+    auto ratio = (lp - lp_old).exp();
+    Part& p = parts[static_cast<std::size_t>(k)];
+    p.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).sum() * inv_n;
+    auto v = ac_->critic->forward(co).squeeze(1);
+    auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
+    p.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).sum() * inv_n;
+    auto loss = p.surr + cfg_.value_coef * p.vloss;
+    if (k == 0) {
+      entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+      loss = loss - cfg_.entropy_coef * entropy;
+    }
+    p.grads = torch::autograd::grad({loss}, params);
+    torch::NoGradGuard ng;
+    auto mo = b.mu.index_select(0, ix);
+    p.kl_sum = (torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
+                   .sum()
+                   .item<double>();
+  };
+  std::vector<std::thread> workers;
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(K));
+  for (int k = 1; k < K; ++k)
+    workers.emplace_back([&, k] {
+      try {
+        torch::set_num_threads(1);  // per-thread setting under OpenMP
+        run_part(k);
+      } catch (...) {
+        errors[static_cast<std::size_t>(k)] = std::current_exception();
+      }
+    });
+  try {
+    run_part(0);
+  } catch (...) {
+    errors[0] = std::current_exception();
+  }
+  for (auto& w : workers) w.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  MinibatchLoss out;
+  torch::NoGradGuard ng;
+  out.surr = parts[0].surr.detach();
+  out.vloss = parts[0].vloss.detach();
+  out.kl = parts[0].kl_sum;
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    auto g = parts[0].grads[i];
+    for (int k = 1; k < K; ++k) g = g + parts[static_cast<std::size_t>(k)].grads[i];
+    params[i].mutable_grad() = g;
+  }
+  for (int k = 1; k < K; ++k) {
+    out.surr = out.surr + parts[static_cast<std::size_t>(k)].surr.detach();
+    out.vloss = out.vloss + parts[static_cast<std::size_t>(k)].vloss.detach();
+    out.kl += parts[static_cast<std::size_t>(k)].kl_sum;
+  }
+  out.kl *= inv_n;
+  out.entropy = entropy.detach();
+  out.loss = out.surr + cfg_.value_coef * out.vloss - cfg_.entropy_coef * out.entropy;
+  return out;
+}
+
 std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
   ac_->train();
   const auto S = static_cast<std::int64_t>(st.samples());
@@ -78,7 +170,9 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
     auto t_perm = torch::from_blob(perm.data(), {S}, torch::kInt64);
     for (int m = 0; m < M; ++m) {
       auto idx = t_perm.slice(0, m * mb, (m + 1) * mb);
-      const MinibatchLoss l = minibatch_loss(b, idx);
+      const bool split = cfg_.update_threads > 1;
+      if (split) opt_->zero_grad();  // the parts' summed gradients replace .grad below
+      const MinibatchLoss l = split ? split_minibatch_gradients(b, idx) : minibatch_loss(b, idx);
       double kl_v = l.kl;
       const double lv = l.loss.item<double>();
       const bool finite_loss = std::isfinite(lv);
@@ -86,9 +180,9 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
         warn("non-finite PPO loss: minibatch skipped");
         continue;
       }
-      opt_->zero_grad();
+      if (!split) opt_->zero_grad();
       if (finite_loss) {
-        l.loss.backward();
+        if (!split) l.loss.backward();
       } else {
         warn("non-finite PPO loss: minibatch skipped on every rank");
         poison_gradients(ac_->parameters());

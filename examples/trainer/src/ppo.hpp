@@ -1,6 +1,8 @@
 // ppo.hpp — the PPO update (clipped surrogate, clipped value loss, entropy bonus, global grad-norm
 // clip, optional KL-adaptive learning rate) on one RolloutStorage. Owns the actor-critic's Adam
 // optimizer and the learning rate; a GradientReducer runs between backward() and the clip/step.
+// With ppo.update_threads = K > 1 each minibatch's gradient is the sum of K part gradients, each
+// over a contiguous share of the minibatch on its own thread (one intra-op thread each).
 #pragma once
 
 #include <functional>
@@ -47,6 +49,12 @@ class PpoUpdate {
     double kl = 0;
   };
   MinibatchLoss minibatch_loss(const Batch& b, const torch::Tensor& idx);
+  /// The minibatch `idx` in update_threads parts (advantages normalized over the whole
+  /// minibatch first): part k's surrogate and value-loss sums over its samples divided by the
+  /// minibatch's size, the entropy bonus in part 0 only, so the parts' losses and gradients sum
+  /// to the whole minibatch's. Parts 1.. run on their own threads; the summed gradients are left in
+  /// the parameters' .grad, the summed losses returned (their `loss` a 0-dim tensor of the sum).
+  MinibatchLoss split_minibatch_gradients(const Batch& b, const torch::Tensor& idx);
 
   ActorCritic ac_;
   PpoConfig cfg_;
