@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <thread>
 
 namespace trainer {
 
@@ -15,6 +14,14 @@ PpoUpdate::PpoUpdate(ActorCritic ac, const PpoConfig& cfg)
 void PpoUpdate::set_lr(double lr) {
   lr_ = lr;
   for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr_);
+}
+
+void PpoUpdate::adapt_lr(double kl) {
+  if (cfg_.schedule != "adaptive" || !std::isfinite(kl)) return;
+  if (kl > 2.0 * cfg_.desired_kl)
+    set_lr(std::max(1e-5, lr_ / 1.5));
+  else if (kl < 0.5 * cfg_.desired_kl && kl > 0.0)
+    set_lr(std::min(1e-2, lr_ * 1.5));
 }
 
 PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::Tensor& idx) {
@@ -49,9 +56,79 @@ PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::
   return out;
 }
 
+PpoUpdate::PartGradients PpoUpdate::part_gradients(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad,
+                                                    double inv_n, bool with_entropy) {
+  PartGradients p;
+  auto o = b.obs.index_select(0, ix);
+  auto co = b.separate_critic ? b.cobs.index_select(0, ix) : o;
+  auto a = b.act.index_select(0, ix);
+  auto lp_old = b.logp.index_select(0, ix);
+  auto v_old = b.val.index_select(0, ix);
+  auto r = b.ret.index_select(0, ix);
+  auto mu = ac_->actor->forward(o);
+  auto log_std = ac_->log_std;
+  auto std_ = log_std.exp();
+  auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
+  auto ratio = (lp - lp_old).exp();
+  p.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).sum() * inv_n;
+  auto v = ac_->critic->forward(co).squeeze(1);
+  auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
+  p.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).sum() * inv_n;
+  auto loss = p.surr + cfg_.value_coef * p.vloss;
+  if (with_entropy) {
+    p.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+    loss = loss - cfg_.entropy_coef * p.entropy;
+  }
+  p.grads = torch::autograd::grad({loss}, ac_->parameters());
+  torch::NoGradGuard ng;
+  auto mo = b.mu.index_select(0, ix);
+  p.kl_sum = (torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
+                 .sum()
+                 .item<double>();
+  return p;
+}
+
+void PpoUpdate::open_for_helpers() {
+  if (cfg_.minibatch_parts <= 1) return;
+  std::lock_guard<std::mutex> lk(crew_.m);
+  crew_.open = true;
+}
+
+void PpoUpdate::help() {
+  std::unique_lock<std::mutex> lk(crew_.m);
+  for (;;) {
+    crew_.cv.wait(lk, [&] { return !crew_.open || (crew_.job != nullptr && crew_.next < crew_.parts); });
+    if (!crew_.open) return;
+    const int k = crew_.next++;
+    const auto* job = crew_.job;  // stays valid until every claimed part is done
+    lk.unlock();
+    (*job)(k);
+    lk.lock();
+    ++crew_.done;
+    crew_.cv.notify_all();
+  }
+}
+
+void PpoUpdate::run_parts(const std::function<void(int)>& job, int count) {
+  std::unique_lock<std::mutex> lk(crew_.m);
+  crew_.job = &job;
+  crew_.parts = count;
+  crew_.next = crew_.done = 0;
+  crew_.cv.notify_all();
+  while (crew_.next < crew_.parts) {
+    const int k = crew_.next++;
+    lk.unlock();
+    job(k);
+    lk.lock();
+    ++crew_.done;
+  }
+  crew_.cv.wait(lk, [&] { return crew_.done == crew_.parts; });  // a helper's part still running
+  crew_.job = nullptr;
+}
+
 PpoUpdate::MinibatchLoss PpoUpdate::split_minibatch_gradients(const Batch& b, const torch::Tensor& idx) {
   const std::int64_t n = idx.size(0);
-  const int K = static_cast<int>(std::min<std::int64_t>(std::max(1, cfg_.update_threads), n));
+  const int K = static_cast<int>(std::min<std::int64_t>(std::max(1, cfg_.minibatch_parts), n));
   const double inv_n = 1.0 / static_cast<double>(n);
   torch::Tensor ad_all;
   {
@@ -59,87 +136,51 @@ PpoUpdate::MinibatchLoss PpoUpdate::split_minibatch_gradients(const Batch& b, co
     auto ad = b.adv.index_select(0, idx);
     ad_all = (ad - ad.mean()) / (ad.std() + 1e-8);
   }
-  const auto params = ac_->parameters();
-  struct Part {
-    torch::Tensor surr, vloss;
-    double kl_sum = 0;
-    std::vector<torch::Tensor> grads;
-  };
-  std::vector<Part> parts(static_cast<std::size_t>(K));
-  torch::Tensor entropy;
-  auto run_part = [&](int k) {
-    const std::int64_t lo = n * k / K, hi = n * (k + 1) / K;
-    auto ix = idx.slice(0, lo, hi);
-    auto ad = ad_all.slice(0, lo, hi);
-    auto o = b.obs.index_select(0, ix);
-    auto co = b.separate_critic ? b.cobs.index_select(0, ix) : o;
-    auto a = b.act.index_select(0, ix);
-    auto lp_old = b.logp.index_select(0, ix);
-    auto v_old = b.val.index_select(0, ix);
-    auto r = b.ret.index_select(0, ix);
-    auto mu = ac_->actor->forward(o);
-    auto log_std = ac_->log_std;
-    auto std_ = log_std.exp();
-    auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
-    auto ratio = (lp - lp_old).exp();
-    Part& p = parts[static_cast<std::size_t>(k)];
-    p.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).sum() * inv_n;
-    auto v = ac_->critic->forward(co).squeeze(1);
-    auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
-    p.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).sum() * inv_n;
-    auto loss = p.surr + cfg_.value_coef * p.vloss;
-    if (k == 0) {
-      entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
-      loss = loss - cfg_.entropy_coef * entropy;
-    }
-    p.grads = torch::autograd::grad({loss}, params);
-    torch::NoGradGuard ng;
-    auto mo = b.mu.index_select(0, ix);
-    p.kl_sum = (torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
-                   .sum()
-                   .item<double>();
-  };
-  std::vector<std::thread> workers;
+  std::vector<PartGradients> parts(static_cast<std::size_t>(K));
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(K));
-  for (int k = 1; k < K; ++k)
-    workers.emplace_back([&, k] {
-      try {
-        torch::set_num_threads(1);  // per-thread setting under OpenMP
-        run_part(k);
-      } catch (...) {
-        errors[static_cast<std::size_t>(k)] = std::current_exception();
-      }
-    });
-  try {
-    run_part(0);
-  } catch (...) {
-    errors[0] = std::current_exception();
-  }
-  for (auto& w : workers) w.join();
+  const std::function<void(int)> job = [&](int k) {
+    try {
+      const std::int64_t lo = n * k / K, hi = n * (k + 1) / K;
+      parts[static_cast<std::size_t>(k)] = part_gradients(b, idx.slice(0, lo, hi), ad_all.slice(0, lo, hi), inv_n, k == 0);
+    } catch (...) {
+      errors[static_cast<std::size_t>(k)] = std::current_exception();
+    }
+  };
+  run_parts(job, K);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
-  MinibatchLoss out;
+  // Sums in part order (deterministic): gradients into .grad, the losses and KL into the figures.
   torch::NoGradGuard ng;
-  out.surr = parts[0].surr.detach();
-  out.vloss = parts[0].vloss.detach();
-  out.kl = parts[0].kl_sum;
+  const auto params = ac_->parameters();
   for (std::size_t i = 0; i < params.size(); ++i) {
     auto g = parts[0].grads[i];
     for (int k = 1; k < K; ++k) g = g + parts[static_cast<std::size_t>(k)].grads[i];
     params[i].mutable_grad() = g;
   }
+  MinibatchLoss out;
+  out.surr = parts[0].surr.detach();
+  out.vloss = parts[0].vloss.detach();
+  out.kl = parts[0].kl_sum;
   for (int k = 1; k < K; ++k) {
     out.surr = out.surr + parts[static_cast<std::size_t>(k)].surr.detach();
     out.vloss = out.vloss + parts[static_cast<std::size_t>(k)].vloss.detach();
     out.kl += parts[static_cast<std::size_t>(k)].kl_sum;
   }
   out.kl *= inv_n;
-  out.entropy = entropy.detach();
+  out.entropy = parts[0].entropy.detach();
   out.loss = out.surr + cfg_.value_coef * out.vloss - cfg_.entropy_coef * out.entropy;
   return out;
 }
 
 std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
+  struct CloseCrew {  // helpers return when the update ends, also by an exception
+    Crew& c;
+    ~CloseCrew() {
+      std::lock_guard<std::mutex> lk(c.m);
+      c.open = false;
+      c.cv.notify_all();
+    }
+  } close_crew{crew_};
   ac_->train();
   const auto S = static_cast<std::int64_t>(st.samples());
   const int O = st.actor_dim(), C = st.critic_dim(), A = st.action_dim();
@@ -170,8 +211,7 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
     auto t_perm = torch::from_blob(perm.data(), {S}, torch::kInt64);
     for (int m = 0; m < M; ++m) {
       auto idx = t_perm.slice(0, m * mb, (m + 1) * mb);
-      const bool split = cfg_.update_threads > 1;
-      if (split) opt_->zero_grad();  // the parts' summed gradients replace .grad below
+      const bool split = cfg_.minibatch_parts > 1;  // split: the parts' summed gradients are in .grad
       const MinibatchLoss l = split ? split_minibatch_gradients(b, idx) : minibatch_loss(b, idx);
       double kl_v = l.kl;
       const double lv = l.loss.item<double>();
@@ -190,13 +230,7 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
       float kl_f = finite_loss ? static_cast<float>(kl_v) : std::nanf("");
       reduce_gradients(ac_->parameters(), reduce_, shared_kl_ ? &kl_f : nullptr, shared_kl_ ? 1 : 0);
       if (shared_kl_) kl_v = kl_f;
-      // (decided after the backward pass, which does not read the rate: only the step below does)
-      if (cfg_.schedule == "adaptive" && std::isfinite(kl_v)) {
-        if (kl_v > 2.0 * cfg_.desired_kl)
-          set_lr(std::max(1e-5, lr_ / 1.5));
-        else if (kl_v < 0.5 * cfg_.desired_kl && kl_v > 0.0)
-          set_lr(std::min(1e-2, lr_ * 1.5));
-      }
+      adapt_lr(kl_v);  // after the backward pass, which does not read the rate: only the step below does
       bool grads_ok = true;
       for (const auto& p : ac_->parameters())
         if (p.grad().defined() && !torch::isfinite(p.grad()).all().item<bool>()) grads_ok = false;

@@ -1,11 +1,16 @@
 // ppo.hpp — the PPO update (clipped surrogate, clipped value loss, entropy bonus, global grad-norm
 // clip, optional KL-adaptive learning rate) on one RolloutStorage. Owns the actor-critic's Adam
 // optimizer and the learning rate; a GradientReducer runs between backward() and the clip/step.
-// With ppo.update_threads = K > 1 each minibatch's gradient is the sum of K part gradients, each
-// over a contiguous share of the minibatch on its own thread (one intra-op thread each).
+// With ppo.minibatch_parts = K > 1 each minibatch's gradient is the sum of K part gradients, each
+// over a contiguous share of the minibatch, in part order; the parts are computed by the updating
+// thread and by any thread that joins through help() (the discriminator thread once its own update
+// is done), so the second core works on PPO as soon as it is free, and the result does not depend
+// on which thread computed which part.
 #pragma once
 
+#include <condition_variable>
 #include <functional>
+#include <mutex>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +28,13 @@ class PpoUpdate {
   /// {policy loss, value loss, entropy, KL, lr, mean action std}. Non-finite minibatches are skipped
   /// and reported through `warn`.
   std::vector<double> update(const RolloutStorage& storage, Rng& rng);
+
+  /// Lets help() calls join the next update() (call before starting the helping thread); update()
+  /// closes it again when it returns. A no-op with minibatch_parts = 1.
+  void open_for_helpers();
+  /// From another thread: computes minibatch parts of the update in progress until it ends (returns
+  /// at once if open_for_helpers was not called). The thread's intra-op setting should be update()'s.
+  void help();
 
   [[nodiscard]] double lr() const noexcept { return lr_; }
   void set_lr(double lr);
@@ -49,15 +61,39 @@ class PpoUpdate {
     double kl = 0;
   };
   MinibatchLoss minibatch_loss(const Batch& b, const torch::Tensor& idx);
-  /// The minibatch `idx` in update_threads parts (advantages normalized over the whole
+  /// ppo.schedule = adaptive: lr ÷ 1.5 when the minibatch's KL exceeds 2 × desired_kl, × 1.5 when it
+  /// is below half of it (lr kept in [1e-5, 1e-2]); a non-finite KL changes nothing.
+  void adapt_lr(double kl);
+  /// The minibatch `idx` in minibatch_parts parts (advantages normalized over the whole
   /// minibatch first): part k's surrogate and value-loss sums over its samples divided by the
   /// minibatch's size, the entropy bonus in part 0 only, so the parts' losses and gradients sum
-  /// to the whole minibatch's. Parts 1.. run on their own threads; the summed gradients are left in
-  /// the parameters' .grad, the summed losses returned (their `loss` a 0-dim tensor of the sum).
+  /// to the whole minibatch's. The parts go to this thread and any helper (run_parts); the summed
+  /// gradients are left in the parameters' .grad, the summed losses returned.
   MinibatchLoss split_minibatch_gradients(const Batch& b, const torch::Tensor& idx);
+  /// One part's losses (sums × inv_n; the entropy bonus only `with_entropy`), its gradient with
+  /// respect to every parameter (torch::autograd::grad: .grad is not touched, so parts may run
+  /// concurrently) and its KL sum (no grad).
+  struct PartGradients {
+    torch::Tensor surr, vloss, entropy;
+    std::vector<torch::Tensor> grads;
+    double kl_sum = 0;
+  };
+  PartGradients part_gradients(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad, double inv_n,
+                               bool with_entropy);
+
+  /// Parts 0..count-1 of one minibatch by `job`, claimed one at a time by this thread and helpers.
+  void run_parts(const std::function<void(int)>& job, int count);
 
   ActorCritic ac_;
   PpoConfig cfg_;
+  /// The helpers' meeting point: the current minibatch's job, its next unclaimed and finished parts.
+  struct Crew {
+    std::mutex m;
+    std::condition_variable cv;
+    bool open = false;
+    const std::function<void(int)>* job = nullptr;
+    int parts = 0, next = 0, done = 0;
+  } crew_;
   std::unique_ptr<torch::optim::Adam> opt_;
   double lr_;
   GradientReducer reduce_;

@@ -253,6 +253,7 @@ Trainer::Impl::UpdateStats Trainer::Impl::update() {
       const auto t_disc0 = Clock::now();
       out.disc = amp->update(*refs, disc_seed, disc_skipped);
       out.t_disc = seconds_since(t_disc0);
+      ppo->help();  // then this core takes minibatch parts of the PPO update (ppo.minibatch_parts)
     } catch (...) {
       disc_error = std::current_exception();
     }
@@ -260,6 +261,7 @@ Trainer::Impl::UpdateStats Trainer::Impl::update() {
   // Data parallel without MPI_THREAD_MULTIPLE: the two updates' all-reduces must not overlap.
   const bool concurrent = !dp || comm->concurrent_channels();
   std::thread disc_thread;
+  if (concurrent) ppo->open_for_helpers();
   if (concurrent) disc_thread = std::thread(disc_update);
   try {
     out.ppo = ppo->update(storage, rng);

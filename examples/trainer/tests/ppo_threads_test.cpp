@@ -1,11 +1,12 @@
-// ppo_threads_test.cpp — the PPO update over several threads (ppo.update_threads): each
-// minibatch's gradient summed from per-thread parts equals the single-thread gradient of the whole
+// ppo_threads_test.cpp — the PPO update in minibatch parts (ppo.minibatch_parts): each
+// minibatch's gradient summed from its parts equals the single-thread gradient of the whole
 // minibatch up to float summation order, the update's figures agree, and the split update is
-// deterministic.
+// deterministic: the same bits whether a helper thread computes some of the parts or none.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "ppo.hpp"
@@ -37,7 +38,7 @@ struct UpdateRun {
   std::vector<float> params;              ///< every parameter after the update, flattened
 };
 
-UpdateRun run_update(int threads, int minibatches) {
+UpdateRun run_update(int threads, int minibatches, bool helper = false) {
   PolicyConfig pc;
   pc.actor_hidden = {16, 8};
   pc.critic_hidden = {16, 8};
@@ -48,13 +49,19 @@ UpdateRun run_update(int threads, int minibatches) {
   cfg.epochs = 2;
   cfg.minibatches = minibatches;
   cfg.entropy_coef = 0.01;
-  cfg.update_threads = threads;
+  cfg.minibatch_parts = threads;
   PpoUpdate ppo(ac, cfg);
   UpdateRun out;
   ppo.set_gradient_reducer([&out](float* g, std::size_t n) { out.grads.emplace_back(g, g + n); });
   const RolloutStorage st = random_rollout(11);
   Rng rng(5);
+  std::thread help;
+  if (helper) {  // as the trainer does: the discriminator thread joins once its update is done
+    ppo.open_for_helpers();
+    help = std::thread([&ppo] { ppo.help(); });
+  }
   out.stats = ppo.update(st, rng);
+  if (helper) help.join();  // update() closed the crew: help() has returned
   for (const auto& p : ac->parameters()) {
     auto c = p.detach().contiguous();
     out.params.insert(out.params.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
@@ -75,7 +82,7 @@ double relative_gap(const std::vector<float>& a, const std::vector<float>& b) {
 TEST(TrainerPpoThreads, SplitGradientEqualsTheWholeMinibatchGradient) {
   const UpdateRun one = run_update(1, 4);
   for (int threads : {2, 3}) {  // 3: parts of unequal size (32 samples per minibatch)
-    const UpdateRun split = run_update(threads, 4);
+    const UpdateRun split = run_update(threads, 4, true);
     ASSERT_EQ(split.grads.size(), one.grads.size());
     // The first minibatch sees identical parameters: only the summation order differs.
     ASSERT_EQ(split.grads[0].size(), one.grads[0].size());
@@ -92,16 +99,34 @@ TEST(TrainerPpoThreads, SplitGradientEqualsTheWholeMinibatchGradient) {
   }
 }
 
-TEST(TrainerPpoThreads, SplitUpdateIsDeterministic) {
-  const UpdateRun a = run_update(2, 4), b = run_update(2, 4);
+TEST(TrainerPpoThreads, SplitUpdateIsDeterministicWithOrWithoutAHelper) {
+  const UpdateRun a = run_update(2, 4), b = run_update(2, 4, true), c = run_update(2, 4, true);
   EXPECT_EQ(a.params, b.params);
   EXPECT_EQ(a.stats, b.stats);
   EXPECT_EQ(a.grads, b.grads);
+  EXPECT_EQ(b.params, c.params);
+  const UpdateRun d = run_update(3, 4, true);  // more parts than threads
+  EXPECT_EQ(d.params, run_update(3, 4).params);
+}
+
+TEST(TrainerPpoThreads, HelpReturnsAtOnceWhenTheCrewIsNotOpen) {
+  PolicyConfig pc;
+  pc.actor_hidden = {4};
+  pc.critic_hidden = {4};
+  PpoConfig cfg;
+  cfg.minibatch_parts = 2;
+  PpoUpdate ppo(ActorCritic(kObs, kObs, kAct, pc), cfg);
+  ppo.help();  // no open_for_helpers: must not block
+  cfg.minibatch_parts = 1;
+  PpoUpdate single(ActorCritic(kObs, kObs, kAct, pc), cfg);
+  single.open_for_helpers();  // a no-op with one part
+  single.help();
+  SUCCEED();
 }
 
 TEST(TrainerPpoThreads, MoreThreadsThanSamplesStillCoversEverySample) {
   // 128 samples in 64 minibatches of 2: at most two parts, the gradient still the whole minibatch's.
-  const UpdateRun one = run_update(1, 64), split = run_update(8, 64);
+  const UpdateRun one = run_update(1, 64), split = run_update(8, 64, true);
   ASSERT_EQ(split.grads.size(), one.grads.size());
   EXPECT_LT(relative_gap(one.grads[0], split.grads[0]), 1e-5);
 }

@@ -41,10 +41,11 @@ struct PpoConfig {
   /// legged_gym's convention: per-step rewards of O(1) then give values of O(1) instead of O(100),
   /// which the critic fits (unscaled, the value loss ran at 10²–10³ and dominated the update).
   double reward_scale = 0.02;
-  /// Threads of one update: each minibatch's gradient is summed from this many parts, one thread
-  /// (and one intra-op thread) each. 1 = the single-thread update (bit for bit the earlier one);
-  /// K > 1 gives the same gradient up to float summation order (docs/benchmarks.md).
-  int update_threads = 2;
+  /// Each minibatch's gradient is summed from this many parts in part order; the discriminator
+  /// thread, once its update is done, computes parts beside the PPO thread. 1 = the single-thread
+  /// update (bit for bit the earlier one); K > 1 gives the same gradient up to float summation
+  /// order, whichever thread computes a part (docs/benchmarks.md).
+  int minibatch_parts = 2;
 };
 
 struct AmpConfig {
