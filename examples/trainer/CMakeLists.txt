@@ -17,6 +17,7 @@ endif()
 
 add_library(unirelo_rl STATIC
   src/config.cpp
+  src/config_registry.cpp
   src/checkpoint.cpp
   src/cli_checks.cpp
   src/modules.cpp
@@ -100,7 +101,7 @@ if(UNIRELO_BUILD_TESTS)
   target_link_libraries(trainer_core_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_compile_definitions(trainer_core_test PRIVATE UNIRELO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME trainer_core_test COMMAND trainer_core_test)
-  add_executable(trainer_aids_test tests/aids_test.cpp tests/prior_test.cpp)
+  add_executable(trainer_aids_test tests/aids_test.cpp tests/prior_test.cpp tests/ppo_threads_test.cpp)
   target_link_libraries(trainer_aids_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
   target_include_directories(trainer_aids_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   add_test(NAME trainer_aids_test COMMAND trainer_aids_test)
