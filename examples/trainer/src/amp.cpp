@@ -154,6 +154,22 @@ void AmpLearner::record(int env, double alpha) {
   replay_.push(history_->window(env, kMaxHorizon).data(), static_cast<float>(alpha));
 }
 
+void AmpLearner::draw_windows(ReferenceSource& refs, Rng& rng, int H, int count, std::vector<float>& ref,
+                              std::vector<float>& pol, std::vector<float>& alpha, std::vector<int>& idx) const {
+  ref.resize(static_cast<std::size_t>(count) * H * D_);
+  pol.resize(static_cast<std::size_t>(count) * H * D_);
+  alpha.resize(static_cast<std::size_t>(count));
+  refs.sample(H, count, rng.next(), ref.data());
+  apply_mask(ref.data(), count * H);
+  replay_.sample_indices(rng, count, idx);
+  for (int k = 0; k < count; ++k) {
+    const int j = idx[static_cast<std::size_t>(k)];
+    const float* src = replay_.window(j) + static_cast<std::size_t>(kMaxHorizon - H) * D_;
+    std::copy(src, src + static_cast<std::ptrdiff_t>(H) * D_, pol.begin() + static_cast<std::ptrdiff_t>(k) * H * D_);
+    alpha[static_cast<std::size_t>(k)] = replay_.alpha(j);
+  }
+}
+
 std::array<std::vector<FeatureSeparation>, 3> AmpLearner::separation(ReferenceSource& refs, std::uint64_t seed,
                                                                        int count) const {
   std::array<std::vector<FeatureSeparation>, 3> out;
@@ -164,17 +180,7 @@ std::array<std::vector<FeatureSeparation>, 3> AmpLearner::separation(ReferenceSo
   for (int i = 0; i < 3; ++i) {
     const int H = horizon_[static_cast<std::size_t>(i)];
     if (H == 0) continue;
-    ref.resize(static_cast<std::size_t>(count) * H * D_);
-    pol.resize(static_cast<std::size_t>(count) * H * D_);
-    refs.sample(H, count, rng.next(), ref.data());
-    apply_mask(ref.data(), count * H);
-    replay_.sample_indices(rng, count, idx);
-    for (int k = 0; k < count; ++k) {
-      const int j = idx[static_cast<std::size_t>(k)];
-      const float* src = replay_.window(j) + static_cast<std::size_t>(kMaxHorizon - H) * D_;
-      std::copy(src, src + static_cast<std::ptrdiff_t>(H) * D_, pol.begin() + static_cast<std::ptrdiff_t>(k) * H * D_);
-      alpha[static_cast<std::size_t>(k)] = replay_.alpha(j);
-    }
+    draw_windows(refs, rng, H, count, ref, pol, alpha, idx);
     unirelo::gated_policy_weights(alpha.data(), count, i, mode_, w.data());
     out[static_cast<std::size_t>(i)] = feature_separation(ref.data(), count, pol.data(), w.data(), count, H, D_);
   }
@@ -197,17 +203,7 @@ DiscStats AmpLearner::update(ReferenceSource& refs, std::uint64_t seed, int& ski
     double s_ref = 0, s_pol = 0, s_loss = 0, s_gp = 0, s_wphi = 0, s_w = 0;
     int ok = 0;
     for (int u = 0; u < cfg_.updates; ++u) {
-      ref.resize(static_cast<std::size_t>(B) * H * D_);
-      pol.resize(static_cast<std::size_t>(B) * H * D_);
-      refs.sample(H, B, drng.next(), ref.data());
-      apply_mask(ref.data(), B * H);
-      replay_.sample_indices(drng, B, idx);
-      for (int k = 0; k < B; ++k) {
-        const int j = idx[static_cast<std::size_t>(k)];
-        const float* src = replay_.window(j) + static_cast<std::size_t>(kMaxHorizon - H) * D_;
-        std::copy(src, src + static_cast<std::ptrdiff_t>(H) * D_, pol.begin() + static_cast<std::ptrdiff_t>(k) * H * D_);
-        alpha[static_cast<std::size_t>(k)] = replay_.alpha(j);
-      }
+      draw_windows(refs, drng, H, B, ref, pol, alpha, idx);
       unirelo::gated_policy_weights(alpha.data(), B, i, mode_, w.data());
       // amp.norm = joint: the input statistics follow both sides (fixed within this step).
       if (cfg_.norm == "joint") {

@@ -124,6 +124,11 @@ class AmpLearner {
   std::vector<int> masked_;
   /// Zeroes the masked features of `frames` consecutive frames at x.
   void apply_mask(float* x, int frames) const;
+  /// `count` reference windows of H frames (masked) and `count` replayed policy windows (their last
+  /// H frames) with their α, drawn from `rng` in that order (one draw for the references, then the
+  /// replay indices).
+  void draw_windows(ReferenceSource& refs, Rng& rng, int H, int count, std::vector<float>& ref, std::vector<float>& pol,
+                    std::vector<float>& alpha, std::vector<int>& idx) const;
   void difference_velocity(int env);
   int ranks_ = 1;
   /// amp.norm = joint: folds a batch of n raw frames into the normalizer (merged over ranks).

@@ -113,6 +113,27 @@ void reg_int_list(Registry& r, const std::string& key, Get field, long lo, long 
                  }};
 }
 
+/// A list of names: `not_a_list` is the error for anything but a sequence (or an empty one, unless
+/// `allow_empty`); `check(name, names so far)` throws BadValue for a name it refuses.
+template <typename Get, typename Check>
+void reg_name_list(Registry& r, const std::string& key, Get field, bool allow_empty, std::string not_a_list, Check check) {
+  r[key] = Entry{[field, allow_empty, not_a_list, check](TrainConfig& c, const YAML::Node& n) {
+                   if (!n.IsSequence() || (n.size() == 0 && !allow_empty)) throw BadValue(not_a_list);
+                   std::vector<std::string> out;
+                   for (const auto& x : n) {
+                     const auto s = config_scalar<std::string>(x);
+                     check(s, out);
+                     out.push_back(s);
+                   }
+                   field(c) = out;
+                 },
+                 [field](const TrainConfig& c) {
+                   std::string s = "[";
+                   for (const auto& t : field(const_cast<TrainConfig&>(c))) s += (s.size() > 1 ? ", " : "") + t;
+                   return s + "]";
+                 }};
+}
+
 template <typename Get>
 void reg_range(Registry& r, const std::string& key, Get field, double lo, double hi) {
   r[key] = Entry{[field, lo, hi](TrainConfig& c, const YAML::Node& n) {
@@ -181,23 +202,12 @@ void add_amp_keys(Registry& r) {
              {"measured", "difference"});
   reg_double(r, "amp.input_noise", [](TrainConfig& c) -> auto& { return c.amp.input_noise; }, 0, 10);
   reg_string(r, "amp.gp_samples", [](TrainConfig& c) -> auto& { return c.amp.gp_samples; }, {"reference", "both"});
-  r["amp.masked_joints"] = Entry{[](TrainConfig& c, const YAML::Node& n) {
-                                   if (!n.IsSequence()) throw BadValue("expected a list of joint or feature names");
-                                   std::vector<std::string> out;
-                                   for (const auto& x : n) {
-                                     const auto s = config_scalar<std::string>(x);
-                                     if (s.empty()) throw BadValue("an empty name");
-                                     if (std::find(out.begin(), out.end(), s) != out.end())
-                                       throw BadValue("'" + s + "' is listed twice");
-                                     out.push_back(s);
-                                   }
-                                   c.amp.masked_joints = out;
-                                 },
-                                 [](const TrainConfig& c) {
-                                   std::string s = "[";
-                                   for (const auto& t : c.amp.masked_joints) s += (s.size() > 1 ? ", " : "") + t;
-                                   return s + "]";
-                                 }};
+  reg_name_list(r, "amp.masked_joints", [](TrainConfig& c) -> auto& { return c.amp.masked_joints; }, true,
+                "expected a list of joint or feature names", [](const std::string& s, const std::vector<std::string>& so_far) {
+                  if (s.empty()) throw BadValue("an empty name");
+                  if (std::find(so_far.begin(), so_far.end(), s) != so_far.end())
+                    throw BadValue("'" + s + "' is listed twice");
+                });
 }
 
 /// The reward terms and the command ranges.
@@ -227,22 +237,11 @@ void add_env_keys(Registry& r) {
   reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);
   reg_double(r, "env.standing_fraction", [](TrainConfig& c) -> auto& { return c.env.standing_fraction; }, 0, 1);
   reg_double(r, "env.episode_seconds", [](TrainConfig& c) -> auto& { return c.env.episode_seconds; }, 0.02, 3600);
-  r["env.terrains"] = Entry{[](TrainConfig& c, const YAML::Node& n) {
-                              if (!n.IsSequence() || n.size() == 0) throw BadValue("expected a non-empty list");
-                              std::vector<std::string> out;
-                              for (const auto& x : n) {
-                                const auto s = config_scalar<std::string>(x);
-                                if (s != "flat" && s != "gravel" && s != "slope10" && s != "slope15")
-                                  throw BadValue("terrain '" + s + "' not in {flat, gravel, slope10, slope15}");
-                                out.push_back(s);
-                              }
-                              c.env.terrains = out;
-                            },
-                            [](const TrainConfig& c) {
-                              std::string s = "[";
-                              for (const auto& t : c.env.terrains) s += (s.size() > 1 ? ", " : "") + t;
-                              return s + "]";
-                            }};
+  reg_name_list(r, "env.terrains", [](TrainConfig& c) -> auto& { return c.env.terrains; }, false,
+                "expected a non-empty list", [](const std::string& s, const std::vector<std::string>&) {
+                  if (s != "flat" && s != "gravel" && s != "slope10" && s != "slope15")
+                    throw BadValue("terrain '" + s + "' not in {flat, gravel, slope10, slope15}");
+                });
   reg_bool(r, "env.domain_randomization", [](TrainConfig& c) -> auto& { return c.env.domain_randomization; });
   reg_bool(r, "env.pushes", [](TrainConfig& c) -> auto& { return c.env.pushes; });
   reg_bool(r, "env.standing_fall_reset", [](TrainConfig& c) -> auto& { return c.env.standing_fall_reset; });

@@ -46,6 +46,23 @@ void feed_policy(AmpLearner& amp, float q0, int steps, std::uint64_t seed) {
   }
 }
 
+/// As feed_policy, but each step's windows are recorded with α cycling through 0, ¼, ½, ¾, 1, so
+/// every branch's gate puts weight on some of them.
+void feed_policy_spread(AmpLearner& amp, float q0, int steps, std::uint64_t seed) {
+  Rng r(seed);
+  std::vector<float> frames(2 * kD);
+  StepResult res;
+  res.num_envs = 2;
+  res.amp_dim = kD;
+  res.amp_frames = frames.data();
+  for (int t = 0; t < steps; ++t) {
+    for (int e = 0; e < 2; ++e)
+      for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? q0 : static_cast<float>(0.3 * rng_normal(r));
+    amp.push_frames(res);
+    for (int e = 0; e < 2; ++e) amp.record(e, (t % 5) / 4.0);
+  }
+}
+
 AmpConfig small_amp(const char* norm) {
   AmpConfig c;
   c.disc_hidden = {16};
@@ -250,18 +267,12 @@ TEST(MotionPrior, AMaskedFeatureIsZeroOnBothSidesSoNoBranchCanReadIt) {
   EXPECT_THROW(amp.mask_features({kD}), std::invalid_argument);
   PinnedReference refs;
   amp.fit_normalizer(refs, 3);
-  Rng r(4);
+  feed_policy_spread(amp, 1.19f, 100, 4);
   std::vector<float> frames(2 * kD);
   StepResult res;
   res.num_envs = 2;
   res.amp_dim = kD;
   res.amp_frames = frames.data();
-  for (int t = 0; t < 100; ++t) {
-    for (int e = 0; e < 2; ++e)
-      for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? 1.19f : static_cast<float>(0.3 * rng_normal(r));
-    amp.push_frames(res);
-    for (int e = 0; e < 2; ++e) amp.record(e, (t % 5) / 4.0);
-  }
   const auto w = amp.window(0);
   for (int k = 0; k < kMaxHorizon; ++k) {
     EXPECT_EQ(w[static_cast<std::size_t>(k * kD)], 0.f);
@@ -379,19 +390,7 @@ TEST(AmpSeparation, TheLearnerReportsTheFeatureTheReferencePinsOnEveryBranch) {
   AmpLearner amp(2, kD, unirelo::GateMode::kContinuous, small_amp("reference"), 10.0);
   PinnedReference refs;
   amp.fit_normalizer(refs, 3);
-  // Policy frames with q0 at 1.19 and α spread over [0, 1] so every branch's gate weighs some.
-  Rng r(11);
-  std::vector<float> frames(2 * kD);
-  StepResult res;
-  res.num_envs = 2;
-  res.amp_dim = kD;
-  res.amp_frames = frames.data();
-  for (int t = 0; t < 200; ++t) {
-    for (int e = 0; e < 2; ++e)
-      for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? 1.19f : static_cast<float>(0.3 * rng_normal(r));
-    amp.push_frames(res);
-    for (int e = 0; e < 2; ++e) amp.record(e, (t % 5) / 4.0);
-  }
+  feed_policy_spread(amp, 1.19f, 200, 11);
   const auto rep = amp.separation(refs, 77, 512);
   for (int i = 0; i < 3; ++i) {
     ASSERT_EQ(rep[static_cast<std::size_t>(i)].size(), static_cast<std::size_t>(kD)) << "branch " << i;
