@@ -323,8 +323,10 @@ Trainer::Timing Trainer::last_timing() const { return impl_->timing; }
 long Trainer::nonfinite_events() const { return impl_->nonfinite; }
 std::vector<Trainer::BranchSeparation> Trainer::amp_separation(int count) const {
   static constexpr std::array<const char*, 3> kBranch{"frame", "seq", "gait"};
-  const auto per_branch =
-      impl_->amp->separation(*impl_->refs, unirelo::splitmix64_mix(impl_->cfg.run.seed ^ (0xA5E9ull << 32) ^ static_cast<std::uint64_t>(impl_->iter)), count);
+  // A seed of the report's own (salted run seed and iteration): no draw from the training stream.
+  const std::uint64_t seed =
+      unirelo::splitmix64_mix(impl_->cfg.run.seed ^ (0xA5E9ull << 32) ^ static_cast<std::uint64_t>(impl_->iter));
+  const auto per_branch = impl_->amp->separation(*impl_->refs, seed, count);
   std::vector<BranchSeparation> out;
   for (std::size_t i = 0; i < per_branch.size(); ++i)
     if (!per_branch[i].empty()) out.push_back({kBranch[i], per_branch[i]});
