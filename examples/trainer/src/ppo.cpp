@@ -24,41 +24,8 @@ void PpoUpdate::adapt_lr(double kl) {
     set_lr(std::min(1e-2, lr_ * 1.5));
 }
 
-PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::Tensor& idx) {
-  MinibatchLoss out;
-  auto o = b.obs.index_select(0, idx);
-  auto co = b.separate_critic ? b.cobs.index_select(0, idx) : o;
-  auto a = b.act.index_select(0, idx);
-  auto lp_old = b.logp.index_select(0, idx);
-  auto v_old = b.val.index_select(0, idx);
-  auto r = b.ret.index_select(0, idx);
-  auto ad = b.adv.index_select(0, idx);
-  ad = (ad - ad.mean()) / (ad.std() + 1e-8);
-  auto mu = ac_->actor->forward(o);
-  auto log_std = ac_->log_std;
-  auto std_ = log_std.exp();
-  auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
-  auto ratio = (lp - lp_old).exp();
-  out.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).mean();
-  auto v = ac_->critic->forward(co).squeeze(1);
-  auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
-  out.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).mean();
-  out.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
-  out.loss = out.surr + cfg_.value_coef * out.vloss - cfg_.entropy_coef * out.entropy;
-  {
-    torch::NoGradGuard ng;
-    auto mo = b.mu.index_select(0, idx);
-    auto kl = (torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
-                  .sum(1)
-                  .mean();
-    out.kl = kl.item<double>();
-  }
-  return out;
-}
-
-PpoUpdate::PartGradients PpoUpdate::part_gradients(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad,
-                                                    double inv_n, bool with_entropy) {
-  PartGradients p;
+PpoUpdate::SampleTerms PpoUpdate::sample_terms(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad) {
+  SampleTerms t;
   auto o = b.obs.index_select(0, ix);
   auto co = b.separate_critic ? b.cobs.index_select(0, ix) : o;
   auto a = b.act.index_select(0, ix);
@@ -70,21 +37,43 @@ PpoUpdate::PartGradients PpoUpdate::part_gradients(const Batch& b, const torch::
   auto std_ = log_std.exp();
   auto lp = (-0.5 * ((a - mu) / std_).pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(1);
   auto ratio = (lp - lp_old).exp();
-  p.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad).sum() * inv_n;
+  t.surr = -torch::min(ratio * ad, ratio.clamp(1.0 - cfg_.clip, 1.0 + cfg_.clip) * ad);
   auto v = ac_->critic->forward(co).squeeze(1);
   auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
-  p.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2)).sum() * inv_n;
+  t.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2));
+  t.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+  torch::NoGradGuard ng;
+  auto mo = b.mu.index_select(0, ix);
+  t.kl = torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5;
+  return t;
+}
+
+PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::Tensor& idx) {
+  MinibatchLoss out;
+  auto ad = b.adv.index_select(0, idx);
+  ad = (ad - ad.mean()) / (ad.std() + 1e-8);
+  const SampleTerms t = sample_terms(b, idx, ad);
+  out.surr = t.surr.mean();
+  out.vloss = t.vloss.mean();
+  out.entropy = t.entropy;
+  out.loss = out.surr + cfg_.value_coef * out.vloss - cfg_.entropy_coef * out.entropy;
+  out.kl = t.kl.sum(1).mean().item<double>();
+  return out;
+}
+
+PpoUpdate::PartGradients PpoUpdate::part_gradients(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad,
+                                                    double inv_n, bool with_entropy) {
+  PartGradients p;
+  const SampleTerms t = sample_terms(b, ix, ad);
+  p.surr = t.surr.sum() * inv_n;
+  p.vloss = t.vloss.sum() * inv_n;
   auto loss = p.surr + cfg_.value_coef * p.vloss;
   if (with_entropy) {
-    p.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+    p.entropy = t.entropy;
     loss = loss - cfg_.entropy_coef * p.entropy;
   }
   p.grads = torch::autograd::grad({loss}, ac_->parameters());
-  torch::NoGradGuard ng;
-  auto mo = b.mu.index_select(0, ix);
-  p.kl_sum = (torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5)
-                 .sum()
-                 .item<double>();
+  p.kl_sum = t.kl.sum().item<double>();
   return p;
 }
 

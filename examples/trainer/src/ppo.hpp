@@ -61,6 +61,13 @@ class PpoUpdate {
     double kl = 0;
   };
   MinibatchLoss minibatch_loss(const Batch& b, const torch::Tensor& idx);
+  /// The per-sample terms both losses reduce: the clipped surrogate −min(ρA, clip(ρ)A), the
+  /// clipped value error max((v − R)², (v_clip − R)²), the KL integrand per action dimension (no
+  /// grad) and the entropy of σ, for rows `ix` with advantages `ad`.
+  struct SampleTerms {
+    torch::Tensor surr, vloss, kl, entropy;
+  };
+  SampleTerms sample_terms(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad);
   /// ppo.schedule = adaptive: lr ÷ 1.5 when the minibatch's KL exceeds 2 × desired_kl, × 1.5 when it
   /// is below half of it (lr kept in [1e-5, 1e-2]); a non-finite KL changes nothing.
   void adapt_lr(double kl);

@@ -29,8 +29,9 @@ class PinnedReference final : public ReferenceSource {
   }
 };
 
-/// Feeds `steps` policy frames with q0 held at `q0` into `amp` (2 envs) and records them.
-void feed_policy(AmpLearner& amp, float q0, int steps, std::uint64_t seed) {
+/// Feeds `steps` policy frames with q0 held at `q0` into `amp` (2 envs) and records them, at α = 0
+/// or, with `spread_alpha`, at α cycling through 0, ¼, ½, ¾, 1 so every branch's gate weighs some.
+void feed_policy(AmpLearner& amp, float q0, int steps, std::uint64_t seed, bool spread_alpha = false) {
   Rng r(seed);
   std::vector<float> frames(2 * kD);
   StepResult res;
@@ -41,25 +42,7 @@ void feed_policy(AmpLearner& amp, float q0, int steps, std::uint64_t seed) {
     for (int e = 0; e < 2; ++e)
       for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? q0 : static_cast<float>(0.3 * rng_normal(r));
     amp.push_frames(res);
-    amp.record(0, 0.0);
-    amp.record(1, 0.0);
-  }
-}
-
-/// As feed_policy, but each step's windows are recorded with α cycling through 0, ¼, ½, ¾, 1, so
-/// every branch's gate puts weight on some of them.
-void feed_policy_spread(AmpLearner& amp, float q0, int steps, std::uint64_t seed) {
-  Rng r(seed);
-  std::vector<float> frames(2 * kD);
-  StepResult res;
-  res.num_envs = 2;
-  res.amp_dim = kD;
-  res.amp_frames = frames.data();
-  for (int t = 0; t < steps; ++t) {
-    for (int e = 0; e < 2; ++e)
-      for (int i = 0; i < kD; ++i) frames[e * kD + i] = i == 0 ? q0 : static_cast<float>(0.3 * rng_normal(r));
-    amp.push_frames(res);
-    for (int e = 0; e < 2; ++e) amp.record(e, (t % 5) / 4.0);
+    for (int e = 0; e < 2; ++e) amp.record(e, spread_alpha ? (t % 5) / 4.0 : 0.0);
   }
 }
 
@@ -267,7 +250,7 @@ TEST(MotionPrior, AMaskedFeatureIsZeroOnBothSidesSoNoBranchCanReadIt) {
   EXPECT_THROW(amp.mask_features({kD}), std::invalid_argument);
   PinnedReference refs;
   amp.fit_normalizer(refs, 3);
-  feed_policy_spread(amp, 1.19f, 100, 4);
+  feed_policy(amp, 1.19f, 100, 4, /*spread_alpha=*/true);
   std::vector<float> frames(2 * kD);
   StepResult res;
   res.num_envs = 2;
@@ -390,7 +373,7 @@ TEST(AmpSeparation, TheLearnerReportsTheFeatureTheReferencePinsOnEveryBranch) {
   AmpLearner amp(2, kD, unirelo::GateMode::kContinuous, small_amp("reference"), 10.0);
   PinnedReference refs;
   amp.fit_normalizer(refs, 3);
-  feed_policy_spread(amp, 1.19f, 200, 11);
+  feed_policy(amp, 1.19f, 200, 11, /*spread_alpha=*/true);
   const auto rep = amp.separation(refs, 77, 512);
   for (int i = 0; i < 3; ++i) {
     ASSERT_EQ(rep[static_cast<std::size_t>(i)].size(), static_cast<std::size_t>(kD)) << "branch " << i;
