@@ -25,7 +25,8 @@ endfunction()
 unirelo_fuzzer(fuzz_checkpoint ${EX}/trainer/src/checkpoint.cpp)
 target_include_directories(fuzz_checkpoint PRIVATE ${EX}/trainer/include ${EX}/trainer/src ${EX}/common/include)
 
-unirelo_fuzzer(fuzz_config ${EX}/trainer/src/config.cpp ${EX}/trainer/src/checkpoint.cpp)
+unirelo_fuzzer(fuzz_config ${EX}/trainer/src/config.cpp ${EX}/trainer/src/config_registry.cpp
+               ${EX}/trainer/src/checkpoint.cpp)
 target_include_directories(fuzz_config PRIVATE ${EX}/trainer/include ${EX}/common/include)
 target_link_libraries(fuzz_config PRIVATE yaml-cpp)
 
