@@ -216,6 +216,8 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.sigma_yaw", [](TrainConfig& c) -> auto& { return c.reward.sigma_yaw; }, 1e-4, 100);
   reg_double(r, "reward.cmd_scale", [](TrainConfig& c) -> auto& { return c.reward.cmd_scale; }, 0, 100);
   reg_double(r, "reward.free_joint_weight", [](TrainConfig& c) -> auto& { return c.reward.free_joint_weight; }, 0, 100);
+  reg_double(r, "reward.feet_air_time", [](TrainConfig& c) -> auto& { return c.reward.feet_air_time; }, 0, 1000);
+  reg_double(r, "reward.air_time_target", [](TrainConfig& c) -> auto& { return c.reward.air_time_target; }, 0.02, 5);
   reg_range(r, "command.vx", [](TrainConfig& c) -> auto& { return c.command.vx; }, -5, 5);
   reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
   reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);

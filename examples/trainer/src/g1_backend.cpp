@@ -256,7 +256,7 @@ G1Parts make_g1_parts(const TrainConfig& cfg) {
   p.env = std::make_unique<G1Env>(sc, kin, cfg.policy.privileged_critic,
                                   cfg.start.clip_fraction > 0 ? load_start_clips(manifest) : std::vector<motion::MotionClip>{});
   p.refs = std::make_unique<G1Reference>(manifest, kin, cfg.variant == Variant::kSingleScale);
-  p.reward = make_library_reward(cfg.env.num_envs, cfg);
+  p.reward = make_library_reward(cfg.env.num_envs, cfg, p.env->control_dt());
   return p;
 }
 

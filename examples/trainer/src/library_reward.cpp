@@ -1,7 +1,9 @@
 // library_reward.cpp — the library pipeline as the trainer's RewardStage.
 #include "trainer/library_reward.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,7 +37,8 @@ constexpr int kNumTerms = static_cast<int>(sizeof kTerms / sizeof kTerms[0]);
 
 class LibraryReward final : public RewardStage {
  public:
-  LibraryReward(int n, const TrainConfig& cfg) : n_(n), tracker_(n), out_(static_cast<std::size_t>(unirelo::kRewardRows) * n, 0.0) {
+  LibraryReward(int n, const TrainConfig& cfg, double control_dt)
+      : n_(n), dt_(control_dt), tracker_(n), out_(static_cast<std::size_t>(unirelo::kRewardRows) * n, 0.0) {
     p_.gate_mode = cfg.variant == Variant::kHardGated
                        ? unirelo::GateMode::kHard
                        : (cfg.variant == Variant::kSingleScale ? unirelo::GateMode::kSingle : unirelo::GateMode::kContinuous);
@@ -51,12 +54,17 @@ class LibraryReward final : public RewardStage {
     collision_after_upright_ = cfg.reward.collision_after_upright;
     free_joint_weight_ = cfg.reward.free_joint_weight;
     free_pen_.assign(static_cast<std::size_t>(n), 0.0);
+    air_weight_ = cfg.reward.feet_air_time;
+    air_target_ = cfg.reward.air_time_target;
+    air_.assign(static_cast<std::size_t>(2) * n, 0.0);
+    air_pay_.assign(static_cast<std::size_t>(n), 0.0);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
     std::vector<std::string> v;
     for (const auto& t : kTerms) v.emplace_back(t.name);
     if (free_joint_weight_ > 0) v.emplace_back("free_joint");
+    if (air_weight_ > 0) v.emplace_back("feet_air");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -75,6 +83,7 @@ class LibraryReward final : public RewardStage {
       }
       b.write_column(col(e));
       free_pen_[static_cast<std::size_t>(e)] = free_joint_weight_ > 0 ? free_joint_weight_ * free_joint_sq(s) : 0.0;
+      air_pay_[static_cast<std::size_t>(e)] = air_weight_ > 0 ? air_weight_ * feet_air_time(s, e, col(e)[B::kRowAlpha]) : 0.0;
     }
   }
   double alpha(int e) const override { return col(e)[B::kRowAlpha]; }
@@ -84,17 +93,30 @@ class LibraryReward final : public RewardStage {
     unirelo::apply_style_batch<double>(unirelo::PhiMatrixMap<double>(pd.data(), 3, n_), 0, n_, p_,
                                        unirelo::RewardMatrixMap<double>(out_.data(), unirelo::kRewardRows, n_));
   }
-  double total(int e) const override { return col(e)[B::kRowTotal] - free_pen_[static_cast<std::size_t>(e)]; }
+  double total(int e) const override {
+    const auto k = static_cast<std::size_t>(e);
+    return col(e)[B::kRowTotal] - free_pen_[k] + air_pay_[k];
+  }
   double term(int e, int i) const override {
-    if (i == kNumTerms) return -free_pen_[static_cast<std::size_t>(e)];  // "free_joint"
+    const auto k = static_cast<std::size_t>(e);
+    if (i >= kNumTerms) {  // the aids' columns, in term_names() order
+      if (free_joint_weight_ > 0 && i == kNumTerms) return -free_pen_[k];
+      return air_pay_[k];
+    }
     return kTerms[i].row == B::kRowTotal ? total(e) : col(e)[kTerms[i].row];
   }
-  void reset_env(int e) override { tracker_.reset(e); }
+  void reset_env(int e) override {
+    tracker_.reset(e);
+    air_[2 * static_cast<std::size_t>(e)] = air_[2 * static_cast<std::size_t>(e) + 1] = 0.0;
+  }
+  // State: the potential tracker's previous Φ per env, then (since the gait aid) each foot's air
+  // time. A state written before the gait aid has no second vector: the air times start at 0.
   std::string save_state() const override {
     ByteWriter w;
     std::vector<double> prev(static_cast<std::size_t>(n_));
     for (int e = 0; e < n_; ++e) prev[static_cast<std::size_t>(e)] = tracker_.previous(e);
     w.vec(prev);
+    w.vec(air_);
     return w.take();
   }
   void load_state(const std::string& s) override {
@@ -102,7 +124,13 @@ class LibraryReward final : public RewardStage {
     ByteReader r(s, "reward state");
     const auto prev = r.vec<double>();
     if (prev.size() != static_cast<std::size_t>(n_)) r.fail("num_envs mismatch");
+    std::vector<double> air(air_.size(), 0.0);
+    if (r.remaining() > 0) {
+      air = r.vec<double>();
+      if (air.size() != air_.size()) r.fail("feet air times: " + std::to_string(air.size()) + " values for " + std::to_string(n_) + " envs");
+    }
     for (int e = 0; e < n_; ++e) tracker_.reset(e, prev[static_cast<std::size_t>(e)]);
+    air_ = std::move(air);
   }
 
  private:
@@ -130,7 +158,33 @@ class LibraryReward final : public RewardStage {
     for (int j : free_joints()) sum += s.q[j] * s.q[j];
     return std::isfinite(sum) ? sum : 0.0;
   }
+  /// The gait aid (reward.feet_air_time, legged_gym's feet-air-time term): a foot that touches down
+  /// after t_air in the air pays α·(min(t_air, 2τ) − τ), τ = reward.air_time_target, while the
+  /// commanded planar speed exceeds 0.1 m/s; steps shorter than τ cost, a shuffle earns nothing,
+  /// a lying robot (α ≈ 0) neither. A foot is in contact when any of its four sole corners is
+  /// (corners 0–3 left, 4–7 right). Advances the env's air clocks; returns the unweighted pay.
+  double feet_air_time(const unirelo::StepSignals<double>& s, int e, double alpha) {
+    const bool moving = s.command.head<2>().norm() > 0.1;
+    const double a = std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
+    double pay = 0;
+    for (int f = 0; f < 2; ++f) {
+      bool contact = false;
+      for (int c = 4 * f; c < std::min(4 * f + 4, s.num_corners); ++c) contact = contact || s.corner_active[static_cast<std::size_t>(c)];
+      double& t = air_[2 * static_cast<std::size_t>(e) + f];
+      if (!contact) {
+        t += dt_;
+      } else {
+        if (t > 0 && moving) pay += std::min(t, 2 * air_target_) - air_target_;
+        t = 0;
+      }
+    }
+    return a * pay;
+  }
   int n_;
+  double dt_;
+  double air_weight_ = 0, air_target_ = 0.4;
+  std::vector<double> air_;      // 2 × n: left, right foot seconds in the air
+  std::vector<double> air_pay_;  // this step's weighted gait-aid reward per env
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;
   std::vector<double> free_pen_;
@@ -141,8 +195,10 @@ class LibraryReward final : public RewardStage {
 
 }  // namespace
 
-std::unique_ptr<RewardStage> make_library_reward(int num_envs, const TrainConfig& cfg) {
-  return std::make_unique<LibraryReward>(num_envs, cfg);
+std::unique_ptr<RewardStage> make_library_reward(int num_envs, const TrainConfig& cfg, double control_dt) {
+  if (!(control_dt > 0) || !std::isfinite(control_dt))
+    throw std::invalid_argument("make_library_reward: control_dt = " + std::to_string(control_dt) + " (must be > 0)");
+  return std::make_unique<LibraryReward>(num_envs, cfg, control_dt);
 }
 
 }  // namespace trainer

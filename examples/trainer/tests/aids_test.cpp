@@ -339,6 +339,121 @@ TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {
   EXPECT_EQ(r->term(0, static_cast<int>(it - names_on.begin())), r->total(0));  // the log's total is the trained one
 }
 
+TEST(LibraryReward, FeetAirTimePaysEachTouchdownItsAirTimeOverTheTargetGatedByAlphaAndCommand) {
+  // Upright on both feet; the left foot (corners 0-3) lifts for a chosen number of 20 ms steps.
+  unirelo::StepSignals<double> s;
+  s.h = 0.78;
+  s.p_WC = {0.0, 0.0, 0.7};
+  s.num_corners = 8;
+  for (int c = 0; c < 8; ++c) {
+    const double side = c < 4 ? 0.1 : -0.1;  // left foot at y = +0.1
+    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), side + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  }
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  const float phi[3] = {0.f, 0.f, 0.f};
+  // Runs `air_steps` steps with the left foot up, then one touchdown step; returns the touchdown
+  // step's gait-aid column, the α of that step and the total minus the same total without the aid.
+  auto touchdown = [&](int air_steps, double vx, double weight, RewardStage* keep = nullptr) {
+    auto cfg = base();
+    cfg.reward.feet_air_time = weight;
+    cfg.reward.air_time_target = 0.4;
+    auto off_cfg = cfg;
+    off_cfg.reward.feet_air_time = 0.0;
+    auto owned = make_library_reward(1, cfg, 0.02);
+    RewardStage* r = keep ? keep : owned.get();
+    auto off = make_library_reward(1, off_cfg, 0.02);
+    s.command = {vx, 0.0, 0.0};
+    for (int k = 0; k <= air_steps; ++k) {
+      const bool up = k < air_steps;
+      for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = !(up && c < 4);
+      r->evaluate(step);
+      off->evaluate(step);
+      r->apply_style(phi);
+      off->apply_style(phi);
+    }
+    const auto names = r->term_names();
+    const int col = static_cast<int>(std::find(names.begin(), names.end(), "feet_air") - names.begin());
+    EXPECT_LT(col, static_cast<int>(names.size()));
+    return std::array<double, 3>{r->term(0, col), r->alpha(0), r->total(0) - off->total(0)};
+  };
+  {  // 25 steps = 0.5 s in the air: pays α (0.5 − 0.4) = 0.1 α, times the weight.
+    const auto [pay, alpha, diff] = touchdown(25, 0.3, 2.0);
+    ASSERT_GT(alpha, 0.1);  // upright on two feet: the gate is open
+    EXPECT_NEAR(pay, 2.0 * alpha * 0.1, 1e-9);
+    EXPECT_NEAR(diff, pay, 1e-9);  // the column is what the total gains
+  }
+  {  // a 0.1 s shuffle costs α (0.1 − 0.4); a 1.2 s flight is paid as 2τ = 0.8 s.
+    EXPECT_NEAR(touchdown(5, 0.3, 1.0)[0], touchdown(5, 0.3, 1.0)[1] * -0.3, 1e-9);
+    const auto [pay, alpha, diff] = touchdown(60, 0.3, 1.0);
+    EXPECT_NEAR(pay, alpha * 0.4, 1e-9);
+  }
+  {  // no planar command (|u_xy| <= 0.1): nothing, however long the step.
+    EXPECT_EQ(touchdown(25, 0.05, 2.0)[0], 0.0);
+    EXPECT_EQ(touchdown(25, 0.05, 2.0)[2], 0.0);
+  }
+  {  // lying (α = 0): the same touchdown pays nothing.
+    const double h = s.h, o = s.o;
+    s.h = 0.1;
+    s.o = 0.0;
+    const auto [pay, alpha, diff] = touchdown(25, 0.3, 2.0);
+    EXPECT_EQ(alpha, 0.0);
+    EXPECT_EQ(pay, 0.0);
+    s.h = h;
+    s.o = o;
+  }
+  {  // off: no column at all
+    auto cfg = base();
+    const auto names = make_library_reward(1, cfg)->term_names();
+    EXPECT_EQ(std::find(names.begin(), names.end(), "feet_air"), names.end());
+  }
+}
+
+TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
+  unirelo::StepSignals<double> s;
+  s.h = 0.78;
+  s.p_WC = {0.0, 0.0, 0.7};
+  s.num_corners = 8;
+  for (int c = 0; c < 8; ++c)
+    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  s.command = {0.4, 0.0, 0.0};
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto cfg = base();
+  cfg.reward.feet_air_time = 1.0;
+  auto a = make_library_reward(1, cfg, 0.02);
+  auto set_left = [&](bool down) { for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = c >= 4 || down; };
+  const int col = static_cast<int>(a->term_names().size()) - 1;
+  set_left(false);
+  for (int k = 0; k < 30; ++k) a->evaluate(step);  // 0.6 s in the air
+  auto b = make_library_reward(1, cfg, 0.02);
+  b->load_state(a->save_state());
+  auto c = make_library_reward(1, cfg, 0.02);
+  c->load_state(a->save_state());
+  c->reset_env(0);  // a reset episode starts with both clocks at 0
+  set_left(true);
+  a->evaluate(step);
+  b->evaluate(step);
+  c->evaluate(step);
+  const double alpha = a->alpha(0);
+  ASSERT_GT(alpha, 0.1);
+  EXPECT_NEAR(a->term(0, col), alpha * 0.2, 1e-9);  // 0.6 − 0.4
+  EXPECT_EQ(b->term(0, col), a->term(0, col));      // the loaded clock carried on
+  EXPECT_EQ(c->term(0, col), 0.0);                  // the reset one had no flight to pay
+  // A state from before the gait aid (the potential vector alone) loads with the clocks at 0.
+  ByteWriter w;
+  w.vec(std::vector<double>{0.0});
+  auto d = make_library_reward(1, cfg, 0.02);
+  EXPECT_NO_THROW(d->load_state(w.take()));
+  ByteWriter bad;
+  bad.vec(std::vector<double>{0.0});
+  bad.vec(std::vector<double>{0.0, 0.0, 0.0});
+  EXPECT_THROW(d->load_state(bad.take()), std::runtime_error);
+  EXPECT_THROW((void)make_library_reward(1, cfg, 0.0), std::invalid_argument);
+}
+
 TEST(LibraryReward, RiseFormSwitchReachesTheLibrary) {
   // The pelvis lifted upside down (h = 0.45 m, o = -0.5), as the 31 M-step policy does from prone.
   unirelo::StepSignals<double> s;

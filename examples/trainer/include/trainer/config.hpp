@@ -201,6 +201,10 @@ struct RewardConfig {
   /// Aid: −w Σ_j q_j² over the joints the reference clips hold at 0 (and whose default is 0): waist
   /// yaw/roll, hip yaw, shoulder yaw and the six wrist joints. 0 = off (the paper).
   double free_joint_weight = 0.0;
+  /// Gait aid (legged_gym's feet-air-time term; 0 = off, the paper): each touchdown pays
+  /// feet_air_time · α · (min(t_air, 2τ) − τ) while |u_xy| > 0.1 m/s; τ = air_time_target [s].
+  double feet_air_time = 0.0;
+  double air_time_target = 0.4;
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow

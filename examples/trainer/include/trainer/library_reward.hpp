@@ -10,6 +10,9 @@
 
 namespace trainer {
 
-[[nodiscard]] std::unique_ptr<RewardStage> make_library_reward(int num_envs, const TrainConfig& cfg);
+/// `control_dt` [s] is the env's control step; the gait aid's air clocks advance by it.
+/// @throws std::invalid_argument unless control_dt > 0.
+[[nodiscard]] std::unique_ptr<RewardStage> make_library_reward(int num_envs, const TrainConfig& cfg,
+                                                               double control_dt = 0.02);
 
 }  // namespace trainer
