@@ -1,8 +1,8 @@
-# g1_unirelo — the recipe of the unified policy (run 4): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 4b): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
 # Run 4 against run 3 (run3/config.yaml, docs/recipe.md): the evaluator's DR from step 0 (run 3's DR
-# stage at 28 M cost a third of its standing time), a gait aid (feet air time) from step 0, walking
+# stage at 28 M cost a third of its standing time), gait aids (feet air time, single stance) from step 0, walking
 # pressure in three steps, the terrains one at a time, and the prior keys of experiments x1/x2.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
@@ -45,6 +45,8 @@ reward:
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
   feet_air_time: 5.0           # aid (legged_gym): a touchdown pays 5 a (t_air - 0.4 s) under a command
   air_time_target: 0.4         #   (docs/parameters.md); gated by alpha, so a lying robot earns none
+  single_stance: 0.5           # aid (legged_gym's no_fly): 0.5 a per step on one foot under a command
+                               #   (run 4a: feet air time alone, the robot stood still at 12.9 M)
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
 policy:

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "g1_common/joint_names.hpp"
@@ -58,6 +59,11 @@ class LibraryReward final : public RewardStage {
     air_target_ = cfg.reward.air_time_target;
     air_.assign(static_cast<std::size_t>(2) * n, 0.0);
     air_pay_.assign(static_cast<std::size_t>(n), 0.0);
+    single_weight_ = cfg.reward.single_stance;
+    single_pay_.assign(static_cast<std::size_t>(n), 0.0);
+    if (free_joint_weight_ > 0) extra_.push_back(&free_pen_);
+    if (air_weight_ > 0) extra_.push_back(&air_pay_);
+    if (single_weight_ > 0) extra_.push_back(&single_pay_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -65,6 +71,7 @@ class LibraryReward final : public RewardStage {
     for (const auto& t : kTerms) v.emplace_back(t.name);
     if (free_joint_weight_ > 0) v.emplace_back("free_joint");
     if (air_weight_ > 0) v.emplace_back("feet_air");
+    if (single_weight_ > 0) v.emplace_back("single_stance");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -82,8 +89,13 @@ class LibraryReward final : public RewardStage {
         unirelo::evaluate(s, tracker_, e, p_, b);
       }
       b.write_column(col(e));
-      free_pen_[static_cast<std::size_t>(e)] = free_joint_weight_ > 0 ? free_joint_weight_ * free_joint_sq(s) : 0.0;
-      air_pay_[static_cast<std::size_t>(e)] = air_weight_ > 0 ? air_weight_ * feet_air_time(s, e, col(e)[B::kRowAlpha]) : 0.0;
+      const auto k = static_cast<std::size_t>(e);
+      free_pen_[k] = free_joint_weight_ > 0 ? -free_joint_weight_ * free_joint_sq(s) : 0.0;
+      if (air_weight_ > 0 || single_weight_ > 0) {
+        const auto [air, single] = gait_aid(s, e, col(e)[B::kRowAlpha]);
+        air_pay_[k] = air_weight_ * air;
+        single_pay_[k] = single_weight_ * single;
+      }
     }
   }
   double alpha(int e) const override { return col(e)[B::kRowAlpha]; }
@@ -95,14 +107,11 @@ class LibraryReward final : public RewardStage {
   }
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
-    return col(e)[B::kRowTotal] - free_pen_[k] + air_pay_[k];
+    return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k];
   }
   double term(int e, int i) const override {
-    const auto k = static_cast<std::size_t>(e);
-    if (i >= kNumTerms) {  // the aids' columns, in term_names() order
-      if (free_joint_weight_ > 0 && i == kNumTerms) return -free_pen_[k];
-      return air_pay_[k];
-    }
+    if (i >= kNumTerms)  // the aids' columns, in term_names() order
+      return (*extra_[static_cast<std::size_t>(i - kNumTerms)])[static_cast<std::size_t>(e)];
     return kTerms[i].row == B::kRowTotal ? total(e) : col(e)[kTerms[i].row];
   }
   void reset_env(int e) override {
@@ -158,36 +167,47 @@ class LibraryReward final : public RewardStage {
     for (int j : free_joints()) sum += s.q[j] * s.q[j];
     return std::isfinite(sum) ? sum : 0.0;
   }
-  /// The gait aid (reward.feet_air_time, legged_gym's feet-air-time term): a foot that touches down
-  /// after t_air in the air pays α·(min(t_air, 2τ) − τ), τ = reward.air_time_target, while the
-  /// commanded planar speed exceeds 0.1 m/s; steps shorter than τ cost, a shuffle earns nothing,
-  /// a lying robot (α ≈ 0) neither. A foot is in contact when any of its four sole corners is
-  /// (corners 0–3 left, 4–7 right). Advances the env's air clocks; returns the unweighted pay.
-  double feet_air_time(const unirelo::StepSignals<double>& s, int e, double alpha) {
+  /// The gait aids (legged_gym's biped terms), both gated by α and paid only while the commanded
+  /// planar speed exceeds 0.1 m/s, so a lying robot or one told to stand earns neither:
+  /// - feet air time (reward.feet_air_time): a foot that touches down after t_air in the air pays
+  ///   α·(min(t_air, 2τ) − τ), τ = reward.air_time_target; a step shorter than τ costs;
+  /// - single stance (reward.single_stance, legged_gym's `no_fly`): α per step with exactly one
+  ///   foot in contact while the other has been up at most 2τ (not a one-legged stand or hop).
+  /// A foot is in contact when any of its four sole corners is (corners 0–3 left, 4–7 right).
+  /// Advances the env's air clocks; returns the unweighted {air time, single stance} pay.
+  std::pair<double, double> gait_aid(const unirelo::StepSignals<double>& s, int e, double alpha) {
     const bool moving = s.command.head<2>().norm() > 0.1;
     const double a = std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
     double pay = 0;
+    int in_contact = 0;
+    double up_time = 0;  // air time of a lifted foot
     for (int f = 0; f < 2; ++f) {
       bool contact = false;
       for (int c = 4 * f; c < std::min(4 * f + 4, s.num_corners); ++c) contact = contact || s.corner_active[static_cast<std::size_t>(c)];
       double& t = air_[2 * static_cast<std::size_t>(e) + f];
       if (!contact) {
         t += dt_;
+        up_time = t;
       } else {
         if (t > 0 && moving) pay += std::min(t, 2 * air_target_) - air_target_;
         t = 0;
+        ++in_contact;
       }
     }
-    return a * pay;
+    const bool single = moving && in_contact == 1 && up_time <= 2 * air_target_ + 1e-9;
+    return {a * pay, single ? a : 0.0};
   }
   int n_;
   double dt_;
   double air_weight_ = 0, air_target_ = 0.4;
   std::vector<double> air_;      // 2 × n: left, right foot seconds in the air
-  std::vector<double> air_pay_;  // this step's weighted gait-aid reward per env
+  std::vector<double> air_pay_;     // this step's weighted feet-air-time reward per env
+  double single_weight_ = 0;
+  std::vector<double> single_pay_;  // this step's weighted single-stance reward per env
+  std::vector<const std::vector<double>*> extra_;  // the aids' columns after kTerms, in order
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;
-  std::vector<double> free_pen_;
+  std::vector<double> free_pen_;  // −weight · Σ q² (a cost, stored with its sign)
   unirelo::PipelineParams<double> p_;
   unirelo::PotentialTracker<double> tracker_;
   std::vector<double> out_;

@@ -410,6 +410,48 @@ TEST(LibraryReward, FeetAirTimePaysEachTouchdownItsAirTimeOverTheTargetGatedByAl
   }
 }
 
+TEST(LibraryReward, SingleStancePaysAlphaPerStepOnOneFootUpToTwiceTheAirTarget) {
+  unirelo::StepSignals<double> s;
+  s.h = 0.78;
+  s.p_WC = {0.0, 0.0, 0.7};
+  s.num_corners = 8;
+  for (int c = 0; c < 8; ++c)
+    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto cfg = base();
+  cfg.reward.single_stance = 0.5;
+  cfg.reward.air_time_target = 0.4;  // the lifted foot is paid for up to 0.8 s = 40 steps
+  const float phi[3] = {0.f, 0.f, 0.f};
+  // Per-step single-stance column over `steps` steps with the left foot up (corners 0-3 off).
+  auto run = [&](int steps, double vx, bool lift) {
+    auto r = make_library_reward(1, cfg, 0.02);
+    const auto names = r->term_names();
+    EXPECT_EQ(names.back(), "single_stance");
+    EXPECT_EQ(std::find(names.begin(), names.end(), "feet_air"), names.end());  // feet_air_time off: no column
+    s.command = {vx, 0.0, 0.0};
+    for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = !(lift && c < 4);
+    std::vector<std::pair<double, double>> v;  // (column, α)
+    for (int k = 0; k < steps; ++k) {
+      r->evaluate(step);
+      r->apply_style(phi);
+      v.emplace_back(r->term(0, static_cast<int>(names.size()) - 1), r->alpha(0));
+    }
+    return v;
+  };
+  const auto up = run(45, 0.3, true);
+  for (int k = 0; k < 45; ++k) {
+    // after k + 1 steps up the foot has been in the air (k + 1) · 0.02 s
+    const double expect = (k + 1) * 0.02 <= 0.8 + 1e-9 ? 0.5 * up[static_cast<std::size_t>(k)].second : 0.0;
+    EXPECT_NEAR(up[static_cast<std::size_t>(k)].first, expect, 1e-12) << "step " << k;
+  }
+  ASSERT_GT(up[0].second, 0.1);                     // the gate was open
+  EXPECT_EQ(up[44].first, 0.0);                     // a one-legged stand stops paying
+  for (const auto& [pay, a] : run(5, 0.3, false)) EXPECT_EQ(pay, 0.0);  // double support
+  for (const auto& [pay, a] : run(5, 0.05, true)) EXPECT_EQ(pay, 0.0);  // no command
+}
+
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
   unirelo::StepSignals<double> s;
   s.h = 0.78;

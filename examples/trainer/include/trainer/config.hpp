@@ -205,6 +205,9 @@ struct RewardConfig {
   /// feet_air_time · α · (min(t_air, 2τ) − τ) while |u_xy| > 0.1 m/s; τ = air_time_target [s].
   double feet_air_time = 0.0;
   double air_time_target = 0.4;
+  /// Gait aid (legged_gym's `no_fly`; 0 = off): single_stance · α per control step with exactly one
+  /// foot in contact, the other up ≤ 2 air_time_target, while |u_xy| > 0.1 m/s.
+  double single_stance = 0.0;
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
