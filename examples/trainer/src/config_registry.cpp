@@ -219,6 +219,7 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.feet_air_time", [](TrainConfig& c) -> auto& { return c.reward.feet_air_time; }, 0, 1000);
   reg_double(r, "reward.air_time_target", [](TrainConfig& c) -> auto& { return c.reward.air_time_target; }, 0.02, 5);
   reg_double(r, "reward.single_stance", [](TrainConfig& c) -> auto& { return c.reward.single_stance; }, 0, 100);
+  reg_double(r, "reward.foot_slip", [](TrainConfig& c) -> auto& { return c.reward.foot_slip; }, 0, 100);
   reg_range(r, "command.vx", [](TrainConfig& c) -> auto& { return c.command.vx; }, -5, 5);
   reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
   reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);

@@ -64,6 +64,9 @@ class LibraryReward final : public RewardStage {
     if (free_joint_weight_ > 0) extra_.push_back(&free_pen_);
     if (air_weight_ > 0) extra_.push_back(&air_pay_);
     if (single_weight_ > 0) extra_.push_back(&single_pay_);
+    slip_weight_ = cfg.reward.foot_slip;
+    slip_pen_.assign(static_cast<std::size_t>(n), 0.0);
+    if (slip_weight_ > 0) extra_.push_back(&slip_pen_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -72,6 +75,7 @@ class LibraryReward final : public RewardStage {
     if (free_joint_weight_ > 0) v.emplace_back("free_joint");
     if (air_weight_ > 0) v.emplace_back("feet_air");
     if (single_weight_ > 0) v.emplace_back("single_stance");
+    if (slip_weight_ > 0) v.emplace_back("foot_slip");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -96,6 +100,7 @@ class LibraryReward final : public RewardStage {
         air_pay_[k] = air_weight_ * air;
         single_pay_[k] = single_weight_ * single;
       }
+      slip_pen_[k] = slip_weight_ > 0 ? -slip_weight_ * foot_slip(s, col(e)[B::kRowAlpha]) : 0.0;
     }
   }
   double alpha(int e) const override { return col(e)[B::kRowAlpha]; }
@@ -107,7 +112,7 @@ class LibraryReward final : public RewardStage {
   }
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
-    return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k];
+    return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k] + slip_pen_[k];
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
@@ -175,6 +180,19 @@ class LibraryReward final : public RewardStage {
   ///   foot in contact while the other has been up at most 2τ (not a one-legged stand or hop).
   /// A foot is in contact when any of its four sole corners is (corners 0–3 left, 4–7 right).
   /// Advances the env's air clocks; returns the unweighted {air time, single stance} pay.
+  /// The slip aid (reward.foot_slip, unitree_rl_gym's contact_no_vel): α Σ ‖v_F,xy‖² over the feet
+  /// in contact [m²/s²], whatever the command; NaN velocities count 0. Returns the unweighted cost.
+  static double foot_slip(const unirelo::StepSignals<double>& s, double alpha) {
+    const double a = std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
+    double sum = 0;
+    for (int f = 0; f < 2; ++f) {
+      bool contact = false;
+      for (int c = 4 * f; c < std::min(4 * f + 4, s.num_corners); ++c) contact = contact || s.corner_active[static_cast<std::size_t>(c)];
+      const double v2 = s.v_WF[static_cast<std::size_t>(f)].head<2>().squaredNorm();
+      if (contact && std::isfinite(v2)) sum += v2;
+    }
+    return a * sum;
+  }
   std::pair<double, double> gait_aid(const unirelo::StepSignals<double>& s, int e, double alpha) {
     const bool moving = s.command.head<2>().norm() > 0.1;
     const double a = std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
@@ -204,6 +222,8 @@ class LibraryReward final : public RewardStage {
   std::vector<double> air_pay_;     // this step's weighted feet-air-time reward per env
   double single_weight_ = 0;
   std::vector<double> single_pay_;  // this step's weighted single-stance reward per env
+  double slip_weight_ = 0;
+  std::vector<double> slip_pen_;    // −weight · α Σ ‖v_F,xy‖² over the feet in contact
   std::vector<const std::vector<double>*> extra_;  // the aids' columns after kTerms, in order
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;

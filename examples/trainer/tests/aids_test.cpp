@@ -452,6 +452,41 @@ TEST(LibraryReward, SingleStancePaysAlphaPerStepOnOneFootUpToTwiceTheAirTarget) 
   for (const auto& [pay, a] : run(5, 0.05, true)) EXPECT_EQ(pay, 0.0);  // no command
 }
 
+TEST(LibraryReward, FootSlipCostsAlphaTimesTheSquaredPlanarSpeedOfTheFeetInContact) {
+  unirelo::StepSignals<double> s;
+  s.h = 0.78;
+  s.p_WC = {0.0, 0.0, 0.7};
+  s.num_corners = 8;
+  for (int c = 0; c < 8; ++c) {
+    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+    s.corner_active[static_cast<std::size_t>(c)] = c != 1;  // one corner of the left foot off: still in contact
+  }
+  s.v_WF[0] = {0.3, -0.4, 2.0};  // planar 0.5 m/s (the vertical part costs nothing)
+  s.v_WF[1] = {0.1, 0.0, 0.0};
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  const float phi[3] = {0.f, 0.f, 0.f};
+  auto cost = [&](double w) {
+    auto cfg = base();
+    cfg.reward.foot_slip = w;
+    auto r = make_library_reward(1, cfg, 0.02);
+    r->evaluate(step);
+    r->apply_style(phi);
+    const auto names = r->term_names();
+    const auto it = std::find(names.begin(), names.end(), "foot_slip");
+    return std::array<double, 3>{it == names.end() ? 0.0 : r->term(0, static_cast<int>(it - names.begin())),
+                                 r->alpha(0), r->total(0)};
+  };
+  const auto on = cost(2.0);
+  const auto off = cost(0.0);
+  ASSERT_GT(on[1], 0.1);
+  EXPECT_NEAR(on[0], -2.0 * on[1] * (0.25 + 0.01), 1e-12);  // by hand: 0.5² + 0.1²
+  EXPECT_NEAR(on[2] - off[2], on[0], 1e-12);
+  for (int c = 0; c < 4; ++c) s.corner_active[static_cast<std::size_t>(c)] = false;  // left foot up: only the right counts
+  EXPECT_NEAR(cost(2.0)[0], -2.0 * cost(2.0)[1] * 0.01, 1e-12);
+}
+
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
   unirelo::StepSignals<double> s;
   s.h = 0.78;

@@ -208,6 +208,9 @@ struct RewardConfig {
   /// Gait aid (legged_gym's `no_fly`; 0 = off): single_stance · α per control step with exactly one
   /// foot in contact, the other up ≤ 2 air_time_target, while |u_xy| > 0.1 m/s.
   double single_stance = 0.0;
+  /// Slip aid (unitree_rl_gym's contact_no_vel; 0 = off): −foot_slip · α Σ ‖v_F,xy‖² per control
+  /// step over the feet in contact [m²/s²], so moving by sliding the feet costs.
+  double foot_slip = 0.0;
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
