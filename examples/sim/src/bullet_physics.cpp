@@ -7,7 +7,6 @@
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
-#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
@@ -17,6 +16,8 @@
 #include "bt_eigen.hpp"
 #include "contact_solver.hpp"
 #include "gravel_collision.hpp"
+#include "idle_work.hpp"
+#include "mass_frame.hpp"
 
 #ifndef BT_USE_DOUBLE_PRECISION
 #error "g1sim is built against the float64 Bullet (pkg-config bullet-float64)"
@@ -27,27 +28,6 @@ namespace g1sim::detail {
 namespace {
 
 constexpr int kGroupRobot = 2, kGroupTerrain = 1;
-
-// Bullet's frame of a body is its mass frame M: at the COM, along the principal axes of its
-// (armature-augmented) inertia, since Bullet needs a diagonal inertia. X_LM maps M to link coordinates.
-struct MassFrame {
-  Eigen::Isometry3d X_LM = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d X_ML = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d principal = Eigen::Vector3d::Zero();
-};
-
-MassFrame principal_frame(const BodyDesc& b, double armature) {
-  const Eigen::Matrix3d I = b.inertia + armature * b.axis * b.axis.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
-  Eigen::Matrix3d R = es.eigenvectors();
-  if (R.determinant() < 0) R.col(2) = -R.col(2);
-  MassFrame f;
-  f.X_LM.linear() = R;
-  f.X_LM.translation() = b.com;
-  f.X_ML = f.X_LM.inverse();
-  f.principal = es.eigenvalues();
-  return f;
-}
 
 // What every world of a VecEnv shares.
 struct BulletShared {
@@ -110,11 +90,11 @@ class BulletWorld final : public PhysicsWorld {
   const BulletShared& S_;
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config_;
   std::unique_ptr<GravelCollision> gravel_collision_;  // SimConfig::bullet.analytic_gravel; outlives dispatcher_
-  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<G1CollisionDispatcher> dispatcher_;
   std::unique_ptr<btBroadphaseInterface> broadphase_;
   std::unique_ptr<btMultiBodyConstraintSolver> solver_;
   FactoredContactSolver* factored_ = nullptr;  // == solver_ when SimConfig::bullet.factored_contacts
-  std::unique_ptr<btMultiBodyDynamicsWorld> world_;
+  std::unique_ptr<G1DynamicsWorld> world_;
   std::unique_ptr<btMultiBody> mb_;
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;  // index = body
@@ -157,7 +137,8 @@ namespace {
 BulletWorld::BulletWorld(const BulletShared& shared) : S_(shared) {
   const SimConfig& cfg = S_.cfg;
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
-  dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
+  dispatcher_ = std::make_unique<G1CollisionDispatcher>(collision_config_.get());
+  dispatcher_->set_cull_separated_pairs(cfg.bullet.cull_separated_pairs);
   if (cfg.bullet.analytic_gravel) {
     gravel_collision_ = std::make_unique<GravelCollision>();
     gravel_collision_->register_with(*dispatcher_);
@@ -171,8 +152,8 @@ BulletWorld::BulletWorld(const BulletShared& shared) : S_(shared) {
   } else {
     solver_ = std::make_unique<btMultiBodyConstraintSolver>();
   }
-  world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
-                                                      collision_config_.get());
+  world_ = std::make_unique<G1DynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(), collision_config_.get());
+  world_->set_skip_motion_prediction(cfg.bullet.skip_motion_prediction);
   world_->setGravity(btVector3(0, 0, -9.81));
   world_->getSolverInfo().m_numIterations = cfg.bullet.solver_iterations;
   // Warm-start the joint-limit rows from the previous step's impulses as Bullet already does for
@@ -404,6 +385,10 @@ void BulletWorld::read_bodies(BodyStates& out) const {
 
 VecEnv::ContactRowStats BulletWorld::contact_row_stats() const {
   VecEnv::ContactRowStats s;
+  if (S_.cfg.bullet.cull_separated_pairs) {
+    s.culled_pairs = dispatcher_->culled_pairs();
+    s.narrow_phase_pairs = dispatcher_->processed_pairs();
+  }
   if (factored_ == nullptr) return s;
   s.factored_rows = factored_->fast_rows();
   s.bullet_manifolds = factored_->fallback_manifolds();

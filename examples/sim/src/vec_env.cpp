@@ -233,6 +233,8 @@ VecEnv::ContactRowStats VecEnv::contact_row_stats() const {
     s.factored_rows += e.factored_rows;
     s.bullet_manifolds += e.bullet_manifolds;
     s.max_response_error = std::max(s.max_response_error, e.max_response_error);
+    s.culled_pairs += e.culled_pairs;
+    s.narrow_phase_pairs += e.narrow_phase_pairs;
   }
   return s;
 }

@@ -170,6 +170,14 @@ struct BulletSettings {
   /// A joint's limit constraint is in the solver only while the joint is within
   /// limit_margin + 2·|q̇|·dt of a limit [rad] (each costs 2 rows); a large value keeps all 29 on.
   double limit_margin = 0.1;
+  /// Leave out Bullet's one-step-ahead prediction of the multibody's pose (read only by rigid-body
+  /// CCD, which this world has not). Changes no result; false = Bullet's full step (docs/simulation.md,
+  /// "Idle work left out").
+  bool skip_motion_prediction = true;
+  /// Skip the narrow phase of a link–plane pair whose collider's bounding box is farther from the
+  /// plane than its manifolds' contact-breaking threshold while those hold no points (flat and
+  /// slopes). Changes no result; false = Bullet's narrow phase for every pair.
+  bool cull_separated_pairs = true;
 };
 
 struct SimConfig {
@@ -451,6 +459,8 @@ class VecEnv {
     long long factored_rows = 0;       ///< rows whose response came from the factored mass matrix
     long long bullet_manifolds = 0;    ///< manifolds left to Bullet's setup (unsupported pairs)
     double max_response_error = 0;     ///< check mode: max |Δ_factored − Δ_bullet|∞ / |Δ_bullet|∞
+    long long culled_pairs = 0;        ///< collision pairs skipped as out of reach (cull_separated_pairs)
+    long long narrow_phase_pairs = 0;  ///< pairs handed to Bullet's narrow phase while culling is on
   };
   [[nodiscard]] ContactRowStats contact_row_stats() const;
 
