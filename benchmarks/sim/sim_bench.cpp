@@ -1,5 +1,6 @@
 // sim_bench.cpp — control steps per second of the Bullet G1 (4 physics substeps each): lying and
-// standing on every terrain, 1 → 2 thread scaling, and the cost of signal extraction.
+// standing on every terrain, 1 → 2 thread scaling, the cost of signal extraction, and side-by-side
+// ratios of solver and contact settings.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -178,6 +179,43 @@ void BM_sim_gravel_ratio(benchmark::State& state) {
   state.SetLabel(lying ? "lying" : "standing");
 }
 
+// Bullet's full step against the step without its idle work (SimConfig::bullet.skip_motion_prediction
+// and cull_separated_pairs off / on; the same trajectory bit for bit) on flat, one env each, stepped
+// in alternation (25 control steps per turn) so the machine's drift cancels; arg0 = 1 lying, 0
+// standing. Counter `idle_speedup` = the full step's time per control step / the lean step's.
+void BM_sim_idle_ratio(benchmark::State& state) {
+  const bool lying = state.range(0) != 0;
+  g1sim::SimConfig cf = sim_bench_config(1, 1), cl = sim_bench_config(1, 1);
+  cf.bullet.skip_motion_prediction = cf.bullet.cull_separated_pairs = false;
+  g1sim::VecEnv full(cf), lean(cl);
+  std::vector<float> a(static_cast<std::size_t>(kNumJoints));
+  for (g1sim::VecEnv* env : {&full, &lean}) sim_bench_reset(*env, Terrain::kFlat, lying);
+  using clock = std::chrono::steady_clock;
+  double tf = 0, tl = 0;
+  long steps = 0;
+  for (auto _ : state) {
+    for (g1sim::VecEnv* env : {&full, &lean}) {
+      const auto t0 = clock::now();
+      for (int k = 0; k < 25; ++k) {
+        lying ? sim_bench_hold(*env, a) : sim_bench_balance(*env, Terrain::kFlat, a);
+        env->step(a.data());
+      }
+      (env == &full ? tf : tl) += std::chrono::duration<double>(clock::now() - t0).count();
+    }
+    steps += 25;
+    if (!lying && steps % 250 == 0) {
+      state.PauseTiming();
+      for (g1sim::VecEnv* env : {&full, &lean}) sim_bench_reset(*env, Terrain::kFlat, false);
+      state.ResumeTiming();
+    }
+  }
+  state.SetItemsProcessed(2 * steps);
+  state.counters["idle_speedup"] = tf / std::max(1e-12, tl);
+  state.counters["steps_per_s_full"] = steps / std::max(1e-12, tf);
+  state.counters["steps_per_s_lean"] = steps / std::max(1e-12, tl);
+  state.SetLabel(lying ? "lying" : "standing");
+}
+
 // 1 → 2 thread scaling measured so that drift of the machine's speed cancels: two vectors of 8 lying
 // envs (1 and 2 worker threads) are stepped in alternation, 25 control steps each, inside one
 // benchmark; counter `scaling` = (env steps/s with 2 threads) / (env steps/s with 1 thread).
@@ -276,6 +314,7 @@ BENCHMARK(BM_sim_engine_ratio)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->M
 BENCHMARK(BM_sim_lying_contacts)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_gravel_contacts)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_gravel_ratio)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
+BENCHMARK(BM_sim_idle_ratio)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
 BENCHMARK(BM_sim_lying_scaling)->Unit(benchmark::kMillisecond)->MinTime(6.0)->UseRealTime();
 BENCHMARK(BM_sim_lying_solver)->Args({10, 0})->Args({5, 1})->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_sim_lying)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
