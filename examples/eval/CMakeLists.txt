@@ -59,6 +59,10 @@ if(UNIRELO_BUILD_TESTS)
              COMMAND ${UNIRELO_EVAL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/plot_eval.py ${_eval_smoke_dir})
     set_tests_properties(eval_plot_script PROPERTIES LABELS "eval" TIMEOUT 120 DEPENDS eval_cli_smoke
                          PASS_REGULAR_EXPRESSION "fig9_trace.csv plotted")
+    # The stepping statistics of recorded trials (scripts/rollout_gait.py) on synthetic files.
+    add_test(NAME rollout_gait_script
+             COMMAND ${UNIRELO_EVAL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/tests/test_rollout_gait.py)
+    set_tests_properties(rollout_gait_script PROPERTIES LABELS "eval;viewer" TIMEOUT 120)
   endif()
 endif()
 
