@@ -339,16 +339,21 @@ TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {
   EXPECT_EQ(r->term(0, static_cast<int>(it - names_on.begin())), r->total(0));  // the log's total is the trained one
 }
 
-TEST(LibraryReward, FeetAirTimePaysEachTouchdownItsAirTimeOverTheTargetGatedByAlphaAndCommand) {
-  // Upright on both feet; the left foot (corners 0-3) lifts for a chosen number of 20 ms steps.
+/// Upright pelvis (h = 0.78 m, CoM 0.7 m over the origin) on two feet 0.2 m apart, four sole
+/// corners each (left foot, corners 0-3, at y = +0.1), no corner in contact yet.
+unirelo::StepSignals<double> upright_on_two_feet() {
   unirelo::StepSignals<double> s;
   s.h = 0.78;
   s.p_WC = {0.0, 0.0, 0.7};
   s.num_corners = 8;
-  for (int c = 0; c < 8; ++c) {
-    const double side = c < 4 ? 0.1 : -0.1;  // left foot at y = +0.1
-    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), side + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
-  }
+  for (int c = 0; c < 8; ++c)
+    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  return s;
+}
+
+TEST(LibraryReward, FeetAirTimePaysEachTouchdownItsAirTimeOverTheTargetGatedByAlphaAndCommand) {
+  // Upright on both feet; the left foot (corners 0-3) lifts for a chosen number of 20 ms steps.
+  auto s = upright_on_two_feet();
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
@@ -411,12 +416,7 @@ TEST(LibraryReward, FeetAirTimePaysEachTouchdownItsAirTimeOverTheTargetGatedByAl
 }
 
 TEST(LibraryReward, SingleStancePaysAlphaPerStepOnOneFootUpToTwiceTheAirTarget) {
-  unirelo::StepSignals<double> s;
-  s.h = 0.78;
-  s.p_WC = {0.0, 0.0, 0.7};
-  s.num_corners = 8;
-  for (int c = 0; c < 8; ++c)
-    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  auto s = upright_on_two_feet();
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
@@ -453,14 +453,9 @@ TEST(LibraryReward, SingleStancePaysAlphaPerStepOnOneFootUpToTwiceTheAirTarget) 
 }
 
 TEST(LibraryReward, FootSlipCostsAlphaTimesTheSquaredPlanarSpeedOfTheFeetInContact) {
-  unirelo::StepSignals<double> s;
-  s.h = 0.78;
-  s.p_WC = {0.0, 0.0, 0.7};
-  s.num_corners = 8;
-  for (int c = 0; c < 8; ++c) {
-    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  auto s = upright_on_two_feet();
+  for (int c = 0; c < 8; ++c)
     s.corner_active[static_cast<std::size_t>(c)] = c != 1;  // one corner of the left foot off: still in contact
-  }
   s.v_WF[0] = {0.3, -0.4, 2.0};  // planar 0.5 m/s (the vertical part costs nothing)
   s.v_WF[1] = {0.1, 0.0, 0.0};
   StepResult step;
@@ -488,12 +483,7 @@ TEST(LibraryReward, FootSlipCostsAlphaTimesTheSquaredPlanarSpeedOfTheFeetInConta
 }
 
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
-  unirelo::StepSignals<double> s;
-  s.h = 0.78;
-  s.p_WC = {0.0, 0.0, 0.7};
-  s.num_corners = 8;
-  for (int c = 0; c < 8; ++c)
-    s.p_WFc[static_cast<std::size_t>(c)] = {(c % 2 ? 0.1 : -0.05), (c < 4 ? 0.1 : -0.1) + (c % 4 < 2 ? 0.03 : -0.03), 0.0};
+  auto s = upright_on_two_feet();
   s.command = {0.4, 0.0, 0.0};
   StepResult step;
   step.num_envs = 1;
