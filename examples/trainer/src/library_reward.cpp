@@ -180,14 +180,19 @@ class LibraryReward final : public RewardStage {
   ///   foot in contact while the other has been up at most 2τ (not a one-legged stand or hop).
   /// A foot is in contact when any of its four sole corners is (corners 0–3 left, 4–7 right).
   /// Advances the env's air clocks; returns the unweighted {air time, single stance} pay.
+  /// Foot f (0 left, 1 right) touches the terrain: any of its four sole corners (4f .. 4f + 3) does.
+  static bool foot_in_contact(const unirelo::StepSignals<double>& s, int f) {
+    for (int c = 4 * f; c < std::min(4 * f + 4, s.num_corners); ++c)
+      if (s.corner_active[static_cast<std::size_t>(c)]) return true;
+    return false;
+  }
   /// The slip aid (reward.foot_slip, unitree_rl_gym's contact_no_vel): α Σ ‖v_F,xy‖² over the feet
   /// in contact [m²/s²], whatever the command; NaN velocities count 0. Returns the unweighted cost.
   static double foot_slip(const unirelo::StepSignals<double>& s, double alpha) {
     const double a = std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
     double sum = 0;
     for (int f = 0; f < 2; ++f) {
-      bool contact = false;
-      for (int c = 4 * f; c < std::min(4 * f + 4, s.num_corners); ++c) contact = contact || s.corner_active[static_cast<std::size_t>(c)];
+      const bool contact = foot_in_contact(s, f);
       const double v2 = s.v_WF[static_cast<std::size_t>(f)].head<2>().squaredNorm();
       if (contact && std::isfinite(v2)) sum += v2;
     }
@@ -200,8 +205,7 @@ class LibraryReward final : public RewardStage {
     int in_contact = 0;
     double up_time = 0;  // air time of a lifted foot
     for (int f = 0; f < 2; ++f) {
-      bool contact = false;
-      for (int c = 4 * f; c < std::min(4 * f + 4, s.num_corners); ++c) contact = contact || s.corner_active[static_cast<std::size_t>(c)];
+      const bool contact = foot_in_contact(s, f);
       double& t = air_[2 * static_cast<std::size_t>(e) + f];
       if (!contact) {
         t += dt_;
