@@ -224,14 +224,14 @@ void write_fig9(const EvalOptions& o, const std::vector<PolicySpec>& specs,
   g1sim::VecEnv probe(sim_config(one, 1));
   const std::vector<TrialJob> jobs = make_jobs(one, probe.templates());
   for (int which : {a, b}) {
-    g1sim::VecEnv env(sim_config(one, 1));
+    g1sim::VecEnv env(sim_config(one, 1, policies[static_cast<std::size_t>(which)]->gait_clock()));
     const double dt = env.config().dt * env.config().decimation;
     const int steps = std::max(1, static_cast<int>(std::lround(o.horizon_s / dt)));
     env.reset(0, trial_reset_spec(jobs[0], Eigen::Vector3d(o.forward_cmd, 0, 0)));
     unirelo::TrialTracker<double> tracker(dt, o.upright, o.tracking);
     std::vector<float> act(g1sim::kNumJoints, 0.0f);
     for (int k = 0; k < steps; ++k) {
-      policies[static_cast<std::size_t>(which)]->act(env.observations(), 1, act.data());
+      act_per_env(*policies[static_cast<std::size_t>(which)], env.observations(), env.obs_dim(), 1, act.data());
       env.step(act.data());
       if (env.blew_up(0)) break;
       const g1sim::EnvSignals& sig = env.signals(0);

@@ -81,25 +81,27 @@ class UntrainedPolicy final : public Policy {
 
 class TorchPolicy final : public Policy {
  public:
-  TorchPolicy(torch::jit::Module module, JointMap map, int in_dim, std::string path, std::string variant)
+  TorchPolicy(torch::jit::Module module, JointMap map, int in_dim, std::string path, std::string variant,
+              g1sim::GaitClock clock)
       : module_(std::move(module)), map_(std::move(map)), in_dim_(in_dim), path_(std::move(path)),
-        variant_(std::move(variant)) {}
+        variant_(std::move(variant)), clock_(clock) {}
   [[nodiscard]] std::string label_hint() const override { return variant_; }
+  [[nodiscard]] g1sim::GaitClock gait_clock() const override { return clock_; }
 
   void act(const float* obs, int n, float* actions) override {
     torch::NoGradGuard no_grad;
     torch::Tensor in;
     if (map_.obs_rows.empty() && map_.maps_actions()) {
       // The sim's previous-action rows hold a_sim = offset + gain·a_pol: give the policy its own units.
-      buf_.assign(obs, obs + static_cast<std::ptrdiff_t>(n) * g1sim::kObsDim);
-      map_.unmap_previous_actions(buf_.data(), n);
+      buf_.assign(obs, obs + static_cast<std::ptrdiff_t>(n) * obs_dim());
+      map_.unmap_previous_actions(buf_.data(), obs_dim(), n);
       in = torch::from_blob(buf_.data(), {n, in_dim_}, torch::kFloat32);
     } else if (map_.obs_rows.empty()) {
-      // The observation buffer is kObsDim × n column-major = n × kObsDim row-major.
+      // The observation buffer is obs_dim × n column-major = n × obs_dim row-major.
       in = torch::from_blob(const_cast<float*>(obs), {n, in_dim_}, torch::kFloat32);
     } else {
       buf_.resize(static_cast<std::size_t>(n) * map_.obs_rows.size());
-      map_.gather(obs, g1sim::kObsDim, n, buf_.data());
+      map_.gather(obs, obs_dim(), n, buf_.data());
       in = torch::from_blob(buf_.data(), {n, in_dim_}, torch::kFloat32);
     }
     torch::Tensor out = module_.forward({in}).toTensor().to(torch::kFloat32).contiguous();
@@ -122,6 +124,7 @@ class TorchPolicy final : public Policy {
   int in_dim_;
   std::string path_;
   std::string variant_;
+  g1sim::GaitClock clock_;
   std::vector<float> buf_;
 };
 
@@ -178,10 +181,10 @@ bool JointMap::maps_actions() const noexcept {
   return false;
 }
 
-void JointMap::unmap_previous_actions(float* obs, int n) const {
+void JointMap::unmap_previous_actions(float* obs, int obs_dim, int n) const {
   for (int e = 0; e < n; ++e)
     for (int h = 0; h < g1sim::kHistory; ++h) {
-      float* frame = obs + static_cast<std::ptrdiff_t>(e) * g1sim::kObsDim + static_cast<std::ptrdiff_t>(h) * g1sim::kFrameDim;
+      float* frame = obs + static_cast<std::ptrdiff_t>(e) * obs_dim + static_cast<std::ptrdiff_t>(h) * g1sim::kFrameDim;
       for (std::size_t i = 0; i < joint.size(); ++i) {
         float& v = frame[g1sim::kObsPrevAction + joint[i]];
         v = (v - offset[i]) / gain[i];
@@ -370,7 +373,33 @@ struct SidecarFacts {
   JointMap map;
   int in_dim = g1sim::kObsDim;
   std::string variant;
+  g1sim::GaitClock clock;  ///< "gait_clock" (off when absent)
 };
+
+constexpr double kMaxClockPeriod = 10.0;  // [s], the trainer's env.gait_period bound
+
+// "gait_clock": {"period_s": p, "min_command": c}: the clock rows the policy was trained with.
+g1sim::GaitClock read_gait_clock(const nlohmann::json& j, const std::string& side) {
+  g1sim::GaitClock c;
+  if (!j.contains("gait_clock")) return c;
+  const nlohmann::json& g = j.at("gait_clock");
+  auto number = [&](const char* key, double lo, double hi) {
+    if (!g.is_object() || !g.contains(key) || !g.at(key).is_number())
+      throw std::runtime_error("sidecar " + side + ": \"gait_clock\" needs a number \"" + key + "\" (value " + g.dump() + ")");
+    const double v = g.at(key).get<double>();
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream os;
+      os << "sidecar " << side << ": \"gait_clock\"." << key << " = " << g.at(key).dump() << " is outside [" << lo
+         << ", " << hi << "]";
+      throw std::runtime_error(os.str());
+    }
+    return v;
+  };
+  c.enabled = true;
+  c.period = number("period_s", 1e-3, kMaxClockPeriod);
+  c.min_command = number("min_command", 0.0, 10.0);
+  return c;
+}
 
 SidecarFacts read_sidecar(const std::string& path) {  // NOLINT(readability-function-size)
   SidecarFacts out;
@@ -383,6 +412,8 @@ SidecarFacts read_sidecar(const std::string& path) {  // NOLINT(readability-func
     const nlohmann::json j = read_sidecar_json(side);
     try {
       if (j.contains("variant") && j.at("variant").is_string()) variant = j.at("variant").get<std::string>();
+      out.clock = read_gait_clock(j, side);
+      if (out.clock.enabled) in_dim = g1sim::kObsDim + g1sim::kClockDim;
       if (j.contains("joint_names")) {
         map.joint = joint_indices(j.at("joint_names").get<std::vector<std::string>>());
       } else if ((j.contains("joint_set") && j.at("joint_set").get<std::string>() == "23dof") ||
@@ -411,9 +442,9 @@ SidecarFacts read_sidecar(const std::string& path) {  // NOLINT(readability-func
       }
       if (j.contains("obs_indices")) {
         const auto& rows = j.at("obs_indices");
-        if (!rows.is_array() || rows.empty() || rows.size() > static_cast<std::size_t>(g1sim::kObsDim) * 4)
+        if (!rows.is_array() || rows.empty() || rows.size() > static_cast<std::size_t>(in_dim) * 4)
           throw std::runtime_error("sidecar " + side + ": \"obs_indices\" must be a non-empty array of row indices");
-        for (const auto& r : rows) map.obs_rows.push_back(sidecar_int(r, "obs_indices entry", side, 0, g1sim::kObsDim - 1));
+        for (const auto& r : rows) map.obs_rows.push_back(sidecar_int(r, "obs_indices entry", side, 0, in_dim - 1));
       } else if (j.contains("obs") && j.at("obs").is_string() && j.at("obs").get<std::string>() == "joint_subset") {
         map.obs_rows = joint_subset_obs_rows(map.joint);
       }
@@ -455,6 +486,7 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
   JointMap map = std::move(facts.map);
   const int in_dim = facts.in_dim;
   const std::string variant = facts.variant;
+  const g1sim::GaitClock clock = facts.clock;
 
   // Probe once so a shape mismatch is reported at load time, not mid-evaluation.
   torch::Tensor probe;
@@ -474,7 +506,7 @@ std::unique_ptr<Policy> load_torchscript_policy(const std::string& path) {
        << map.size() << "]";
     throw std::runtime_error(os.str());
   }
-  return std::make_unique<TorchPolicy>(std::move(module), std::move(map), in_dim, path, variant);
+  return std::make_unique<TorchPolicy>(std::move(module), std::move(map), in_dim, path, variant, clock);
 }
 
 namespace {
@@ -483,9 +515,10 @@ namespace {
 // evaluated with Eigen in float: normalize, clamp, ELU MLP — the TorchScript forward's arithmetic.
 class OnnxPolicy final : public Policy {
  public:
-  OnnxPolicy(const onnx_actor::ActorWeights& a, JointMap map, int in_dim, std::string path, std::string variant)
+  OnnxPolicy(const onnx_actor::ActorWeights& a, JointMap map, int in_dim, std::string path, std::string variant,
+             g1sim::GaitClock clock)
       : map_(std::move(map)), in_dim_(in_dim), clip_(static_cast<float>(a.obs_clip)), path_(std::move(path)),
-        variant_(std::move(variant)) {
+        variant_(std::move(variant)), clock_(clock) {
     mean_ = Eigen::Map<const Eigen::VectorXf>(a.obs_mean.data(), a.obs_dim);
     denom_ = Eigen::Map<const Eigen::VectorXf>(a.obs_denom.data(), a.obs_dim);
     for (const auto& L : a.layers) {
@@ -494,15 +527,16 @@ class OnnxPolicy final : public Policy {
     }
   }
   [[nodiscard]] std::string label_hint() const override { return variant_; }
+  [[nodiscard]] g1sim::GaitClock gait_clock() const override { return clock_; }
   void act(const float* obs, int n, float* actions) override {
     const float* in = obs;
     if (map_.obs_rows.empty() && map_.maps_actions()) {
-      buf_.assign(obs, obs + static_cast<std::ptrdiff_t>(n) * g1sim::kObsDim);
-      map_.unmap_previous_actions(buf_.data(), n);
+      buf_.assign(obs, obs + static_cast<std::ptrdiff_t>(n) * obs_dim());
+      map_.unmap_previous_actions(buf_.data(), obs_dim(), n);
       in = buf_.data();
     } else if (!map_.obs_rows.empty()) {
       buf_.resize(static_cast<std::size_t>(n) * map_.obs_rows.size());
-      map_.gather(obs, g1sim::kObsDim, n, buf_.data());
+      map_.gather(obs, obs_dim(), n, buf_.data());
       in = buf_.data();
     }
     Eigen::Map<const Eigen::MatrixXf> x(in, in_dim_, n);
@@ -524,6 +558,7 @@ class OnnxPolicy final : public Policy {
   int in_dim_;
   float clip_;
   std::string path_, variant_;
+  g1sim::GaitClock clock_;
   Eigen::VectorXf mean_, denom_;
   std::vector<Eigen::MatrixXf> w_;
   std::vector<Eigen::VectorXf> b_;
@@ -542,7 +577,7 @@ std::unique_ptr<Policy> load_onnx_policy(const std::string& path) {
     throw std::runtime_error("policy " + path + ": the ONNX actor maps " + std::to_string(a.obs_dim) + " inputs to " +
                              std::to_string(a.action_dim) + " actions; the evaluator feeds " + std::to_string(facts.in_dim) +
                              " and drives " + std::to_string(facts.map.size()) + " joints");
-  return std::make_unique<OnnxPolicy>(a, std::move(facts.map), facts.in_dim, path, facts.variant);
+  return std::make_unique<OnnxPolicy>(a, std::move(facts.map), facts.in_dim, path, facts.variant, facts.clock);
 }
 
 std::unique_ptr<Policy> make_policy(const PolicySpec& spec) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "eval/eval.hpp"
+#include "g1sim/g1sim.hpp"
 
 namespace unirelo::eval {
 
@@ -23,7 +24,7 @@ struct JointMap {
   std::vector<int> joint;      ///< sim joint index of each policy output, size K ≤ 29, distinct.
   std::vector<float> offset;   ///< size K.
   std::vector<float> gain;     ///< size K.
-  /// Policy input = sim observation rows obs_rows[i] (empty → the whole kObsDim observation).
+  /// Policy input = sim observation rows obs_rows[i] (empty → the whole observation column).
   std::vector<int> obs_rows;
 
   [[nodiscard]] static JointMap identity();
@@ -32,11 +33,11 @@ struct JointMap {
   void scatter(const float* a_pol, int n, float* a_sim) const;
   /// Whether any joint has an offset or a gain ≠ 1 (a policy trained with other defaults/scale).
   [[nodiscard]] bool maps_actions() const noexcept;
-  /// In n full observations (kObsDim each), turns the previous-action rows of every history frame
+  /// In n full observations (obs_dim each), turns the previous-action rows of every history frame
   /// from sim units a_sim back into the policy's a_pol = (a_sim − offset) / gain, so a policy trained
   /// with action scale s_p sees the previous actions it produced.
-  void unmap_previous_actions(float* obs, int n) const;
-  /// Gather n observations (kObsDim per env, contiguous) into the policy input (n × obs_rows).
+  void unmap_previous_actions(float* obs, int obs_dim, int n) const;
+  /// Gather n observations (obs_dim per env, contiguous) into the policy input (n × obs_rows).
   void gather(const float* obs, int obs_dim, int n, float* in) const;
 };
 
@@ -51,11 +52,16 @@ struct JointMap {
 /// g_b, ω_b, a_{t-1} of those joints, the command (the frame layout of g1sim, newest frame first).
 [[nodiscard]] std::vector<int> joint_subset_obs_rows(const std::vector<int>& joints);
 
-/// A batched policy: observations (kObsDim × n, one column per env) → sim actions (29 × n).
+/// A batched policy: observations (obs_dim() × n, one column per env) → sim actions (29 × n).
 class Policy {
  public:
   virtual ~Policy() = default;
   virtual void act(const float* obs, int n, float* actions) = 0;
+  /// The gait clock the policy was trained with (its sidecar's "gait_clock"; off for the paper's
+  /// observation): the evaluator's envs for this policy run the same clock.
+  [[nodiscard]] virtual g1sim::GaitClock gait_clock() const { return {}; }
+  /// Rows of one observation column this policy reads: kObsDim, + kClockDim with a gait clock.
+  [[nodiscard]] int obs_dim() const { return g1sim::kObsDim + (gait_clock().enabled ? g1sim::kClockDim : 0); }
   [[nodiscard]] virtual std::string describe() const = 0;
   /// A row label suggested by the policy itself (the sidecar's "variant"), or "".
   [[nodiscard]] virtual std::string label_hint() const { return ""; }

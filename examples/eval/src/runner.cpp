@@ -76,8 +76,9 @@ double local_height_std(const g1sim::VecEnv& env, int e, double cx, double cy, d
   return std::sqrt(std::max(0.0, sq / n - mean * mean));
 }
 
-g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs) {
+g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs, const g1sim::GaitClock& clock) {
   g1sim::SimConfig cfg;
+  cfg.gait_clock = clock;
   cfg.physics = g1sim::physics_from_name(o.sim);
   cfg.num_envs = num_envs;
   cfg.num_threads = o.threads;
@@ -183,9 +184,13 @@ g1sim::ResetSpec trial_reset_spec(const TrialJob& j, const Eigen::Vector3d& comm
   return spec;
 }
 
-void act_per_env(Policy& policy, const float* obs, int n, float* actions) {
+void act_per_env(Policy& policy, const float* obs, int obs_dim, int n, float* actions) {
+  if (obs_dim != policy.obs_dim())
+    throw std::invalid_argument("policy " + policy.describe() + " reads " + std::to_string(policy.obs_dim()) +
+                                " observation rows but the env gives " + std::to_string(obs_dim) +
+                                " (build the env with the policy's gait clock)");
   for (int e = 0; e < n; ++e)
-    policy.act(obs + static_cast<std::ptrdiff_t>(e) * g1sim::kObsDim, 1,
+    policy.act(obs + static_cast<std::ptrdiff_t>(e) * obs_dim, 1,
                actions + static_cast<std::ptrdiff_t>(e) * g1sim::kNumJoints);
 }
 
@@ -195,7 +200,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
   std::vector<TrialOutcome> out;
   if (jobs.empty()) return out;
   const int n_env = std::max(1, std::min<int>(o.batch_envs, static_cast<int>(jobs.size())));
-  g1sim::VecEnv env(sim_config(o, n_env));
+  g1sim::VecEnv env(sim_config(o, n_env, policy.gait_clock()));
   const double dt = env.config().dt * env.config().decimation;
   const int steps = std::max(1, static_cast<int>(std::lround(o.horizon_s / dt)));
   if (series && series->steps != steps) series->init(static_cast<int>(o.terrains.size()), steps);
@@ -224,7 +229,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
     if (observer)
       for (int e = 0; e < count; ++e) observer->on_step(start + static_cast<std::size_t>(e), 0, env, e);
     for (int k = 0; k < steps; ++k) {
-      act_per_env(policy, env.observations(), n_env, actions.data());
+      act_per_env(policy, env.observations(), env.obs_dim(), n_env, actions.data());
       env.step(actions.data());
       for (int e = 0; e < count; ++e) {
         if (dead[static_cast<std::size_t>(e)]) continue;

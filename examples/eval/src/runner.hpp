@@ -60,8 +60,9 @@ struct Roi {
 [[nodiscard]] double local_height_std(const g1sim::VecEnv& env, int e, double cx, double cy, double yaw,
                                       const Roi& roi, double spacing);
 
-/// Builds the sim config of a run (DR switches, horizon, threads, model/template paths).
-[[nodiscard]] g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs);
+/// Builds the sim config of a run (DR switches, horizon, threads, model/template paths) with the
+/// gait clock `clock` (the policy's, Policy::gait_clock(); off by default).
+[[nodiscard]] g1sim::SimConfig sim_config(const EvalOptions& o, int num_envs, const g1sim::GaitClock& clock = {});
 
 /// Parses the terrain / posture keys. @throws std::invalid_argument for unknown keys.
 [[nodiscard]] unirelo::Terrain parse_terrain(const std::string& key);
@@ -81,8 +82,10 @@ struct Roi {
 /// (ResetSpec::standalone), so the trial runs the same in any batch and in `unirelo rollout`.
 [[nodiscard]] g1sim::ResetSpec trial_reset_spec(const TrialJob& job, const Eigen::Vector3d& command);
 /// The policy's actions for n envs, one env at a time: a batched matrix product may round
-/// differently for other batch sizes, and an env's actions must not depend on its batch.
-void act_per_env(Policy& policy, const float* obs, int n, float* actions);
+/// differently for other batch sizes, and an env's actions must not depend on its batch. `obs_dim`
+/// is the env's column height (VecEnv::obs_dim()). @throws std::invalid_argument if it is not the
+/// policy's (an env built without the policy's gait clock).
+void act_per_env(Policy& policy, const float* obs, int obs_dim, int n, float* actions);
 
 /// Per-step observer of run_trials (the rollout recorder is one). Called from the stepping thread.
 class TrialObserver {

@@ -380,6 +380,55 @@ TEST(EvalFiles, MalformedSidecarsAreRefusedWithTheValue) {
   EXPECT_EQ(with("{\"obs_dim\": 480, \"action_scale\": 0.25}"), "(no error)");
 }
 
+// A policy trained with the gait clock: its sidecar gives it the clock, the evaluator's env for it
+// carries the two rows, and an env without them is refused by name. The module's first action is
+// the sine row itself, so what the policy read is visible in its output.
+TEST(EvalFiles, AGaitClockSidecarGivesThePolicyItsClockRows) {
+  if (sim_templates() < 0) GTEST_SKIP() << "g1sim not available";
+  const fs::path dir = temp_dir("clock");
+  const int D = g1sim::kObsDim + g1sim::kClockDim;
+  torch::Tensor w = torch::zeros({D, 29});
+  w[g1sim::kObsDim][0] = 1.0f;
+  save_module(dir / "policy.pt", w, torch::zeros({29}), "torch.matmul(x, self.w) + self.b");
+  std::ofstream(dir / "policy.json") << "{\"obs_dim\": 482, \"gait_clock\": {\"period_s\": 0.8, \"min_command\": 0.1}}";
+  auto p = load_torchscript_policy((dir / "policy.pt").string());
+  ASSERT_TRUE(p->gait_clock().enabled);
+  EXPECT_EQ(p->gait_clock().period, 0.8);
+  EXPECT_EQ(p->obs_dim(), D);
+  EvalOptions o;
+  o.domain_randomization = false;
+  g1sim::VecEnv env(sim_config(o, 1, p->gait_clock()));
+  ASSERT_EQ(env.obs_dim(), D);
+  g1sim::ResetSpec spec;
+  spec.command = Eigen::Vector3d(0.5, 0, 0);
+  env.reset(0, spec);
+  std::vector<float> a(29, 0.f);
+  for (int k = 0; k < 9; ++k) {
+    act_per_env(*p, env.observations(), env.obs_dim(), 1, a.data());
+    EXPECT_FLOAT_EQ(a[0], env.observations()[g1sim::kObsDim]) << "step " << k;
+    EXPECT_NEAR(a[0], std::sin(2 * M_PI * k * 0.02 / 0.8), 1e-5) << "step " << k;
+    a.assign(29, 0.f);
+    env.step(a.data());
+  }
+  g1sim::VecEnv plain(sim_config(o, 1));
+  EXPECT_NE(error_of([&] { act_per_env(*p, plain.observations(), plain.obs_dim(), 1, a.data()); }).find("gait clock"),
+            std::string::npos);
+  // malformed clocks
+  const std::string pt = (dir / "policy.pt").string(), side = (dir / "policy.json").string();
+  auto with = [&](const std::string& json) {
+    std::ofstream(side) << json;
+    return error_of([&] { (void)load_torchscript_policy(pt); });
+  };
+  EXPECT_EQ(with("{\"gait_clock\": 3}"), "sidecar " + side + ": \"gait_clock\" needs a number \"period_s\" (value 3)");
+  EXPECT_EQ(with("{\"gait_clock\": {\"period_s\": 0, \"min_command\": 0.1}}"),
+            "sidecar " + side + ": \"gait_clock\".period_s = 0 is outside [0.001, 10]");
+  EXPECT_EQ(with("{\"gait_clock\": {\"period_s\": 0.8}}"),
+            "sidecar " + side + ": \"gait_clock\" needs a number \"min_command\" (value {\"period_s\":0.8})");
+  EXPECT_EQ(with("{\"obs_dim\": 480, \"gait_clock\": {\"period_s\": 0.8, \"min_command\": 0.1}}"),
+            "sidecar " + side + ": obs_dim 480 but the evaluator feeds 482 inputs (set \"obs_indices\" or \"obs\": "
+                                "\"joint_subset\")");
+}
+
 TEST(EvalFiles, ChecksumsWithTheStandardAndTheOlderFnvBasisBothVerify) {
   const fs::path dir = temp_dir("fnv");
   save_zero_actor(dir / "policy.pt");

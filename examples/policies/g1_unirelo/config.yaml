@@ -1,9 +1,10 @@
-# g1_unirelo — the recipe of the unified policy (run 4b): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 5): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 4 against run 3 (run3/config.yaml, docs/recipe.md): the evaluator's DR from step 0 (run 3's DR
-# stage at 28 M cost a third of its standing time), gait aids (feet air time, single stance) from step 0, walking
-# pressure in three steps, the terrains one at a time, and the prior keys of experiments x1/x2.
+# Run 5 against run 4b (run4b/config.yaml, docs/recipe.md): a gait clock in the observation with
+# unitree_rl_gym's G1 contact and swing-height terms in place of the clock-free gait aids (feet air
+# time and single stance never lifted a foot in runs 4a, 4b and experiment x3), a small slip cost,
+# and the terrains later (from 40 M, after the gait) with a lower learning rate.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -12,13 +13,15 @@ env:
   backend: bullet
   num_envs: 128
   episode_seconds: 10          # Protocol A/B horizon
-  terrains: [flat]             # flat; slope 10° from 24 M, gravel 30 M, slope 15° 36 M (schedule)
+  terrains: [flat]             # flat; slope 10° from 40 M, gravel 46 M, slope 15° 52 M (schedule)
   domain_randomization: true   # the evaluator's default DR, from step 0
   pushes: false                # the evaluator applies none; pushes collapsed the last DR stage
   sim_threads: 2
   standing_fraction: 0.15      # aid: balance and walking data from standing starts
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
+  gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
+  gait_period: 0.8             #   while the command asks for motion; widens the observation to 482
 start:
   clip_fraction: 0.82          # aid: stage 1: 70 % of all starts on a get-up clip frame (squat first)
   phase_min: 0.85
@@ -43,10 +46,12 @@ reward:
   sigma_lin: 0.25              # balance first (run 1: full walking pressure from step 0 kept
   cmd_scale: 1.0               #   standing starts up 1.5 s at 7 M steps); sharpened at 20 M
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
-  feet_air_time: 5.0           # aid (legged_gym): a touchdown pays 5 a (t_air - 0.4 s) under a command
-  air_time_target: 0.4         #   (docs/parameters.md); gated by alpha, so a lying robot earns none
-  single_stance: 0.5           # aid (legged_gym's no_fly): 0.5 a per step on one foot under a command
-                               #   (run 4a: feet air time alone, the robot stood still at 12.9 M)
+  gait_contact: 0.5            # aid (unitree_rl_gym's contact): 0.5 a per foot whose contact matches
+  gait_stance: 0.55            #   its clock phase (stance while phase < 0.55, right foot half a cycle
+  gait_offset: 0.5             #   behind), while the clock runs; gated by alpha like tracking
+  swing_height: 10.0           # aid (unitree's feet_swing_height): -10 a (dh - 0.08 m)^2 per lifted foot
+  swing_target: 0.08
+  foot_slip: 0.2               # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
 policy:
@@ -88,7 +93,7 @@ command:
   wz: [0.0, 0.0]
   zero_fraction: 0.5           # the command is active from the first step, through the recovery
 run:
-  seed: 11                     # run 3: 7
+  seed: 11                     # as run 4 (run 3: 7)
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -104,11 +109,11 @@ schedule:
     set: {start.clip_fraction: 0.5, start.below_floor: 0.5}
   - at: 20000000               # 20 M: full walking pressure (sigma_v 0.05, tracking x3) and ranges
     set: {reward.sigma_lin: 0.05, reward.cmd_scale: 3.0, command.vx: [0.0, 0.6], command.vy: [-0.2, 0.2], command.wz: [-0.4, 0.4], command.zero_fraction: 0.25}
-  - at: 24000000               # 24 M: slope 10° joins (half the episodes), TPP over its cells
-    set: {env.terrains: [flat, slope10], ppo.lr: 2.0e-4}
-  - at: 30000000               # 30 M: gravel joins
+  - at: 40000000               # 40 M: slope 10° joins (half the episodes), finer steps (run 4b: at
+    set: {env.terrains: [flat, slope10], ppo.lr: 1.5e-4}  # 3e-4 the slope cut standing 7.8 -> 3.4 s)
+  - at: 46000000               # 46 M: gravel joins
     set: {env.terrains: [flat, gravel, slope10]}
-  - at: 36000000               # 36 M: slope 15°: all four terrains
-    set: {env.terrains: [flat, gravel, slope10, slope15], ppo.lr: 1.5e-4}
+  - at: 52000000               # 52 M: slope 15°: all four terrains
+    set: {env.terrains: [flat, gravel, slope10, slope15], ppo.lr: 1.0e-4}
   - at: 64000000               # 64 M: fewer clip starts, more fallen templates; finer steps
-    set: {start.clip_fraction: 0.25, ppo.lr: 1.0e-4}
+    set: {start.clip_fraction: 0.25, ppo.lr: 7.0e-5}

@@ -23,6 +23,16 @@ double effective_armature(const SimConfig& cfg, int joint) {
   return std::max(cfg.armature[j], cfg.armature_floor * cfg.gains.kd[j] * cfg.dt);
 }
 
+double gait_phase(double t, double period) noexcept {
+  const double cycles = t / period;
+  const double phi = cycles - std::floor(cycles);
+  return phi < 1.0 ? phi : 0.0;  // rounding can give exactly 1 for a tiny negative remainder
+}
+
+bool gait_clock_running(const Eigen::Vector3d& u, double min_command) noexcept {
+  return std::hypot(u.x(), u.y()) > min_command || std::abs(u.z()) > min_command;
+}
+
 JointArray default_pose() {
   JointArray q{};
   for (int side = 0; side < 2; ++side) {

@@ -164,6 +164,19 @@ void G1Task::push_observation(float* obs, bool fill) {
     std::memmove(obs + kFrameDim, obs, sizeof(float) * kFrameDim * (kHistory - 1));
     std::memcpy(obs, seen.data(), sizeof(float) * kFrameDim);
   }
+  // The gait clock (a training aid): the controller's own phase, current, without delay or noise.
+  sig_.gait_phase = -1;
+  const GaitClock& clock = M_.cfg.gait_clock;
+  if (!clock.enabled) return;
+  float* rows = obs + kObsDim;
+  if (gait_clock_running(sig_.command, clock.min_command)) {
+    sig_.gait_phase = gait_phase(sig_.t, clock.period);
+    const double angle = 2 * M_PI * sig_.gait_phase;
+    rows[0] = static_cast<float>(std::sin(angle));
+    rows[1] = static_cast<float>(std::cos(angle));
+  } else {
+    rows[0] = rows[1] = 0.f;
+  }
 }
 
 }  // namespace g1sim::detail

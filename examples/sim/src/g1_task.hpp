@@ -48,7 +48,7 @@ class G1Task {
  public:
   G1Task(const TaskModel& model, std::unique_ptr<PhysicsWorld> world, int index);
 
-  /// Terrain, domain randomization, pose, signals; fills the observation column `obs` (kObsDim).
+  /// Terrain, domain randomization, pose, signals; fills the observation column `obs` (VecEnv::obs_dim() rows).
   void reset(const ResetSpec& spec, const Pose& pose, float* obs);
   /// One control step; false on a non-finite action or a non-finite or runaway state (blow-up).
   template <typename T>

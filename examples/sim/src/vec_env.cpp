@@ -25,12 +25,13 @@ struct VecEnv::Impl {
   std::unique_ptr<PhysicsBackend> backend;
   std::vector<std::unique_ptr<detail::G1Task>> tasks;
   std::vector<float> obs;
-  std::vector<float> critic;  // kCriticObsDim x N, filled on demand
+  std::vector<float> critic;  // (obs_dim + kPrivilegedDim) x N, filled on demand
+  int obs_dim = kObsDim;      // kObsDim, + kClockDim with the gait clock
   bool critic_stale = true;
   std::unique_ptr<tbb::task_arena> arena;
   int blowups = 0;
 
-  [[nodiscard]] float* obs_column(int env) { return obs.data() + static_cast<std::size_t>(env) * kObsDim; }
+  [[nodiscard]] float* obs_column(int env) { return obs.data() + static_cast<std::size_t>(env) * static_cast<std::size_t>(obs_dim); }
   detail::G1Task& task(int env) { return *tasks[static_cast<std::size_t>(env)]; }
   template <typename F>
   void run(F&& f) {
@@ -76,12 +77,14 @@ void VecEnv::Impl::step_all(const T* actions, const Wrench* assist) {
 
 void VecEnv::Impl::fill_critic() {
   const std::size_t n = tasks.size();
-  critic.resize(n * kCriticObsDim);
+  const auto d = static_cast<std::size_t>(obs_dim);
+  const std::size_t dc = d + kPrivilegedDim;
+  critic.resize(n * dc);
   for (std::size_t i = 0; i < n; ++i) {
     const EnvSignals& s = tasks[i]->signals();
-    float* col = critic.data() + i * kCriticObsDim;
-    std::memcpy(col, obs.data() + i * kObsDim, sizeof(float) * kObsDim);
-    float* p = col + kObsDim;
+    float* col = critic.data() + i * dc;
+    std::memcpy(col, obs.data() + i * d, sizeof(float) * d);
+    float* p = col + d;
     const Eigen::Matrix3d R_BW = s.quat_WB.toRotationMatrix().transpose();
     auto put3 = [&](int off, const Eigen::Vector3d& v) {
       for (int k = 0; k < 3; ++k) p[off + k] = static_cast<float>(v[k]);
@@ -122,7 +125,12 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   I.task_model = std::make_unique<detail::TaskModel>(I.cfg, I.model);
   I.backend = detail::make_physics_backend(I.model, I.cfg);
   if (config.num_threads > 0) I.arena = std::make_unique<tbb::task_arena>(config.num_threads);
-  I.obs.assign(static_cast<std::size_t>(config.num_envs) * kObsDim, 0.f);
+  if (config.gait_clock.enabled)
+    UNIRELO_THROW_UNLESS(config.gait_clock.period > 0 && std::isfinite(config.gait_clock.period) &&
+                             config.gait_clock.min_command >= 0 && std::isfinite(config.gait_clock.min_command),
+                         "gait_clock: period =", config.gait_clock.period, "min_command =", config.gait_clock.min_command);
+  I.obs_dim = kObsDim + (config.gait_clock.enabled ? kClockDim : 0);
+  I.obs.assign(static_cast<std::size_t>(config.num_envs) * static_cast<std::size_t>(I.obs_dim), 0.f);
   I.tasks.resize(static_cast<std::size_t>(config.num_envs));
   I.run([&] {
     tbb::parallel_for(0, config.num_envs, [&](int i) {
@@ -216,6 +224,7 @@ const EnvSignals& VecEnv::signals(int env) const {
 }
 
 const float* VecEnv::observations() const noexcept { return impl_->obs.data(); }
+int VecEnv::obs_dim() const noexcept { return impl_->obs_dim; }
 
 const float* VecEnv::critic_observations() const {
   if (impl_->critic_stale) impl_->fill_critic();

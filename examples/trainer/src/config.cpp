@@ -128,6 +128,10 @@ std::vector<ScheduleEntry> parse_schedule(const YAML::Node& n, const std::string
       if (config_registry().count(key) == 0)
         throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.set': unknown key '" + key +
                                  "' (value '" + node_text(kv.second) + "')");
+      if (key == "env.gait_clock")
+        throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.set': key '" + key +
+                                 "' cannot change during a run: it changes the observation size (value '" +
+                                 node_text(kv.second) + "')");
       for (const auto& [k2, v2] : e.set)
         if (k2 == key)
           throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.set': key '" + key +
@@ -279,6 +283,10 @@ void validate(const TrainConfig& cfg, const std::string& source) {
   if (cfg.start.phase_floor > cfg.start.phase_min)
     throw std::runtime_error(source + ": key 'start.phase_floor': must not exceed start.phase_min (value '" +
                              config_fmt(cfg.start.phase_floor) + "', phase_min " + config_fmt(cfg.start.phase_min) + ")");
+  if ((cfg.reward.gait_contact > 0 || cfg.reward.swing_height > 0) && !cfg.env.gait_clock)
+    throw std::runtime_error(source + ": key '" + std::string(cfg.reward.gait_contact > 0 ? "reward.gait_contact" : "reward.swing_height") +
+                             "': reads the gait clock's phase, but env.gait_clock is false (value '" +
+                             config_fmt(cfg.reward.gait_contact > 0 ? cfg.reward.gait_contact : cfg.reward.swing_height) + "')");
   const long batch = static_cast<long>(cfg.env.num_envs) * cfg.run.steps_per_env;
   if (batch < cfg.ppo.minibatches)
     throw std::runtime_error(source + ": key 'ppo.minibatches': more minibatches than samples per iteration (value '" +

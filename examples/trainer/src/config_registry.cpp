@@ -220,6 +220,11 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.air_time_target", [](TrainConfig& c) -> auto& { return c.reward.air_time_target; }, 0.02, 5);
   reg_double(r, "reward.single_stance", [](TrainConfig& c) -> auto& { return c.reward.single_stance; }, 0, 100);
   reg_double(r, "reward.foot_slip", [](TrainConfig& c) -> auto& { return c.reward.foot_slip; }, 0, 100);
+  reg_double(r, "reward.gait_contact", [](TrainConfig& c) -> auto& { return c.reward.gait_contact; }, 0, 100);
+  reg_double(r, "reward.gait_stance", [](TrainConfig& c) -> auto& { return c.reward.gait_stance; }, 0.05, 0.95);
+  reg_double(r, "reward.gait_offset", [](TrainConfig& c) -> auto& { return c.reward.gait_offset; }, 0, 1);
+  reg_double(r, "reward.swing_height", [](TrainConfig& c) -> auto& { return c.reward.swing_height; }, 0, 1000);
+  reg_double(r, "reward.swing_target", [](TrainConfig& c) -> auto& { return c.reward.swing_target; }, 0, 0.5);
   reg_range(r, "command.vx", [](TrainConfig& c) -> auto& { return c.command.vx; }, -5, 5);
   reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
   reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);
@@ -253,6 +258,8 @@ void add_env_keys(Registry& r) {
   reg_string(r, "env.clips_path", [](TrainConfig& c) -> auto& { return c.env.clips_path; });
   reg_int(r, "env.sim_threads", [](TrainConfig& c) -> auto& { return c.env.sim_threads; }, 0, 1024);
   reg_double(r, "env.action_scale", [](TrainConfig& c) -> auto& { return c.env.action_scale; }, 1e-3, 10);
+  reg_bool(r, "env.gait_clock", [](TrainConfig& c) -> auto& { return c.env.gait_clock; });
+  reg_double(r, "env.gait_period", [](TrainConfig& c) -> auto& { return c.env.gait_period; }, 0.1, 10);
 }
 
 /// Episode starts: the TPP sampler and the reference-state (clip) starts.

@@ -54,18 +54,19 @@ class G1Env final : public TrainEnv {
     amp_.assign(static_cast<std::size_t>(n) * motion::kAmpObsDim, 0.f);
     wrench_.resize(static_cast<std::size_t>(n));
     res_.num_envs = n;
-    res_.actor_dim = g1sim::kObsDim;
+    res_.actor_dim = sim_.obs_dim();
     res_.critic_dim = critic_obs_dim();
     res_.amp_dim = motion::kAmpObsDim;
     res_.amp_frames = amp_.data();
     res_.signals.resize(static_cast<std::size_t>(n));
     res_.blew_up.assign(static_cast<std::size_t>(n), 0);
+    if (sc.gait_clock.enabled) res_.gait_phase.assign(static_cast<std::size_t>(n), -1.0);
     for (int e = 0; e < n; ++e) refresh(e);
     refresh_views();
   }
   int num_envs() const override { return sim_.num_envs(); }
-  int obs_dim() const override { return g1sim::kObsDim; }
-  int critic_obs_dim() const override { return privileged_ ? g1sim::kObsDim + g1sim::kPrivilegedDim : g1sim::kObsDim; }
+  int obs_dim() const override { return sim_.obs_dim(); }
+  int critic_obs_dim() const override { return privileged_ ? sim_.critic_obs_dim() : sim_.obs_dim(); }
   int action_dim() const override { return g1sim::kNumJoints; }
   int amp_dim() const override { return motion::kAmpObsDim; }
   std::string amp_feature_name(int d) const override { return motion::amp_feature_name(d); }
@@ -147,6 +148,15 @@ class G1Env final : public TrainEnv {
         {"base_angular_velocity", {g1sim::kObsWb, g1sim::kObsWb + 3}},
         {"previous_action", {g1sim::kObsPrevAction, g1sim::kObsPrevAction + 29}},
         {"command", {g1sim::kObsCommand, g1sim::kObsCommand + 3}}};
+    j["obs_dim"] = sim_.obs_dim();
+    const g1sim::GaitClock& clock = sim_.config().gait_clock;
+    if (clock.enabled)
+      j["gait_clock"] = {{"period_s", clock.period},
+                         {"min_command", clock.min_command},
+                         {"rows", {g1sim::kObsDim, g1sim::kObsDim + g1sim::kClockDim}},
+                         {"definition", "phase = (t / period_s) mod 1, t = seconds since the episode start; rows "
+                                        "[sin 2 pi phase, cos 2 pi phase] after the history while |(vx, vy)| or "
+                                        "|wz| of the command exceeds min_command, else 0"}};
     return j.dump();
   }
 
@@ -181,6 +191,7 @@ class G1Env final : public TrainEnv {
     f.n_W = s.n_W;
     kin_->obs.compute<float>(f, fk_[static_cast<std::size_t>(env)], amp_.data() + static_cast<std::size_t>(env) * motion::kAmpObsDim);
     res_.signals[static_cast<std::size_t>(env)] = &s.lib;
+    if (!res_.gait_phase.empty()) res_.gait_phase[static_cast<std::size_t>(env)] = s.gait_phase;
   }
   void refresh_views() {
     res_.actor_obs = sim_.observations();
@@ -250,6 +261,8 @@ G1Parts make_g1_parts(const TrainConfig& cfg) {
   sc.episode_seconds = cfg.env.episode_seconds;
   sc.log_blowups = false;
   sc.action_scale = cfg.env.action_scale;
+  sc.gait_clock.enabled = cfg.env.gait_clock;
+  sc.gait_clock.period = cfg.env.gait_period;
   auto kin = std::make_shared<G1Kin>(sc.model_path.empty() ? g1sim::default_model_path() : sc.model_path);
   const std::string manifest = cfg.env.clips_path.empty() ? default_manifest_path() : cfg.env.clips_path;
   G1Parts p;

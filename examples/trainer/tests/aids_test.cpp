@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "assist.hpp"
 #include "episode_log.hpp"
@@ -450,6 +452,107 @@ TEST(LibraryReward, SingleStancePaysAlphaPerStepOnOneFootUpToTwiceTheAirTarget) 
   EXPECT_EQ(up[44].first, 0.0);                     // a one-legged stand stops paying
   for (const auto& [pay, a] : run(5, 0.3, false)) EXPECT_EQ(pay, 0.0);  // double support
   for (const auto& [pay, a] : run(5, 0.05, true)) EXPECT_EQ(pay, 0.0);  // no command
+}
+
+// The clock's contact term by hand: with stance share 0.55 and the right foot half a cycle behind,
+// φ = 0.2 puts the left foot in stance (0.2) and the right in swing (0.7); φ = 0.6 the other way.
+TEST(LibraryReward, GaitContactPaysEachFootWhoseContactMatchesItsClockPhase) {
+  auto s = upright_on_two_feet();
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  step.gait_phase = {0.2};
+  s.command = {0.4, 0.0, 0.0};
+  const float phi[3] = {0.f, 0.f, 0.f};
+  auto run = [&](double phase, bool left_down, bool right_down, double w) {
+    auto cfg = base();
+    cfg.env.gait_clock = true;
+    cfg.reward.gait_contact = w;
+    auto off_cfg = cfg;
+    off_cfg.reward.gait_contact = 0.0;
+    auto r = make_library_reward(1, cfg, 0.02);
+    auto off = make_library_reward(1, off_cfg, 0.02);
+    step.gait_phase = {phase};
+    for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = c < 4 ? left_down : right_down;
+    for (RewardStage* x : {r.get(), off.get()}) {
+      x->evaluate(step);
+      x->apply_style(phi);
+    }
+    const auto names = r->term_names();
+    const auto it = std::find(names.begin(), names.end(), "gait_contact");
+    EXPECT_NE(it, names.end());
+    const auto off_names = off->term_names();
+    EXPECT_EQ(std::find(off_names.begin(), off_names.end(), "gait_contact"), off_names.end());
+    return std::array<double, 3>{r->term(0, static_cast<int>(it - names.begin())), r->alpha(0), r->total(0) - off->total(0)};
+  };
+  const auto both = run(0.2, true, true, 0.5);
+  ASSERT_GT(both[1], 0.1);                                       // the gate is open
+  EXPECT_NEAR(both[0], 0.5 * both[1] * 1.0, 1e-12);             // left matches, right should be up
+  EXPECT_NEAR(both[2], both[0], 1e-12);                         // the column is what the total gains
+  EXPECT_NEAR(run(0.2, true, false, 0.5)[0], 0.5 * run(0.2, true, false, 0.5)[1] * 2.0, 1e-12);  // a step in phase
+  EXPECT_EQ(run(0.2, false, true, 0.5)[0], 0.0);                // both feet out of phase
+  EXPECT_NEAR(run(0.6, false, true, 0.5)[0], 0.5 * run(0.6, false, true, 0.5)[1] * 2.0, 1e-12);  // the other half
+  EXPECT_NEAR(run(0.54, true, true, 1.0)[0], run(0.54, true, true, 1.0)[1] * 2.0, 1e-12);  // 0.54 and 0.04: both stance
+  EXPECT_EQ(run(-1.0, true, false, 0.5)[0], 0.0);               // idle clock (no motion command): nothing
+  EXPECT_EQ(run(-1.0, true, false, 0.5)[2], 0.0);
+}
+
+// Swing height by hand: a foot off the ground pays (Δh − 0.08)², Δh its height above the lower foot
+// along n_W; the same on a 15° slope with the whole robot turned with the terrain.
+TEST(LibraryReward, SwingHeightCostsTheSquaredMissOfTheLiftedFootAlongTheNormal) {
+  const float phi[3] = {0.f, 0.f, 0.f};
+  auto cost = [&](unirelo::StepSignals<double> s, double lift, bool left_down) {
+    s.num_sites = 2;
+    const Eigen::Vector3d n = s.n_W;
+    s.p_WS[0] = Eigen::Vector3d(0.02, 0.1, 0.04) + lift * n;
+    s.p_WS[1] = Eigen::Vector3d(0.02, -0.1, 0.04);
+    s.command = {0.3, 0.0, 0.0};
+    for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = c < 4 ? left_down : true;
+    StepResult step;
+    step.num_envs = 1;
+    step.signals = {&s};
+    step.gait_phase = {0.7};
+    auto cfg = base();
+    cfg.env.gait_clock = true;
+    cfg.reward.swing_height = 20.0;
+    cfg.reward.swing_target = 0.08;
+    auto r = make_library_reward(1, cfg, 0.02);
+    r->evaluate(step);
+    r->apply_style(phi);
+    const auto names = r->term_names();
+    EXPECT_EQ(names.back(), "swing_height");
+    return std::array<double, 2>{r->term(0, static_cast<int>(names.size()) - 1), r->alpha(0)};
+  };
+  const auto flat = upright_on_two_feet();
+  const auto low = cost(flat, 0.05, false);
+  ASSERT_GT(low[1], 0.1);
+  EXPECT_NEAR(low[0], -20.0 * low[1] * 0.03 * 0.03, 1e-12);
+  const auto high = cost(flat, 0.12, false);
+  EXPECT_NEAR(high[0], -20.0 * high[1] * 0.04 * 0.04, 1e-12);
+  EXPECT_EQ(cost(flat, 0.05, true)[0], 0.0);  // a foot on the ground pays nothing
+  auto slope = flat;
+  const double th = 15.0 * M_PI / 180.0;
+  slope.n_W = Eigen::Vector3d(-std::sin(th), 0, std::cos(th));
+  const auto tilted = cost(slope, 0.05, false);
+  ASSERT_GT(tilted[1], 0.1);
+  EXPECT_NEAR(tilted[0], -20.0 * tilted[1] * 0.03 * 0.03, 1e-12);
+}
+
+TEST(LibraryReward, ClockAidsWithoutPhasesAreRefusedByName) {
+  auto s = upright_on_two_feet();
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};  // no gait_phase: the env has no clock
+  auto cfg = base();
+  cfg.env.gait_clock = true;
+  cfg.reward.gait_contact = 0.5;
+  auto r = make_library_reward(1, cfg, 0.02);
+  try {
+    r->evaluate(step);
+    ADD_FAILURE() << "evaluated without phases";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("env.gait_clock"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LibraryReward, FootSlipCostsAlphaTimesTheSquaredPlanarSpeedOfTheFeetInContact) {

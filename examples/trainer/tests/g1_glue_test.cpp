@@ -85,5 +85,80 @@ TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
   EXPECT_GT(upright, 0) << "standing starts exercise the command and α > 0 paths";
 }
 
+// The gait clock end to end: the actor and critic get its two rows, the env reports the phase the
+// reward reads, and the logged clock terms are recomputed from each env's own signals and phase.
+TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromTheSignals) {
+  TrainConfig c;
+  c.env.backend = "bullet";
+  c.env.num_envs = 4;
+  c.env.episode_seconds = 2.0;
+  c.env.terrains = {"flat"};
+  c.env.domain_randomization = false;
+  c.env.standing_fraction = 1.0;
+  c.env.sim_threads = 1;
+  c.env.gait_clock = true;
+  c.env.gait_period = 0.8;
+  c.run.threads = 1;
+  c.run.steps_per_env = 30;
+  c.run.progress = false;
+  c.policy.actor_hidden = {16};
+  c.policy.critic_hidden = {16};
+  c.amp.disc_hidden = {16};
+  c.amp.batch = 16;
+  c.amp.updates = 1;
+  c.amp.replay_capacity = 256;
+  c.ppo.minibatches = 2;
+  c.ppo.epochs = 1;
+  c.command.vx = {0.3, 0.5};
+  c.command.zero_fraction = 0.0;
+  c.reward.gait_contact = 0.5;
+  c.reward.swing_height = 10.0;
+  c.policy.privileged_critic = true;
+  auto t = make_trainer(c);
+  int checked = 0, running = 0;
+  t->set_observer([&](const StepView& v) {
+    if (!v.training) return;
+    EXPECT_EQ(v.result->actor_dim, 482);
+    EXPECT_EQ(v.result->critic_dim, 482 + 43);
+    ASSERT_EQ(v.result->gait_phase.size(), 4u);
+    const auto names = v.rewards->term_names();
+    auto term = [&](int e, const char* n) {
+      const auto it = std::find(names.begin(), names.end(), n);
+      EXPECT_NE(it, names.end()) << n;
+      return v.rewards->term(e, static_cast<int>(it - names.begin()));
+    };
+    for (int e = 0; e < v.result->num_envs; ++e) {
+      if (v.result->blew_up[static_cast<std::size_t>(e)]) continue;
+      const auto& s = v.result->sig(e);
+      const double phase = v.result->gait_phase[static_cast<std::size_t>(e)];
+      const float* obs = v.result->actor(e);
+      if (phase < 0) {
+        EXPECT_EQ(obs[480], 0.f);
+        continue;
+      }
+      ++running;
+      EXPECT_NEAR(obs[480], std::sin(2 * M_PI * phase), 1e-5);
+      EXPECT_NEAR(obs[481], std::cos(2 * M_PI * phase), 1e-5);
+      const double a = std::clamp(v.alpha[e], 0.0, 1.0);
+      double match = 0, swing = 0;
+      const double h0 = s.n_W.dot(s.p_WS[0]), h1 = s.n_W.dot(s.p_WS[1]), low = std::min(h0, h1);
+      for (int f = 0; f < 2; ++f) {
+        bool down = false;
+        for (int k = 4 * f; k < 4 * f + 4; ++k) down = down || s.corner_active[static_cast<std::size_t>(k)];
+        const double leg = std::fmod(phase + 0.5 * f, 1.0);
+        match += down == (leg < 0.55) ? 1.0 : 0.0;
+        const double dh = (f == 0 ? h0 : h1) - low - 0.08;
+        if (!down) swing += dh * dh;
+      }
+      EXPECT_NEAR(term(e, "gait_contact"), 0.5 * a * match, 1e-9) << "env " << e << " step " << v.step;
+      EXPECT_NEAR(term(e, "swing_height"), -10.0 * a * swing, 1e-9);
+      ++checked;
+    }
+  });
+  (void)t->run_iteration();
+  EXPECT_GT(running, 60) << "standing starts under a command run the clock";
+  EXPECT_EQ(checked, running);
+}
+
 }  // namespace
 }  // namespace trainer

@@ -78,6 +78,15 @@ TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
             "r.yaml:2: key 'schedule': unknown entry field 'when' (an entry has 'at' and 'set')");
   EXPECT_EQ(err("schedule: 3\n"),
             "r.yaml:1: key 'schedule': expected a list of {at: <env steps>, set: {key: value}} (value '3')");
+  // the gait clock sizes the observation: no stage can switch it, and its rewards need it
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {env.gait_clock: true}\n"),
+            "r.yaml:3: key 'schedule.set': key 'env.gait_clock' cannot change during a run: it changes the observation "
+            "size (value 'true')");
+  EXPECT_EQ(err("reward:\n  gait_contact: 0.5\n"),
+            "r.yaml: key 'reward.gait_contact': reads the gait clock's phase, but env.gait_clock is false (value '0.5')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {reward.swing_height: 10}\n"),
+            "r.yaml: schedule entry 1 (at 10 env steps): key 'reward.swing_height': reads the gait clock's phase, but "
+            "env.gait_clock is false (value '10')");
   // a stage that breaks a cross-field rule fails at load too
   EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {start.demote: 0.9}\n"),
             "r.yaml: schedule entry 1 (at 10 env steps): key 'start.demote': must be below start.promote (value '0.9', "

@@ -32,13 +32,31 @@ inline constexpr int kHistory = 5;      ///< proprioceptive history frames in o_
 /// One observation frame: [q - q_default (29), q̇ (29), g_b (3), ω_b (3), a_{t-1} (29), u_t (3)].
 inline constexpr int kFrameDim = 29 + 29 + 3 + 3 + 29 + 3;  // = 96
 inline constexpr int kObsDim = kHistory * kFrameDim;        // = 480
+/// Rows of the gait clock appended after the history when SimConfig::gait_clock is on (a training
+/// aid, not the paper's observation): [sin 2πφ, cos 2πφ] of the clock phase φ. VecEnv::obs_dim().
+inline constexpr int kClockDim = 2;
+
+/// The gait clock (SimConfig::gait_clock): a phase the policy sees, as unitree_rl_gym's G1 walking
+/// policy does, so a reward can ask each foot to be down in one part of the cycle and up in the
+/// other. It is not delayed or noised (on a robot it is the controller's own clock).
+struct GaitClock {
+  bool enabled = false;       ///< off: the observation is the paper's kObsDim rows, bit for bit.
+  double period = 0.8;        ///< cycle length [s] (unitree_rl_gym G1: 0.8).
+  /// The clock runs only under a motion command, ‖(v_x, v_y)‖ > min_command or |ω_z| > min_command;
+  /// otherwise its rows are 0 (an idle clock says "stand").
+  double min_command = 0.1;
+};
+/// Clock phase φ = (t / period) mod 1 ∈ [0, 1) at episode time t ≥ 0 [s].
+[[nodiscard]] double gait_phase(double t, double period) noexcept;
+/// Whether the clock runs for command u (see GaitClock::min_command).
+[[nodiscard]] bool gait_clock_running(const Eigen::Vector3d& u, double min_command) noexcept;
 
 /// Offsets of the blocks inside one observation frame.
 inline constexpr int kObsQ = 0, kObsQd = 29, kObsGb = 58, kObsWb = 61, kObsPrevAction = 64, kObsCommand = 93;
 
 /// Privileged (critic) block appended to the actor observation by VecEnv::critic_observations(),
 /// computed from the noise-free signals of the current step (no delay). Offsets are relative to the
-/// start of the block (row kObsDim of a critic column); "base frame" is the pelvis frame B.
+/// start of the block (row VecEnv::obs_dim() of a critic column); "base frame" is the pelvis frame B.
 inline constexpr int kPrivH = 0;             ///< h, terrain-relative base height [m].
 inline constexpr int kPrivO = 1;             ///< o = n_Wᵀ z_B.
 inline constexpr int kPrivVb = 2;            ///< R_WBᵀ v_WB, pelvis origin velocity (3) [m/s].
@@ -51,7 +69,7 @@ inline constexpr int kPrivContact = 20;      ///< site_contact[k] as 0/1, k in S
 inline constexpr int kPrivForce = 31;        ///< n_Wᵀ f_WS[k] / (mass · 9.81), Site order (11).
 inline constexpr int kPrivFriction = 42;     ///< friction coefficient of this episode.
 inline constexpr int kPrivilegedDim = 43;
-inline constexpr int kCriticObsDim = kObsDim + kPrivilegedDim;  // = 523
+inline constexpr int kCriticObsDim = kObsDim + kPrivilegedDim;  // = 523 (without the gait clock)
 
 using JointArray = std::array<double, kNumJoints>;
 
@@ -198,6 +216,7 @@ struct SimConfig {
   DomainRandomization dr;
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
   BulletSettings bullet;        ///< read by the Bullet backend only (MuJoCo ignores them).
+  GaitClock gait_clock;         ///< training aid: clock rows after the history (off by default).
   /// Body the assistive wrench of VecEnv::step(actions, assist) acts on (a URDF link name).
   std::string assist_body = "torso_link";
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
@@ -322,6 +341,9 @@ struct SimSignals {
   bool blew_up = false;      ///< this env was reset after a blow-up during the last step.
   int template_index = -1;   ///< what it was reset from (-1 standing, -2 reset_from_template, -3 reset_to_state).
   int delay_steps = 0;       ///< sampled communication delay of this episode.
+  /// Gait-clock phase φ = gait_phase(t, period) of the current observation while the clock runs
+  /// (SimConfig::gait_clock on and a motion command); −1 otherwise.
+  double gait_phase = -1;
 };
 
 /// Privileged per-env signals, refreshed after every control step (and reset): the library's
@@ -422,15 +444,20 @@ class VecEnv {
   /// @throws std::invalid_argument if env is out of range or a scale is negative or not finite.
   void set_gain_scale(int env, double kp_scale, double kd_scale);
 
-  /// kCriticObsDim × num_envs, column-major float, one column per env: rows 0..kObsDim-1 are the
-  /// actor observation (same bytes as observations()), then the privileged block (kPriv*). Computed
-  /// on the first call after a step or reset; the pointer stays valid for the VecEnv's lifetime.
+  /// critic_obs_dim() × num_envs, column-major float, one column per env: rows 0..obs_dim()-1 are
+  /// the actor observation (same bytes as observations()), then the privileged block (kPriv*).
+  /// Computed on the first call after a step or reset; the pointer stays valid for the VecEnv's lifetime.
   [[nodiscard]] const float* critic_observations() const;
 
   [[nodiscard]] const EnvSignals& signals(int env) const;
-  /// kObsDim × num_envs, column-major float. Within a column the newest frame comes FIRST
-  /// (rows 0..95 = frame t, 96..191 = frame t-1, ...).
+  /// obs_dim() × num_envs, column-major float. Within a column the newest frame comes FIRST
+  /// (rows 0..95 = frame t, 96..191 = frame t-1, ...); with the gait clock its kClockDim rows follow
+  /// the history (rows kObsDim, kObsDim + 1).
   [[nodiscard]] const float* observations() const noexcept;
+  /// Rows of one observation column: kObsDim, plus kClockDim with SimConfig::gait_clock.
+  [[nodiscard]] int obs_dim() const noexcept;
+  /// Rows of one critic column: obs_dim() + kPrivilegedDim.
+  [[nodiscard]] int critic_obs_dim() const noexcept { return obs_dim() + kPrivilegedDim; }
 
   [[nodiscard]] const TemplateSet& templates() const noexcept;
   /// Total blow-ups since construction, and whether env blew up in the last step.

@@ -123,6 +123,13 @@ struct EnvConfig {
   /// q* = q_default + action_scale · a (unitree_rl_gym's 0.25). The get-up poses need |a| ≈ 8 at
   /// knees and hip pitch at 0.25 (docs/parameters.md); a larger scale is an action-space aid.
   double action_scale = 0.25;
+  /// Aid (unitree_rl_gym's G1 walking clock; off = the paper's observation): the actor and critic
+  /// see [sin 2πφ, cos 2πφ], φ = (t / gait_period) mod 1, after the history while the command asks
+  /// for motion (g1sim::GaitClock). It widens the observation by 2 rows, so it holds for the whole
+  /// run (a schedule cannot change it); `unirelo eval` gives an exported policy its clock from the
+  /// sidecar. The rewards that read the phase are reward.gait_contact and reward.swing_height.
+  bool gait_clock = false;
+  double gait_period = 0.8;  ///< [s]
 };
 
 /// Start-state curriculum (training aids; never used by `unirelo eval`): reference-state starts from
@@ -211,6 +218,17 @@ struct RewardConfig {
   /// Slip aid (unitree_rl_gym's contact_no_vel; 0 = off): −foot_slip · α Σ ‖v_F,xy‖² per control
   /// step over the feet in contact [m²/s²], so moving by sliding the feet costs.
   double foot_slip = 0.0;
+  /// Gait aid (unitree_rl_gym's `contact`; 0 = off; needs env.gait_clock): per control step
+  /// gait_contact · α · Σ_feet [contact == stance], foot f in stance while its phase
+  /// (φ + f · gait_offset) mod 1 < gait_stance, paid while the clock runs (a motion command).
+  double gait_contact = 0.0;
+  double gait_stance = 0.55;  ///< stance share of the cycle (unitree_rl_gym: 0.55).
+  double gait_offset = 0.5;   ///< right foot's phase lag [cycles] (0.5: alternating).
+  /// Gait aid (unitree_rl_gym's `feet_swing_height`; 0 = off; needs env.gait_clock): per control
+  /// step −swing_height · α · Σ_feet off the ground (Δh_f − swing_target)², Δh_f the foot's height
+  /// above the lower foot along n_W [m], while the clock runs.
+  double swing_height = 0.0;
+  double swing_target = 0.08;  ///< [m] (unitree_rl_gym: 0.08).
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow

@@ -57,6 +57,9 @@ struct StepResult {
   const float* amp_frames = nullptr; ///< amp_dim × N: each env's current AMP frame z
   std::vector<const unirelo::StepSignals<double>*> signals;  ///< privileged s_t per env
   std::vector<std::uint8_t> blew_up;  ///< the env blew up during the last step (and was reset)
+  /// Gait-clock phase φ ∈ [0, 1) per env while its clock runs, −1 while it is idle; empty when the
+  /// env has no gait clock (a training aid: g1sim::GaitClock, env.gait_clock).
+  std::vector<double> gait_phase;
 
   [[nodiscard]] const float* actor(int e) const { return actor_obs + static_cast<std::size_t>(e) * actor_dim; }
   [[nodiscard]] const float* critic(int e) const { return critic_obs + static_cast<std::size_t>(e) * critic_dim; }
