@@ -83,7 +83,7 @@ void RolloutRecorder::start(std::size_t job, const g1sim::VecEnv& env, int e, Ro
 
   nlohmann::json terrain = {{"type", unirelo::terrain_name(j.terrain)},
                             {"seed", j.reset_seed},
-                            {"slope_deg", g1sim::slope_angle(j.terrain) * 180.0 / M_PI},
+                            {"slope_deg", g1sim::slope_angle(j.terrain) * cfg.slope_scale * 180.0 / M_PI},
                             {"normal", {sig.n_W.x(), sig.n_W.y(), sig.n_W.z()}},
                             {"friction", sig.friction},
                             {"surface", j.terrain == unirelo::Terrain::kGravel

@@ -4,7 +4,8 @@
 # Run 5 against run 4b (run4b/config.yaml, docs/recipe.md): a gait clock in the observation with
 # unitree_rl_gym's G1 contact and swing-height terms in place of the clock-free gait aids (feet air
 # time and single stance never lifted a foot in runs 4a, 4b and experiment x3), a small slip cost,
-# and the terrains later (from 40 M, after the gait) with a lower learning rate.
+# and the terrains later (from 40 M, after the gait), the slopes raised from 3° (env.slope_scale), with
+# a lower learning rate.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -13,7 +14,7 @@ env:
   backend: bullet
   num_envs: 128
   episode_seconds: 10          # Protocol A/B horizon
-  terrains: [flat]             # flat; slope 10° from 40 M, gravel 46 M, slope 15° 52 M (schedule)
+  terrains: [flat]             # flat; slope 10° from 40 M (3° -> 10° by 46 M), gravel 49 M, slope 15° 52 M
   domain_randomization: true   # the evaluator's default DR, from step 0
   pushes: false                # the evaluator applies none; pushes collapsed the last DR stage
   sim_threads: 2
@@ -109,11 +110,17 @@ schedule:
     set: {start.clip_fraction: 0.5, start.below_floor: 0.5}
   - at: 20000000               # 20 M: full walking pressure (sigma_v 0.05, tracking x3) and ranges
     set: {reward.sigma_lin: 0.05, reward.cmd_scale: 3.0, command.vx: [0.0, 0.6], command.vy: [-0.2, 0.2], command.wz: [-0.4, 0.4], command.zero_fraction: 0.25}
-  - at: 40000000               # 40 M: slope 10° joins (half the episodes), finer steps (run 4b: at
-    set: {env.terrains: [flat, slope10], ppo.lr: 1.5e-4}  # 3e-4 the slope cut standing 7.8 -> 3.4 s)
-  - at: 46000000               # 46 M: gravel joins
+  - at: 40000000               # 40 M: slope 10° joins (half the episodes) built at 3° (curriculum aid),
+    set: {env.terrains: [flat, slope10], env.slope_scale: 0.3, ppo.lr: 1.5e-4}  # finer steps (run 4b:
+  - at: 43000000               #   the full 10° at 3e-4 cut standing 7.8 -> 3.4 s); 43 M: 6°
+    set: {env.slope_scale: 0.6}
+  - at: 46000000               # 46 M: the full 10°
+    set: {env.slope_scale: 1.0}
+  - at: 49000000               # 49 M: gravel joins
     set: {env.terrains: [flat, gravel, slope10]}
-  - at: 52000000               # 52 M: slope 15°: all four terrains
-    set: {env.terrains: [flat, gravel, slope10, slope15], ppo.lr: 1.0e-4}
+  - at: 52000000               # 52 M: slope 15° joins, both slopes at 2/3 (6.7° and 10°), finer steps
+    set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67, ppo.lr: 1.0e-4}
+  - at: 56000000               # 56 M: the paper's four terrains
+    set: {env.slope_scale: 1.0}
   - at: 64000000               # 64 M: fewer clip starts, more fallen templates; finer steps
     set: {start.clip_fraction: 0.25, ppo.lr: 7.0e-5}

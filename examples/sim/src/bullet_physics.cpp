@@ -257,7 +257,7 @@ void BulletWorld::set_terrain(const TerrainGeometry& terrain) {
     if (gravel_collision_) field->set_apron(-A - TerrainGeometry::kApronDrop);
     terrain_shape_ = std::move(field);
   } else {
-    const double th = slope_angle(terrain.kind());
+    const double th = terrain.slope_angle();
     terrain_shape_ = std::make_unique<btStaticPlaneShape>(btVector3(-std::sin(th), 0, std::cos(th)), 0);
   }
   terrain_obj_ = std::make_unique<btCollisionObject>();

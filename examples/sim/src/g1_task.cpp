@@ -72,7 +72,7 @@ TaskModel::TaskModel(const SimConfig& config, const ModelDesc& m) : cfg(config),
 }
 
 G1Task::G1Task(const TaskModel& model, std::unique_ptr<PhysicsWorld> world, int index)
-    : M_(model), world_(std::move(world)), index_(index), terrain_(model.cfg.dr.gravel_amplitude) {
+    : M_(model), world_(std::move(world)), index_(index), terrain_(model.cfg.dr.gravel_amplitude, model.cfg.slope_scale) {
   clean_frames_.resize(static_cast<std::size_t>(std::max(0, M_.cfg.dr.max_delay_steps)) + 1);
   sig_.q_lower = M_.soft_lower;
   sig_.q_upper = M_.soft_upper;
@@ -102,7 +102,7 @@ void G1Task::set_terrain(unirelo::Terrain xi, bool regenerate) {
 // capsule caps use the terrain's plane normal to find their lowest point.
 double G1Task::lowest_clearance() const {
   auto clearance = [&](const Eigen::Vector3d& p) { return p.z() - terrain_.height(p.x(), p.y()); };
-  const double nz = R_WT(terrain_.kind())(2, 2);
+  const double nz = terrain_.R_WT()(2, 2);
   double lowest = 1e30;
   for (std::size_t bi = 0; bi < M_.model.bodies.size(); ++bi) {
     if (M_.model.bodies[bi].shapes.empty()) continue;
@@ -198,7 +198,7 @@ void G1Task::reset(const ResetSpec& spec, const Pose& pose, float* obs) {
                          : 0;
   next_push_ = on && dr.pushes ? -std::log(1.0 - U01(rng_)) * dr.push_interval_s : 1e30;
 
-  const Eigen::Matrix3d R_yaw_T = R_WT(spec.terrain) * Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R_yaw_T = terrain_.R_WT() * Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   if (pose.state) {
     set_state(*pose.state, pose.place_on_ground);
     sig_.q_target = pose.state->q;
@@ -211,7 +211,7 @@ void G1Task::reset(const ResetSpec& spec, const Pose& pose, float* obs) {
     place(psi.q, R, R_yaw_T * R_T0W * psi.v0, R_yaw_T * R_T0W * psi.w0, pose.lift);
     sig_.q_target = psi.q;
   } else {
-    const JointArray q = standing_pose(spec.terrain, spec.yaw);
+    const JointArray q = standing_pose(terrain_.slope_angle(), spec.yaw);
     place(q, Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d::Zero(),
           Eigen::Vector3d::Zero(), pose.lift);
     sig_.q_target = q;

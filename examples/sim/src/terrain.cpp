@@ -16,13 +16,14 @@ double slope_angle(unirelo::Terrain xi) noexcept {
   }
 }
 
-Eigen::AngleAxisd slope_rotation(unirelo::Terrain xi) noexcept {
-  return Eigen::AngleAxisd(-slope_angle(xi), Eigen::Vector3d::UnitY());
+Eigen::AngleAxisd slope_rotation(unirelo::Terrain xi, double slope_scale) noexcept {
+  return Eigen::AngleAxisd(-slope_angle(xi) * slope_scale, Eigen::Vector3d::UnitY());
 }
 
-JointArray standing_pose(unirelo::Terrain xi, double yaw) {
+JointArray standing_pose(unirelo::Terrain xi, double yaw) { return standing_pose(slope_angle(xi), yaw); }
+
+JointArray standing_pose(double th, double yaw) {
   JointArray q = default_pose();
-  const double th = slope_angle(xi);
   if (th != 0) {
     // Ground rises along the robot's x by atan(tanθ cos yaw) and along its y by atan(-tanθ sin yaw).
     const double pitch = std::atan(std::tan(th) * std::cos(yaw));
@@ -43,15 +44,17 @@ bool TerrainGeometry::set_kind(unirelo::Terrain xi) {
   return true;
 }
 
+double TerrainGeometry::slope_angle() const noexcept { return g1sim::slope_angle(kind_) * slope_scale_; }
+
 Eigen::Matrix3d TerrainGeometry::R_WT() const {
-  return slope_rotation(kind_).toRotationMatrix();
+  return Eigen::AngleAxisd(-slope_angle(), Eigen::Vector3d::UnitY()).toRotationMatrix();
 }
 
 double TerrainGeometry::height(double x, double y) const {
   switch (kind_) {
     case unirelo::Terrain::kFlat: return 0;
     case unirelo::Terrain::kSlope10:
-    case unirelo::Terrain::kSlope15: return std::tan(slope_angle(kind_)) * x;
+    case unirelo::Terrain::kSlope15: return std::tan(slope_angle()) * x;
     case unirelo::Terrain::kGravel: break;
   }
   // Bullet's default split of each cell (no flip/diamond/zigzag): triangles (i,j)-(i,j+1)-(i+1,j) and

@@ -129,6 +129,8 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
     UNIRELO_THROW_UNLESS(config.gait_clock.period > 0 && std::isfinite(config.gait_clock.period) &&
                              config.gait_clock.min_command >= 0 && std::isfinite(config.gait_clock.min_command),
                          "gait_clock: period =", config.gait_clock.period, "min_command =", config.gait_clock.min_command);
+  UNIRELO_THROW_UNLESS(config.slope_scale > 0 && config.slope_scale <= 1, "slope_scale =", config.slope_scale,
+                       "outside (0, 1]");
   I.obs_dim = kObsDim + (config.gait_clock.enabled ? kClockDim : 0);
   I.obs.assign(static_cast<std::size_t>(config.num_envs) * static_cast<std::size_t>(I.obs_dim), 0.f);
   I.tasks.resize(static_cast<std::size_t>(config.num_envs));

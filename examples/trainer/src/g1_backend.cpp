@@ -167,7 +167,7 @@ class G1Env final : public TrainEnv {
     const auto& c = clips_.at(static_cast<std::size_t>(k));
     const int f = std::clamp(static_cast<int>(std::lround(phase * (c.num_frames() - 1))), 0, c.num_frames() - 1);
     g1sim::RobotState x;
-    const Eigen::Quaterniond R_WT(g1sim::slope_rotation(terrain));
+    const Eigen::Quaterniond R_WT(g1sim::slope_rotation(terrain, sim_.config().slope_scale));
     x.p_WB = R_WT * c.p_WR.col(f);
     x.quat_WB = (R_WT * c.orientation(f)).normalized();
     x.v_WB.setZero();
@@ -263,6 +263,7 @@ G1Parts make_g1_parts(const TrainConfig& cfg) {
   sc.action_scale = cfg.env.action_scale;
   sc.gait_clock.enabled = cfg.env.gait_clock;
   sc.gait_clock.period = cfg.env.gait_period;
+  sc.slope_scale = cfg.env.slope_scale;
   auto kin = std::make_shared<G1Kin>(sc.model_path.empty() ? g1sim::default_model_path() : sc.model_path);
   const std::string manifest = cfg.env.clips_path.empty() ? default_manifest_path() : cfg.env.clips_path;
   G1Parts p;

@@ -217,6 +217,10 @@ struct SimConfig {
   double episode_seconds = 10;  ///< informational: EnvSignals::timed_out turns true after this.
   BulletSettings bullet;        ///< read by the Bullet backend only (MuJoCo ignores them).
   GaitClock gait_clock;         ///< training aid: clock rows after the history (off by default).
+  /// Training aid (a slope curriculum): slopes are built at slope_scale × their class angle (10°, 15°);
+  /// their class, and so the signals' terrain label, stays. In (0, 1]; 1 = the paper's terrains,
+  /// what `unirelo eval` always uses.
+  double slope_scale = 1.0;
   /// Body the assistive wrench of VecEnv::step(actions, assist) acts on (a URDF link name).
   std::string assist_body = "torso_link";
   double blowup_speed = 50.0;   ///< |v_base| [m/s] or |ω_base| > 4× this [rad/s] counts as a blow-up.
@@ -503,6 +507,8 @@ class VecEnv {
 /// Joint configuration of the standing reset on terrain xi facing `yaw`: the default pose with the
 /// ankles pitched/rolled so the soles lie on a slope (flat/gravel: the default pose).
 [[nodiscard]] JointArray standing_pose(unirelo::Terrain xi, double yaw = 0);
+/// The same for a slope of angle `slope_angle` [rad] rising toward +x (0: the default pose).
+[[nodiscard]] JointArray standing_pose(double slope_angle, double yaw);
 
 /// Slope angle of a terrain class [rad] (0 for flat/gravel). Slopes rise toward +x: z = tan(θ) x,
 /// so the downhill direction is -x and n_W = (-sin θ, 0, cos θ).
@@ -513,7 +519,8 @@ class VecEnv {
 /// x_T = (cos θ, 0, sin θ) runs up the slope (identity on flat and gravel). The one definition of the
 /// slope rotation: the task, the terrain geometry, both physics engines and the trainer's clip
 /// starts take it from here (as a matrix or a quaternion).
-[[nodiscard]] Eigen::AngleAxisd slope_rotation(unirelo::Terrain xi) noexcept;
+/// With slope_scale (SimConfig::slope_scale) the rotation of the slope as built, by θ · slope_scale.
+[[nodiscard]] Eigen::AngleAxisd slope_rotation(unirelo::Terrain xi, double slope_scale = 1.0) noexcept;
 
 /// Default model path compiled into the library (the repo's examples/models/g1/g1_29dof.urdf).
 [[nodiscard]] std::string default_model_path();

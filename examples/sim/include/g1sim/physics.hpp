@@ -35,7 +35,10 @@ class TerrainGeometry {
   static constexpr double kCell = 0.08;       ///< vertex spacing [m].
   static constexpr double kApronDrop = 0.005; ///< apron plane this far below the lowest gravel height [m].
 
-  explicit TerrainGeometry(double gravel_amplitude = 0.02) : amplitude_(gravel_amplitude) {}
+  /// slope_scale (SimConfig::slope_scale, a training aid) builds the slopes at that share of their
+  /// angle; 1 = the terrain classes' 10° / 15°.
+  explicit TerrainGeometry(double gravel_amplitude = 0.02, double slope_scale = 1.0)
+      : amplitude_(gravel_amplitude), slope_scale_(slope_scale) {}
 
   /// Switches the class; returns true if it changed (or none was set). Switching to gravel sets a
   /// zero field of kGridN² heights; the storage then stays put until the class changes again (the
@@ -43,6 +46,8 @@ class TerrainGeometry {
   bool set_kind(unirelo::Terrain xi);
   [[nodiscard]] unirelo::Terrain kind() const noexcept { return kind_; }
   [[nodiscard]] double amplitude() const noexcept { return amplitude_; }
+  /// The built slope angle [rad]: g1sim::slope_angle(kind()) · slope_scale (0 on flat and gravel).
+  [[nodiscard]] double slope_angle() const noexcept;
   /// Gravel heights, row-major (y rows, x columns), vertex (i, j) at ((i − (n−1)/2) c, (j − (n−1)/2) c).
   [[nodiscard]] std::vector<double>& heights() noexcept { return heights_; }
   [[nodiscard]] const std::vector<double>& heights() const noexcept { return heights_; }
@@ -62,6 +67,7 @@ class TerrainGeometry {
   unirelo::Terrain kind_ = unirelo::Terrain::kFlat;
   bool has_kind_ = false;
   double amplitude_;
+  double slope_scale_ = 1.0;
   std::vector<double> heights_;
 };
 

@@ -69,7 +69,7 @@ class MujocoWorld final : public PhysicsWorld {
     enable_geom(S_.apron_geom, gravel);
     if (!gravel) {
       // The plane's normal (−sin θ, 0, cos θ) is its local z turned by −θ about y.
-      const Eigen::Quaterniond q(slope_rotation(terrain.kind()));
+      const Eigen::Quaterniond q(terrain.R_WT());
       mjtNum* gq = m_->geom_quat + 4 * S_.plane_geom;
       gq[0] = q.w(), gq[1] = q.x(), gq[2] = q.y(), gq[3] = q.z();
     } else {

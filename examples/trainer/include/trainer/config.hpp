@@ -130,6 +130,9 @@ struct EnvConfig {
   /// sidecar. The rewards that read the phase are reward.gait_contact and reward.swing_height.
   bool gait_clock = false;
   double gait_period = 0.8;  ///< [s]
+  /// Aid (a slope curriculum; 1 = the paper's terrains): the slope terrains are built at this share
+  /// of their 10° / 15° (g1sim SimConfig::slope_scale). A schedule raises it; `unirelo eval` uses 1.
+  double slope_scale = 1.0;
 };
 
 /// Start-state curriculum (training aids; never used by `unirelo eval`): reference-state starts from
