@@ -413,6 +413,15 @@ TEST(EvalFiles, AGaitClockSidecarGivesThePolicyItsClockRows) {
   g1sim::VecEnv plain(sim_config(o, 1));
   EXPECT_NE(error_of([&] { act_per_env(*p, plain.observations(), plain.obs_dim(), 1, a.data()); }).find("gait clock"),
             std::string::npos);
+  // Trained at action scale 0.5 (the sim's is 0.25): the previous-action rows are unmapped in the
+  // 482-row column, the clock rows untouched, and the output doubled into sim units.
+  std::ofstream(dir / "policy.json") << "{\"obs_dim\": 482, \"action_scale\": 0.5, \"gait_clock\": {\"period_s\": 0.8, "
+                                        "\"min_command\": 0.1}}";
+  auto p2 = load_torchscript_policy((dir / "policy.pt").string());
+  env.step(a.data());
+  act_per_env(*p2, env.observations(), env.obs_dim(), 1, a.data());
+  EXPECT_FLOAT_EQ(a[0], 2.0f * env.observations()[g1sim::kObsDim]);
+  EXPECT_NE(a[0], 0.0f);
   // malformed clocks
   const std::string pt = (dir / "policy.pt").string(), side = (dir / "policy.json").string();
   auto with = [&](const std::string& json) {

@@ -283,6 +283,9 @@ void validate(const TrainConfig& cfg, const std::string& source) {
   if (cfg.start.phase_floor > cfg.start.phase_min)
     throw std::runtime_error(source + ": key 'start.phase_floor': must not exceed start.phase_min (value '" +
                              config_fmt(cfg.start.phase_floor) + "', phase_min " + config_fmt(cfg.start.phase_min) + ")");
+  if (cfg.env.gait_clock && cfg.env.backend == "fake")
+    throw std::runtime_error(source + ": key 'env.gait_clock': the fake backend has no gait clock (value 'true'; "
+                             "use env.backend bullet or mujoco)");
   if ((cfg.reward.gait_contact > 0 || cfg.reward.swing_height > 0) && !cfg.env.gait_clock)
     throw std::runtime_error(source + ": key '" + std::string(cfg.reward.gait_contact > 0 ? "reward.gait_contact" : "reward.swing_height") +
                              "': reads the gait clock's phase, but env.gait_clock is false (value '" +

@@ -82,6 +82,9 @@ TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
   EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {env.gait_clock: true}\n"),
             "r.yaml:3: key 'schedule.set': key 'env.gait_clock' cannot change during a run: it changes the observation "
             "size (value 'true')");
+  EXPECT_EQ(err("env:\n  backend: fake\n  gait_clock: true\n"),
+            "r.yaml: key 'env.gait_clock': the fake backend has no gait clock (value 'true'; use env.backend bullet or "
+            "mujoco)");
   EXPECT_EQ(err("reward:\n  gait_contact: 0.5\n"),
             "r.yaml: key 'reward.gait_contact': reads the gait clock's phase, but env.gait_clock is false (value '0.5')");
   EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {reward.swing_height: 10}\n"),
