@@ -3,7 +3,8 @@
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
 # Run 5 against run 4b (run4b/config.yaml, docs/recipe.md): a gait clock in the observation with
 # unitree_rl_gym's G1 contact and swing-height terms in place of the clock-free gait aids (feet air
-# time and single stance never lifted a foot in runs 4a, 4b and experiment x3), a small slip cost,
+# time and single stance never lifted a foot in runs 4a, 4b and experiment x3), a weight-shift cost
+# that pays before a foot lifts (run 5a, run5a/: the contact term alone did not), a small slip cost,
 # and the terrains later (from 40 M, after the gait), the slopes raised from 3° (env.slope_scale), with
 # a lower learning rate.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
@@ -47,9 +48,11 @@ reward:
   sigma_lin: 0.25              # balance first (run 1: full walking pressure from step 0 kept
   cmd_scale: 1.0               #   standing starts up 1.5 s at 7 M steps); sharpened at 20 M
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
-  gait_contact: 0.5            # aid (unitree_rl_gym's contact): 0.5 a per foot whose contact matches
+  gait_contact: 1.0            # aid (unitree_rl_gym's contact): 1.0 a per foot whose contact matches
   gait_stance: 0.55            #   its clock phase (stance while phase < 0.55, right foot half a cycle
   gait_offset: 0.5             #   behind), while the clock runs; gated by alpha like tracking
+  swing_unload: 2.0            # aid: -2 a x the swing-phase foot's share of the feet's load (run 5a:
+                               #   contact alone, 0.5 and 1.5, never lifted a foot in 11-14 M)
   swing_height: 10.0           # aid (unitree's feet_swing_height): -10 a (dh - 0.08 m)^2 per lifted foot
   swing_target: 0.08
   foot_slip: 0.2               # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide

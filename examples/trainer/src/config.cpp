@@ -286,10 +286,12 @@ void validate(const TrainConfig& cfg, const std::string& source) {
   if (cfg.env.gait_clock && cfg.env.backend == "fake")
     throw std::runtime_error(source + ": key 'env.gait_clock': the fake backend has no gait clock (value 'true'; "
                              "use env.backend bullet or mujoco)");
-  if ((cfg.reward.gait_contact > 0 || cfg.reward.swing_height > 0) && !cfg.env.gait_clock)
-    throw std::runtime_error(source + ": key '" + std::string(cfg.reward.gait_contact > 0 ? "reward.gait_contact" : "reward.swing_height") +
-                             "': reads the gait clock's phase, but env.gait_clock is false (value '" +
-                             config_fmt(cfg.reward.gait_contact > 0 ? cfg.reward.gait_contact : cfg.reward.swing_height) + "')");
+  for (const auto& [key, w] : {std::pair<const char*, double>{"reward.gait_contact", cfg.reward.gait_contact},
+                               {"reward.swing_height", cfg.reward.swing_height},
+                               {"reward.swing_unload", cfg.reward.swing_unload}})
+    if (w > 0 && !cfg.env.gait_clock)
+      throw std::runtime_error(source + ": key '" + key + "': reads the gait clock's phase, but env.gait_clock is false (value '" +
+                               config_fmt(w) + "')");
   const long batch = static_cast<long>(cfg.env.num_envs) * cfg.run.steps_per_env;
   if (batch < cfg.ppo.minibatches)
     throw std::runtime_error(source + ": key 'ppo.minibatches': more minibatches than samples per iteration (value '" +

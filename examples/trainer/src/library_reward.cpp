@@ -72,10 +72,13 @@ class LibraryReward final : public RewardStage {
     clock_.offset = cfg.reward.gait_offset;
     clock_.swing = cfg.reward.swing_height;
     clock_.target = cfg.reward.swing_target;
+    clock_.unload = cfg.reward.swing_unload;
+    unload_pen_.assign(static_cast<std::size_t>(n), 0.0);
     contact_pay_.assign(static_cast<std::size_t>(n), 0.0);
     swing_pen_.assign(static_cast<std::size_t>(n), 0.0);
     if (clock_.contact > 0) extra_.push_back(&contact_pay_);
     if (clock_.swing > 0) extra_.push_back(&swing_pen_);
+    if (clock_.unload > 0) extra_.push_back(&unload_pen_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -87,14 +90,15 @@ class LibraryReward final : public RewardStage {
     if (slip_weight_ > 0) v.emplace_back("foot_slip");
     if (clock_.contact > 0) v.emplace_back("gait_contact");
     if (clock_.swing > 0) v.emplace_back("swing_height");
+    if (clock_.unload > 0) v.emplace_back("swing_unload");
     return v;
   }
   void evaluate(const StepResult& step) override {
     B b;
     static const unirelo::UprightCondition<double> kUpright{};
-    const bool clocked = clock_.contact > 0 || clock_.swing > 0;
+    const bool clocked = clock_.contact > 0 || clock_.swing > 0 || clock_.unload > 0;
     if (clocked && step.gait_phase.size() != static_cast<std::size_t>(n_))
-      throw std::logic_error("reward.gait_contact / reward.swing_height read the gait clock's phase, but this env reports " +
+      throw std::logic_error("reward.gait_contact / swing_height / swing_unload read the gait clock's phase, but this env reports " +
                              std::to_string(step.gait_phase.size()) + " phases for " + std::to_string(n_) +
                              " envs (set env.gait_clock; the fake backend has no clock)");
     for (int e = 0; e < n_; ++e) {
@@ -118,9 +122,10 @@ class LibraryReward final : public RewardStage {
       }
       slip_pen_[k] = slip_weight_ > 0 ? -slip_weight_ * foot_slip(s, col(e)[B::kRowAlpha]) : 0.0;
       if (clocked) {
-        const auto [match, swing] = clock_aid(s, step.gait_phase[k], col(e)[B::kRowAlpha]);
-        contact_pay_[k] = clock_.contact * match;
-        swing_pen_[k] = -clock_.swing * swing;
+        const ClockTerms c = clock_aid(s, step.gait_phase[k], col(e)[B::kRowAlpha]);
+        contact_pay_[k] = clock_.contact * c.match;
+        swing_pen_[k] = -clock_.swing * c.swing;
+        unload_pen_[k] = -clock_.unload * c.load;
       }
     }
   }
@@ -134,7 +139,7 @@ class LibraryReward final : public RewardStage {
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
     return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k] + slip_pen_[k] + contact_pay_[k] +
-           swing_pen_[k];
+           swing_pen_[k] + unload_pen_[k];
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
@@ -226,22 +231,34 @@ class LibraryReward final : public RewardStage {
   ///   phase (φ + f · gait_offset) mod 1 < gait_stance (f = 0 left, 1 right);
   /// - swing height (reward.swing_height): Σ over feet off the ground of (Δh_f − swing_target)²,
   ///   Δh_f = n_Wᵀ(p_f − p_low) the foot site's height above the lower foot site along the normal.
-  /// Returns the unweighted {contact matches, swing cost}.
-  std::pair<double, double> clock_aid(const unirelo::StepSignals<double>& s, double phase, double alpha) const {
-    if (!(phase >= 0 && phase < 1)) return {0.0, 0.0};
+  /// - swing unload (reward.swing_unload): Σ over the feet in their swing phase of the foot's share
+  ///   of the two feet's normal load max(0, n_Wᵀ f_f) / Σ_g max(0, n_Wᵀ f_g) (0 with no load).
+  /// Returns the unweighted terms, each times α.
+  struct ClockTerms {
+    double match = 0, swing = 0, load = 0;
+  };
+  ClockTerms clock_aid(const unirelo::StepSignals<double>& s, double phase, double alpha) const {
+    ClockTerms t;
+    if (!(phase >= 0 && phase < 1)) return t;
     const double a = std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
     const Eigen::Vector3d n = s.n_W.normalized();
     const double h[2] = {n.dot(s.p_WS[0]), n.dot(s.p_WS[1])};
     const double low = std::min(h[0], h[1]);
-    double match = 0, swing = 0;
+    const double load[2] = {std::max(0.0, n.dot(s.f_WS[0])), std::max(0.0, n.dot(s.f_WS[1]))};
+    const double total = load[0] + load[1];
     for (int f = 0; f < 2; ++f) {
       double leg = phase + f * clock_.offset;
       leg -= std::floor(leg);
+      const bool stance = leg < clock_.stance;
       const bool contact = foot_in_contact(s, f);
-      if (contact == (leg < clock_.stance)) match += 1;
-      if (!contact && std::isfinite(h[f] - low)) swing += (h[f] - low - clock_.target) * (h[f] - low - clock_.target);
+      if (contact == stance) t.match += 1;
+      if (!contact && std::isfinite(h[f] - low)) t.swing += (h[f] - low - clock_.target) * (h[f] - low - clock_.target);
+      if (!stance && total > 0 && std::isfinite(total)) t.load += load[f] / total;
     }
-    return {a * match, a * swing};
+    t.match *= a;
+    t.swing *= a;
+    t.load *= a;
+    return t;
   }
   std::pair<double, double> gait_aid(const unirelo::StepSignals<double>& s, int e, double alpha) {
     const bool moving = s.command.head<2>().norm() > 0.1;
@@ -274,10 +291,11 @@ class LibraryReward final : public RewardStage {
   double slip_weight_ = 0;
   std::vector<double> slip_pen_;    // −weight · α Σ ‖v_F,xy‖² over the feet in contact
   struct ClockAid {
-    double contact = 0, stance = 0.55, offset = 0.5, swing = 0, target = 0.08;
-  } clock_;                         // reward.gait_contact / gait_stance / gait_offset / swing_height / swing_target
+    double contact = 0, stance = 0.55, offset = 0.5, swing = 0, target = 0.08, unload = 0;
+  } clock_;  // reward.gait_contact / gait_stance / gait_offset / swing_height / swing_target / swing_unload
   std::vector<double> contact_pay_;  // this step's weighted gait-contact reward per env
   std::vector<double> swing_pen_;    // −weight · α Σ (Δh − target)² over the feet in the air
+  std::vector<double> unload_pen_;   // −weight · α · load share of the foot(s) in swing phase
   std::vector<const std::vector<double>*> extra_;  // the aids' columns after kTerms, in order
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;

@@ -3,6 +3,8 @@
 // aid that is off must draw nothing and change nothing.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -536,6 +538,48 @@ TEST(LibraryReward, SwingHeightCostsTheSquaredMissOfTheLiftedFootAlongTheNormal)
   const auto tilted = cost(slope, 0.05, false);
   ASSERT_GT(tilted[1], 0.1);
   EXPECT_NEAR(tilted[0], -20.0 * tilted[1] * 0.03 * 0.03, 1e-12);
+}
+
+// Swing unload by hand: at φ = 0.2 the right foot is in swing (leg phase 0.7), so the cost is its
+// share of the two feet's normal load; at φ = 0.54 both legs are in stance and nothing is charged.
+TEST(LibraryReward, SwingUnloadCostsTheSwingFootsShareOfTheLoad) {
+  const float phi[3] = {0.f, 0.f, 0.f};
+  auto cost = [&](double phase, double left_n, double right_n, const Eigen::Vector3d& n_W) {
+    auto s = upright_on_two_feet();
+    for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;
+    s.n_W = n_W;
+    s.num_sites = 2;
+    s.f_WS[0] = left_n * n_W + Eigen::Vector3d(3.0, -2.0, 0.0).cross(n_W);  // tangential parts do not count
+    s.f_WS[1] = right_n * n_W;
+    s.command = {0.3, 0.0, 0.0};
+    StepResult step;
+    step.num_envs = 1;
+    step.signals = {&s};
+    step.gait_phase = {phase};
+    auto cfg = base();
+    cfg.env.gait_clock = true;
+    cfg.reward.swing_unload = 2.0;
+    auto r = make_library_reward(1, cfg, 0.02);
+    r->evaluate(step);
+    r->apply_style(phi);
+    const auto names = r->term_names();
+    EXPECT_EQ(names.back(), "swing_unload");
+    return std::array<double, 2>{r->term(0, static_cast<int>(names.size()) - 1), r->alpha(0)};
+  };
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  const auto even = cost(0.2, 160.0, 160.0, z);
+  ASSERT_GT(even[1], 0.1);
+  EXPECT_NEAR(even[0], -2.0 * even[1] * 0.5, 1e-12);              // weight shared evenly
+  const auto shifted = cost(0.2, 240.0, 80.0, z);
+  EXPECT_NEAR(shifted[0], -2.0 * shifted[1] * 0.25, 1e-12);       // onto the stance (left) foot: cheaper
+  EXPECT_NEAR(cost(0.7, 240.0, 80.0, z)[0], -2.0 * cost(0.7, 240.0, 80.0, z)[1] * 0.75, 1e-12);  // left in swing
+  EXPECT_EQ(cost(0.54, 240.0, 80.0, z)[0], 0.0);                  // both in stance
+  EXPECT_EQ(cost(0.2, 0.0, 0.0, z)[0], 0.0);                      // no load (in the air)
+  EXPECT_EQ(cost(-1.0, 240.0, 80.0, z)[0], 0.0);                  // idle clock
+  const double th = 10.0 * M_PI / 180.0;                          // along the slope's normal
+  const Eigen::Vector3d n(-std::sin(th), 0.0, std::cos(th));
+  const auto tilted = cost(0.2, 240.0, 80.0, n);
+  EXPECT_NEAR(tilted[0], -2.0 * tilted[1] * 0.25, 1e-12);
 }
 
 TEST(LibraryReward, ClockAidsWithoutPhasesAreRefusedByName) {

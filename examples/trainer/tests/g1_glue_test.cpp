@@ -113,6 +113,7 @@ TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromThe
   c.command.zero_fraction = 0.0;
   c.reward.gait_contact = 0.5;
   c.reward.swing_height = 10.0;
+  c.reward.swing_unload = 2.0;
   c.policy.privileged_critic = true;
   auto t = make_trainer(c);
   int checked = 0, running = 0;
@@ -140,8 +141,9 @@ TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromThe
       EXPECT_NEAR(obs[480], std::sin(2 * M_PI * phase), 1e-5);
       EXPECT_NEAR(obs[481], std::cos(2 * M_PI * phase), 1e-5);
       const double a = std::clamp(v.alpha[e], 0.0, 1.0);
-      double match = 0, swing = 0;
+      double match = 0, swing = 0, unload = 0;
       const double h0 = s.n_W.dot(s.p_WS[0]), h1 = s.n_W.dot(s.p_WS[1]), low = std::min(h0, h1);
+      const double l0 = std::max(0.0, s.n_W.dot(s.f_WS[0])), l1 = std::max(0.0, s.n_W.dot(s.f_WS[1]));
       for (int f = 0; f < 2; ++f) {
         bool down = false;
         for (int k = 4 * f; k < 4 * f + 4; ++k) down = down || s.corner_active[static_cast<std::size_t>(k)];
@@ -149,9 +151,11 @@ TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromThe
         match += down == (leg < 0.55) ? 1.0 : 0.0;
         const double dh = (f == 0 ? h0 : h1) - low - 0.08;
         if (!down) swing += dh * dh;
+        if (leg >= 0.55 && l0 + l1 > 0) unload += (f == 0 ? l0 : l1) / (l0 + l1);
       }
       EXPECT_NEAR(term(e, "gait_contact"), 0.5 * a * match, 1e-9) << "env " << e << " step " << v.step;
       EXPECT_NEAR(term(e, "swing_height"), -10.0 * a * swing, 1e-9);
+      EXPECT_NEAR(term(e, "swing_unload"), -2.0 * a * unload, 1e-9);
       ++checked;
     }
   });

@@ -31,9 +31,12 @@ env.clips_path: ""
 env.domain_randomization: true
 env.episode_seconds: 10
 env.fall_termination: true
+env.gait_clock: true
+env.gait_period: 0.8
 env.num_envs: 128
 env.pushes: false
 env.sim_threads: 2
+env.slope_scale: 1
 env.standing_fall_reset: false
 env.standing_fraction: 0.15
 env.templates_path: ""
@@ -58,12 +61,19 @@ ppo.value_coef: 1
 reward.air_time_target: 0.4
 reward.cmd_scale: 1
 reward.collision_after_upright: true
-reward.feet_air_time: 5
+reward.feet_air_time: 0
+reward.foot_slip: 0.2
 reward.free_joint_weight: 0.1
+reward.gait_contact: 1
+reward.gait_offset: 0.5
+reward.gait_stance: 0.55
 reward.rise_form: "product"
 reward.sigma_lin: 0.25
 reward.sigma_yaw: 0.25
-reward.single_stance: 0.5
+reward.single_stance: 0
+reward.swing_height: 10
+reward.swing_target: 0.08
+reward.swing_unload: 2
 reward.task_blend: "retain_rise"
 run.checkpoint_every: 100
 run.checkpoint_replay: false
@@ -88,4 +98,4 @@ tpp.lambda_u: -1
 tpp.lambda_v: -1
 tpp.success: "kept_up"
 variant: full
-schedule: [{at: 8000000, set: {reward.sigma_lin: 0.1, reward.cmd_scale: 2.0, command.vx: [0.0, 0.5], command.vy: [-0.1, 0.1], command.wz: [-0.3, 0.3]}}, {at: 16000000, set: {start.clip_fraction: 0.5, start.below_floor: 0.5}}, {at: 20000000, set: {reward.sigma_lin: 0.05, reward.cmd_scale: 3.0, command.vx: [0.0, 0.6], command.vy: [-0.2, 0.2], command.wz: [-0.4, 0.4], command.zero_fraction: 0.25}}, {at: 24000000, set: {env.terrains: [flat, slope10], ppo.lr: 2.0e-4}}, {at: 30000000, set: {env.terrains: [flat, gravel, slope10]}}, {at: 36000000, set: {env.terrains: [flat, gravel, slope10, slope15], ppo.lr: 1.5e-4}}, {at: 64000000, set: {start.clip_fraction: 0.25, ppo.lr: 1.0e-4}}]
+schedule: [{at: 8000000, set: {reward.sigma_lin: 0.1, reward.cmd_scale: 2.0, command.vx: [0.0, 0.5], command.vy: [-0.1, 0.1], command.wz: [-0.3, 0.3]}}, {at: 16000000, set: {start.clip_fraction: 0.5, start.below_floor: 0.5}}, {at: 20000000, set: {reward.sigma_lin: 0.05, reward.cmd_scale: 3.0, command.vx: [0.0, 0.6], command.vy: [-0.2, 0.2], command.wz: [-0.4, 0.4], command.zero_fraction: 0.25}}, {at: 40000000, set: {env.terrains: [flat, slope10], env.slope_scale: 0.3, ppo.lr: 1.5e-4}}, {at: 43000000, set: {env.slope_scale: 0.6}}, {at: 46000000, set: {env.slope_scale: 1.0}}, {at: 49000000, set: {env.terrains: [flat, gravel, slope10]}}, {at: 52000000, set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67, ppo.lr: 1.0e-4}}, {at: 56000000, set: {env.slope_scale: 1.0}}, {at: 64000000, set: {start.clip_fraction: 0.25, ppo.lr: 7.0e-5}}]

@@ -232,6 +232,11 @@ struct RewardConfig {
   /// above the lower foot along n_W [m], while the clock runs.
   double swing_height = 0.0;
   double swing_target = 0.08;  ///< [m] (unitree_rl_gym: 0.08).
+  /// Gait aid (0 = off; needs env.gait_clock): per control step −swing_unload · α · Σ over the feet
+  /// in their swing phase of the foot's share of the two feet's normal load, n_Wᵀf_f / Σ_g n_Wᵀf_g
+  /// ∈ [0, 1], while the clock runs: a continuous cost that shifting the weight onto the stance foot
+  /// lowers before the swing foot can lift (the contact term pays only once it is off the ground).
+  double swing_unload = 0.0;
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
