@@ -29,8 +29,8 @@ start:
   phase_min: 0.85
   phase_floor: 0.0
   phase_step: 0.05
-  promote: 0.8
-  demote: 0.3
+  promote: 0.65               # (runs 4b, 5a at 0.8: 0.43 / 0.73 of the clip starts stayed up at best,
+  demote: 0.3                  #   so the lowest phase never left 0.85 and no start came from lying)
   window: 64
   below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 16 M
 assist:
