@@ -397,7 +397,7 @@ g1sim::GaitClock read_gait_clock(const nlohmann::json& j, const std::string& sid
   };
   c.enabled = true;
   c.period = number("period_s", 1e-3, kMaxClockPeriod);
-  c.min_command = number("min_command", 0.0, 10.0);
+  c.min_command = number("min_command", -1.0, 10.0);  // negative: the clock always runs
   return c;
 }
 

@@ -4,7 +4,8 @@
 # Run 5 against run 4b (run4b/config.yaml, docs/recipe.md): a gait clock in the observation with
 # unitree_rl_gym's G1 contact and swing-height terms in place of the clock-free gait aids (feet air
 # time and single stance never lifted a foot in runs 4a, 4b and experiment x3), a weight-shift cost
-# that pays before a foot lifts (run 5a, run5a/: the contact term alone did not), a small slip cost,
+# that pays before a foot lifts (run 5a, run5a/: the contact term alone did not), the clock running
+# under every command so standing is stepping in place (run 5b, run5b/: still no step), a small slip cost,
 # and the terrains later (from 40 M, after the gait), the slopes raised from 3° (env.slope_scale), with
 # a lower learning rate.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
@@ -23,7 +24,10 @@ env:
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
-  gait_period: 0.8             #   while the command asks for motion; widens the observation to 482
+  gait_period: 0.8             #   widens the observation to 482
+  gait_min_command: -1         # the clock always runs: under a zero command the policy steps in place,
+                               #   as unitree_rl_gym's G1 (runs 5a, 5b: a clock only under motion
+                               #   commands, and standing starts never lifted a foot by 10-14 M)
 start:
   clip_fraction: 0.82          # aid: stage 1: 70 % of all starts on a get-up clip frame (squat first)
   phase_min: 0.85

@@ -127,7 +127,7 @@ VecEnv::VecEnv(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
   if (config.num_threads > 0) I.arena = std::make_unique<tbb::task_arena>(config.num_threads);
   if (config.gait_clock.enabled)
     UNIRELO_THROW_UNLESS(config.gait_clock.period > 0 && std::isfinite(config.gait_clock.period) &&
-                             config.gait_clock.min_command >= 0 && std::isfinite(config.gait_clock.min_command),
+                             config.gait_clock.min_command >= -1 && std::isfinite(config.gait_clock.min_command),
                          "gait_clock: period =", config.gait_clock.period, "min_command =", config.gait_clock.min_command);
   UNIRELO_THROW_UNLESS(config.slope_scale > 0 && config.slope_scale <= 1, "slope_scale =", config.slope_scale,
                        "outside (0, 1]");

@@ -41,6 +41,21 @@ TEST(GaitClock, PhaseAndRunningByHand) {
   EXPECT_TRUE(gait_clock_running(Eigen::Vector3d(0, 0, 0.3), 0.1));
   EXPECT_FALSE(gait_clock_running(Eigen::Vector3d(0.05, 0.05, 0), 0.1));  // |u_xy| = 0.0707
   EXPECT_FALSE(gait_clock_running(Eigen::Vector3d::Zero(), 0.1));
+  EXPECT_TRUE(gait_clock_running(Eigen::Vector3d::Zero(), -1.0));  // negative: always
+  EXPECT_TRUE(gait_clock_running(Eigen::Vector3d(0.05, 0, 0), -0.5));
+}
+
+// min_command < 0: the clock runs under a zero command (stepping in place).
+TEST(GaitClock, ANegativeThresholdRunsTheClockUnderAZeroCommand) {
+  SimConfig c = clock_config(true);
+  c.gait_clock.min_command = -1;
+  VecEnv on(c);
+  on.reset_all(ResetSpec{});
+  std::vector<float> a(static_cast<std::size_t>(2 * kNumJoints), 0.0f);
+  for (int k = 0; k < 10; ++k) on.step(a.data());
+  const double ang = 2 * M_PI * (0.2 / 0.8);
+  EXPECT_NEAR(on.observations()[kObsDim], std::sin(ang), 1e-5);
+  EXPECT_NEAR(on.signals(0).gait_phase, 0.25, 1e-9);
 }
 
 TEST(GaitClock, ObservationSizes) {
@@ -131,7 +146,9 @@ TEST(GaitClock, BadSettingsAreRefusedByName) {
     }
   }
   SimConfig c = clock_config(true);
-  c.gait_clock.min_command = -0.1;
+  c.gait_clock.min_command = -1.5;
+  EXPECT_THROW(VecEnv env(c), std::invalid_argument);
+  c.gait_clock.min_command = std::nan("");
   EXPECT_THROW(VecEnv env(c), std::invalid_argument);
   c = clock_config(false);  // an off clock's numbers are not read
   c.gait_clock.period = 0;

@@ -156,7 +156,7 @@ class G1Env final : public TrainEnv {
                          {"rows", {g1sim::kObsDim, g1sim::kObsDim + g1sim::kClockDim}},
                          {"definition", "phase = (t / period_s) mod 1, t = seconds since the episode start; rows "
                                         "[sin 2 pi phase, cos 2 pi phase] after the history while |(vx, vy)| or "
-                                        "|wz| of the command exceeds min_command, else 0"}};
+                                        "|wz| of the command exceeds min_command (always when it is negative), else 0"}};
     return j.dump();
   }
 
@@ -263,6 +263,7 @@ G1Parts make_g1_parts(const TrainConfig& cfg) {
   sc.action_scale = cfg.env.action_scale;
   sc.gait_clock.enabled = cfg.env.gait_clock;
   sc.gait_clock.period = cfg.env.gait_period;
+  sc.gait_clock.min_command = cfg.env.gait_min_command;
   sc.slope_scale = cfg.env.slope_scale;
   auto kin = std::make_shared<G1Kin>(sc.model_path.empty() ? g1sim::default_model_path() : sc.model_path);
   const std::string manifest = cfg.env.clips_path.empty() ? default_manifest_path() : cfg.env.clips_path;

@@ -32,6 +32,7 @@ env.domain_randomization: true
 env.episode_seconds: 10
 env.fall_termination: true
 env.gait_clock: true
+env.gait_min_command: -1
 env.gait_period: 0.8
 env.num_envs: 128
 env.pushes: false
@@ -91,7 +92,7 @@ start.phase_band: 1
 start.phase_floor: 0
 start.phase_min: 0.85
 start.phase_step: 0.05
-start.promote: 0.8
+start.promote: 0.65
 start.window: 64
 tpp.lambda_i: -1
 tpp.lambda_u: -1

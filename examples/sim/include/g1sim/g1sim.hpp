@@ -43,7 +43,8 @@ struct GaitClock {
   bool enabled = false;       ///< off: the observation is the paper's kObsDim rows, bit for bit.
   double period = 0.8;        ///< cycle length [s] (unitree_rl_gym G1: 0.8).
   /// The clock runs only under a motion command, ‖(v_x, v_y)‖ > min_command or |ω_z| > min_command;
-  /// otherwise its rows are 0 (an idle clock says "stand").
+  /// otherwise its rows are 0 (an idle clock says "stand"). A negative value runs it under every
+  /// command, zero included (the policy steps in place when told to stand, as unitree_rl_gym's G1).
   double min_command = 0.1;
 };
 /// Clock phase φ = (t / period) mod 1 ∈ [0, 1) at episode time t ≥ 0 [s].

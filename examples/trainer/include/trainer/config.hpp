@@ -130,6 +130,9 @@ struct EnvConfig {
   /// sidecar. The rewards that read the phase are reward.gait_contact and reward.swing_height.
   bool gait_clock = false;
   double gait_period = 0.8;  ///< [s]
+  /// The clock runs while ‖u_xy‖ or |ω_z| of the command exceeds this; negative: always, so the
+  /// policy steps in place under a zero command (unitree_rl_gym's G1 clock never stops).
+  double gait_min_command = 0.1;
   /// Aid (a slope curriculum; 1 = the paper's terrains): the slope terrains are built at this share
   /// of their 10° / 15° (g1sim SimConfig::slope_scale). A schedule raises it; `unirelo eval` uses 1.
   double slope_scale = 1.0;
