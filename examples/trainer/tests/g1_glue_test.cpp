@@ -17,14 +17,12 @@
 namespace trainer {
 namespace {
 
-TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
+/// Four Bullet G1 envs without randomization, 30 steps per iteration, small networks.
+TrainConfig small_g1_config() {
   TrainConfig c;
   c.env.backend = "bullet";
   c.env.num_envs = 4;
-  c.env.episode_seconds = 1.0;
-  c.env.terrains = {"flat", "slope10"};
   c.env.domain_randomization = false;
-  c.env.standing_fraction = 0.5;
   c.env.sim_threads = 1;
   c.run.threads = 1;
   c.run.steps_per_env = 30;
@@ -35,9 +33,17 @@ TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
   c.amp.batch = 16;
   c.amp.updates = 1;
   c.amp.replay_capacity = 256;
-  c.amp.rho = 2.0;
   c.ppo.minibatches = 2;
   c.ppo.epochs = 1;
+  return c;
+}
+
+TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
+  TrainConfig c = small_g1_config();
+  c.env.episode_seconds = 1.0;
+  c.env.terrains = {"flat", "slope10"};
+  c.env.standing_fraction = 0.5;
+  c.amp.rho = 2.0;
   c.reward.task_blend = "retain_rise";
   c.reward.rise_form = "product";
   c.reward.sigma_lin = 0.1;
@@ -88,27 +94,12 @@ TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
 // The gait clock end to end: the actor and critic get its two rows, the env reports the phase the
 // reward reads, and the logged clock terms are recomputed from each env's own signals and phase.
 TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromTheSignals) {
-  TrainConfig c;
-  c.env.backend = "bullet";
-  c.env.num_envs = 4;
+  TrainConfig c = small_g1_config();
   c.env.episode_seconds = 2.0;
   c.env.terrains = {"flat"};
-  c.env.domain_randomization = false;
   c.env.standing_fraction = 1.0;
-  c.env.sim_threads = 1;
   c.env.gait_clock = true;
   c.env.gait_period = 0.8;
-  c.run.threads = 1;
-  c.run.steps_per_env = 30;
-  c.run.progress = false;
-  c.policy.actor_hidden = {16};
-  c.policy.critic_hidden = {16};
-  c.amp.disc_hidden = {16};
-  c.amp.batch = 16;
-  c.amp.updates = 1;
-  c.amp.replay_capacity = 256;
-  c.ppo.minibatches = 2;
-  c.ppo.epochs = 1;
   c.command.vx = {0.3, 0.5};
   c.command.zero_fraction = 0.0;
   c.reward.gait_contact = 0.5;
