@@ -47,7 +47,7 @@ bool TerrainGeometry::set_kind(unirelo::Terrain xi) {
 double TerrainGeometry::slope_angle() const noexcept { return g1sim::slope_angle(kind_) * slope_scale_; }
 
 Eigen::Matrix3d TerrainGeometry::R_WT() const {
-  return Eigen::AngleAxisd(-slope_angle(), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return slope_rotation(kind_, slope_scale_).toRotationMatrix();
 }
 
 double TerrainGeometry::height(double x, double y) const {

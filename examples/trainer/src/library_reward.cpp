@@ -225,8 +225,8 @@ class LibraryReward final : public RewardStage {
     }
     return a * sum;
   }
-  /// The gait-clock aids (unitree_rl_gym's G1 `contact` and `feet_swing_height`), both gated by α
-  /// and paid only while the clock runs (phase ≥ 0; −1 = idle, no motion command):
+  /// The gait-clock aids (unitree_rl_gym's G1 `contact` and `feet_swing_height`, and our weight
+  /// shift), each gated by α and paid only while the clock runs (phase ≥ 0; −1 = idle):
   /// - contact (reward.gait_contact): Σ_f [in contact == in stance], foot f in stance while its leg
   ///   phase (φ + f · gait_offset) mod 1 < gait_stance (f = 0 left, 1 right);
   /// - swing height (reward.swing_height): Σ over feet off the ground of (Δh_f − swing_target)²,

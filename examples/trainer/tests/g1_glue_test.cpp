@@ -38,6 +38,14 @@ TrainConfig small_g1_config() {
   return c;
 }
 
+/// Env e's logged reward term `name` at this step (a failure if the reward stage logs no such term).
+double logged_term(const StepView& v, int e, const char* name) {
+  const auto names = v.rewards->term_names();
+  const auto it = std::find(names.begin(), names.end(), name);
+  EXPECT_NE(it, names.end()) << name;
+  return it == names.end() ? std::nan("") : v.rewards->term(e, static_cast<int>(it - names.begin()));
+}
+
 TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
   TrainConfig c = small_g1_config();
   c.env.episode_seconds = 1.0;
@@ -58,12 +66,7 @@ TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
   int checked = 0, upright = 0;
   t->set_observer([&](const StepView& v) {
     if (!v.training) return;
-    const auto names = v.rewards->term_names();
-    auto term = [&](int e, const char* n) {
-      const auto it = std::find(names.begin(), names.end(), n);
-      EXPECT_NE(it, names.end()) << n;
-      return v.rewards->term(e, static_cast<int>(it - names.begin()));
-    };
+    auto term = [&](int e, const char* n) { return logged_term(v, e, n); };
     for (int e = 0; e < v.result->num_envs; ++e) {
       if (v.result->blew_up[static_cast<std::size_t>(e)]) continue;
       const auto& s = v.result->sig(e);
@@ -113,12 +116,7 @@ TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromThe
     EXPECT_EQ(v.result->actor_dim, 482);
     EXPECT_EQ(v.result->critic_dim, 482 + 43);
     ASSERT_EQ(v.result->gait_phase.size(), 4u);
-    const auto names = v.rewards->term_names();
-    auto term = [&](int e, const char* n) {
-      const auto it = std::find(names.begin(), names.end(), n);
-      EXPECT_NE(it, names.end()) << n;
-      return v.rewards->term(e, static_cast<int>(it - names.begin()));
-    };
+    auto term = [&](int e, const char* n) { return logged_term(v, e, n); };
     for (int e = 0; e < v.result->num_envs; ++e) {
       if (v.result->blew_up[static_cast<std::size_t>(e)]) continue;
       const auto& s = v.result->sig(e);

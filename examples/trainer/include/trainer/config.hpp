@@ -124,10 +124,10 @@ struct EnvConfig {
   /// knees and hip pitch at 0.25 (docs/parameters.md); a larger scale is an action-space aid.
   double action_scale = 0.25;
   /// Aid (unitree_rl_gym's G1 walking clock; off = the paper's observation): the actor and critic
-  /// see [sin 2πφ, cos 2πφ], φ = (t / gait_period) mod 1, after the history while the command asks
-  /// for motion (g1sim::GaitClock). It widens the observation by 2 rows, so it holds for the whole
-  /// run (a schedule cannot change it); `unirelo eval` gives an exported policy its clock from the
-  /// sidecar. The rewards that read the phase are reward.gait_contact and reward.swing_height.
+  /// see [sin 2πφ, cos 2πφ], φ = (t / gait_period) mod 1, after the history while the clock runs
+  /// (g1sim::GaitClock, gait_min_command). It widens the observation by 2 rows, so it holds for the
+  /// whole run (a schedule cannot change it); `unirelo eval` gives an exported policy its clock from
+  /// the sidecar. The rewards that read the phase: reward.gait_contact, swing_height, swing_unload.
   bool gait_clock = false;
   double gait_period = 0.8;  ///< [s]
   /// The clock runs while ‖u_xy‖ or |ω_z| of the command exceeds this; negative: always, so the
@@ -226,7 +226,7 @@ struct RewardConfig {
   double foot_slip = 0.0;
   /// Gait aid (unitree_rl_gym's `contact`; 0 = off; needs env.gait_clock): per control step
   /// gait_contact · α · Σ_feet [contact == stance], foot f in stance while its phase
-  /// (φ + f · gait_offset) mod 1 < gait_stance, paid while the clock runs (a motion command).
+  /// (φ + f · gait_offset) mod 1 < gait_stance, paid while the clock runs (env.gait_min_command).
   double gait_contact = 0.0;
   double gait_stance = 0.55;  ///< stance share of the cycle (unitree_rl_gym: 0.55).
   double gait_offset = 0.5;   ///< right foot's phase lag [cycles] (0.5: alternating).
