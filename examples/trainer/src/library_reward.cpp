@@ -146,8 +146,10 @@ class LibraryReward final : public RewardStage {
       return (*extra_[static_cast<std::size_t>(i - kNumTerms)])[static_cast<std::size_t>(e)];
     return kTerms[i].row == B::kRowTotal ? total(e) : col(e)[kTerms[i].row];
   }
-  void reset_env(int e) override {
+  void reset_env(int e, const StepResult& start) override {
     tracker_.reset(e);
+    B scratch;  // steps the tracker on the start state: its E_0 becomes the previous energy
+    unirelo::evaluate(start.sig(e), tracker_, e, p_, scratch);
     air_[2 * static_cast<std::size_t>(e)] = air_[2 * static_cast<std::size_t>(e) + 1] = 0.0;
   }
   // State: the potential tracker's previous Φ per env, then (since the gait aid) each foot's air

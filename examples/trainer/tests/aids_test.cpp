@@ -355,6 +355,52 @@ unirelo::StepSignals<double> upright_on_two_feet() {
   return s;
 }
 
+TEST(LibraryReward, TheFirstStepOfAnEpisodePaysThePotentialFromItsStartState) {
+  // Start crouched (pelvis 0.5 m, 0.2 m under h* = 0.7), the step ends upright: E falls by
+  // β_h · 0.2 = 1.0 (every other error is the same in both states).
+  auto crouched = upright_on_two_feet();
+  crouched.h = 0.5;
+  const auto upright = upright_on_two_feet();
+  StepResult low, high;
+  low.num_envs = high.num_envs = 1;
+  low.signals = {&crouched};
+  high.signals = {&upright};
+  const auto cfg = base();
+  auto r = make_library_reward(1, cfg);
+  const auto names = r->term_names();
+  const auto column = [&](const char* n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    EXPECT_NE(it, names.end()) << n;
+    return static_cast<int>(it - names.begin());
+  };
+  const int energy = column("energy"), potential = column("potential");
+  r->evaluate(low);
+  const double e_low = r->term(0, energy);
+  r->evaluate(high);
+  const double e_high = r->term(0, energy);
+  EXPECT_NEAR(e_low - e_high, 5.0 * 0.2, 1e-12);  // by hand: β_h (h* − h)
+  const double lambda = 2.0, gamma = cfg.ppo.gamma;  // TcgParams::lambda_pot, the PPO discount
+  // A new episode that starts crouched and rises: λ(E_0 − γE_1), as at every later step.
+  r->reset_env(0, low);
+  r->evaluate(high);
+  EXPECT_NEAR(r->term(0, potential), lambda * (e_low - gamma * e_high), 1e-12);
+  // One that starts upright and sinks on its first step pays for it (before, an unknown E_0 made
+  // the first step free, and the drop on the second step was all gain).
+  r->reset_env(0, high);
+  r->evaluate(low);
+  EXPECT_NEAR(r->term(0, potential), lambda * (e_high - gamma * e_low), 1e-12);
+  EXPECT_LT(r->term(0, potential), -0.9);
+  // Over an episode the terms telescope: Σ λ(E_{t−1} − γE_t) = λ(E_0 − γE_T + (1 − γ) Σ_{0<t<T} E_t).
+  r->reset_env(0, high);
+  double sum = 0;
+  const StepResult* path[] = {&low, &high, &low, &low};
+  for (const auto* st : path) {
+    r->evaluate(*st);
+    sum += r->term(0, potential);
+  }
+  EXPECT_NEAR(sum, lambda * (e_high - gamma * e_low + (1 - gamma) * (e_low + e_high + e_low)), 1e-12);
+}
+
 TEST(LibraryReward, FeetAirTimePaysEachTouchdownItsAirTimeOverTheTargetGatedByAlphaAndCommand) {
   // Upright on both feet; the left foot (corners 0-3) lifts for a chosen number of 20 ms steps.
   auto s = upright_on_two_feet();
@@ -646,7 +692,7 @@ TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
   b->load_state(a->save_state());
   auto c = make_library_reward(1, cfg, 0.02);
   c->load_state(a->save_state());
-  c->reset_env(0);  // a reset episode starts with both clocks at 0
+  c->reset_env(0, step);  // a reset episode starts with both clocks at 0
   set_left(true);
   a->evaluate(step);
   b->evaluate(step);

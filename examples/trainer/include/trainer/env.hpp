@@ -130,8 +130,11 @@ class RewardStage {
   virtual void apply_style(const float* phi) = 0;
   [[nodiscard]] virtual double total(int env) const = 0;
   [[nodiscard]] virtual double term(int env, int index) const = 0;
-  /// Episode boundary of env (e.g. the potential term's previous energy is forgotten).
-  virtual void reset_env(int env) = 0;
+  /// Episode boundary of env: `start` is the env's result right after its reset, so start.sig(env)
+  /// is the start state. The potential term's previous energy becomes the start state's E_0, so the
+  /// first step of the episode pays λ(E_0 − γE_1) like every other step (with an unknown E_0 the
+  /// first step paid nothing, and a policy learnt to raise E_1 at no cost: docs/trainer.md).
+  virtual void reset_env(int env, const StepResult& start) = 0;
   /// Optional internal state (per-env previous energies) for resume.
   [[nodiscard]] virtual std::string save_state() const { return {}; }
   virtual void load_state(const std::string& /*state*/) {}

@@ -82,7 +82,7 @@ class FakeReward final : public RewardStage {
   void apply_style(const float* phi) override;
   double total(int env) const override { return total_[static_cast<std::size_t>(env)]; }
   double term(int env, int i) const override { return terms_[static_cast<std::size_t>(3 * env + i)]; }
-  void reset_env(int) override {}
+  void reset_env(int, const StepResult&) override {}
 
  private:
   int n_;
