@@ -63,6 +63,10 @@ if(UNIRELO_BUILD_TESTS)
     add_test(NAME rollout_gait_script
              COMMAND ${UNIRELO_EVAL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/tests/test_rollout_gait.py)
     set_tests_properties(rollout_gait_script PROPERTIES LABELS "eval;viewer" TIMEOUT 120)
+    # Recorded trials as reference clips (scripts/rollout_to_clip.py) on synthetic files.
+    add_test(NAME rollout_to_clip_script
+             COMMAND ${UNIRELO_EVAL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/tests/test_rollout_to_clip.py)
+    set_tests_properties(rollout_to_clip_script PROPERTIES LABELS "eval;motion" TIMEOUT 120)
   endif()
 endif()
 

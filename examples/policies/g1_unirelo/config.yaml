@@ -1,15 +1,15 @@
 # g1_unirelo — the recipe of the unified policy (run 6): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 6 against run 5 (run5/recipe.yaml, docs/recipe.md): walking comes first and the hand-over is
-# the paper's. Runs 1-5 kept the rise reward once upright (retain_rise: 5.5 per step for standing),
-# so a step that might fall risked 5.5 + the tracking per step for a gain of at most ~2; no run
-# walked. Here Eq. (11) is used as written, (1 - α) R_rise + α R_cmd, with the tracking weights x3.33
-# so that perfect tracking at α = 1 pays what a tall robot earns before viability (5.5): becoming
-# viable is no longer a loss (docs/trainer.md measured the loss with Table I's weights), and once up
-# the only task reward is the command. Stage 1 (0-14 M) starts every episode standing, with
-# unitree_rl_gym's G1 walking setup around it (σ_v = 0.25, wide commands, the gait clock always
-# running); the get-up starts join at 14 M and the terrains from 30 M.
+# Run 6 against run 5 (run5/recipe.yaml, docs/recipe.md): walking comes first, and only the linear
+# tracking term pays for it. Runs 1-5 paid a standing robot the rise reward (5.5) and the yaw term
+# (a constant under a zero yaw command) as much as a walking one, so a step that might fall risked
+# ~8.5 per step for a gain of at most ~2; no run walked. Here the linear term is x8 (5.2 at a perfect
+# match, reward.lin_scale) against commands that standing cannot track (unitree_rl_gym's G1 ranges,
+# σ_v = 0.25), and stage 1 (0-14 M) starts every episode standing; the get-up starts join at 14 M
+# and the terrains from 30 M. Eq. (11) as written (run 6's first launch, 2026-12-24) was exploited
+# as docs/trainer.md predicts: at 3.2 M the policy squatted (knees 1.5 rad, pelvis 0.62 m) to stay
+# non-viable (α 0.09) and keep (1 - α) R_rise; retain_rise stays.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -46,14 +46,16 @@ assist:
   window: 64
   min_scale: 0.02
 reward:
-  task_blend: paper            # Eq. (11) as written: (1 - α) R_rise + α R_cmd
+  task_blend: retain_rise      # R_rise + α R_cmd (docs/equations.md: Eq. (11) as written pays a squat)
   rise_form: product           # aid: the sum form's upside-down pike optimum (docs/getup.md)
   collision_after_upright: true
   sigma_lin: 0.25              # unitree_rl_gym's tracking_sigma
-  cmd_scale: 3.33              # aid: 3.33 (0.65 + 1.0) = 5.5 = w_h + w_o, a neutral hand-over
+  cmd_scale: 1.0               # Table I's tracking weights (0.65, 1.0) ...
+  lin_scale: 8.0               # aid: ... with the linear one x8 (5.2): walking instead of standing still
+                               #   gains ~3.4 per step on the commands below, ~40 % of standing's value
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
-  gait_contact: 0.5            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.23
-  gait_stance: 0.55            #   of the linear tracking 2.16): a per foot whose contact matches
+  gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
+  gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
   gait_offset: 0.5             #   its clock phase, right foot half a cycle behind; gated by alpha
   swing_unload: 1.0            # aid: -a x the swing-phase foot's share of the feet's load
   swing_height: 20.0           # aid (unitree's feet_swing_height, -20): -20 a (dh - 0.08 m)^2 per lifted foot
@@ -95,9 +97,9 @@ amp:
   updates: 4
   replay_capacity: 32768
 command:
-  vx: [-0.3, 0.8]              # unitree_rl_gym's G1 samples ±1 in each; a command that standing
-  vy: [-0.3, 0.3]              #   cannot track (r_v = exp(-0.8²/0.25) = 0.08 at 0.8 m/s) makes the
-  wz: [-0.5, 0.5]              #   steps pay from the first iteration
+  vx: [-0.4, 1.0]              # unitree_rl_gym's G1 samples ±1 in each; a command that standing
+  vy: [-0.4, 0.4]              #   cannot track (r_v = exp(-1.0²/0.25) = 0.02 at 1 m/s) makes the
+  wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.1           # the command is active from the first step, through the recovery
 run:
   seed: 13                     # runs 3-5: 7, 11

@@ -48,7 +48,7 @@ class LibraryReward final : public RewardStage {
     p_.task.rise_form = cfg.reward.rise_form == "product" ? unirelo::RiseForm::kProduct : unirelo::RiseForm::kSum;
     p_.task.sigma_lin = cfg.reward.sigma_lin;
     p_.task.sigma_yaw = cfg.reward.sigma_yaw;
-    p_.task.w_lin *= cfg.reward.cmd_scale;
+    p_.task.w_lin *= cfg.reward.cmd_scale * cfg.reward.lin_scale;
     p_.task.w_yaw *= cfg.reward.cmd_scale;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;

@@ -288,10 +288,11 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
-  auto cmd_of = [&](double sigma_lin, double scale) {
+  auto cmd_of = [&](double sigma_lin, double scale, double lin = 1.0) {
     auto cfg = base();
     cfg.reward.sigma_lin = sigma_lin;
     cfg.reward.cmd_scale = scale;
+    cfg.reward.lin_scale = lin;
     auto r = make_library_reward(1, cfg);
     const auto names = r->term_names();
     const auto it = std::find(names.begin(), names.end(), "cmd");
@@ -303,6 +304,9 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   EXPECT_NEAR(cmd_of(0.25, 1.0), 0.65 * std::exp(-0.0625 / 0.25) + 1.0, 1e-12);  // the defaults (paper weights)
   EXPECT_NEAR(cmd_of(0.05, 1.0), 0.65 * std::exp(-0.0625 / 0.05) + 1.0, 1e-12);
   EXPECT_NEAR(cmd_of(0.05, 3.0), 3.0 * (0.65 * std::exp(-0.0625 / 0.05) + 1.0), 1e-12);
+  // reward.lin_scale multiplies the linear term only: k (l 0.65 exp(−0.25²/σ_v) + 1.0).
+  EXPECT_NEAR(cmd_of(0.25, 1.0, 8.0), 8.0 * 0.65 * std::exp(-0.0625 / 0.25) + 1.0, 1e-12);
+  EXPECT_NEAR(cmd_of(0.25, 2.0, 4.0), 2.0 * (4.0 * 0.65 * std::exp(-0.0625 / 0.25) + 1.0), 1e-12);
 }
 
 TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {

@@ -211,6 +211,10 @@ struct RewardConfig {
   /// Multiplies Table I's tracking weights (0.65, 1.0): a training aid for the retain_rise blend, under
   /// which R_rise (5.5 standing) would otherwise dwarf the gain of walking (docs/parameters.md). 1 = paper.
   double cmd_scale = 1.0;
+  /// Multiplies the linear-velocity tracking weight once more (on top of cmd_scale), a training aid:
+  /// under retain_rise the yaw term (zero yaw command: a constant while standing) and the rise
+  /// reward both pay a robot that stands still, so only the linear term measures walking.
+  double lin_scale = 1.0;
   /// Aid: −w Σ_j q_j² over the joints the reference clips hold at 0 (and whose default is 0): waist
   /// yaw/roll, hip yaw, shoulder yaw and the six wrist joints. 0 = off (the paper).
   double free_joint_weight = 0.0;
