@@ -9,7 +9,9 @@
 # σ_v = 0.25), and stage 1 (0-14 M) starts every episode standing; the get-up starts join at 14 M
 # and the terrains from 30 M. Eq. (11) as written (run 6's first launch, 2026-12-24) was exploited
 # as docs/trainer.md predicts: at 3.2 M the policy squatted (knees 1.5 rad, pelvis 0.62 m) to stay
-# non-viable (α 0.09) and keep (1 - α) R_rise; retain_rise stays.
+# non-viable (α 0.09) and keep (1 - α) R_rise; retain_rise stays. Run 6a (run6a/) stood 8.5 s at 7 M
+# without a step: a lifted foot took α from 0.9 to ~0.3 (the CoM is not over one sole), and with it
+# most of the tracking; the α that gates is now held over 0.5 s (reward.alpha_hold).
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -53,6 +55,8 @@ reward:
   cmd_scale: 1.0               # Table I's tracking weights (0.65, 1.0) ...
   lin_scale: 8.0               # aid: ... with the linear one x8 (5.2): walking instead of standing still
                                #   gains ~3.4 per step on the commands below, ~40 % of standing's value
+  alpha_hold: 0.5              # aid: α gates with its largest value of the last 0.5 s (run 6a, run6a/: a
+                               #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
   gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches

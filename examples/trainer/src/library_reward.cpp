@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -73,6 +75,8 @@ class LibraryReward final : public RewardStage {
     clock_.swing = cfg.reward.swing_height;
     clock_.target = cfg.reward.swing_target;
     clock_.unload = cfg.reward.swing_unload;
+    hold_len_ = static_cast<int>(std::lround(cfg.reward.alpha_hold / control_dt));
+    ring_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(std::max(hold_len_, 0)), kUnknown);
     unload_pen_.assign(static_cast<std::size_t>(n), 0.0);
     contact_pay_.assign(static_cast<std::size_t>(n), 0.0);
     swing_pen_.assign(static_cast<std::size_t>(n), 0.0);
@@ -113,6 +117,7 @@ class LibraryReward final : public RewardStage {
         unirelo::evaluate(s, tracker_, e, p_, b);
       }
       b.write_column(col(e));
+      if (hold_len_ > 1) hold_alpha(e, col(e));
       const auto k = static_cast<std::size_t>(e);
       free_pen_[k] = free_joint_weight_ > 0 ? -free_joint_weight_ * free_joint_sq(s) : 0.0;
       if (air_weight_ > 0 || single_weight_ > 0) {
@@ -150,6 +155,7 @@ class LibraryReward final : public RewardStage {
     tracker_.reset(e);
     B scratch;  // steps the tracker on the start state: its E_0 becomes the previous energy
     unirelo::evaluate(start.sig(e), tracker_, e, p_, scratch);
+    if (hold_len_ > 1) std::fill_n(ring_.begin() + static_cast<std::ptrdiff_t>(e) * hold_len_, hold_len_, kUnknown);
     air_[2 * static_cast<std::size_t>(e)] = air_[2 * static_cast<std::size_t>(e) + 1] = 0.0;
   }
   // State: the potential tracker's previous Φ per env, then (since the gait aid) each foot's air
@@ -160,6 +166,10 @@ class LibraryReward final : public RewardStage {
     for (int e = 0; e < n_; ++e) prev[static_cast<std::size_t>(e)] = tracker_.previous(e);
     w.vec(prev);
     w.vec(air_);
+    if (hold_len_ > 1) {  // (a run without the hold writes the state it always wrote)
+      w.vec(ring_);
+      w.pod<std::int64_t>(pos_);
+    }
     return w.take();
   }
   void load_state(const std::string& s) override {
@@ -172,12 +182,42 @@ class LibraryReward final : public RewardStage {
       air = r.vec<double>();
       if (air.size() != air_.size()) r.fail("feet air times: " + std::to_string(air.size()) + " values for " + std::to_string(n_) + " envs");
     }
+    // Since reward.alpha_hold: the α ring and its position. A state without them, or written under
+    // another hold length (a schedule that changed it), starts the ring empty.
+    std::vector<double> ring(ring_.size(), kUnknown);
+    std::int64_t pos = 0;
+    if (r.remaining() > 0) {
+      auto saved = r.vec<double>();
+      pos = r.pod<std::int64_t>();
+      if (saved.size() == ring.size() && pos >= 0 && (hold_len_ <= 1 || pos < hold_len_)) ring = std::move(saved);
+      else pos = 0;
+    }
     for (int e = 0; e < n_; ++e) tracker_.reset(e, prev[static_cast<std::size_t>(e)]);
     air_ = std::move(air);
+    ring_ = std::move(ring);
+    pos_ = static_cast<int>(pos);
   }
 
  private:
   double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
+  /// reward.alpha_hold: records this step's α in env e's ring, and when the largest α of the last
+  /// hold_len_ steps is above it, puts that α in the column with the task reward and the gates it
+  /// gives (the rows apply_style and the aids read). Energy, viability and TCG stay instantaneous.
+  void hold_alpha(int e, double* c) {
+    double* ring = ring_.data() + static_cast<std::ptrdiff_t>(e) * hold_len_;
+    const double a = c[B::kRowAlpha];
+    ring[pos_] = std::isfinite(a) ? a : kUnknown;
+    if (e == n_ - 1) pos_ = (pos_ + 1) % hold_len_;
+    double held = a;
+    for (int k = 0; k < hold_len_; ++k)
+      if (ring[k] > held) held = ring[k];  // NaN (unknown) never compares greater
+    if (!(held > a)) return;
+    c[B::kRowAlpha] = held;
+    c[B::kRowTask] = unirelo::task_reward(held, c[B::kRowRise], c[B::kRowCmd], p_.task.blend);
+    const auto g = unirelo::gate_weights(held, p_.gate_mode);
+    for (int i = 0; i < 3; ++i) c[B::kRowGates + i] = g[i];
+    c[B::kRowTotal] = unirelo::total_reward(c[B::kRowTask], c[B::kRowTcg], p_.rho, 0.0, c[B::kRowRegTotal]);
+  }
   const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   /// Motor indices (the shared G1 joint table) of the joints the reference clips hold at 0 and whose
   /// default angle is 0: hip yaw, waist yaw and roll, shoulder yaw and the six wrist joints.
@@ -284,6 +324,10 @@ class LibraryReward final : public RewardStage {
     return {a * pay, single ? a : 0.0};
   }
   int n_;
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  int hold_len_ = 0;          ///< reward.alpha_hold in control steps (≤ 1: off).
+  std::vector<double> ring_;  ///< per env, the α of the last hold_len_ steps (NaN = none yet).
+  int pos_ = 0;               ///< the ring slot this step writes (the same for every env).
   double dt_;
   double air_weight_ = 0, air_target_ = 0.4;
   std::vector<double> air_;      // 2 × n: left, right foot seconds in the air

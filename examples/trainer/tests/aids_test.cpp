@@ -508,6 +508,66 @@ TEST(LibraryReward, SingleStancePaysAlphaPerStepOnOneFootUpToTwiceTheAirTarget) 
 
 // The clock's contact term by hand: with stance share 0.55 and the right foot half a cycle behind,
 // φ = 0.2 puts the left foot in stance (0.2) and the right in swing (0.7); φ = 0.6 the other way.
+TEST(LibraryReward, AlphaHoldGatesWithTheLargestAlphaOfTheWindow) {
+  // Both feet down (α high), then the left foot alone: the CoM is 0.1 m beside that sole, α drops.
+  auto two = upright_on_two_feet(), one = upright_on_two_feet();
+  for (int c = 0; c < 8; ++c) {
+    two.corner_active[static_cast<std::size_t>(c)] = true;
+    one.corner_active[static_cast<std::size_t>(c)] = c < 4;
+  }
+  two.command = one.command = {0.4, 0.0, 0.0};
+  StepResult on_two, on_one;
+  on_two.num_envs = on_one.num_envs = 1;
+  on_two.signals = {&two};
+  on_one.signals = {&one};
+  auto cfg = base();
+  cfg.reward.task_blend = "retain_rise";
+  const float phi[3] = {0.3f, -0.2f, 0.5f};
+  auto plain = make_library_reward(1, cfg, 0.02);
+  const auto names = plain->term_names();
+  const auto column = [&](const char* n) {
+    return static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const int rise = column("rise"), cmd = column("cmd"), task = column("task"), style = column("style");
+  plain->evaluate(on_two);
+  plain->apply_style(phi);
+  const double a_two = plain->alpha(0), style_two = plain->term(0, style);
+  plain->evaluate(on_one);
+  plain->apply_style(phi);
+  const double a_one = plain->alpha(0), style_one = plain->term(0, style);
+  ASSERT_GT(a_two, a_one + 0.1);
+  ASSERT_NE(style_two, style_one);  // the gates differ, so the style reward tells which α gated it
+
+  cfg.reward.alpha_hold = 0.1;  // 5 control steps of 20 ms, this one included
+  auto r = make_library_reward(1, cfg, 0.02);
+  r->evaluate(on_two);
+  for (int k = 1; k <= 5; ++k) {  // steps 2-5 still see step 1's α; step 6 does not
+    r->evaluate(on_one);
+    r->apply_style(phi);
+    const double want = k <= 4 ? a_two : a_one;
+    EXPECT_EQ(r->alpha(0), want) << "step " << k + 1;
+    EXPECT_NEAR(r->term(0, task), r->term(0, rise) + want * r->term(0, cmd), 1e-12);  // R_rise + α R_cmd
+    EXPECT_NEAR(r->term(0, style), k <= 4 ? style_two : style_one, 1e-6);
+  }
+  // A reset forgets the window; a saved state keeps it.
+  r->evaluate(on_two);
+  r->reset_env(0, on_one);
+  r->evaluate(on_one);
+  EXPECT_EQ(r->alpha(0), a_one);
+  r->evaluate(on_two);
+  auto restored = make_library_reward(1, cfg, 0.02);
+  restored->load_state(r->save_state());
+  restored->evaluate(on_one);
+  EXPECT_EQ(restored->alpha(0), a_two);
+  // Off (0 s), the state is the one written before the hold existed.
+  cfg.reward.alpha_hold = 0.0;
+  auto off = make_library_reward(1, cfg, 0.02);
+  off->evaluate(on_two);
+  EXPECT_EQ(off->save_state().size(), plain->save_state().size());
+  off->evaluate(on_one);
+  EXPECT_EQ(off->alpha(0), a_one);
+}
+
 TEST(LibraryReward, GaitContactPaysEachFootWhoseContactMatchesItsClockPhase) {
   auto s = upright_on_two_feet();
   StepResult step;

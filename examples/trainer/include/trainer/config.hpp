@@ -215,6 +215,12 @@ struct RewardConfig {
   /// under retain_rise the yaw term (zero yaw command: a constant while standing) and the rise
   /// reward both pay a robot that stands still, so only the linear term measures walking.
   double lin_scale = 1.0;
+  /// Aid: the α that gates the task hand-over, the tracking and clock terms and the style gates is
+  /// the largest α of the last `alpha_hold` seconds (per env), not the instantaneous one. α is
+  /// recovery progress; with the instantaneous support polygon it drops to ~0.3 whenever a foot is
+  /// in the air (the CoM is not over one sole), so every step cost most of the tracking reward
+  /// (docs/recipe.md, run 6). 0 = off (the paper).
+  double alpha_hold = 0.0;
   /// Aid: −w Σ_j q_j² over the joints the reference clips hold at 0 (and whose default is 0): waist
   /// yaw/roll, hip yaw, shoulder yaw and the six wrist joints. 0 = off (the paper).
   double free_joint_weight = 0.0;
