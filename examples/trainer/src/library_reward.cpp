@@ -133,6 +133,7 @@ class LibraryReward final : public RewardStage {
         unload_pen_[k] = -clock_.unload * c.load;
       }
     }
+    if (hold_len_ > 1) pos_ = (pos_ + 1) % hold_len_;
   }
   double alpha(int e) const override { return col(e)[B::kRowAlpha]; }
   void apply_style(const float* phi) override {
@@ -159,7 +160,8 @@ class LibraryReward final : public RewardStage {
     air_[2 * static_cast<std::size_t>(e)] = air_[2 * static_cast<std::size_t>(e) + 1] = 0.0;
   }
   // State: the potential tracker's previous Φ per env, then (since the gait aid) each foot's air
-  // time. A state written before the gait aid has no second vector: the air times start at 0.
+  // time, then (with reward.alpha_hold on) the α ring and its slot. A state written before the gait
+  // aid has no second vector: the air times start at 0.
   std::string save_state() const override {
     ByteWriter w;
     std::vector<double> prev(static_cast<std::size_t>(n_));
@@ -200,14 +202,14 @@ class LibraryReward final : public RewardStage {
 
  private:
   double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
-  /// reward.alpha_hold: records this step's α in env e's ring, and when the largest α of the last
+  const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
+  /// reward.alpha_hold: records this step's α in env e's ring (slot pos_, which evaluate() advances), and when the largest α of the last
   /// hold_len_ steps is above it, puts that α in the column with the task reward and the gates it
   /// gives (the rows apply_style and the aids read). Energy, viability and TCG stay instantaneous.
   void hold_alpha(int e, double* c) {
     double* ring = ring_.data() + static_cast<std::ptrdiff_t>(e) * hold_len_;
     const double a = c[B::kRowAlpha];
     ring[pos_] = std::isfinite(a) ? a : kUnknown;
-    if (e == n_ - 1) pos_ = (pos_ + 1) % hold_len_;
     double held = a;
     for (int k = 0; k < hold_len_; ++k)
       if (ring[k] > held) held = ring[k];  // NaN (unknown) never compares greater
@@ -218,7 +220,6 @@ class LibraryReward final : public RewardStage {
     for (int i = 0; i < 3; ++i) c[B::kRowGates + i] = g[i];
     c[B::kRowTotal] = unirelo::total_reward(c[B::kRowTask], c[B::kRowTcg], p_.rho, 0.0, c[B::kRowRegTotal]);
   }
-  const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   /// Motor indices (the shared G1 joint table) of the joints the reference clips hold at 0 and whose
   /// default angle is 0: hip yaw, waist yaw and roll, shoulder yaw and the six wrist joints.
   static const std::vector<int>& free_joints() {
