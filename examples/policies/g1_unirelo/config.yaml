@@ -1,17 +1,14 @@
-# g1_unirelo — the recipe of the unified policy (run 6): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 7): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 6 against run 5 (run5/recipe.yaml, docs/recipe.md): walking comes first, and only the linear
-# tracking term pays for it. Runs 1-5 paid a standing robot the rise reward (5.5) and the yaw term
-# (a constant under a zero yaw command) as much as a walking one, so a step that might fall risked
-# ~8.5 per step for a gain of at most ~2; no run walked. Here the linear term is x8 (5.2 at a perfect
-# match, reward.lin_scale) against commands that standing cannot track (unitree_rl_gym's G1 ranges,
-# σ_v = 0.25), and stage 1 (0-14 M) starts every episode standing; the get-up starts join at 14 M
-# and the terrains from 30 M. Eq. (11) as written (run 6's first launch, 2026-12-24) was exploited
-# as docs/trainer.md predicts: at 3.2 M the policy squatted (knees 1.5 rad, pelvis 0.62 m) to stay
-# non-viable (α 0.09) and keep (1 - α) R_rise; retain_rise stays. Run 6a (run6a/) stood 8.5 s at 7 M
-# without a step: a lifted foot took α from 0.9 to ~0.3 (the CoM is not over one sole), and with it
-# most of the tracking; the α that gates is now held over 0.5 s (reward.alpha_hold).
+# Run 7 against run 6 (run6/recipe.yaml, docs/recipe.md): a joint-space swing reference
+# (reward.gait_joint_ref, humanoid-gym's joint_pos term) pays every degree of knee bend in the
+# clock's swing phase. Runs 4a-6 paid stepping only through terms that change once a foot is off
+# the ground (air time, single stance, clock contact) or unloaded (swing_unload), and no standing
+# start stepped in 7-28 M env steps. Stage 1 (standing starts only) is 20 M env steps (run 6: 14 M);
+# every later mark moves by 6 M. Kept from run 6: retain_rise (Eq. (11) as written paid a squat,
+# run 6 launch 2), the linear tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command
+# ranges, the clock's contact, unload, swing-height and slip terms.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -20,25 +17,25 @@ env:
   backend: bullet
   num_envs: 128
   episode_seconds: 10          # Protocol A/B horizon
-  terrains: [flat]             # slope 10° from 30 M (3° -> 10° by 36 M), gravel 39 M, slope 15° 42 M
+  terrains: [flat]             # slope 10° from 36 M (3° -> 10° by 42 M), gravel 45 M, slope 15° 48 M
   domain_randomization: true   # the evaluator's default DR, from step 0
   pushes: false                # the evaluator applies none
   sim_threads: 2
-  standing_fraction: 1.0       # aid: stage 1 walks from standing starts only; 0.3 from 14 M
+  standing_fraction: 1.0       # aid: stage 1 walks from standing starts only; 0.3 from 20 M
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
   gait_period: 0.8             #   widens the observation to 482
   gait_min_command: -1         # the clock always runs (unitree_rl_gym's G1; runs 5a, 5b, 5)
 start:
-  clip_fraction: 0.0           # aid: no get-up clip starts in stage 1; 0.82 of the non-standing from 14 M
+  clip_fraction: 0.0           # aid: no get-up clip starts in stage 1; 0.82 of the non-standing from 20 M
   phase_min: 0.85
   phase_floor: 0.0
   phase_step: 0.05
   promote: 0.65
   demote: 0.3
   window: 64
-  below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 22 M
+  below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 28 M
 assist:
   force: 200                   # aid (HoST): upward pull on the torso, decays with success to 0
   full_height: 0.45
@@ -64,6 +61,9 @@ reward:
   swing_unload: 1.0            # aid: -a x the swing-phase foot's share of the feet's load
   swing_height: 20.0           # aid (unitree's feet_swing_height, -20): -20 a (dh - 0.08 m)^2 per lifted foot
   swing_target: 0.08
+  gait_joint_ref: 4.0          # aid (humanoid-gym's joint_pos, 1.6 against its tracking 1.2; here 0.77 of
+  gait_joint_amp: 0.35         #   the linear 5.2): legs near the default in stance, hip/knee/ankle pitch
+                               #   bent (-A, 2A, -A) over the swing (docs/parameters.md)
   foot_slip: 0.2               # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
@@ -106,7 +106,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.1           # the command is active from the first step, through the recovery
 run:
-  seed: 13                     # runs 3-5: 7, 11
+  seed: 17                     # runs 3-6: 7, 11, 13
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -116,21 +116,21 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
-  - at: 14000000               # 14 M: get-up starts join (standing 0.3; 0.82 of the rest on clip frames)
+  - at: 20000000               # 20 M: get-up starts join (standing 0.3; 0.82 of the rest on clip frames)
     set: {env.standing_fraction: 0.3, start.clip_fraction: 0.82, command.zero_fraction: 0.25}
-  - at: 22000000               # 22 M: more starts from lying
+  - at: 28000000               # 28 M: more starts from lying
     set: {start.clip_fraction: 0.5, start.below_floor: 0.5}
-  - at: 30000000               # 30 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)
+  - at: 36000000               # 36 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)
     set: {env.terrains: [flat, slope10], env.slope_scale: 0.3, ppo.lr: 1.5e-4}
-  - at: 33000000               # 33 M: 6°
+  - at: 39000000               # 39 M: 6°
     set: {env.slope_scale: 0.6}
-  - at: 36000000               # 36 M: the full 10°
+  - at: 42000000               # 42 M: the full 10°
     set: {env.slope_scale: 1.0}
-  - at: 39000000               # 39 M: gravel joins
+  - at: 45000000               # 45 M: gravel joins
     set: {env.terrains: [flat, gravel, slope10]}
-  - at: 42000000               # 42 M: slope 15° joins, both slopes at 2/3 (6.7° and 10°), finer steps
+  - at: 48000000               # 48 M: slope 15° joins, both slopes at 2/3 (6.7° and 10°), finer steps
     set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67, ppo.lr: 1.0e-4}
-  - at: 46000000               # 46 M: the paper's four terrains
+  - at: 52000000               # 52 M: the paper's four terrains
     set: {env.slope_scale: 1.0}
-  - at: 60000000               # 60 M: fewer clip starts, more fallen templates; finer steps
+  - at: 66000000               # 66 M: fewer clip starts, more fallen templates; finer steps
     set: {start.clip_fraction: 0.25, ppo.lr: 7.0e-5}

@@ -33,15 +33,7 @@ bool gait_clock_running(const Eigen::Vector3d& u, double min_command) noexcept {
   return std::hypot(u.x(), u.y()) > min_command || std::abs(u.z()) > min_command;
 }
 
-JointArray default_pose() {
-  JointArray q{};
-  for (int side = 0; side < 2; ++side) {
-    q[static_cast<std::size_t>(6 * side + 0)] = -0.1;  // hip pitch
-    q[static_cast<std::size_t>(6 * side + 3)] = 0.3;   // knee
-    q[static_cast<std::size_t>(6 * side + 4)] = -0.2;  // ankle pitch
-  }
-  return q;
-}
+JointArray default_pose() { return g1_common::kDefaultAngles; }
 
 Gains::Gains() : kp{}, kd{} {
   const double leg_kp[6] = {100, 100, 100, 150, 40, 40}, leg_kd[6] = {2, 2, 2, 4, 2, 2};

@@ -228,6 +228,8 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.swing_height", [](TrainConfig& c) -> auto& { return c.reward.swing_height; }, 0, 1000);
   reg_double(r, "reward.swing_target", [](TrainConfig& c) -> auto& { return c.reward.swing_target; }, 0, 0.5);
   reg_double(r, "reward.swing_unload", [](TrainConfig& c) -> auto& { return c.reward.swing_unload; }, 0, 100);
+  reg_double(r, "reward.gait_joint_ref", [](TrainConfig& c) -> auto& { return c.reward.gait_joint_ref; }, 0, 100);
+  reg_double(r, "reward.gait_joint_amp", [](TrainConfig& c) -> auto& { return c.reward.gait_joint_amp; }, 0, 1);
   reg_range(r, "command.vx", [](TrainConfig& c) -> auto& { return c.command.vx; }, -5, 5);
   reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
   reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "g1_common/joint_names.hpp"
+#include "gait_reference.hpp"
 #include "trainer/rl_core.hpp"
 #include "unirelo/metrics.hpp"
 #include "unirelo/pipeline.hpp"
@@ -75,6 +76,9 @@ class LibraryReward final : public RewardStage {
     clock_.swing = cfg.reward.swing_height;
     clock_.target = cfg.reward.swing_target;
     clock_.unload = cfg.reward.swing_unload;
+    joint_ref_weight_ = cfg.reward.gait_joint_ref;
+    joint_ref_ = SwingReference{cfg.reward.gait_joint_amp, cfg.reward.gait_stance, cfg.reward.gait_offset};
+    joint_ref_pay_.assign(static_cast<std::size_t>(n), 0.0);
     hold_len_ = static_cast<int>(std::lround(cfg.reward.alpha_hold / control_dt));
     ring_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(std::max(hold_len_, 0)), kUnknown);
     unload_pen_.assign(static_cast<std::size_t>(n), 0.0);
@@ -83,6 +87,7 @@ class LibraryReward final : public RewardStage {
     if (clock_.contact > 0) extra_.push_back(&contact_pay_);
     if (clock_.swing > 0) extra_.push_back(&swing_pen_);
     if (clock_.unload > 0) extra_.push_back(&unload_pen_);
+    if (joint_ref_weight_ > 0) extra_.push_back(&joint_ref_pay_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -95,14 +100,15 @@ class LibraryReward final : public RewardStage {
     if (clock_.contact > 0) v.emplace_back("gait_contact");
     if (clock_.swing > 0) v.emplace_back("swing_height");
     if (clock_.unload > 0) v.emplace_back("swing_unload");
+    if (joint_ref_weight_ > 0) v.emplace_back("gait_joint_ref");
     return v;
   }
   void evaluate(const StepResult& step) override {
     B b;
     static const unirelo::UprightCondition<double> kUpright{};
-    const bool clocked = clock_.contact > 0 || clock_.swing > 0 || clock_.unload > 0;
+    const bool clocked = clock_.contact > 0 || clock_.swing > 0 || clock_.unload > 0 || joint_ref_weight_ > 0;
     if (clocked && step.gait_phase.size() != static_cast<std::size_t>(n_))
-      throw std::logic_error("reward.gait_contact / swing_height / swing_unload read the gait clock's phase, but this env reports " +
+      throw std::logic_error("reward.gait_contact / swing_height / swing_unload / gait_joint_ref read the gait clock's phase, but this env reports " +
                              std::to_string(step.gait_phase.size()) + " phases for " + std::to_string(n_) +
                              " envs (set env.gait_clock; the fake backend has no clock)");
     for (int e = 0; e < n_; ++e) {
@@ -131,6 +137,9 @@ class LibraryReward final : public RewardStage {
         contact_pay_[k] = clock_.contact * c.match;
         swing_pen_[k] = -clock_.swing * c.swing;
         unload_pen_[k] = -clock_.unload * c.load;
+        joint_ref_pay_[k] = joint_ref_weight_ > 0 ? joint_ref_weight_ * unit(col(e)[B::kRowAlpha]) *
+                                                        joint_reference_pay(s.q, s.num_joints, step.gait_phase[k], joint_ref_)
+                                                  : 0.0;
       }
     }
     if (hold_len_ > 1) pos_ = (pos_ + 1) % hold_len_;
@@ -145,7 +154,7 @@ class LibraryReward final : public RewardStage {
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
     return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k] + slip_pen_[k] + contact_pay_[k] +
-           swing_pen_[k] + unload_pen_[k];
+           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k];
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
@@ -201,6 +210,8 @@ class LibraryReward final : public RewardStage {
   }
 
  private:
+  /// α clamped to [0, 1]; NaN counts 0 (every aid is gated by it).
+  static double unit(double alpha) { return std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0; }
   double* col(int e) { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   const double* col(int e) const { return out_.data() + static_cast<std::size_t>(e) * unirelo::kRewardRows; }
   /// reward.alpha_hold: records this step's α in env e's ring (slot pos_, which evaluate() advances), and when the largest α of the last
@@ -343,6 +354,9 @@ class LibraryReward final : public RewardStage {
   std::vector<double> contact_pay_;  // this step's weighted gait-contact reward per env
   std::vector<double> swing_pen_;    // −weight · α Σ (Δh − target)² over the feet in the air
   std::vector<double> unload_pen_;   // −weight · α · load share of the foot(s) in swing phase
+  double joint_ref_weight_ = 0;       // reward.gait_joint_ref
+  SwingReference joint_ref_;          // reward.gait_joint_amp, gait_stance, gait_offset
+  std::vector<double> joint_ref_pay_;  // weight · α · joint_reference_pay (gait_reference.hpp)
   std::vector<const std::vector<double>*> extra_;  // the aids' columns after kTerms, in order
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;

@@ -90,6 +90,9 @@ TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
   EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {reward.swing_height: 10}\n"),
             "r.yaml: schedule entry 1 (at 10 env steps): key 'reward.swing_height': reads the gait clock's phase, but "
             "env.gait_clock is false (value '10')");
+  EXPECT_EQ(err("reward:\n  gait_joint_ref: 4\n"),
+            "r.yaml: key 'reward.gait_joint_ref': reads the gait clock's phase, but env.gait_clock is false (value '4')");
+  EXPECT_EQ(err("reward:\n  gait_joint_amp: 1.5\n"), "r.yaml:2: key 'reward.gait_joint_amp': out of range [0, 1] (value '1.5')");
   // a stage that breaks a cross-field rule fails at load too
   EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {start.demote: 0.9}\n"),
             "r.yaml: schedule entry 1 (at 10 env steps): key 'start.demote': must be below start.promote (value '0.9', "

@@ -250,6 +250,12 @@ struct RewardConfig {
   /// ∈ [0, 1], while the clock runs: a continuous cost that shifting the weight onto the stance foot
   /// lowers before the swing foot can lift (the contact term pays only once it is off the ground).
   double swing_unload = 0.0;
+  /// Gait aid (humanoid-gym's `joint_pos`; 0 = off; needs env.gait_clock): per control step
+  /// gait_joint_ref · α · (exp(−2d) − 0.2 min(d, 0.5)), d [rad] the distance of the 12 leg joints
+  /// to a reference that is the default pose in stance and bends hip pitch, knee and ankle pitch by
+  /// (−A, 2A, −A)·sin(π·swing progress) in swing (examples/trainer/src/gait_reference.hpp).
+  double gait_joint_ref = 0.0;
+  double gait_joint_amp = 0.35;  ///< A [rad] (humanoid-gym: 2 × 0.17 on its hip pitch).
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow

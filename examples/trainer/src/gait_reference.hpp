@@ -1,0 +1,68 @@
+// gait_reference.hpp — the gait clock's joint-space swing reference (reward.gait_joint_ref, an aid).
+//
+// humanoid-gym's `joint_pos` term, on the G1's legs and our clock: while a leg is in its swing
+// phase its reference bends hip pitch, knee and ankle pitch by (−A, +2A, −A)·b, b a half-sine bump
+// over the swing, so the shank turns by A and the sole stays parallel to the ground; in stance the
+// reference is the default pose. The pay, exp(−2d) − 0.2·min(d, 0.5) with d the Euclidean distance
+// of the 12 leg joints to the reference [rad], is dense in joint space: unlike the contact terms,
+// which pay only once a foot is off the ground, every degree of knee bend in the swing phase pays,
+// so a standing policy has a gradient toward lifting its feet in turn (docs/parameters.md).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "g1_common/joint_names.hpp"
+
+namespace trainer {
+
+/// The reference's shape: amplitude A [rad], the stance share of the cycle and the right leg's
+/// phase lag [cycles] (the clock terms' reward.gait_stance and reward.gait_offset).
+struct SwingReference {
+  double amplitude = 0.35;
+  double stance = 0.55;
+  double offset = 0.5;
+};
+
+inline constexpr int kLegJoints = 12;  ///< motor indices 0–5 left leg, 6–11 right leg
+
+/// The swing bump of leg f (0 left, 1 right) at clock phase φ ∈ [0, 1): 0 in stance, else
+/// sin(π (ℓ − stance) / (1 − stance)) with ℓ = (φ + f·offset) mod 1.
+inline double swing_bump(double phase, int f, const SwingReference& r) {
+  double leg = phase + f * r.offset;
+  leg -= std::floor(leg);
+  if (leg < r.stance) return 0.0;
+  return std::sin(M_PI * (leg - r.stance) / (1.0 - r.stance));
+}
+
+/// The 12 leg joints' reference angles at phase φ [rad, motor order].
+inline std::array<double, kLegJoints> leg_reference(double phase, const SwingReference& r) {
+  std::array<double, kLegJoints> q{};
+  for (int j = 0; j < kLegJoints; ++j) q[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+  for (int f = 0; f < 2; ++f) {
+    const double b = r.amplitude * swing_bump(phase, f, r);
+    q[static_cast<std::size_t>(6 * f + 0)] -= b;      // hip pitch: thigh forward
+    q[static_cast<std::size_t>(6 * f + 3)] += 2 * b;  // knee: bend
+    q[static_cast<std::size_t>(6 * f + 4)] -= b;      // ankle pitch: sole level
+  }
+  return q;
+}
+
+/// The unweighted pay exp(−2d) − 0.2·min(d, 0.5) ∈ [−0.1, 1] of joint angles q (the G1's 29, motor
+/// order) against leg_reference(φ); 0 while the clock is idle (φ outside [0, 1)) or for a state
+/// that is not the G1's 29 joints or not finite.
+inline double joint_reference_pay(const double* q, int num_joints, double phase, const SwingReference& r) {
+  if (q == nullptr || num_joints != g1_common::kNumJoints || !(phase >= 0 && phase < 1)) return 0.0;
+  const auto ref = leg_reference(phase, r);
+  double d2 = 0;
+  for (int j = 0; j < kLegJoints; ++j) {
+    const double e = q[j] - ref[static_cast<std::size_t>(j)];
+    d2 += e * e;
+  }
+  if (!std::isfinite(d2)) return 0.0;
+  const double d = std::sqrt(d2);
+  return std::exp(-2.0 * d) - 0.2 * std::min(d, 0.5);
+}
+
+}  // namespace trainer
