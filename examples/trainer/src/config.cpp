@@ -289,7 +289,8 @@ void validate(const TrainConfig& cfg, const std::string& source) {
   for (const auto& [key, w] : {std::pair<const char*, double>{"reward.gait_contact", cfg.reward.gait_contact},
                                {"reward.swing_height", cfg.reward.swing_height},
                                {"reward.swing_unload", cfg.reward.swing_unload},
-                               {"reward.gait_joint_ref", cfg.reward.gait_joint_ref}})
+                               {"reward.gait_joint_ref", cfg.reward.gait_joint_ref},
+                               {"env.gait_feedforward", cfg.env.gait_feedforward}})
     if (w > 0 && !cfg.env.gait_clock)
       throw std::runtime_error(source + ": key '" + key + "': reads the gait clock's phase, but env.gait_clock is false (value '" +
                                config_fmt(w) + "')");

@@ -266,6 +266,7 @@ void add_env_keys(Registry& r) {
   reg_bool(r, "env.gait_clock", [](TrainConfig& c) -> auto& { return c.env.gait_clock; });
   reg_double(r, "env.gait_period", [](TrainConfig& c) -> auto& { return c.env.gait_period; }, 0.1, 10);
   reg_double(r, "env.gait_min_command", [](TrainConfig& c) -> auto& { return c.env.gait_min_command; }, -1, 10);
+  reg_double(r, "env.gait_feedforward", [](TrainConfig& c) -> auto& { return c.env.gait_feedforward; }, 0, 1);
   reg_double(r, "env.slope_scale", [](TrainConfig& c) -> auto& { return c.env.slope_scale; }, 0.05, 1);
 }
 

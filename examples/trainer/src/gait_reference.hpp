@@ -49,6 +49,18 @@ inline std::array<double, kLegJoints> leg_reference(double phase, const SwingRef
   return q;
 }
 
+/// The reference's departure from the default pose, leg_reference(φ) − default, for the 12 leg
+/// joints; all 0 while the clock is idle (φ outside [0, 1)). env.gait_feedforward adds it to the
+/// PD targets during training.
+inline std::array<double, kLegJoints> leg_offsets(double phase, const SwingReference& r) {
+  std::array<double, kLegJoints> d{};
+  if (!(phase >= 0 && phase < 1)) return d;
+  const auto q = leg_reference(phase, r);
+  for (int j = 0; j < kLegJoints; ++j)
+    d[static_cast<std::size_t>(j)] = q[static_cast<std::size_t>(j)] - g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+  return d;
+}
+
 /// The unweighted pay exp(−2d) − 0.2·min(d, 0.5) ∈ [−0.1, 1] of joint angles q (the G1's 29, motor
 /// order) against leg_reference(φ); 0 while the clock is idle (φ outside [0, 1)) or for a state
 /// that is not the G1's 29 joints or not finite.

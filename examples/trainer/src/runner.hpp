@@ -73,6 +73,7 @@ struct Trainer::Impl {
 
   // one control step's scratch (act_and_step)
   std::vector<float> obs_buf, critic_buf, act_buf, mu_buf, val_buf, logp_buf, phi_buf;
+  std::vector<float> env_act_buf;  ///< act_buf plus env.gait_feedforward's leg offsets (training only)
   std::vector<double> rew_buf, alpha_buf;
   std::vector<std::uint8_t> bad_buf;
   std::vector<Wrench> wrench_buf;
@@ -92,6 +93,7 @@ struct Trainer::Impl {
   // trainer.cpp: the rollout's rooms
   /// The step's inputs, actions, log-probs, values and scaled rewards into rollout row `off`.
   void store_step(std::size_t off);
+  const float* add_gait_feedforward();
   /// The step's rewards, α, gates and logging terms into `sums`; α into the AMP learner's record.
   void record_rewards(RolloutSums& sums);
   /// The two updates' figures (PpoUpdate::update, AmpLearner::update) and their wall seconds.

@@ -9,8 +9,11 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
+#include "gait_reference.hpp"
 #include "runner.hpp"
 #include "unirelo/gates.hpp"
 
@@ -91,6 +94,10 @@ void Trainer::Impl::init() {
   obs_buf.resize(N * obs_dim);
   critic_buf.resize(privileged ? N * critic_dim : 0);
   act_buf.resize(N * action_dim);
+  env_act_buf.resize(cfg.env.gait_feedforward > 0 ? N * action_dim : 0);
+  if (cfg.env.gait_feedforward > 0 && action_dim != g1_common::kNumJoints)
+    throw std::invalid_argument("env.gait_feedforward: the swing reference drives the G1's 29 joints, but this env has " +
+                                std::to_string(action_dim) + " actions");
   mu_buf.resize(N * action_dim);
   val_buf.resize(N);
   logp_buf.resize(N);
@@ -169,8 +176,9 @@ void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
       wrench_buf[static_cast<std::size_t>(e)] = episodes[static_cast<std::size_t>(e)].start.kind == StartKind::kStanding
                                                     ? Wrench{}
                                                     : assist.wrench(env->result().sig(e).h);
+  const float* to_env = training && !env_act_buf.empty() ? add_gait_feedforward() : act_buf.data();
   const auto t_step = Clock::now();
-  const auto& res = env->step(act_buf.data(), assisted ? wrench_buf.data() : nullptr);
+  const auto& res = env->step(to_env, assisted ? wrench_buf.data() : nullptr);
   sim_seconds += seconds_since(t_step);
   reward->evaluate(res);
   amp->push_frames(res);
@@ -195,6 +203,20 @@ void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
   if (observer)
     observer(StepView{training, step_index, &res, act_buf.data(), assisted ? wrench_buf.data() : nullptr,
                       rew_buf.data(), alpha_buf.data(), reward.get()});
+}
+
+// env.gait_feedforward: the policy's actions plus the swing reference's leg offsets at each env's
+// current phase, in action units (Δq / action_scale). PPO stores and scores act_buf unchanged.
+const float* Trainer::Impl::add_gait_feedforward() {
+  const SwingReference shape{cfg.env.gait_feedforward, cfg.reward.gait_stance, cfg.reward.gait_offset};
+  const auto& phase = env->result().gait_phase;
+  std::copy(act_buf.begin(), act_buf.end(), env_act_buf.begin());
+  for (int e = 0; e < num_envs; ++e) {
+    const auto d = leg_offsets(phase.at(static_cast<std::size_t>(e)), shape);
+    float* a = env_act_buf.data() + static_cast<std::size_t>(e) * action_dim;
+    for (int j = 0; j < kLegJoints; ++j) a[j] += static_cast<float>(d[static_cast<std::size_t>(j)] / cfg.env.action_scale);
+  }
+  return env_act_buf.data();
 }
 
 void Trainer::Impl::store_step(std::size_t off) {

@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "gait_reference.hpp"
+#include "g1sim/g1sim.hpp"
 #include "trainer/app.hpp"
 #include "trainer/trainer.hpp"
 #include "unirelo/task.hpp"
@@ -151,6 +154,51 @@ TEST(TrainerG1Glue, GaitClockRowsReachTheNetworksAndItsTermsAreRecomputedFromThe
   (void)t->run_iteration();
   EXPECT_GT(running, 60) << "standing starts under a command run the clock";
   EXPECT_EQ(checked, running);
+}
+
+// env.gait_feedforward end to end: in training steps the env receives the policy's action plus the
+// swing reference's leg offsets at the phase the policy saw (the sim echoes what it received in the
+// newest frame's previous-action rows), PPO's action stays the policy's own, and the trainer's
+// evaluation episodes add nothing.
+TEST(TrainerG1Glue, GaitFeedforwardAddsTheSwingReferenceToTrainingStepsOnly) {
+  TrainConfig c = small_g1_config();
+  c.env.episode_seconds = 4.0;  // no time-out inside the observed steps
+  c.env.terrains = {"flat"};
+  c.env.standing_fraction = 1.0;
+  c.env.gait_clock = true;
+  c.env.gait_min_command = -1;
+  c.env.action_scale = 0.5;
+  c.env.gait_feedforward = 0.3;
+  auto t = make_trainer(c);
+  const SwingReference shape{0.3, c.reward.gait_stance, c.reward.gait_offset};
+  std::vector<double> seen_phase;  // the phase each env showed the policy before this step
+  int train_checked = 0, offset_steps = 0, eval_checked = 0;
+  t->set_observer([&](const StepView& v) {
+    const int n = v.result->num_envs, A = 29;
+    if (!seen_phase.empty()) {
+      for (int e = 0; e < n; ++e) {
+        if (v.result->blew_up[static_cast<std::size_t>(e)]) continue;
+        const float* obs = v.result->actor(e);
+        const float* act = v.actions + static_cast<std::size_t>(e) * A;
+        const auto d = v.training ? leg_offsets(seen_phase[static_cast<std::size_t>(e)], shape) : std::array<double, 12>{};
+        bool any = false;
+        for (int j = 0; j < A; ++j) {
+          const double off = j < 12 ? d[static_cast<std::size_t>(j)] / 0.5 : 0.0;
+          any = any || off != 0.0;
+          EXPECT_NEAR(obs[g1sim::kObsPrevAction + j], act[j] + off, 1e-5) << "env " << e << " joint " << j << " step " << v.step;
+        }
+        offset_steps += any ? 1 : 0;
+        ++(v.training ? train_checked : eval_checked);
+      }
+    }
+    seen_phase = v.result->gait_phase;
+  });
+  (void)t->run_iteration();
+  EXPECT_EQ(train_checked, 4 * 29);
+  EXPECT_GT(offset_steps, 4 * 29 / 2) << "the 0.8 s clock puts one leg in swing 90 % of the time";
+  seen_phase.clear();
+  (void)t->evaluate(1, 5);
+  EXPECT_GT(eval_checked, 0);
 }
 
 }  // namespace

@@ -133,6 +133,13 @@ struct EnvConfig {
   /// The clock runs while ‖u_xy‖ or |ω_z| of the command exceeds this; negative: always, so the
   /// policy steps in place under a zero command (unitree_rl_gym's G1 clock never stops).
   double gait_min_command = 0.1;
+  /// Aid (an action-space change for training only; 0 = off; needs gait_clock): while the clock
+  /// runs, the trainer adds the clock's swing reference (examples/trainer/src/gait_reference.hpp,
+  /// shaped by reward.gait_stance and gait_offset) at this amplitude [rad] to the legs' PD targets
+  /// of every training step, so exploration starts from stepping in place. The policy's own action
+  /// is what PPO stores; its evaluation episodes, `unirelo eval` and the export never add it, so a
+  /// schedule takes it to 0 before the policy is shipped.
+  double gait_feedforward = 0.0;
   /// Aid (a slope curriculum; 1 = the paper's terrains): the slope terrains are built at this share
   /// of their 10° / 15° (g1sim SimConfig::slope_scale). A schedule raises it; `unirelo eval` uses 1.
   double slope_scale = 1.0;

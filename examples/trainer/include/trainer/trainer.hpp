@@ -40,7 +40,7 @@ struct StepView {
   bool training = true;
   int step = 0;                        ///< control step within the rollout (training) or episode (evaluation)
   const StepResult* result = nullptr;  ///< the env's batched result after the step
-  const float* actions = nullptr;      ///< action_dim × N, the actions applied
+  const float* actions = nullptr;      ///< action_dim × N, the policy's actions (without env.gait_feedforward)
   const Wrench* assist = nullptr;      ///< the assist wrenches applied (null: none)
   const double* reward = nullptr;      ///< N total rewards (non-finite → 0)
   const double* alpha = nullptr;       ///< N recovery progress values
