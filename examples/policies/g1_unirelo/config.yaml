@@ -1,15 +1,16 @@
-# g1_unirelo — the recipe of the unified policy (run 7b): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 7c): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 7b against run 7 (run7/recipe.yaml, docs/recipe.md): exploration starts from stepping in place.
-# env.gait_feedforward adds the clock's swing reference to the legs' PD targets of every training
-# step (never in evaluation), and the schedule takes it from 0.35 rad to 0 by 17 M env steps, before
-# the get-up starts join at 20 M. Run 7 (the joint-space swing reference as a reward alone,
-# reward.gait_joint_ref) and runs 4a-6 (air time, single stance, clock contact, unload) never lifted a
-# foot from standing in 7-28 M env steps: white action noise at 50 Hz does not make a swing, so no
-# reward for one is ever sampled. Kept from runs 6 and 7: retain_rise (Eq. (11) as written paid a
-# squat, run 6 launch 2), the linear tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command
-# ranges, the clock's contact, unload, swing-height and slip terms, the joint reference reward.
+# Run 7c against run 7b (run7b/recipe.yaml, docs/recipe.md): the actor itself steps in place from
+# the first iterations. ppo.gait_bc adds to the PPO loss the squared distance of the 12 leg means
+# to the clock's swing reference (the one reward.gait_joint_ref pays), and the schedule takes its
+# weight from 1 to 0 by 15 M env steps, before the get-up starts join at 20 M. Run 7b fed the same
+# reference into the PD targets (env.gait_feedforward, annealed): the robot stepped while it was
+# fed, but the actor alone stood still at 8 and 10.7 M (knee std 0.01-0.07 rad), so the hand-over
+# never began; run 7 (the reward alone) and runs 4a-6 never lifted a foot. Kept from runs 6 and 7:
+# retain_rise (Eq. (11) as written paid a squat, run 6 launch 2), the linear tracking term x8, α
+# held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's contact, unload, swing-height and
+# slip terms, the joint reference reward.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -28,8 +29,6 @@ env:
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
   gait_period: 0.8             #   widens the observation to 482
   gait_min_command: -1         # the clock always runs (unitree_rl_gym's G1; runs 5a, 5b, 5)
-  gait_feedforward: 0.35       # aid (training steps only): the swing reference of reward.gait_joint_ref
-                               #   added to the legs' PD targets; 0.35 -> 0 by 17 M (schedule)
 start:
   clip_fraction: 0.0           # aid: no get-up clip starts in stage 1; 0.82 of the non-standing from 20 M
   phase_min: 0.85
@@ -86,6 +85,7 @@ ppo:
   value_coef: 1.0
   max_grad_norm: 1.0
   schedule: fixed
+  gait_bc: 1.0                 # aid (a loss term): leg means pulled to the clock's swing reference; 1 -> 0 by 15 M
 amp:
   disc_hidden: [128, 64]
   disc_lr: 5.0e-5
@@ -109,7 +109,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.1           # the command is active from the first step, through the recovery
 run:
-  seed: 19                     # runs 3-7: 7, 11, 13, 17
+  seed: 23                     # runs 3-7b: 7, 11, 13, 17, 19
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -119,16 +119,14 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
-  - at: 6000000                # the swing feed-forward handed over to the network in steps
-    set: {env.gait_feedforward: 0.25}
+  - at: 5000000                # the swing reference's loss weight handed over to PPO in steps
+    set: {ppo.gait_bc: 0.5}
   - at: 9000000
-    set: {env.gait_feedforward: 0.17}
+    set: {ppo.gait_bc: 0.2}
   - at: 12000000
-    set: {env.gait_feedforward: 0.1}
-  - at: 15000000
-    set: {env.gait_feedforward: 0.05}
-  - at: 17000000               # 17 M: the policy alone
-    set: {env.gait_feedforward: 0.0}
+    set: {ppo.gait_bc: 0.1}
+  - at: 15000000               # 15 M: PPO alone
+    set: {ppo.gait_bc: 0.0}
   - at: 20000000               # 20 M: get-up starts join (standing 0.3; 0.82 of the rest on clip frames)
     set: {env.standing_fraction: 0.3, start.clip_fraction: 0.82, command.zero_fraction: 0.25}
   - at: 28000000               # 28 M: more starts from lying

@@ -290,7 +290,8 @@ void validate(const TrainConfig& cfg, const std::string& source) {
                                {"reward.swing_height", cfg.reward.swing_height},
                                {"reward.swing_unload", cfg.reward.swing_unload},
                                {"reward.gait_joint_ref", cfg.reward.gait_joint_ref},
-                               {"env.gait_feedforward", cfg.env.gait_feedforward}})
+                               {"env.gait_feedforward", cfg.env.gait_feedforward},
+                               {"ppo.gait_bc", cfg.ppo.gait_bc}})
     if (w > 0 && !cfg.env.gait_clock)
       throw std::runtime_error(source + ": key '" + key + "': reads the gait clock's phase, but env.gait_clock is false (value '" +
                                config_fmt(w) + "')");

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <stdexcept>
+#include <string>
 
 namespace trainer {
 
@@ -42,6 +44,8 @@ PpoUpdate::SampleTerms PpoUpdate::sample_terms(const Batch& b, const torch::Tens
   auto v_clip = v_old + (v - v_old).clamp(-cfg_.clip, cfg_.clip);
   t.vloss = torch::max((v - r).pow(2), (v_clip - r).pow(2));
   t.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+  if (b.ref.defined())
+    t.bc = (mu.slice(1, 0, RolloutStorage::kReferenceDims) - b.ref.index_select(0, ix)).pow(2).mean(1);
   torch::NoGradGuard ng;
   auto mo = b.mu.index_select(0, ix);
   t.kl = torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5;
@@ -57,6 +61,7 @@ PpoUpdate::MinibatchLoss PpoUpdate::minibatch_loss(const Batch& b, const torch::
   out.vloss = t.vloss.mean();
   out.entropy = t.entropy;
   out.loss = out.surr + cfg_.value_coef * out.vloss - cfg_.entropy_coef * out.entropy;
+  if (t.bc.defined()) out.loss = out.loss + cfg_.gait_bc * t.bc.mean();
   out.kl = t.kl.sum(1).mean().item<double>();
   return out;
 }
@@ -68,6 +73,7 @@ PpoUpdate::PartGradients PpoUpdate::part_gradients(const Batch& b, const torch::
   p.surr = t.surr.sum() * inv_n;
   p.vloss = t.vloss.sum() * inv_n;
   auto loss = p.surr + cfg_.value_coef * p.vloss;
+  if (t.bc.defined()) loss = loss + cfg_.gait_bc * t.bc.sum() * inv_n;
   if (with_entropy) {
     p.entropy = t.entropy;
     loss = loss - cfg_.entropy_coef * p.entropy;
@@ -183,6 +189,12 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
   b.adv = blob(st.advantages.data(), S, 1).squeeze(1);
   b.ret = blob(st.returns.data(), S, 1).squeeze(1);
   b.separate_critic = st.separate_critic();
+  if (cfg_.gait_bc > 0) {
+    if (st.reference.size() != static_cast<std::size_t>(S) * RolloutStorage::kReferenceDims || A < RolloutStorage::kReferenceDims)
+      throw std::logic_error("ppo.gait_bc: the rollout storage holds no swing-reference targets (" +
+                             std::to_string(st.reference.size()) + " values for " + std::to_string(S) + " samples)");
+    b.ref = blob(st.reference.data(), S, RolloutStorage::kReferenceDims);
+  }
   {
     torch::NoGradGuard ng;
     b.old_std = ac_->log_std.exp().clone();

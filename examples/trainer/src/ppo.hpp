@@ -51,7 +51,7 @@ class PpoUpdate {
  private:
   /// The rollout as tensors (views of the storage) and the policy's σ before the update.
   struct Batch {
-    torch::Tensor obs, cobs, act, mu, logp, val, adv, ret, old_std;
+    torch::Tensor obs, cobs, act, mu, logp, val, adv, ret, old_std, ref;  ///< ref: ppo.gait_bc targets
     bool separate_critic = false;
   };
   /// One minibatch's clipped surrogate, value loss, entropy, their weighted sum, and the KL
@@ -65,7 +65,7 @@ class PpoUpdate {
   /// clipped value error max((v − R)², (v_clip − R)²), the KL integrand per action dimension (no
   /// grad) and the entropy of σ, for rows `ix` with advantages `ad`.
   struct SampleTerms {
-    torch::Tensor surr, vloss, kl, entropy;
+    torch::Tensor surr, vloss, kl, entropy, bc;  ///< bc: ppo.gait_bc's per-sample squared error (undefined when off)
   };
   SampleTerms sample_terms(const Batch& b, const torch::Tensor& ix, const torch::Tensor& ad);
   /// ppo.schedule = adaptive: lr ÷ 1.5 when the minibatch's KL exceeds 2 × desired_kl, × 1.5 when it

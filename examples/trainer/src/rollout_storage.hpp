@@ -45,7 +45,12 @@ class RolloutStorage {
     compute_gae(rewards, values, dones, last_values, T_, N_, gamma, lam, advantages, returns);
   }
 
-  std::vector<float> actor_obs, critic_obs, actions, means, log_probs, values, rewards;
+  /// ppo.gait_bc: per sample the swing reference's 12 leg targets in action units (allocated by
+  /// the trainer only when the term is on; empty otherwise).
+  static constexpr int kReferenceDims = 12;
+  void enable_reference() { reference.assign(samples() * kReferenceDims, 0.f); }
+
+  std::vector<float> actor_obs, critic_obs, actions, means, log_probs, values, rewards, reference;
   std::vector<std::uint8_t> dones;
   std::vector<float> advantages, returns;  ///< filled by compute_returns
 

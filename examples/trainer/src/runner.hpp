@@ -94,6 +94,7 @@ struct Trainer::Impl {
   /// The step's inputs, actions, log-probs, values and scaled rewards into rollout row `off`.
   void store_step(std::size_t off);
   const float* add_gait_feedforward();
+  void store_reference(int step_index);
   /// The step's rewards, α, gates and logging terms into `sums`; α into the AMP learner's record.
   void record_rewards(RolloutSums& sums);
   /// The two updates' figures (PpoUpdate::update, AmpLearner::update) and their wall seconds.

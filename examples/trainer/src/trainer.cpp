@@ -87,6 +87,7 @@ void Trainer::Impl::init() {
   assist = AssistSchedule(cfg.assist);
   rng = Rng(cfg.run.seed * unirelo::kSplitMix64Gamma + 17);
   storage = RolloutStorage(steps_per_env, num_envs, obs_dim, privileged ? critic_dim : 0, action_dim);
+  if (cfg.ppo.gait_bc > 0) storage.enable_reference();
   episodes.assign(static_cast<std::size_t>(num_envs), Episode{});
   tracker.clear();
   for (int e = 0; e < num_envs; ++e) tracker.emplace_back(env->control_dt());
@@ -95,8 +96,8 @@ void Trainer::Impl::init() {
   critic_buf.resize(privileged ? N * critic_dim : 0);
   act_buf.resize(N * action_dim);
   env_act_buf.resize(cfg.env.gait_feedforward > 0 ? N * action_dim : 0);
-  if (cfg.env.gait_feedforward > 0 && action_dim != g1_common::kNumJoints)
-    throw std::invalid_argument("env.gait_feedforward: the swing reference drives the G1's 29 joints, but this env has " +
+  if ((cfg.env.gait_feedforward > 0 || cfg.ppo.gait_bc > 0) && action_dim != g1_common::kNumJoints)
+    throw std::invalid_argument("env.gait_feedforward / ppo.gait_bc: the swing reference drives the G1's 29 joints, but this env has " +
                                 std::to_string(action_dim) + " actions");
   mu_buf.resize(N * action_dim);
   val_buf.resize(N);
@@ -176,6 +177,7 @@ void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
       wrench_buf[static_cast<std::size_t>(e)] = episodes[static_cast<std::size_t>(e)].start.kind == StartKind::kStanding
                                                     ? Wrench{}
                                                     : assist.wrench(env->result().sig(e).h);
+  if (training && !storage.reference.empty()) store_reference(step_index);
   const float* to_env = training && !env_act_buf.empty() ? add_gait_feedforward() : act_buf.data();
   const auto t_step = Clock::now();
   const auto& res = env->step(to_env, assisted ? wrench_buf.data() : nullptr);
@@ -217,6 +219,18 @@ const float* Trainer::Impl::add_gait_feedforward() {
     for (int j = 0; j < kLegJoints; ++j) a[j] += static_cast<float>(d[static_cast<std::size_t>(j)] / cfg.env.action_scale);
   }
   return env_act_buf.data();
+}
+
+// ppo.gait_bc: the swing reference's leg targets at the phase each env shows the policy now, in
+// action units, into the storage row of this rollout step.
+void Trainer::Impl::store_reference(int step_index) {
+  const SwingReference shape{cfg.reward.gait_joint_amp, cfg.reward.gait_stance, cfg.reward.gait_offset};
+  const auto& phase = env->result().gait_phase;
+  for (int e = 0; e < num_envs; ++e) {
+    const auto d = leg_offsets(phase.at(static_cast<std::size_t>(e)), shape);
+    float* r = storage.reference.data() + storage.at(step_index, e) * RolloutStorage::kReferenceDims;
+    for (int j = 0; j < kLegJoints; ++j) r[j] = static_cast<float>(d[static_cast<std::size_t>(j)] / cfg.env.action_scale);
+  }
 }
 
 void Trainer::Impl::store_step(std::size_t off) {

@@ -46,6 +46,13 @@ struct PpoConfig {
   /// update (bit for bit the earlier one); K > 1 gives the same gradient up to float summation
   /// order, whichever thread computes a part (docs/benchmarks.md).
   int minibatch_parts = 2;
+  /// Aid (a training-loss term; 0 = off; needs env.gait_clock): each minibatch's loss adds
+  /// gait_bc · mean over its samples and the 12 leg joints of (μ_j(s) − r_j(φ))², r the clock's
+  /// swing reference of reward.gait_joint_ref (gait_reference.hpp: leg_offsets at amplitude
+  /// reward.gait_joint_amp, in action units Δq / env.action_scale) at the phase the sample saw. The
+  /// actor itself then steps in place from the first iterations; PPO shapes it, and a schedule can
+  /// take the weight to 0. Nothing of it exists outside the update.
+  double gait_bc = 0.0;
 };
 
 struct AmpConfig {
