@@ -1,16 +1,18 @@
-# g1_unirelo — the recipe of the unified policy (run 7c): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 8): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 7c against run 7b (run7b/recipe.yaml, docs/recipe.md): the actor itself steps in place from
-# the first iterations. ppo.gait_bc adds to the PPO loss the squared distance of the 12 leg means
-# to the clock's swing reference (the one reward.gait_joint_ref pays), and the schedule takes its
-# weight from 1 to 0 by 15 M env steps, before the get-up starts join at 20 M. Run 7b fed the same
-# reference into the PD targets (env.gait_feedforward, annealed): the robot stepped while it was
-# fed, but the actor alone stood still at 8 and 10.7 M (knee std 0.01-0.07 rad), so the hand-over
-# never began; run 7 (the reward alone) and runs 4a-6 never lifted a foot. Kept from runs 6 and 7:
-# retain_rise (Eq. (11) as written paid a squat, run 6 launch 2), the linear tracking term x8, α
-# held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's contact, unload, swing-height and
-# slip terms, the joint reference reward.
+# Run 8 against run 7c (run7c/recipe.yaml, docs/recipe.md), three changes, each measured on run 7c:
+# - reward.upper_posture 1.0: −α Σ (q − q̄)² over the waist and arms. Run 7c walked with the right
+#   arm raised sideways (shoulder roll −1.44 rad; upper-body Σ offset² 6.0 rad² at 19.2 M) and the
+#   pelvis twisting ±1 rad/s at the step frequency, so its CTE was 1.42, above standing still's 1.0.
+# - reward.yaw_scale 2.5: the yaw-rate tracking weight 2.5, half the linear 5.2 (unitree_rl_gym's G1:
+#   0.5 against 1.0); with lin_scale alone it was 1/5.2 of the linear term.
+# - the get-up stage at 16 M (run 7c: 20 M; its walk had no fall from 11.6 M), with half the clip starts
+#   below the floor from its start, and the assist at 300 N: the force at which the flat get-up
+#   policy's fallen starts first rose (docs/getup.md); at 200 N no run 5-7c start from lying stood.
+# Kept from run 7c: ppo.gait_bc (the swing in the actor, 1 -> 0 by 15 M), retain_rise, the linear
+# tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's contact,
+# unload, swing-height and slip terms, the joint reference reward.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -23,23 +25,23 @@ env:
   domain_randomization: true   # the evaluator's default DR, from step 0
   pushes: false                # the evaluator applies none
   sim_threads: 2
-  standing_fraction: 1.0       # aid: stage 1 walks from standing starts only; 0.3 from 20 M
+  standing_fraction: 1.0       # aid: stage 1 walks from standing starts only; 0.3 from 16 M
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
   gait_period: 0.8             #   widens the observation to 482
   gait_min_command: -1         # the clock always runs (unitree_rl_gym's G1; runs 5a, 5b, 5)
 start:
-  clip_fraction: 0.0           # aid: no get-up clip starts in stage 1; 0.82 of the non-standing from 20 M
+  clip_fraction: 0.0           # aid: no get-up clip starts in stage 1; 0.82 of the non-standing from 16 M
   phase_min: 0.85
   phase_floor: 0.0
   phase_step: 0.05
   promote: 0.65
   demote: 0.3
   window: 64
-  below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 28 M
+  below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 16 M
 assist:
-  force: 200                   # aid (HoST): upward pull on the torso, decays with success to 0
+  force: 300                   # aid (HoST): upward pull on the torso, decays with success to 0 (docs/getup.md: 300 N)
   full_height: 0.45
   off_height: 0.65
   decay: 0.8
@@ -54,9 +56,11 @@ reward:
   cmd_scale: 1.0               # Table I's tracking weights (0.65, 1.0) ...
   lin_scale: 8.0               # aid: ... with the linear one x8 (5.2): walking instead of standing still
                                #   gains ~3.4 per step on the commands below, ~40 % of standing's value
+  yaw_scale: 2.5               # aid: ... and the yaw one x2.5 (2.5, half the linear; unitree_rl_gym's G1 0.5:1)
   alpha_hold: 0.5              # aid: α gates with its largest value of the last 0.5 s (run 6a, run6a/: a
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
+  upper_posture: 1.0           # aid: -α sum (q - q_default)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
   gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
   gait_offset: 0.5             #   its clock phase, right foot half a cycle behind; gated by alpha
@@ -109,7 +113,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.1           # the command is active from the first step, through the recovery
 run:
-  seed: 23                     # runs 3-7b: 7, 11, 13, 17, 19
+  seed: 29                     # runs 3-7c: 7, 11, 13, 17, 19, 23
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -127,10 +131,11 @@ schedule:
     set: {ppo.gait_bc: 0.1}
   - at: 15000000               # 15 M: PPO alone
     set: {ppo.gait_bc: 0.0}
-  - at: 20000000               # 20 M: get-up starts join (standing 0.3; 0.82 of the rest on clip frames)
-    set: {env.standing_fraction: 0.3, start.clip_fraction: 0.82, command.zero_fraction: 0.25}
-  - at: 28000000               # 28 M: more starts from lying
-    set: {start.clip_fraction: 0.5, start.below_floor: 0.5}
+  - at: 16000000               # 16 M: get-up starts join (standing 0.3; 0.82 of the rest on clip frames,
+    set: {env.standing_fraction: 0.3, start.clip_fraction: 0.82, start.below_floor: 0.5,
+          command.zero_fraction: 0.25}     # half of those from below the curriculum floor)
+  - at: 26000000               # 26 M: more starts from the fallen templates (the evaluator's starts)
+    set: {start.clip_fraction: 0.5}
   - at: 36000000               # 36 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)
     set: {env.terrains: [flat, slope10], env.slope_scale: 0.3, ppo.lr: 1.5e-4}
   - at: 39000000               # 39 M: 6°

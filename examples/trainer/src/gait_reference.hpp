@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "g1_common/joint_names.hpp"
+#include "trainer/config.hpp"
 
 namespace trainer {
 
@@ -24,6 +25,13 @@ struct SwingReference {
   double stance = 0.55;
   double offset = 0.5;
 };
+
+/// The reference at amplitude A with the clock terms' stance share and phase lag
+/// (reward.gait_stance, reward.gait_offset): the one shape the reward, the feed-forward and the
+/// PPO term all use.
+inline SwingReference swing_reference(const RewardConfig& reward, double amplitude) {
+  return SwingReference{amplitude, reward.gait_stance, reward.gait_offset};
+}
 
 inline constexpr int kLegJoints = 12;  ///< motor indices 0–5 left leg, 6–11 right leg
 

@@ -12,6 +12,7 @@
 
 #include "g1_common/joint_names.hpp"
 #include "gait_reference.hpp"
+#include "posture_cost.hpp"
 #include "trainer/rl_core.hpp"
 #include "unirelo/metrics.hpp"
 #include "unirelo/pipeline.hpp"
@@ -52,12 +53,14 @@ class LibraryReward final : public RewardStage {
     p_.task.sigma_lin = cfg.reward.sigma_lin;
     p_.task.sigma_yaw = cfg.reward.sigma_yaw;
     p_.task.w_lin *= cfg.reward.cmd_scale * cfg.reward.lin_scale;
-    p_.task.w_yaw *= cfg.reward.cmd_scale;
+    p_.task.w_yaw *= cfg.reward.cmd_scale * cfg.reward.yaw_scale;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
     collision_after_upright_ = cfg.reward.collision_after_upright;
     free_joint_weight_ = cfg.reward.free_joint_weight;
     free_pen_.assign(static_cast<std::size_t>(n), 0.0);
+    upper_weight_ = cfg.reward.upper_posture;
+    upper_pen_.assign(static_cast<std::size_t>(n), 0.0);
     air_weight_ = cfg.reward.feet_air_time;
     air_target_ = cfg.reward.air_time_target;
     air_.assign(static_cast<std::size_t>(2) * n, 0.0);
@@ -77,7 +80,7 @@ class LibraryReward final : public RewardStage {
     clock_.target = cfg.reward.swing_target;
     clock_.unload = cfg.reward.swing_unload;
     joint_ref_weight_ = cfg.reward.gait_joint_ref;
-    joint_ref_ = SwingReference{cfg.reward.gait_joint_amp, cfg.reward.gait_stance, cfg.reward.gait_offset};
+    joint_ref_ = swing_reference(cfg.reward, cfg.reward.gait_joint_amp);
     joint_ref_pay_.assign(static_cast<std::size_t>(n), 0.0);
     hold_len_ = static_cast<int>(std::lround(cfg.reward.alpha_hold / control_dt));
     ring_.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(std::max(hold_len_, 0)), kUnknown);
@@ -88,6 +91,7 @@ class LibraryReward final : public RewardStage {
     if (clock_.swing > 0) extra_.push_back(&swing_pen_);
     if (clock_.unload > 0) extra_.push_back(&unload_pen_);
     if (joint_ref_weight_ > 0) extra_.push_back(&joint_ref_pay_);
+    if (upper_weight_ > 0) extra_.push_back(&upper_pen_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -101,6 +105,7 @@ class LibraryReward final : public RewardStage {
     if (clock_.swing > 0) v.emplace_back("swing_height");
     if (clock_.unload > 0) v.emplace_back("swing_unload");
     if (joint_ref_weight_ > 0) v.emplace_back("gait_joint_ref");
+    if (upper_weight_ > 0) v.emplace_back("upper_posture");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -125,7 +130,8 @@ class LibraryReward final : public RewardStage {
       b.write_column(col(e));
       if (hold_len_ > 1) hold_alpha(e, col(e));
       const auto k = static_cast<std::size_t>(e);
-      free_pen_[k] = free_joint_weight_ > 0 ? -free_joint_weight_ * free_joint_sq(s) : 0.0;
+      free_pen_[k] = free_joint_weight_ > 0 ? -free_joint_weight_ * free_joint_sq(s.q, s.num_joints) : 0.0;
+      upper_pen_[k] = upper_weight_ > 0 ? -upper_weight_ * unit(col(e)[B::kRowAlpha]) * upper_posture_sq(s.q, s.num_joints) : 0.0;
       if (air_weight_ > 0 || single_weight_ > 0) {
         const auto [air, single] = gait_aid(s, e, col(e)[B::kRowAlpha]);
         air_pay_[k] = air_weight_ * air;
@@ -154,7 +160,7 @@ class LibraryReward final : public RewardStage {
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
     return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k] + slip_pen_[k] + contact_pay_[k] +
-           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k];
+           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k] + upper_pen_[k];
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
@@ -230,28 +236,6 @@ class LibraryReward final : public RewardStage {
     const auto g = unirelo::gate_weights(held, p_.gate_mode);
     for (int i = 0; i < 3; ++i) c[B::kRowGates + i] = g[i];
     c[B::kRowTotal] = unirelo::total_reward(c[B::kRowTask], c[B::kRowTcg], p_.rho, 0.0, c[B::kRowRegTotal]);
-  }
-  /// Motor indices (the shared G1 joint table) of the joints the reference clips hold at 0 and whose
-  /// default angle is 0: hip yaw, waist yaw and roll, shoulder yaw and the six wrist joints.
-  static const std::vector<int>& free_joints() {
-    static const std::vector<int> idx = [] {
-      std::vector<int> v;
-      for (int j = 0; j < g1_common::kNumJoints; ++j) {
-        const std::string n = g1_common::kJointNames[static_cast<std::size_t>(j)];
-        if (n.find("hip_yaw") != std::string::npos || n == "waist_yaw_joint" || n == "waist_roll_joint" ||
-            n.find("shoulder_yaw") != std::string::npos || n.find("wrist") != std::string::npos)
-          v.push_back(j);
-      }
-      return v;
-    }();
-    return idx;
-  }
-  /// Σ q_j² over free_joints(); 0 for a state that is not the G1's 29 joints or not finite.
-  static double free_joint_sq(const unirelo::StepSignals<double>& s) {
-    if (s.q == nullptr || s.num_joints != g1_common::kNumJoints) return 0.0;
-    double sum = 0;
-    for (int j : free_joints()) sum += s.q[j] * s.q[j];
-    return std::isfinite(sum) ? sum : 0.0;
   }
   /// The gait aids (legged_gym's biped terms), both gated by α and paid only while the commanded
   /// planar speed exceeds 0.1 m/s, so a lying robot or one told to stand earns neither:
@@ -361,6 +345,8 @@ class LibraryReward final : public RewardStage {
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;
   std::vector<double> free_pen_;  // −weight · Σ q² (a cost, stored with its sign)
+  double upper_weight_ = 0;       // reward.upper_posture
+  std::vector<double> upper_pen_;  // −weight · α · Σ (q − q̄)² over the waist and arms (posture_cost.hpp)
   unirelo::PipelineParams<double> p_;
   unirelo::PotentialTracker<double> tracker_;
   std::vector<double> out_;

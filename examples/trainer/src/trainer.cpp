@@ -210,7 +210,7 @@ void Trainer::Impl::act_and_step(bool training, Rng* noise, int step_index) {
 // env.gait_feedforward: the policy's actions plus the swing reference's leg offsets at each env's
 // current phase, in action units (Δq / action_scale). PPO stores and scores act_buf unchanged.
 const float* Trainer::Impl::add_gait_feedforward() {
-  const SwingReference shape{cfg.env.gait_feedforward, cfg.reward.gait_stance, cfg.reward.gait_offset};
+  const SwingReference shape = swing_reference(cfg.reward, cfg.env.gait_feedforward);
   const auto& phase = env->result().gait_phase;
   std::copy(act_buf.begin(), act_buf.end(), env_act_buf.begin());
   for (int e = 0; e < num_envs; ++e) {
@@ -224,7 +224,7 @@ const float* Trainer::Impl::add_gait_feedforward() {
 // ppo.gait_bc: the swing reference's leg targets at the phase each env shows the policy now, in
 // action units, into the storage row of this rollout step.
 void Trainer::Impl::store_reference(int step_index) {
-  const SwingReference shape{cfg.reward.gait_joint_amp, cfg.reward.gait_stance, cfg.reward.gait_offset};
+  const SwingReference shape = swing_reference(cfg.reward, cfg.reward.gait_joint_amp);
   const auto& phase = env->result().gait_phase;
   for (int e = 0; e < num_envs; ++e) {
     const auto d = leg_offsets(phase.at(static_cast<std::size_t>(e)), shape);

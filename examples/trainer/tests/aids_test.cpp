@@ -9,9 +9,13 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <limits>
 #include <string>
+#include <tuple>
 
 #include "assist.hpp"
+#include "g1_common/joint_names.hpp"
+#include "posture_cost.hpp"
 #include "episode_log.hpp"
 #include "start_policy.hpp"
 #include "trainer/fake_env.hpp"
@@ -288,11 +292,12 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
-  auto cmd_of = [&](double sigma_lin, double scale, double lin = 1.0) {
+  auto cmd_of = [&](double sigma_lin, double scale, double lin = 1.0, double yaw = 1.0) {
     auto cfg = base();
     cfg.reward.sigma_lin = sigma_lin;
     cfg.reward.cmd_scale = scale;
     cfg.reward.lin_scale = lin;
+    cfg.reward.yaw_scale = yaw;
     auto r = make_library_reward(1, cfg);
     const auto names = r->term_names();
     const auto it = std::find(names.begin(), names.end(), "cmd");
@@ -307,6 +312,9 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   // reward.lin_scale multiplies the linear term only: k (l 0.65 exp(−0.25²/σ_v) + 1.0).
   EXPECT_NEAR(cmd_of(0.25, 1.0, 8.0), 8.0 * 0.65 * std::exp(-0.0625 / 0.25) + 1.0, 1e-12);
   EXPECT_NEAR(cmd_of(0.25, 2.0, 4.0), 2.0 * (4.0 * 0.65 * std::exp(-0.0625 / 0.25) + 1.0), 1e-12);
+  // reward.yaw_scale multiplies the yaw term only: k (l 0.65 exp(−0.25²/σ_v) + y 1.0).
+  EXPECT_NEAR(cmd_of(0.25, 1.0, 8.0, 2.5), 8.0 * 0.65 * std::exp(-0.0625 / 0.25) + 2.5, 1e-12);
+  EXPECT_NEAR(cmd_of(0.25, 2.0, 1.0, 3.0), 2.0 * (0.65 * std::exp(-0.0625 / 0.25) + 3.0), 1e-12);
 }
 
 TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {
@@ -737,6 +745,67 @@ TEST(LibraryReward, FootSlipCostsAlphaTimesTheSquaredPlanarSpeedOfTheFeetInConta
   EXPECT_NEAR(on[2] - off[2], on[0], 1e-12);
   for (int c = 0; c < 4; ++c) s.corner_active[static_cast<std::size_t>(c)] = false;  // left foot up: only the right counts
   EXPECT_NEAR(cost(2.0)[0], -2.0 * cost(2.0)[1] * 0.01, 1e-12);
+}
+
+TEST(LibraryReward, UpperPostureCostsAlphaTimesTheSquaredOffsetOfWaistAndArmsFromTheDefault) {
+  std::array<double, 29> q{};
+  for (int j = 0; j < 29; ++j) q[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+  q[3] += 0.9;    // left knee: a leg joint, costs nothing
+  q[14] = 0.3;    // waist pitch
+  q[16] = 0.8;    // left shoulder roll (the wide arm of run 7c)
+  q[25] = -0.5;   // right elbow
+  const double sq = 0.3 * 0.3 + 0.8 * 0.8 + 0.5 * 0.5;  // by hand
+  EXPECT_NEAR(trainer::upper_posture_sq(q.data(), 29), sq, 1e-15);
+  EXPECT_EQ(trainer::upper_posture_sq(q.data(), 12), 0.0);  // not the G1's 29 joints
+  EXPECT_EQ(trainer::upper_posture_sq(nullptr, 29), 0.0);
+  auto bad = q;
+  bad[20] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(trainer::upper_posture_sq(bad.data(), 29), 0.0);
+  // Brute force over the motor table: a unit offset on joint j costs 1 exactly when j is waist or arm.
+  for (int j = 0; j < 29; ++j) {
+    auto one = q;
+    for (int k = 0; k < 29; ++k) one[static_cast<std::size_t>(k)] = g1_common::kDefaultAngles[static_cast<std::size_t>(k)];
+    one[static_cast<std::size_t>(j)] += 1.0;
+    const std::string name = g1_common::kJointNames[static_cast<std::size_t>(j)];
+    const bool upper = name.rfind("waist", 0) == 0 || name.find("shoulder") != std::string::npos ||
+                       name.find("elbow") != std::string::npos || name.find("wrist") != std::string::npos;
+    EXPECT_EQ(trainer::upper_posture_sq(one.data(), 29), upper ? 1.0 : 0.0) << name;
+  }
+  // In the reward: −w α Σ, α from the pipeline (upright standing start, so α is that of the state).
+  auto s = upright_on_two_feet();
+  for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;  // both feet loaded
+  s.num_joints = 29;
+  s.q = q.data();
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto run = [&](double w) {
+    auto cfg = base();
+    cfg.reward.upper_posture = w;
+    auto r = make_library_reward(1, cfg);
+    r->evaluate(step);
+    const float phi[3] = {0.f, 0.f, 0.f};
+    r->apply_style(phi);
+    return std::make_tuple(r->total(0), r->term_names(), r->alpha(0),
+                           r->term(0, static_cast<int>(r->term_names().size()) - 1));
+  };
+  const auto [off, names_off, a_off, last_off] = run(0.0);
+  const auto [on, names_on, a_on, last_on] = run(1.5);
+  (void)last_off;
+  EXPECT_EQ(std::find(names_off.begin(), names_off.end(), "upper_posture"), names_off.end());  // off: no column
+  ASSERT_EQ(names_on.back(), "upper_posture");
+  EXPECT_EQ(a_off, a_on);
+  ASSERT_GT(a_on, 0.5);  // upright over both soles: the gate is open
+  EXPECT_NEAR(last_on, -1.5 * a_on * sq, 1e-12);
+  EXPECT_NEAR(off - on, 1.5 * a_on * sq, 1e-12);
+  // A lying robot (α = 0 at h = 0.1 m, o = 0: the fall rule) pays nothing for its arms.
+  s.h = 0.1;
+  auto cfg = base();
+  cfg.reward.upper_posture = 1.5;
+  auto r = make_library_reward(1, cfg);
+  r->evaluate(step);
+  EXPECT_LT(r->alpha(0), 0.5 * a_on);  // the gate is lower lying than upright ...
+  EXPECT_NEAR(r->term(0, static_cast<int>(r->term_names().size()) - 1), -1.5 * r->alpha(0) * sq, 1e-12);  // ... and scales the cost
 }
 
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {

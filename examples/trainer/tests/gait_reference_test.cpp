@@ -40,6 +40,19 @@ TEST(GaitReference, TheBumpIsAHalfSineOverEachLegsSwing) {
   }
 }
 
+TEST(GaitReference, TheConfigsShapeIsTheClockTermsStanceAndLag) {
+  RewardConfig reward;
+  reward.gait_stance = 0.6;
+  reward.gait_offset = 0.25;
+  const SwingReference r = swing_reference(reward, 0.2);
+  EXPECT_EQ(r.amplitude, 0.2);
+  EXPECT_EQ(r.stance, 0.6);
+  EXPECT_EQ(r.offset, 0.25);
+  // The right leg lags by 0.25 cycles: its swing peak, at leg phase 0.8, is at φ = 0.55.
+  EXPECT_NEAR(swing_bump(0.55, 1, r), 1.0, 1e-12);
+  EXPECT_EQ(swing_bump(0.55, 0, r), 0.0);  // the left leg is in stance there (0.55 < 0.6)
+}
+
 TEST(GaitReference, TheSwingLegBendsWithItsSoleLevelAndItsFootRises) {
   const SwingReference r;
   const auto q = leg_reference(0.775, r);  // left swing peak, right stance

@@ -229,6 +229,10 @@ struct RewardConfig {
   /// under retain_rise the yaw term (zero yaw command: a constant while standing) and the rise
   /// reward both pay a robot that stands still, so only the linear term measures walking.
   double lin_scale = 1.0;
+  /// Multiplies the yaw-rate tracking weight once more (on top of cmd_scale), a training aid: with
+  /// lin_scale alone the yaw term is 1/8 of the linear one, and a walk that twists the pelvis by
+  /// ±1 rad/s at the step frequency loses almost nothing (docs/recipe.md, run 7c). 1 = paper.
+  double yaw_scale = 1.0;
   /// Aid: the α that gates the task hand-over, the tracking and clock terms and the style gates is
   /// the largest α of the last `alpha_hold` seconds (per env), not the instantaneous one. α is
   /// recovery progress; with the instantaneous support polygon it drops to ~0.3 whenever a foot is
@@ -238,6 +242,10 @@ struct RewardConfig {
   /// Aid: −w Σ_j q_j² over the joints the reference clips hold at 0 (and whose default is 0): waist
   /// yaw/roll, hip yaw, shoulder yaw and the six wrist joints. 0 = off (the paper).
   double free_joint_weight = 0.0;
+  /// Aid: −upper_posture · α · Σ_j (q_j − q̄_j)² over the waist and both arms (motor indices 12–28),
+  /// q̄ the default pose (examples/trainer/src/posture_cost.hpp). Gated by α, so a get-up keeps its
+  /// arms free. 0 = off (the paper).
+  double upper_posture = 0.0;
   /// Gait aid (legged_gym's feet-air-time term; 0 = off, the paper): each touchdown pays
   /// feet_air_time · α · (min(t_air, 2τ) − τ) while |u_xy| > 0.1 m/s; τ = air_time_target [s].
   double feet_air_time = 0.0;

@@ -1,0 +1,52 @@
+// posture_cost.hpp — the joint-space posture costs of the reward aids (reward.free_joint_weight,
+// reward.upper_posture), on the G1's 29 joints in motor order.
+//
+// Both are sums of squared joint offsets over a fixed joint set, and both read only q:
+// - the free joints are the ones the reference clips hold at 0 and whose default angle is 0 (hip
+//   yaw, waist yaw and roll, shoulder yaw, the six wrist joints): Σ q_j²;
+// - the upper body is the waist and both arms (motor indices 12–28): Σ (q_j − q̄_j)², q̄ the default
+//   pose (g1_common::kDefaultAngles). The legs are shaped by the gait terms; the upper body has no
+//   task of its own while walking, and a free upper body swings and twists the pelvis at the step
+//   frequency (docs/recipe.md, run 7c: ω_z ±1 rad/s).
+// A state that is not the G1's 29 joints, or whose sum is not finite, costs 0.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string_view>
+
+#include "g1_common/joint_names.hpp"
+
+namespace trainer {
+
+inline constexpr int kUpperBodyFirst = 12;  ///< waist_yaw_joint; 12–14 waist, 15–21 left arm, 22–28 right arm
+
+/// Whether motor index j is a free joint (held at 0 by the clips, default 0).
+inline bool is_free_joint(int j) {
+  if (j < 0 || j >= g1_common::kNumJoints) return false;
+  const std::string_view n = g1_common::kJointNames[static_cast<std::size_t>(j)];
+  return n.find("hip_yaw") != std::string_view::npos || n == "waist_yaw_joint" || n == "waist_roll_joint" ||
+         n.find("shoulder_yaw") != std::string_view::npos || n.find("wrist") != std::string_view::npos;
+}
+
+/// Σ q_j² over the free joints [rad²].
+inline double free_joint_sq(const double* q, int num_joints) {
+  if (q == nullptr || num_joints != g1_common::kNumJoints) return 0.0;
+  double sum = 0;
+  for (int j = 0; j < num_joints; ++j)
+    if (is_free_joint(j)) sum += q[j] * q[j];
+  return std::isfinite(sum) ? sum : 0.0;
+}
+
+/// Σ (q_j − q̄_j)² over the waist and arms (motor indices 12–28) [rad²].
+inline double upper_posture_sq(const double* q, int num_joints) {
+  if (q == nullptr || num_joints != g1_common::kNumJoints) return 0.0;
+  double sum = 0;
+  for (int j = kUpperBodyFirst; j < num_joints; ++j) {
+    const double d = q[j] - g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+    sum += d * d;
+  }
+  return std::isfinite(sum) ? sum : 0.0;
+}
+
+}  // namespace trainer
