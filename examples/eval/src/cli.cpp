@@ -147,6 +147,10 @@ void add_rollout_cli_options(CLI::App& app, RolloutOptions& o) {
   app.add_flag("--command", o.command_protocol, "Protocol B: forward command instead of zero");
   app.add_option("--forward-cmd", o.forward_cmd, "Protocol B forward command [m/s]")
       ->capture_default_str()->check(in_range(-limits::kMaxCommand, limits::kMaxCommand));
+  app.add_option("--lateral-cmd", o.lateral_cmd, "Protocol B lateral command [m/s] (0: the paper's protocol)")
+      ->capture_default_str()->check(in_range(-limits::kMaxCommand, limits::kMaxCommand));
+  app.add_option("--yaw-cmd", o.yaw_cmd, "Protocol B yaw-rate command [rad/s] (0: the paper's protocol)")
+      ->capture_default_str()->check(in_range(-limits::kMaxCommand, limits::kMaxCommand));
   app.add_flag("!--no-dr", o.domain_randomization, "Disable domain randomization");
   app.add_flag("--pushes", o.pushes, "Random pushes (as the evaluator's --pushes)");
   app.add_option("--sim", o.sim, "Physics engine: bullet | mujoco")

@@ -60,6 +60,8 @@ void validate(const EvalOptions& o) {
   check_range("--batch-envs", o.batch_envs, 1, limits::kMaxBatchEnvs);
   check_range("--horizon", o.horizon_s, limits::kMinHorizon, limits::kMaxHorizon);
   check_range("--forward-cmd", o.forward_cmd, -limits::kMaxCommand, limits::kMaxCommand);
+  check_range("--lateral-cmd", o.lateral_cmd, -limits::kMaxCommand, limits::kMaxCommand);
+  check_range("--yaw-cmd", o.yaw_cmd, -limits::kMaxCommand, limits::kMaxCommand);
   check_range("--record-trials", o.record_trials, 0, limits::kMaxTrials);
   if (o.terrains.empty()) refuse("no terrains");
   if (o.postures.empty()) refuse("no postures");
@@ -284,6 +286,8 @@ int run_rollout(const RolloutOptions& ro) {
     o.horizon_s = ro.seconds;
     o.domain_randomization = ro.domain_randomization;
     o.forward_cmd = ro.forward_cmd;
+    o.lateral_cmd = ro.lateral_cmd;
+    o.yaw_cmd = ro.yaw_cmd;
     o.templates_path = ro.templates_path;
     o.model_path = ro.model_path;
     o.figures = false;

@@ -204,7 +204,7 @@ std::vector<TrialOutcome> run_trials(Policy& policy, bool command_protocol, cons
   const double dt = env.config().dt * env.config().decimation;
   const int steps = std::max(1, static_cast<int>(std::lround(o.horizon_s / dt)));
   if (series && series->steps != steps) series->init(static_cast<int>(o.terrains.size()), steps);
-  const Eigen::Vector3d command = command_protocol ? Eigen::Vector3d(o.forward_cmd, 0, 0) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d command = command_protocol ? Eigen::Vector3d(o.forward_cmd, o.lateral_cmd, o.yaw_cmd) : Eigen::Vector3d::Zero();
   const Roi roi;
 
   std::vector<float> actions(static_cast<std::size_t>(g1sim::kNumJoints) * n_env, 0.0f);

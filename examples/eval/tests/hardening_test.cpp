@@ -251,6 +251,8 @@ TEST(EvalFlags, NumericFlagsAreRangeCheckedWithTheRangeInTheMessage) {
   EXPECT_EQ(cli_error({"--trial", "2000000000"}, true), "--trial: 2000000000 is outside [0, 99999]");
   EXPECT_EQ(cli_error({"--seed", "-1"}, true), "--seed: \"-1\" is not a whole number in [0, 18446744073709551615]");
   EXPECT_EQ(cli_error({"--seed-index", "1000"}, true), "--seed-index: 1000 is outside [0, 999]");
+  EXPECT_EQ(cli_error({"--yaw-cmd", "9"}, true), "--yaw-cmd: 9 is outside [-5, 5]");
+  EXPECT_EQ(cli_error({"--lateral-cmd", "-1e300"}, true), "--lateral-cmd: -1e300 is outside [-5, 5]");
 }
 
 TEST(EvalFlags, EmptyPolicySpecsAreParseErrorsNotAborts) {

@@ -234,6 +234,39 @@ TEST(RolloutRecording, RecordedTrialReadsBack) {
   EXPECT_LT(per_frame * 501 + 4.0 * static_cast<double>(r.heightfield.size()), 1.0e6);
 }
 
+TEST(RolloutRecording, TheCommandOfAProtocolBRolloutIsTheOneAskedFor) {
+  unirelo::eval::RolloutOptions o;
+  o.policy = "zero";
+  o.posture = "standing";
+  o.seconds = 0.2;
+  o.command_protocol = true;
+  o.forward_cmd = 0.4;
+  o.lateral_cmd = -0.2;
+  o.yaw_cmd = 0.5;
+  o.out = "rec_test/command.rollout";
+  ASSERT_EQ(unirelo::eval::run_rollout(o), 0);
+  const Rollout r = unirelo::eval::read_rollout(o.out);
+  for (int k = 0; k < r.frames; ++k) {
+    EXPECT_FLOAT_EQ(r.at(r.channel("cmd.vx"), k), 0.4f);
+    EXPECT_FLOAT_EQ(r.at(r.channel("cmd.vy"), k), -0.2f);
+    EXPECT_FLOAT_EQ(r.at(r.channel("cmd.wz"), k), 0.5f);
+  }
+  o.command_protocol = false;  // Protocol A: the zero command, whatever the parts say
+  o.out = "rec_test/zero.rollout";
+  ASSERT_EQ(unirelo::eval::run_rollout(o), 0);
+  const Rollout z = unirelo::eval::read_rollout(o.out);
+  for (int k = 0; k < z.frames; ++k) {
+    EXPECT_EQ(z.at(z.channel("cmd.vy"), k), 0.0f);
+    EXPECT_EQ(z.at(z.channel("cmd.wz"), k), 0.0f);
+  }
+  o.command_protocol = true;
+  o.yaw_cmd = 1e300;
+  testing::internal::CaptureStderr();
+  EXPECT_NE(unirelo::eval::run_rollout(o), 0);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("--yaw-cmd"), std::string::npos) << err;
+}
+
 TEST(RolloutRecording, BadOptionsFailWithMessage) {
   unirelo::eval::RolloutOptions o;
   o.terrain = "moon";

@@ -68,6 +68,11 @@ struct EvalOptions {
   /// Eq. (15) v_ref / ω_ref, the settle delay and length of 𝒯_c, and the RTSR CTE bound.
   unirelo::TrackingParams<double> tracking;
   double forward_cmd = 0.25;                 ///< Protocol B forward command [m/s] (Sec. IV-C).
+  /// The Protocol B command's lateral [m/s] and yaw-rate [rad/s] parts: 0, the paper's protocol.
+  /// Only `unirelo rollout` sets them (--lateral-cmd, --yaw-cmd), to record walks under other
+  /// commands, e.g. as reference clips (docs/motions.md).
+  double lateral_cmd = 0.0;
+  double yaw_cmd = 0.0;
 
   // --- output ------------------------------------------------------------------------------------
   std::string out_dir = "eval_out";          ///< tables (.md/.csv) and figure CSVs go here.
@@ -101,6 +106,8 @@ struct RolloutOptions {
   bool pushes = false;                       ///< as the evaluator's --pushes.
   std::string sim = "bullet";                ///< bullet | mujoco, as the evaluator's --sim.
   double forward_cmd = 0.25;
+  double lateral_cmd = 0.0;                  ///< Protocol B command v_y [m/s] (rollout only).
+  double yaw_cmd = 0.0;                      ///< Protocol B command ω_z [rad/s] (rollout only).
   bool domain_randomization = true;
   std::string templates_path;
   std::string model_path;
