@@ -1,17 +1,19 @@
-# g1_unirelo — the recipe of the unified policy (run 8): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 9): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 8 against run 7c (run7c/recipe.yaml, docs/recipe.md), three changes, each measured on run 7c:
-# - reward.upper_posture 1.0: −α Σ (q − q̄)² over the waist and arms. Run 7c walked with the right
-#   arm raised sideways (shoulder roll −1.44 rad; upper-body Σ offset² 6.0 rad² at 19.2 M) and the
-#   pelvis twisting ±1 rad/s at the step frequency, so its CTE was 1.42, above standing still's 1.0.
-# - reward.yaw_scale 2.5: the yaw-rate tracking weight 2.5, half the linear 5.2 (unitree_rl_gym's G1:
-#   0.5 against 1.0); with lin_scale alone it was 1/5.2 of the linear term.
-# - the get-up stage at 16 M (run 7c: 20 M; its walk had no fall from 11.6 M), with half the clip starts
-#   below the floor from its start, and the assist at 300 N: the force at which the flat get-up
-#   policy's fallen starts first rose (docs/getup.md); at 200 N no run 5-7c start from lying stood.
-# Kept from run 7c: ppo.gait_bc (the swing in the actor, 1 -> 0 by 15 M), retain_rise, the linear
-# tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's contact,
+# Run 9 against run 8 (run8/recipe.yaml, docs/recipe.md), two changes, each from a measurement:
+# - env.clips_path examples/data/motions_own/manifest.txt: the three discriminators learn from motions
+#   the G1 performs in our simulator: the get-up clips are 12 rises of the flat get-up policy recorded
+#   under the evaluator's defaults, instead of the authored get-ups, whose PD replays need a ~200 N
+#   pull to stand. The walks stay the authored ones (a walk of runs 7c/8 would teach their pelvis
+#   twist to the gait branch).
+# - reward.track_sq 0.5: a quadratic cost on Eq. (15)'s normalized tracking error. Runs 7c and 8
+#   walked with the pelvis twisting ±2.2-2.4 rad/s at 8 M (7c still ±1.0 at 19 M), where the Gaussian
+#   tracking kernels are flat (docs/parameters.md).
+# Kept from run 8: reward.upper_posture 1.0 (the arms' Σ offset² 6.0 rad² in 7c, 1.3-1.6 in run 8
+# at 8 M), reward.yaw_scale 2.5, the get-up stage at 16 M with half the clip starts below the floor
+# and the assist at 300 N. From run 7c: ppo.gait_bc (the swing in the actor, 1 -> 0 by 15 M),
+# retain_rise, the linear tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's contact,
 # unload, swing-height and slip terms, the joint reference reward.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
@@ -25,6 +27,8 @@ env:
   domain_randomization: true   # the evaluator's default DR, from step 0
   pushes: false                # the evaluator applies none
   sim_threads: 2
+  clips_path: examples/data/motions_own/manifest.txt   # own rises, authored walks (docs/motions.md); the run's
+                                                       #   commands are run from the repository root
   standing_fraction: 1.0       # aid: stage 1 walks from standing starts only; 0.3 from 16 M
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
@@ -57,6 +61,7 @@ reward:
   lin_scale: 8.0               # aid: ... with the linear one x8 (5.2): walking instead of standing still
                                #   gains ~3.4 per step on the commands below, ~40 % of standing's value
   yaw_scale: 2.5               # aid: ... and the yaw one x2.5 (2.5, half the linear; unitree_rl_gym's G1 0.5:1)
+  track_sq: 0.5                # aid: -0.5 α min(|e|^2, 16), e Eq. (15)'s normalized error (slope where the kernels are flat)
   alpha_hold: 0.5              # aid: α gates with its largest value of the last 0.5 s (run 6a, run6a/: a
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
@@ -113,7 +118,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.1           # the command is active from the first step, through the recovery
 run:
-  seed: 29                     # runs 3-7c: 7, 11, 13, 17, 19, 23
+  seed: 31                     # runs 3-8: 7, 11, 13, 17, 19, 23, 29
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1

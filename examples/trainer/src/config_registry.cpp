@@ -219,6 +219,7 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.lin_scale", [](TrainConfig& c) -> auto& { return c.reward.lin_scale; }, 0, 100);
   reg_double(r, "reward.alpha_hold", [](TrainConfig& c) -> auto& { return c.reward.alpha_hold; }, 0, 2);
   reg_double(r, "reward.yaw_scale", [](TrainConfig& c) -> auto& { return c.reward.yaw_scale; }, 0, 100);
+  reg_double(r, "reward.track_sq", [](TrainConfig& c) -> auto& { return c.reward.track_sq; }, 0, 100);
   reg_double(r, "reward.upper_posture", [](TrainConfig& c) -> auto& { return c.reward.upper_posture; }, 0, 100);
   reg_double(r, "reward.free_joint_weight", [](TrainConfig& c) -> auto& { return c.reward.free_joint_weight; }, 0, 100);
   reg_double(r, "reward.feet_air_time", [](TrainConfig& c) -> auto& { return c.reward.feet_air_time; }, 0, 1000);

@@ -13,6 +13,7 @@
 #include "g1_common/joint_names.hpp"
 #include "gait_reference.hpp"
 #include "posture_cost.hpp"
+#include "tracking_cost.hpp"
 #include "trainer/rl_core.hpp"
 #include "unirelo/metrics.hpp"
 #include "unirelo/pipeline.hpp"
@@ -61,6 +62,8 @@ class LibraryReward final : public RewardStage {
     free_pen_.assign(static_cast<std::size_t>(n), 0.0);
     upper_weight_ = cfg.reward.upper_posture;
     upper_pen_.assign(static_cast<std::size_t>(n), 0.0);
+    track_sq_weight_ = cfg.reward.track_sq;
+    track_sq_pen_.assign(static_cast<std::size_t>(n), 0.0);
     air_weight_ = cfg.reward.feet_air_time;
     air_target_ = cfg.reward.air_time_target;
     air_.assign(static_cast<std::size_t>(2) * n, 0.0);
@@ -92,6 +95,7 @@ class LibraryReward final : public RewardStage {
     if (clock_.unload > 0) extra_.push_back(&unload_pen_);
     if (joint_ref_weight_ > 0) extra_.push_back(&joint_ref_pay_);
     if (upper_weight_ > 0) extra_.push_back(&upper_pen_);
+    if (track_sq_weight_ > 0) extra_.push_back(&track_sq_pen_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -106,6 +110,7 @@ class LibraryReward final : public RewardStage {
     if (clock_.unload > 0) v.emplace_back("swing_unload");
     if (joint_ref_weight_ > 0) v.emplace_back("gait_joint_ref");
     if (upper_weight_ > 0) v.emplace_back("upper_posture");
+    if (track_sq_weight_ > 0) v.emplace_back("track_sq");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -132,6 +137,7 @@ class LibraryReward final : public RewardStage {
       const auto k = static_cast<std::size_t>(e);
       free_pen_[k] = free_joint_weight_ > 0 ? -free_joint_weight_ * free_joint_sq(s.q, s.num_joints) : 0.0;
       upper_pen_[k] = upper_weight_ > 0 ? -upper_weight_ * unit(col(e)[B::kRowAlpha]) * upper_posture_sq(s.q, s.num_joints) : 0.0;
+      track_sq_pen_[k] = track_sq_weight_ > 0 ? -track_sq_weight_ * unit(col(e)[B::kRowAlpha]) * tracking_error_sq(s) : 0.0;
       if (air_weight_ > 0 || single_weight_ > 0) {
         const auto [air, single] = gait_aid(s, e, col(e)[B::kRowAlpha]);
         air_pay_[k] = air_weight_ * air;
@@ -160,7 +166,8 @@ class LibraryReward final : public RewardStage {
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
     return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k] + slip_pen_[k] + contact_pay_[k] +
-           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k] + upper_pen_[k];
+           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k] + upper_pen_[k] +
+           track_sq_pen_[k];
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
@@ -347,6 +354,8 @@ class LibraryReward final : public RewardStage {
   std::vector<double> free_pen_;  // −weight · Σ q² (a cost, stored with its sign)
   double upper_weight_ = 0;       // reward.upper_posture
   std::vector<double> upper_pen_;  // −weight · α · Σ (q − q̄)² over the waist and arms (posture_cost.hpp)
+  double track_sq_weight_ = 0;       // reward.track_sq
+  std::vector<double> track_sq_pen_;  // −weight · α · min(‖e‖², cap) (tracking_cost.hpp)
   unirelo::PipelineParams<double> p_;
   unirelo::PotentialTracker<double> tracker_;
   std::vector<double> out_;

@@ -16,6 +16,7 @@
 #include "assist.hpp"
 #include "g1_common/joint_names.hpp"
 #include "posture_cost.hpp"
+#include "tracking_cost.hpp"
 #include "episode_log.hpp"
 #include "start_policy.hpp"
 #include "trainer/fake_env.hpp"
@@ -806,6 +807,47 @@ TEST(LibraryReward, UpperPostureCostsAlphaTimesTheSquaredOffsetOfWaistAndArmsFro
   r->evaluate(step);
   EXPECT_LT(r->alpha(0), 0.5 * a_on);  // the gate is lower lying than upright ...
   EXPECT_NEAR(r->term(0, static_cast<int>(r->term_names().size()) - 1), -1.5 * r->alpha(0) * sq, 1e-12);  // ... and scales the cost
+}
+
+TEST(LibraryReward, TrackSqCostsAlphaTimesTheSquaredNormalizedTrackingErrorInTheHeadingFrame) {
+  auto s = upright_on_two_feet();
+  for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.R_WB = yaw;                                    // heading 0.6 rad: H is the base frame's yaw
+  s.v_WR = yaw * Eigen::Vector3d(0.5, 0.1, 0.3);  // (0.5, 0.1) in H; the vertical part is not tracked
+  s.w_WR = Eigen::Vector3d(0.0, 0.0, 0.7);
+  s.command = {0.25, 0.0, 0.2};
+  // By hand: e = ((0.5 − 0.25)/0.25, 0.1/0.25, (0.7 − 0.2)/1) = (1, 0.4, 0.5).
+  const double sq = 1.0 + 0.16 + 0.25;
+  EXPECT_NEAR(trainer::tracking_error_sq(s), sq, 1e-12);
+  auto fast = s;
+  fast.v_WR = yaw * Eigen::Vector3d(3.0, 0.0, 0.0);  // (11)² = 121: capped
+  EXPECT_EQ(trainer::tracking_error_sq(fast), trainer::kTrackSqCap);
+  auto bad = s;
+  bad.w_WR.z() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(trainer::tracking_error_sq(bad), 0.0);
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  auto run = [&](double w) {
+    auto cfg = base();
+    cfg.reward.track_sq = w;
+    auto r = make_library_reward(1, cfg);
+    r->evaluate(step);
+    const float phi[3] = {0.f, 0.f, 0.f};
+    r->apply_style(phi);
+    const auto names = r->term_names();
+    return std::make_tuple(r->total(0), names, r->alpha(0), r->term(0, static_cast<int>(names.size()) - 1));
+  };
+  const auto [off, names_off, a_off, last_off] = run(0.0);
+  const auto [on, names_on, a_on, last_on] = run(0.5);
+  (void)last_off;
+  EXPECT_EQ(std::find(names_off.begin(), names_off.end(), "track_sq"), names_off.end());
+  ASSERT_EQ(names_on.back(), "track_sq");
+  ASSERT_GT(a_on, 0.5);
+  EXPECT_EQ(a_off, a_on);
+  EXPECT_NEAR(last_on, -0.5 * a_on * sq, 1e-12);
+  EXPECT_NEAR(off - on, 0.5 * a_on * sq, 1e-12);
 }
 
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {

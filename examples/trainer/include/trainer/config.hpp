@@ -246,6 +246,10 @@ struct RewardConfig {
   /// q̄ the default pose (examples/trainer/src/posture_cost.hpp). Gated by α, so a get-up keeps its
   /// arms free. 0 = off (the paper).
   double upper_posture = 0.0;
+  /// Aid: −track_sq · α · min(‖e‖², 16), e Eq. (15)'s normalized tracking error [(v_x − u_x)/0.25,
+  /// (v_y − u_y)/0.25, (ω_z − u_ω)/1] in the heading frame (examples/trainer/src/tracking_cost.hpp):
+  /// a quadratic tracking cost with a slope where the Gaussian kernels are flat. 0 = off (the paper).
+  double track_sq = 0.0;
   /// Gait aid (legged_gym's feet-air-time term; 0 = off, the paper): each touchdown pays
   /// feet_air_time · α · (min(t_air, 2τ) − τ) while |u_xy| > 0.1 m/s; τ = air_time_target [s].
   double feet_air_time = 0.0;
