@@ -1,20 +1,18 @@
-# g1_unirelo — the recipe of the unified policy (run 9): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 10): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 9 against run 8 (run8/recipe.yaml, docs/recipe.md), two changes, each from a measurement:
-# - env.clips_path examples/data/motions_own/manifest.txt: the three discriminators learn from motions
-#   the G1 performs in our simulator: the get-up clips are 12 rises of the flat get-up policy recorded
-#   under the evaluator's defaults, instead of the authored get-ups, whose PD replays need a ~200 N
-#   pull to stand. The walks stay the authored ones (a walk of runs 7c/8 would teach their pelvis
-#   twist to the gait branch).
-# - reward.track_sq 0.5: a quadratic cost on Eq. (15)'s normalized tracking error. Runs 7c and 8
-#   walked with the pelvis twisting ±2.2-2.4 rad/s at 8 M (7c still ±1.0 at 19 M), where the Gaussian
-#   tracking kernels are flat (docs/parameters.md).
-# Kept from run 8: reward.upper_posture 1.0 (the arms' Σ offset² 6.0 rad² in 7c, 1.3-1.6 in run 8
-# at 8 M), reward.yaw_scale 2.5, the get-up stage at 16 M with half the clip starts below the floor
-# and the assist at 300 N. From run 7c: ppo.gait_bc (the swing in the actor, 1 -> 0 by 15 M),
-# retain_rise, the linear tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's contact,
-# unload, swing-height and slip terms, the joint reference reward.
+# Run 10 against run 9 (run9/recipe.yaml, docs/recipe.md): the get-up starts from the first step.
+# Runs 7c and 9 learnt to walk from standing starts alone (stage 1, 15-16 M env steps) and then, with
+# get-up starts from 16-20 M on, no fallen start rose in 5-9 M env steps (from prone run 9 rolled onto
+# its side and lay there); the flat get-up run that learnt to rise had get-up starts from its first
+# step. So: standing 0.5 of the episodes from step 0, the rest clip starts (0.82, half of them below the
+# curriculum floor) and fallen templates, and ppo.gait_bc_alpha: the pull toward stepping weighs each
+# sample by its α, so it acts on upright robots and not on the get-ups.
+# Kept from run 9: own rises as the get-up references (env.clips_path), reward.track_sq 0.5 (the
+# pelvis twist ±0.6-0.8 rad/s at 12 M, against ±1.7-2.0 in run 8), reward.upper_posture 1.0,
+# reward.yaw_scale 2.5, the assist at 300 N; from run 7c: ppo.gait_bc (1 -> 0 by 15 M), retain_rise,
+# the linear tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's
+# contact, unload, swing-height and slip terms, the joint reference reward.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -29,21 +27,21 @@ env:
   sim_threads: 2
   clips_path: examples/data/motions_own/manifest.txt   # own rises, authored walks (docs/motions.md); the run's
                                                        #   commands are run from the repository root
-  standing_fraction: 1.0       # aid: stage 1 walks from standing starts only; 0.3 from 16 M
+  standing_fraction: 0.5       # aid: half the episodes start standing (the walking), from step 0; 0.3 from 26 M
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
   gait_period: 0.8             #   widens the observation to 482
   gait_min_command: -1         # the clock always runs (unitree_rl_gym's G1; runs 5a, 5b, 5)
 start:
-  clip_fraction: 0.0           # aid: no get-up clip starts in stage 1; 0.82 of the non-standing from 16 M
+  clip_fraction: 0.82          # aid: 0.82 of the non-standing starts on get-up clip frames, from step 0; 0.5 from 26 M
   phase_min: 0.85
   phase_floor: 0.0
   phase_step: 0.05
   promote: 0.65
   demote: 0.3
   window: 64
-  below_floor: 0.1             # aid: lying/sitting clip frames below the floor; 0.5 from 16 M
+  below_floor: 0.5             # aid: half the clip starts on lying/sitting frames below the curriculum floor
 assist:
   force: 300                   # aid (HoST): upward pull on the torso, decays with success to 0 (docs/getup.md: 300 N)
   full_height: 0.45
@@ -95,6 +93,7 @@ ppo:
   max_grad_norm: 1.0
   schedule: fixed
   gait_bc: 1.0                 # aid (a loss term): leg means pulled to the clock's swing reference; 1 -> 0 by 15 M
+  gait_bc_alpha: true          # aid: ... each sample weighted by its α (not the get-ups)
 amp:
   disc_hidden: [128, 64]
   disc_lr: 5.0e-5
@@ -116,9 +115,9 @@ command:
   vx: [-0.4, 1.0]              # unitree_rl_gym's G1 samples ±1 in each; a command that standing
   vy: [-0.4, 0.4]              #   cannot track (r_v = exp(-1.0²/0.25) = 0.02 at 1 m/s) makes the
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
-  zero_fraction: 0.1           # the command is active from the first step, through the recovery
+  zero_fraction: 0.25          # the command is active from the first step, through the recovery
 run:
-  seed: 31                     # runs 3-8: 7, 11, 13, 17, 19, 23, 29
+  seed: 37                     # runs 3-9: 7, 11, 13, 17, 19, 23, 29, 31
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -136,11 +135,8 @@ schedule:
     set: {ppo.gait_bc: 0.1}
   - at: 15000000               # 15 M: PPO alone
     set: {ppo.gait_bc: 0.0}
-  - at: 16000000               # 16 M: get-up starts join (standing 0.3; 0.82 of the rest on clip frames,
-    set: {env.standing_fraction: 0.3, start.clip_fraction: 0.82, start.below_floor: 0.5,
-          command.zero_fraction: 0.25}     # half of those from below the curriculum floor)
-  - at: 26000000               # 26 M: more starts from the fallen templates (the evaluator's starts)
-    set: {start.clip_fraction: 0.5}
+  - at: 26000000               # 26 M: more fallen templates (the evaluator's starts), fewer standing
+    set: {env.standing_fraction: 0.3, start.clip_fraction: 0.5}
   - at: 36000000               # 36 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)
     set: {env.terrains: [flat, slope10], env.slope_scale: 0.3, ppo.lr: 1.5e-4}
   - at: 39000000               # 39 M: 6°

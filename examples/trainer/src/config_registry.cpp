@@ -184,6 +184,7 @@ void add_ppo_keys(Registry& r) {
   reg_double(r, "ppo.desired_kl", [](TrainConfig& c) -> auto& { return c.ppo.desired_kl; }, 1e-6, 10);
   reg_int(r, "ppo.minibatch_parts", [](TrainConfig& c) -> auto& { return c.ppo.minibatch_parts; }, 1, 64);
   reg_double(r, "ppo.gait_bc", [](TrainConfig& c) -> auto& { return c.ppo.gait_bc; }, 0, 100);
+  reg_bool(r, "ppo.gait_bc_alpha", [](TrainConfig& c) -> auto& { return c.ppo.gait_bc_alpha; });
   reg_double(r, "ppo.reward_scale", [](TrainConfig& c) -> auto& { return c.ppo.reward_scale; }, 1e-6, 1e6);
 }
 

@@ -46,6 +46,7 @@ PpoUpdate::SampleTerms PpoUpdate::sample_terms(const Batch& b, const torch::Tens
   t.entropy = (log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
   if (b.ref.defined())
     t.bc = (mu.slice(1, 0, RolloutStorage::kReferenceDims) - b.ref.index_select(0, ix)).pow(2).mean(1);
+  if (b.ref_w.defined()) t.bc = t.bc * b.ref_w.index_select(0, ix);
   torch::NoGradGuard ng;
   auto mo = b.mu.index_select(0, ix);
   t.kl = torch::log(std_ / b.old_std) + (b.old_std.pow(2) + (mo - mu).pow(2)) / (2.0 * std_.pow(2)) - 0.5;
@@ -194,6 +195,12 @@ std::vector<double> PpoUpdate::update(const RolloutStorage& st, Rng& rng) {
       throw std::logic_error("ppo.gait_bc: the rollout storage holds no swing-reference targets (" +
                              std::to_string(st.reference.size()) + " values for " + std::to_string(S) + " samples)");
     b.ref = blob(st.reference.data(), S, RolloutStorage::kReferenceDims);
+    if (!st.reference_weight.empty()) {
+      if (st.reference_weight.size() != static_cast<std::size_t>(S))
+        throw std::logic_error("ppo.gait_bc_alpha: " + std::to_string(st.reference_weight.size()) + " sample weights for " +
+                               std::to_string(S) + " samples");
+      b.ref_w = blob(st.reference_weight.data(), S, 1).squeeze(1);
+    }
   }
   {
     torch::NoGradGuard ng;

@@ -51,7 +51,7 @@ class PpoUpdate {
  private:
   /// The rollout as tensors (views of the storage) and the policy's σ before the update.
   struct Batch {
-    torch::Tensor obs, cobs, act, mu, logp, val, adv, ret, old_std, ref;  ///< ref: ppo.gait_bc targets
+    torch::Tensor obs, cobs, act, mu, logp, val, adv, ret, old_std, ref, ref_w;  ///< ref: ppo.gait_bc targets
     bool separate_critic = false;
   };
   /// One minibatch's clipped surrogate, value loss, entropy, their weighted sum, and the KL

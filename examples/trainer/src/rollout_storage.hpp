@@ -49,8 +49,10 @@ class RolloutStorage {
   /// the trainer only when the term is on; empty otherwise).
   static constexpr int kReferenceDims = 12;
   void enable_reference() { reference.assign(samples() * kReferenceDims, 0.f); }
+  /// ppo.gait_bc_alpha: per sample the weight of its term, α of the state (allocated only then).
+  void enable_reference_weight() { reference_weight.assign(samples(), 0.f); }
 
-  std::vector<float> actor_obs, critic_obs, actions, means, log_probs, values, rewards, reference;
+  std::vector<float> actor_obs, critic_obs, actions, means, log_probs, values, rewards, reference, reference_weight;
   std::vector<std::uint8_t> dones;
   std::vector<float> advantages, returns;  ///< filled by compute_returns
 

@@ -3,6 +3,7 @@
 // means onto the stored targets, and with the weight at 0 the actor does not move at all.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -110,6 +111,70 @@ TEST(GaitBc, TheTermPullsTheLegMeansOntoTheReferenceAndIsTheOnlyForceWhenAdvanta
   const auto f1 = flat_actor(a1), f2 = flat_actor(a2);
   ASSERT_EQ(f1.size(), f2.size());
   for (std::size_t i = 0; i < f1.size(); ++i) EXPECT_NEAR(f1[i], f2[i], 1e-5);
+}
+
+/// The same error over the samples whose weight is above 0.5 (`low` false) or not (`low` true).
+double reference_error_where(ActorCritic ac, const RolloutStorage& st, bool low) {
+  torch::NoGradGuard ng;
+  auto obs = torch::from_blob(const_cast<float*>(st.actor_obs.data()), {static_cast<long>(st.samples()), kObs}, torch::kFloat32);
+  auto mu = ac->actor->forward(obs).contiguous();
+  const float* m = mu.data_ptr<float>();
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t s = 0; s < st.samples(); ++s) {
+    if ((st.reference_weight[s] > 0.5f) == low) continue;
+    ++n;
+    for (int j = 0; j < RolloutStorage::kReferenceDims; ++j) {
+      const double e = m[s * kAct + static_cast<std::size_t>(j)] - st.reference[s * RolloutStorage::kReferenceDims + j];
+      sum += e * e;
+    }
+  }
+  return sum / (static_cast<double>(n) * RolloutStorage::kReferenceDims);
+}
+
+TEST(GaitBc, AlphaWeightsLeaveTheZeroWeightSamplesAloneAndWeightOneIsTheUnweightedTerm) {
+  RolloutStorage st = silent_rollout();
+  st.enable_reference_weight();
+  PpoConfig cfg;
+  cfg.epochs = 4;
+  cfg.minibatches = 2;
+  cfg.minibatch_parts = 1;
+  cfg.lr = 3e-3;
+  cfg.gait_bc = 1.0;
+  // All weights 1: the same update, bit for bit, as the unweighted term.
+  {
+    RolloutStorage ones = st;
+    std::fill(ones.reference_weight.begin(), ones.reference_weight.end(), 1.f);
+    RolloutStorage plain = silent_rollout();
+    auto a1 = small_net(), a2 = small_net();
+    PpoUpdate p1(a1, cfg), p2(a2, cfg);
+    Rng r1(4), r2(4);
+    (void)p1.update(ones, r1);
+    (void)p2.update(plain, r2);
+    EXPECT_EQ(flat_actor(a1), flat_actor(a2));
+  }
+  // All weights 0: the term is silent and the actor does not move.
+  {
+    auto ac = small_net();
+    const auto before = flat_actor(ac);
+    PpoUpdate ppo(ac, cfg);
+    Rng rng(4);
+    (void)ppo.update(st, rng);  // reference_weight all 0 after enable_reference_weight()
+    EXPECT_EQ(flat_actor(ac), before);
+  }
+  // Half the samples at weight 1 (the rest at 0), with targets that differ between the halves:
+  // the weighted half is fitted, the other half's error is not driven to its targets.
+  for (std::size_t s = 0; s < st.samples(); ++s) st.reference_weight[s] = (s % 2 == 0) ? 1.f : 0.f;
+  for (std::size_t s = 1; s < st.samples(); s += 2)
+    for (int j = 0; j < RolloutStorage::kReferenceDims; ++j) st.reference[s * RolloutStorage::kReferenceDims + j] += 2.f;
+  auto ac = small_net();
+  PpoUpdate ppo(ac, cfg);
+  const double hi0 = reference_error_where(ac, st, false), lo0 = reference_error_where(ac, st, true);
+  Rng rng(4);
+  for (int k = 0; k < 60; ++k) (void)ppo.update(st, rng);
+  const double hi = reference_error_where(ac, st, false), lo = reference_error_where(ac, st, true);
+  EXPECT_LT(hi, 0.1 * hi0) << "weighted samples: from " << hi0;
+  EXPECT_GT(lo, 0.5 * lo0) << "unweighted samples: from " << lo0;  // their +2 targets stay far
 }
 
 TEST(GaitBc, AStorageWithoutTargetsIsRefusedByName) {

@@ -53,6 +53,10 @@ struct PpoConfig {
   /// actor itself then steps in place from the first iterations; PPO shapes it, and a schedule can
   /// take the weight to 0. Nothing of it exists outside the update.
   double gait_bc = 0.0;
+  /// Aid, with gait_bc: each sample's term is weighted by the α of its state (the α the reward
+  /// stage returned for the step into it; for an episode's first state, the previous episode's
+  /// last), so a robot on the ground is not pulled toward stepping. false = every sample weighs 1.
+  bool gait_bc_alpha = false;
 };
 
 struct AmpConfig {
