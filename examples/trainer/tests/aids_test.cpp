@@ -8,10 +8,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <stdexcept>
 #include <limits>
+#include <stdexcept>
 #include <string>
-#include <tuple>
+#include <vector>
 
 #include "assist.hpp"
 #include "g1_common/joint_names.hpp"
@@ -318,6 +318,28 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   EXPECT_NEAR(cmd_of(0.25, 2.0, 1.0, 3.0), 2.0 * (0.65 * std::exp(-0.0625 / 0.25) + 3.0), 1e-12);
 }
 
+/// One step of the reward stage with one aid's weight set by `set(cfg, w)`: the trained total, the
+/// column names, α, and the last column (the aid's, when it is on), after a zero style.
+struct AidStep {
+  double total = 0, alpha = 0, last = 0;
+  std::vector<std::string> names;
+};
+template <typename Set>
+AidStep run_aid(const StepResult& step, Set set, double w) {
+  auto cfg = base();
+  set(cfg, w);
+  auto r = make_library_reward(1, cfg);
+  r->evaluate(step);
+  const float phi[3] = {0.f, 0.f, 0.f};
+  r->apply_style(phi);
+  AidStep out;
+  out.total = r->total(0);
+  out.alpha = r->alpha(0);
+  out.names = r->term_names();
+  out.last = r->term(0, static_cast<int>(out.names.size()) - 1);
+  return out;
+}
+
 TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {
   std::array<double, 29> q{};
   q[26] = 1.19;  // right wrist roll, as the get-up policy holds it
@@ -330,17 +352,11 @@ TEST(LibraryReward, FreeJointPenaltyIsTheWeightedSquareSumOfThePinnedJoints) {
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
-  auto run = [&](double w) {
-    auto cfg = base();
-    cfg.reward.free_joint_weight = w;
-    auto r = make_library_reward(1, cfg);
-    r->evaluate(step);
-    const float phi[3] = {0.f, 0.f, 0.f};
-    r->apply_style(phi);
-    return std::make_pair(r->total(0), r->term_names());
-  };
-  const auto [off, names_off] = run(0.0);
-  const auto [on, names_on] = run(0.2);
+  const auto set = [](TrainConfig& c, double w) { c.reward.free_joint_weight = w; };
+  const AidStep a0 = run_aid(step, set, 0.0), a1 = run_aid(step, set, 0.2);
+  const double off = a0.total, on = a1.total;
+  const auto& names_off = a0.names;
+  const auto& names_on = a1.names;
   EXPECT_NEAR(off - on, 0.2 * (1.19 * 1.19 + 0.64 * 0.64), 1e-12);  // by hand
   EXPECT_EQ(std::find(names_off.begin(), names_off.end(), "free_joint"), names_off.end());  // off: no column
   ASSERT_EQ(names_on.back(), "free_joint");
@@ -780,25 +796,15 @@ TEST(LibraryReward, UpperPostureCostsAlphaTimesTheSquaredOffsetOfWaistAndArmsFro
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
-  auto run = [&](double w) {
-    auto cfg = base();
-    cfg.reward.upper_posture = w;
-    auto r = make_library_reward(1, cfg);
-    r->evaluate(step);
-    const float phi[3] = {0.f, 0.f, 0.f};
-    r->apply_style(phi);
-    return std::make_tuple(r->total(0), r->term_names(), r->alpha(0),
-                           r->term(0, static_cast<int>(r->term_names().size()) - 1));
-  };
-  const auto [off, names_off, a_off, last_off] = run(0.0);
-  const auto [on, names_on, a_on, last_on] = run(1.5);
-  (void)last_off;
-  EXPECT_EQ(std::find(names_off.begin(), names_off.end(), "upper_posture"), names_off.end());  // off: no column
-  ASSERT_EQ(names_on.back(), "upper_posture");
-  EXPECT_EQ(a_off, a_on);
-  ASSERT_GT(a_on, 0.5);  // upright over both soles: the gate is open
-  EXPECT_NEAR(last_on, -1.5 * a_on * sq, 1e-12);
-  EXPECT_NEAR(off - on, 1.5 * a_on * sq, 1e-12);
+  const auto set = [](TrainConfig& c, double w) { c.reward.upper_posture = w; };
+  const AidStep off = run_aid(step, set, 0.0), on = run_aid(step, set, 1.5);
+  EXPECT_EQ(std::find(off.names.begin(), off.names.end(), "upper_posture"), off.names.end());  // off: no column
+  ASSERT_EQ(on.names.back(), "upper_posture");
+  EXPECT_EQ(off.alpha, on.alpha);
+  ASSERT_GT(on.alpha, 0.5);  // upright over both soles: the gate is open
+  EXPECT_NEAR(on.last, -1.5 * on.alpha * sq, 1e-12);
+  EXPECT_NEAR(off.total - on.total, 1.5 * on.alpha * sq, 1e-12);
+  const double a_on = on.alpha;
   // A lying robot (α = 0 at h = 0.1 m, o = 0: the fall rule) pays nothing for its arms.
   s.h = 0.1;
   auto cfg = base();
@@ -829,25 +835,14 @@ TEST(LibraryReward, TrackSqCostsAlphaTimesTheSquaredNormalizedTrackingErrorInThe
   StepResult step;
   step.num_envs = 1;
   step.signals = {&s};
-  auto run = [&](double w) {
-    auto cfg = base();
-    cfg.reward.track_sq = w;
-    auto r = make_library_reward(1, cfg);
-    r->evaluate(step);
-    const float phi[3] = {0.f, 0.f, 0.f};
-    r->apply_style(phi);
-    const auto names = r->term_names();
-    return std::make_tuple(r->total(0), names, r->alpha(0), r->term(0, static_cast<int>(names.size()) - 1));
-  };
-  const auto [off, names_off, a_off, last_off] = run(0.0);
-  const auto [on, names_on, a_on, last_on] = run(0.5);
-  (void)last_off;
-  EXPECT_EQ(std::find(names_off.begin(), names_off.end(), "track_sq"), names_off.end());
-  ASSERT_EQ(names_on.back(), "track_sq");
-  ASSERT_GT(a_on, 0.5);
-  EXPECT_EQ(a_off, a_on);
-  EXPECT_NEAR(last_on, -0.5 * a_on * sq, 1e-12);
-  EXPECT_NEAR(off - on, 0.5 * a_on * sq, 1e-12);
+  const auto set = [](TrainConfig& c, double w) { c.reward.track_sq = w; };
+  const AidStep off = run_aid(step, set, 0.0), on = run_aid(step, set, 0.5);
+  EXPECT_EQ(std::find(off.names.begin(), off.names.end(), "track_sq"), off.names.end());
+  ASSERT_EQ(on.names.back(), "track_sq");
+  ASSERT_GT(on.alpha, 0.5);
+  EXPECT_EQ(off.alpha, on.alpha);
+  EXPECT_NEAR(on.last, -0.5 * on.alpha * sq, 1e-12);
+  EXPECT_NEAR(off.total - on.total, 0.5 * on.alpha * sq, 1e-12);
 }
 
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
