@@ -21,12 +21,19 @@ namespace trainer {
 
 inline constexpr int kUpperBodyFirst = 12;  ///< waist_yaw_joint; 12–14 waist, 15–21 left arm, 22–28 right arm
 
-/// Whether motor index j is a free joint (held at 0 by the clips, default 0).
+/// Whether motor index j is a free joint (held at 0 by the clips, default 0). The names are read once.
 inline bool is_free_joint(int j) {
-  if (j < 0 || j >= g1_common::kNumJoints) return false;
-  const std::string_view n = g1_common::kJointNames[static_cast<std::size_t>(j)];
-  return n.find("hip_yaw") != std::string_view::npos || n == "waist_yaw_joint" || n == "waist_roll_joint" ||
-         n.find("shoulder_yaw") != std::string_view::npos || n.find("wrist") != std::string_view::npos;
+  static const std::array<bool, g1_common::kNumJoints> mask = [] {
+    std::array<bool, g1_common::kNumJoints> m{};
+    for (int k = 0; k < g1_common::kNumJoints; ++k) {
+      const std::string_view n = g1_common::kJointNames[static_cast<std::size_t>(k)];
+      m[static_cast<std::size_t>(k)] = n.find("hip_yaw") != std::string_view::npos || n == "waist_yaw_joint" ||
+                                       n == "waist_roll_joint" || n.find("shoulder_yaw") != std::string_view::npos ||
+                                       n.find("wrist") != std::string_view::npos;
+    }
+    return m;
+  }();
+  return j >= 0 && j < g1_common::kNumJoints && mask[static_cast<std::size_t>(j)];
 }
 
 /// Σ q_j² over the free joints [rad²].
