@@ -1,18 +1,25 @@
-# g1_unirelo — the recipe of the unified policy (run 10): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 11): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 10 against run 9 (run9/recipe.yaml, docs/recipe.md): the get-up starts from the first step.
-# Runs 7c and 9 learnt to walk from standing starts alone (stage 1, 15-16 M env steps) and then, with
-# get-up starts from 16-20 M on, no fallen start rose in 5-9 M env steps (from prone run 9 rolled onto
-# its side and lay there); the flat get-up run that learnt to rise had get-up starts from its first
-# step. So: standing 0.5 of the episodes from step 0, the rest clip starts (0.82, half of them below the
-# curriculum floor) and fallen templates, and ppo.gait_bc_alpha: the pull toward stepping weighs each
-# sample by its α, so it acts on upright robots and not on the get-ups.
-# Kept from run 9: own rises as the get-up references (env.clips_path), reward.track_sq 0.5 (the
-# pelvis twist ±0.6-0.8 rad/s at 12 M, against ±1.7-2.0 in run 8), reward.upper_posture 1.0,
-# reward.yaw_scale 2.5, the assist at 300 N; from run 7c: ppo.gait_bc (1 -> 0 by 15 M), retain_rise,
-# the linear tracking term x8, α held over 0.5 s, unitree_rl_gym's G1 command ranges, the clock's
-# contact, unload, swing-height and slip terms, the joint reference reward.
+# Run 11 against run 10 (run10/recipe.yaml, docs/recipe.md): the aids agree with the gait
+# discriminator's references, the upper body's chatter has a cost, and the walk gets back its share.
+# - Run 10 (get-up starts in half the episodes from step 0, the gait pull weighted by α) learnt to
+#   stand still, not to walk: at 19.7 M its deterministic actor took no step in three Protocol B
+#   trials (CTE 1.03). Here standing starts are 0.75 of the episodes until 16 M, 0.5 to 26 M, 0.3
+#   after, and ppo.gait_bc pulls every sample as in runs 7c and 9 (gait_bc_alpha off), which walked
+#   by 11.6-12.2 M.
+# - reward.gait_stance_pose [-0.37, 0.87, -0.52]: the swing reference (gait_joint_ref, gait_bc) stands
+#   where the authored walks stand. The aids held the default pose's knee 0.3 against the walks' 0.87,
+#   and the gait branch told the sides apart by the pelvis height (run 9: AUC 0.964) and never left -0.99.
+# - reward.upper_pose (the walks' arms: elbows 1.2, shoulder pitch 0.2, roll +-0.2): the target of
+#   upper_posture. Held at the default 0, the elbows alone separated the gait branch (AUC 1.000).
+# - reward.upper_velocity 0.01: -0.01 α min(Σ q̇², 400) over the waist and arms. Run 9's walk at 12 M moved
+#   them at 68 rad²/s² (legs 26) and its pelvis twisted ±0.6-0.8 rad/s at the stride frequency, against
+#   the waist's yaw (the CTE ~1 that keeps RTSR at 0).
+# Kept from run 10: get-up starts from step 0, the own rises as the get-up references, track_sq 0.5, upper_posture 1.0, yaw_scale 2.5, the assist at 300 N;
+# from run 7c: ppo.gait_bc (1 -> 0 by 15 M), retain_rise, the linear tracking term x8, α held over 0.5 s,
+# unitree_rl_gym's G1 command ranges, the clock's contact, unload, swing-height and slip terms, the joint
+# reference reward.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -27,7 +34,7 @@ env:
   sim_threads: 2
   clips_path: examples/data/motions_own/manifest.txt   # own rises, authored walks (docs/motions.md); the run's
                                                        #   commands are run from the repository root
-  standing_fraction: 0.5       # aid: half the episodes start standing (the walking), from step 0; 0.3 from 26 M
+  standing_fraction: 0.75      # aid: the episodes that start standing (the walking); 0.5 from 16 M, 0.3 from 26 M
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
@@ -63,7 +70,10 @@ reward:
   alpha_hold: 0.5              # aid: α gates with its largest value of the last 0.5 s (run 6a, run6a/: a
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
-  upper_posture: 1.0           # aid: -α sum (q - q_default)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
+  upper_posture: 1.0           # aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
+  upper_pose: [0, 0, 0, 0.2, 0.2, 0, 1.2, 0, 0, 0, 0.2, -0.2, 0, 1.2, 0, 0, 0]
+                               # aid: q_bar = the authored walks' arms (waist 3, left arm 7, right arm 7)
+  upper_velocity: 0.01         # aid: -0.01 α min(sum qd^2, 400) over the waist and arms (run 9 walking: 68)
   gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
   gait_offset: 0.5             #   its clock phase, right foot half a cycle behind; gated by alpha
@@ -71,8 +81,9 @@ reward:
   swing_height: 20.0           # aid (unitree's feet_swing_height, -20): -20 a (dh - 0.08 m)^2 per lifted foot
   swing_target: 0.08
   gait_joint_ref: 4.0          # aid (humanoid-gym's joint_pos, 1.6 against its tracking 1.2; here 0.77 of
-  gait_joint_amp: 0.35         #   the linear 5.2): legs near the default in stance, hip/knee/ankle pitch
+  gait_joint_amp: 0.35         #   the linear 5.2): legs near the stance pose, hip/knee/ankle pitch
                                #   bent (-A, 2A, -A) over the swing (docs/parameters.md)
+  gait_stance_pose: [-0.37, 0.87, -0.52]   # aid: the swing reference's stance = the authored walks'
   foot_slip: 0.2               # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
@@ -93,7 +104,7 @@ ppo:
   max_grad_norm: 1.0
   schedule: fixed
   gait_bc: 1.0                 # aid (a loss term): leg means pulled to the clock's swing reference; 1 -> 0 by 15 M
-  gait_bc_alpha: true          # aid: ... each sample weighted by its α (not the get-ups)
+  gait_bc_alpha: false         # (run 10: true, and no step by 19.7 M)
 amp:
   disc_hidden: [128, 64]
   disc_lr: 5.0e-5
@@ -117,7 +128,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.25          # the command is active from the first step, through the recovery
 run:
-  seed: 37                     # runs 3-9: 7, 11, 13, 17, 19, 23, 29, 31
+  seed: 41                     # runs 3-10: 7, 11, 13, 17, 19, 23, 29, 31, 37
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -135,6 +146,8 @@ schedule:
     set: {ppo.gait_bc: 0.1}
   - at: 15000000               # 15 M: PPO alone
     set: {ppo.gait_bc: 0.0}
+  - at: 16000000               # 16 M: half the episodes from fallen or get-up starts
+    set: {env.standing_fraction: 0.5}
   - at: 26000000               # 26 M: more fallen templates (the evaluator's starts), fewer standing
     set: {env.standing_fraction: 0.3, start.clip_fraction: 0.5}
   - at: 36000000               # 36 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)

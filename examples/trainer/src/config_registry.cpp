@@ -134,6 +134,33 @@ void reg_name_list(Registry& r, const std::string& key, Get field, bool allow_em
                  }};
 }
 
+/// A list of exactly `size` finite numbers in [lo, hi], or an empty list (the key's default).
+template <typename Get>
+void reg_pose(Registry& r, const std::string& key, Get field, std::size_t size, double lo, double hi, std::string what) {
+  r[key] = Entry{[field, size, lo, hi, what](TrainConfig& c, const YAML::Node& n) {
+                   if (!n.IsSequence() || (n.size() != 0 && n.size() != size))
+                     throw BadValue("expected [] or a list of " + std::to_string(size) + " angles [rad] (" + what + ")");
+                   std::vector<double> out;
+                   for (std::size_t i = 0; i < n.size(); ++i) {
+                     double v = 0;
+                     try {
+                       v = config_double(n[i]);
+                     } catch (const BadValue& e) {
+                       throw BadValue("entry " + std::to_string(i) + ": " + e.what());
+                     }
+                     if (v < lo || v > hi)
+                       throw BadValue("entry " + std::to_string(i) + " (" + config_fmt(v) + ") out of range [" + config_fmt(lo) + ", " + config_fmt(hi) + "]");
+                     out.push_back(v);
+                   }
+                   field(c) = out;
+                 },
+                 [field](const TrainConfig& c) {
+                   std::string s = "[";
+                   for (double v : field(const_cast<TrainConfig&>(c))) s += (s.size() > 1 ? ", " : "") + config_fmt(v);
+                   return s + "]";
+                 }};
+}
+
 template <typename Get>
 void reg_range(Registry& r, const std::string& key, Get field, double lo, double hi) {
   r[key] = Entry{[field, lo, hi](TrainConfig& c, const YAML::Node& n) {
@@ -222,6 +249,9 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.yaw_scale", [](TrainConfig& c) -> auto& { return c.reward.yaw_scale; }, 0, 100);
   reg_double(r, "reward.track_sq", [](TrainConfig& c) -> auto& { return c.reward.track_sq; }, 0, 100);
   reg_double(r, "reward.upper_posture", [](TrainConfig& c) -> auto& { return c.reward.upper_posture; }, 0, 100);
+  reg_pose(r, "reward.upper_pose", [](TrainConfig& c) -> auto& { return c.reward.upper_pose; }, 17, -3.2, 3.2,
+           "waist yaw, roll, pitch, then the left and the right arm's 7 joints, motor order");
+  reg_double(r, "reward.upper_velocity", [](TrainConfig& c) -> auto& { return c.reward.upper_velocity; }, 0, 100);
   reg_double(r, "reward.free_joint_weight", [](TrainConfig& c) -> auto& { return c.reward.free_joint_weight; }, 0, 100);
   reg_double(r, "reward.feet_air_time", [](TrainConfig& c) -> auto& { return c.reward.feet_air_time; }, 0, 1000);
   reg_double(r, "reward.air_time_target", [](TrainConfig& c) -> auto& { return c.reward.air_time_target; }, 0.02, 5);
@@ -235,6 +265,8 @@ void add_reward_keys(Registry& r) {
   reg_double(r, "reward.swing_unload", [](TrainConfig& c) -> auto& { return c.reward.swing_unload; }, 0, 100);
   reg_double(r, "reward.gait_joint_ref", [](TrainConfig& c) -> auto& { return c.reward.gait_joint_ref; }, 0, 100);
   reg_double(r, "reward.gait_joint_amp", [](TrainConfig& c) -> auto& { return c.reward.gait_joint_amp; }, 0, 1);
+  reg_pose(r, "reward.gait_stance_pose", [](TrainConfig& c) -> auto& { return c.reward.gait_stance_pose; }, 3, -2.6, 2.9,
+           "hip pitch, knee, ankle pitch of both legs");
   reg_range(r, "command.vx", [](TrainConfig& c) -> auto& { return c.command.vx; }, -5, 5);
   reg_range(r, "command.vy", [](TrainConfig& c) -> auto& { return c.command.vy; }, -5, 5);
   reg_range(r, "command.wz", [](TrainConfig& c) -> auto& { return c.command.wz; }, -5, 5);

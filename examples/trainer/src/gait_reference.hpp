@@ -3,7 +3,8 @@
 // humanoid-gym's `joint_pos` term, on the G1's legs and our clock: while a leg is in its swing
 // phase its reference bends hip pitch, knee and ankle pitch by (−A, +2A, −A)·b, b a half-sine bump
 // over the swing, so the shank turns by A and the sole stays parallel to the ground; in stance the
-// reference is the default pose. The pay, exp(−2d) − 0.2·min(d, 0.5) with d the Euclidean distance
+// reference is the default pose, or with reward.gait_stance_pose another stance for the three pitch
+// joints of both legs (e.g. the reference walks' bent knees). The pay, exp(−2d) − 0.2·min(d, 0.5) with d the Euclidean distance
 // of the 12 leg joints to the reference [rad], is dense in joint space: unlike the contact terms,
 // which pay only once a foot is off the ground, every degree of knee bend in the swing phase pays,
 // so a standing policy has a gradient toward lifting its feet in turn (docs/parameters.md).
@@ -24,13 +25,17 @@ struct SwingReference {
   double amplitude = 0.35;
   double stance = 0.55;
   double offset = 0.5;
+  /// Hip pitch, knee and ankle pitch of both legs in stance [rad] (the default pose's).
+  std::array<double, 3> stance_pose{g1_common::kDefaultAngles[0], g1_common::kDefaultAngles[3], g1_common::kDefaultAngles[4]};
 };
 
 /// The reference at amplitude A with the clock terms' stance share and phase lag
-/// (reward.gait_stance, reward.gait_offset): the one shape the reward, the feed-forward and the
-/// PPO term all use.
+/// (reward.gait_stance, reward.gait_offset) and reward.gait_stance_pose (empty: the default pose):
+/// the one shape the reward, the feed-forward and the PPO term all use.
 inline SwingReference swing_reference(const RewardConfig& reward, double amplitude) {
-  return SwingReference{amplitude, reward.gait_stance, reward.gait_offset};
+  SwingReference r{amplitude, reward.gait_stance, reward.gait_offset};
+  if (reward.gait_stance_pose.size() == 3) std::copy(reward.gait_stance_pose.begin(), reward.gait_stance_pose.end(), r.stance_pose.begin());
+  return r;
 }
 
 inline constexpr int kLegJoints = 12;  ///< motor indices 0–5 left leg, 6–11 right leg
@@ -50,15 +55,15 @@ inline std::array<double, kLegJoints> leg_reference(double phase, const SwingRef
   for (int j = 0; j < kLegJoints; ++j) q[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
   for (int f = 0; f < 2; ++f) {
     const double b = r.amplitude * swing_bump(phase, f, r);
-    q[static_cast<std::size_t>(6 * f + 0)] -= b;      // hip pitch: thigh forward
-    q[static_cast<std::size_t>(6 * f + 3)] += 2 * b;  // knee: bend
-    q[static_cast<std::size_t>(6 * f + 4)] -= b;      // ankle pitch: sole level
+    q[static_cast<std::size_t>(6 * f + 0)] = r.stance_pose[0] - b;      // hip pitch: thigh forward
+    q[static_cast<std::size_t>(6 * f + 3)] = r.stance_pose[1] + 2 * b;  // knee: bend
+    q[static_cast<std::size_t>(6 * f + 4)] = r.stance_pose[2] - b;      // ankle pitch: sole level
   }
   return q;
 }
 
 /// The reference's departure from the default pose, leg_reference(φ) − default, for the 12 leg
-/// joints; all 0 while the clock is idle (φ outside [0, 1)). env.gait_feedforward adds it to the
+/// joints (in stance the stance pose's offset); all 0 while the clock is idle (φ outside [0, 1)). env.gait_feedforward adds it to the
 /// PD targets during training.
 inline std::array<double, kLegJoints> leg_offsets(double phase, const SwingReference& r) {
   std::array<double, kLegJoints> d{};

@@ -61,7 +61,10 @@ class LibraryReward final : public RewardStage {
     free_joint_weight_ = cfg.reward.free_joint_weight;
     free_pen_.assign(static_cast<std::size_t>(n), 0.0);
     upper_weight_ = cfg.reward.upper_posture;
+    if (cfg.reward.upper_pose.size() == upper_pose_.size()) std::copy(cfg.reward.upper_pose.begin(), cfg.reward.upper_pose.end(), upper_pose_.begin());
     upper_pen_.assign(static_cast<std::size_t>(n), 0.0);
+    upper_vel_weight_ = cfg.reward.upper_velocity;
+    upper_vel_pen_.assign(static_cast<std::size_t>(n), 0.0);
     track_sq_weight_ = cfg.reward.track_sq;
     track_sq_pen_.assign(static_cast<std::size_t>(n), 0.0);
     air_weight_ = cfg.reward.feet_air_time;
@@ -96,6 +99,7 @@ class LibraryReward final : public RewardStage {
     if (joint_ref_weight_ > 0) extra_.push_back(&joint_ref_pay_);
     if (upper_weight_ > 0) extra_.push_back(&upper_pen_);
     if (track_sq_weight_ > 0) extra_.push_back(&track_sq_pen_);
+    if (upper_vel_weight_ > 0) extra_.push_back(&upper_vel_pen_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
@@ -111,6 +115,7 @@ class LibraryReward final : public RewardStage {
     if (joint_ref_weight_ > 0) v.emplace_back("gait_joint_ref");
     if (upper_weight_ > 0) v.emplace_back("upper_posture");
     if (track_sq_weight_ > 0) v.emplace_back("track_sq");
+    if (upper_vel_weight_ > 0) v.emplace_back("upper_velocity");
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -136,7 +141,8 @@ class LibraryReward final : public RewardStage {
       if (hold_len_ > 1) hold_alpha(e, col(e));
       const auto k = static_cast<std::size_t>(e);
       free_pen_[k] = free_joint_weight_ > 0 ? -free_joint_weight_ * free_joint_sq(s.q, s.num_joints) : 0.0;
-      upper_pen_[k] = upper_weight_ > 0 ? -upper_weight_ * unit(col(e)[B::kRowAlpha]) * upper_posture_sq(s.q, s.num_joints) : 0.0;
+      upper_pen_[k] = upper_weight_ > 0 ? -upper_weight_ * unit(col(e)[B::kRowAlpha]) * upper_posture_sq(s.q, s.num_joints, upper_pose_) : 0.0;
+      upper_vel_pen_[k] = upper_vel_weight_ > 0 ? -upper_vel_weight_ * unit(col(e)[B::kRowAlpha]) * upper_velocity_sq(s.qd, s.num_joints) : 0.0;
       track_sq_pen_[k] = track_sq_weight_ > 0 ? -track_sq_weight_ * unit(col(e)[B::kRowAlpha]) * tracking_error_sq(s) : 0.0;
       if (air_weight_ > 0 || single_weight_ > 0) {
         const auto [air, single] = gait_aid(s, e, col(e)[B::kRowAlpha]);
@@ -166,8 +172,7 @@ class LibraryReward final : public RewardStage {
   double total(int e) const override {
     const auto k = static_cast<std::size_t>(e);
     return col(e)[B::kRowTotal] + free_pen_[k] + air_pay_[k] + single_pay_[k] + slip_pen_[k] + contact_pay_[k] +
-           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k] + upper_pen_[k] +
-           track_sq_pen_[k];
+           swing_pen_[k] + unload_pen_[k] + joint_ref_pay_[k] + upper_pen_[k] + track_sq_pen_[k] + upper_vel_pen_[k];
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
@@ -353,7 +358,10 @@ class LibraryReward final : public RewardStage {
   double free_joint_weight_ = 0;
   std::vector<double> free_pen_;  // −weight · Σ q² (a cost, stored with its sign)
   double upper_weight_ = 0;       // reward.upper_posture
+  UpperPose upper_pose_ = default_upper_pose();  // reward.upper_pose (q̄)
   std::vector<double> upper_pen_;  // −weight · α · Σ (q − q̄)² over the waist and arms (posture_cost.hpp)
+  double upper_vel_weight_ = 0;       // reward.upper_velocity
+  std::vector<double> upper_vel_pen_;  // −weight · α · min(Σ q̇², cap) over the waist and arms
   double track_sq_weight_ = 0;       // reward.track_sq
   std::vector<double> track_sq_pen_;  // −weight · α · min(‖e‖², cap) (tracking_cost.hpp)
   unirelo::PipelineParams<double> p_;

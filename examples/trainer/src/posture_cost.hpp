@@ -1,16 +1,19 @@
 // posture_cost.hpp — the joint-space posture costs of the reward aids (reward.free_joint_weight,
-// reward.upper_posture), on the G1's 29 joints in motor order.
+// reward.upper_posture, reward.upper_velocity), on the G1's 29 joints in motor order.
 //
-// Both are sums of squared joint offsets over a fixed joint set, and both read only q:
+// The first two are sums of squared joint offsets over a fixed joint set, and read only q:
 // - the free joints are the ones the reference clips hold at 0 and whose default angle is 0 (hip
 //   yaw, waist yaw and roll, shoulder yaw, the six wrist joints): Σ q_j²;
 // - the upper body is the waist and both arms (motor indices 12–28): Σ (q_j − q̄_j)², q̄ the default
-//   pose (g1_common::kDefaultAngles). The legs are shaped by the gait terms; the upper body has no
-//   task of its own while walking, and a free upper body swings and twists the pelvis at the step
-//   frequency (docs/recipe.md, run 7c: ω_z ±1 rad/s).
+//   pose (g1_common::kDefaultAngles) or reward.upper_pose. The legs are shaped by the gait terms;
+//   the upper body has no task of its own while walking, and a free upper body swings and twists
+//   the pelvis at the step frequency (docs/recipe.md, run 7c: ω_z ±1 rad/s).
+// The third reads q̇: Σ q̇_j² over the same waist and arms, capped (run 9 at 12 M walked with 68
+// rad²/s² there, 2.6 times its legs', while the positions stayed within ±0.2 rad).
 // A state that is not the G1's 29 joints, or whose sum is not finite, costs 0.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string_view>
@@ -45,15 +48,37 @@ inline double free_joint_sq(const double* q, int num_joints) {
   return std::isfinite(sum) ? sum : 0.0;
 }
 
-/// Σ (q_j − q̄_j)² over the waist and arms (motor indices 12–28) [rad²].
-inline double upper_posture_sq(const double* q, int num_joints) {
+inline constexpr int kUpperBodyJoints = g1_common::kNumJoints - kUpperBodyFirst;  ///< 17
+using UpperPose = std::array<double, kUpperBodyJoints>;
+
+/// The default pose of the waist and arms (motor indices 12–28).
+inline UpperPose default_upper_pose() {
+  UpperPose p{};
+  for (int j = 0; j < kUpperBodyJoints; ++j) p[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(kUpperBodyFirst + j)];
+  return p;
+}
+
+/// Σ (q_j − q̄_j)² over the waist and arms (motor indices 12–28) [rad²], q̄ = `target` (the
+/// default pose when omitted).
+inline double upper_posture_sq(const double* q, int num_joints, const UpperPose& target = default_upper_pose()) {
   if (q == nullptr || num_joints != g1_common::kNumJoints) return 0.0;
   double sum = 0;
   for (int j = kUpperBodyFirst; j < num_joints; ++j) {
-    const double d = q[j] - g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+    const double d = q[j] - target[static_cast<std::size_t>(j - kUpperBodyFirst)];
     sum += d * d;
   }
   return std::isfinite(sum) ? sum : 0.0;
+}
+
+inline constexpr double kUpperVelocityCap = 400.0;  ///< [rad²/s²]: 17 joints at ~4.9 rad/s rms
+
+/// min(Σ q̇_j², kUpperVelocityCap) over the waist and arms (motor indices 12–28) [rad²/s²]. The
+/// cap keeps a flailing fall, while α still holds, from dwarfing every other term.
+inline double upper_velocity_sq(const double* qd, int num_joints) {
+  if (qd == nullptr || num_joints != g1_common::kNumJoints) return 0.0;
+  double sum = 0;
+  for (int j = kUpperBodyFirst; j < num_joints; ++j) sum += qd[j] * qd[j];
+  return std::isfinite(sum) ? std::min(sum, kUpperVelocityCap) : 0.0;
 }
 
 }  // namespace trainer

@@ -815,6 +815,91 @@ TEST(LibraryReward, UpperPostureCostsAlphaTimesTheSquaredOffsetOfWaistAndArmsFro
   EXPECT_NEAR(r->term(0, static_cast<int>(r->term_names().size()) - 1), -1.5 * r->alpha(0) * sq, 1e-12);  // ... and scales the cost
 }
 
+TEST(LibraryReward, UpperPoseMovesTheTargetOfTheUpperPostureCost) {
+  std::array<double, 29> q{};
+  for (int j = 0; j < 29; ++j) q[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+  trainer::UpperPose walks{};  // the authored walks' arms: shoulder pitch 0.2, roll ±0.2, elbow 1.2
+  walks[3] = 0.2;   // left shoulder pitch
+  walks[4] = 0.2;   // left shoulder roll
+  walks[6] = 1.2;   // left elbow
+  walks[10] = 0.2;  // right shoulder pitch
+  walks[11] = -0.2; // right shoulder roll
+  walks[13] = 1.2;  // right elbow
+  // The default pose is 2 × (0.04 + 0.04 + 1.44) = 3.04 rad² from that target, by hand ...
+  EXPECT_NEAR(trainer::upper_posture_sq(q.data(), 29, walks), 3.04, 1e-12);
+  // ... and the target itself costs 0.
+  for (int j = 0; j < 17; ++j) q[static_cast<std::size_t>(12 + j)] = walks[static_cast<std::size_t>(j)];
+  EXPECT_EQ(trainer::upper_posture_sq(q.data(), 29, walks), 0.0);
+  EXPECT_NEAR(trainer::upper_posture_sq(q.data(), 29), 3.04, 1e-12);  // and is that far from the default
+  // Through the config, the stage's column: −w α Σ (q − q̄)², q̄ = reward.upper_pose.
+  auto s = upright_on_two_feet();
+  for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;
+  s.num_joints = 29;
+  s.q = q.data();
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  const AidStep held = run_aid(step, [](TrainConfig& c, double w) { c.reward.upper_posture = w; }, 2.0);
+  EXPECT_NEAR(held.last, -2.0 * held.alpha * 3.04, 1e-12);  // the default target
+  const AidStep walk_target = run_aid(
+      step,
+      [&](TrainConfig& c, double w) {
+        c.reward.upper_posture = w;
+        c.reward.upper_pose.assign(walks.begin(), walks.end());
+      },
+      2.0);
+  EXPECT_EQ(walk_target.last, 0.0);
+  EXPECT_NEAR(walk_target.total - held.total, 2.0 * held.alpha * 3.04, 1e-12);
+}
+
+TEST(LibraryReward, UpperVelocityCostsAlphaTimesTheCappedSquaredJointSpeedOfWaistAndArms) {
+  std::array<double, 29> qd{};
+  qd[3] = 10.0;   // left knee: a leg joint, costs nothing
+  qd[12] = 1.5;   // waist yaw
+  qd[18] = -2.0;  // left elbow
+  qd[28] = 0.5;   // right wrist yaw
+  const double sq = 2.25 + 4.0 + 0.25;  // by hand
+  EXPECT_NEAR(trainer::upper_velocity_sq(qd.data(), 29), sq, 1e-15);
+  EXPECT_EQ(trainer::upper_velocity_sq(qd.data(), 12), 0.0);
+  EXPECT_EQ(trainer::upper_velocity_sq(nullptr, 29), 0.0);
+  auto fast = qd;
+  fast[20] = 30.0;  // 900 rad²/s² on one wrist: the cap
+  EXPECT_EQ(trainer::upper_velocity_sq(fast.data(), 29), trainer::kUpperVelocityCap);
+  auto bad = qd;
+  bad[14] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(trainer::upper_velocity_sq(bad.data(), 29), 0.0);
+  // Brute force: 1 rad/s on joint j costs 1 exactly when j is a waist or arm joint (motor 12–28).
+  for (int j = 0; j < 29; ++j) {
+    std::array<double, 29> one{};
+    one[static_cast<std::size_t>(j)] = 1.0;
+    const std::string name = g1_common::kJointNames[static_cast<std::size_t>(j)];
+    const bool upper = name.find("hip") == std::string::npos && name.find("knee") == std::string::npos &&
+                       name.find("ankle") == std::string::npos;
+    EXPECT_EQ(trainer::upper_velocity_sq(one.data(), 29), upper ? 1.0 : 0.0) << name;
+  }
+  auto s = upright_on_two_feet();
+  for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;
+  std::array<double, 29> q{};
+  for (int j = 0; j < 29; ++j) q[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(j)];
+  s.num_joints = 29;
+  s.q = q.data();
+  s.qd = qd.data();
+  StepResult step;
+  step.num_envs = 1;
+  step.signals = {&s};
+  const auto set = [](TrainConfig& c, double w) { c.reward.upper_velocity = w; };
+  const AidStep off = run_aid(step, set, 0.0), on = run_aid(step, set, 0.02);
+  EXPECT_EQ(std::find(off.names.begin(), off.names.end(), "upper_velocity"), off.names.end());
+  ASSERT_EQ(on.names.back(), "upper_velocity");
+  ASSERT_GT(on.alpha, 0.5);
+  EXPECT_NEAR(on.last, -0.02 * on.alpha * sq, 1e-12);
+  EXPECT_NEAR(off.total - on.total, 0.02 * on.alpha * sq, 1e-12);
+  s.h = 0.1;  // lying: a lower gate, a smaller cost
+  const AidStep lying = run_aid(step, set, 0.02);
+  EXPECT_LT(lying.alpha, 0.5 * on.alpha);
+  EXPECT_NEAR(lying.last, -0.02 * lying.alpha * sq, 1e-12);
+}
+
 TEST(LibraryReward, TrackSqCostsAlphaTimesTheSquaredNormalizedTrackingErrorInTheHeadingFrame) {
   auto s = upright_on_two_feet();
   for (int c = 0; c < 8; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;

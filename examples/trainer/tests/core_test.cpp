@@ -105,6 +105,29 @@ TEST(TrainerConfig, MaskedJointsParseAndRoundTrip) {
   EXPECT_TRUE(parse_config("variant: full\n", "d.yaml").amp.masked_joints.empty());  // the paper's: all features
 }
 
+TEST(TrainerConfig, PoseListsAreEmptyOrExactlyTheirLengthOfAnglesAndRoundTrip) {
+  const TrainConfig d = parse_config("variant: full\n", "d.yaml");
+  EXPECT_TRUE(d.reward.upper_pose.empty());  // the default pose
+  EXPECT_TRUE(d.reward.gait_stance_pose.empty());
+  const TrainConfig c = parse_config("reward:\n  gait_stance_pose: [-0.37, 0.87, -0.52]\n  upper_pose: [0, 0, 0, 0.2, 0.2, 0, 1.2, 0, 0, 0, "
+                                     "0.2, -0.2, 0, 1.2, 0, 0, 0]\n",
+                                     "p.yaml");
+  EXPECT_EQ(c.reward.gait_stance_pose, (std::vector<double>{-0.37, 0.87, -0.52}));
+  ASSERT_EQ(c.reward.upper_pose.size(), 17u);
+  EXPECT_EQ(c.reward.upper_pose[6], 1.2);
+  EXPECT_EQ(c.reward.upper_pose[11], -0.2);
+  const TrainConfig again = parse_config(to_yaml(c), "again.yaml");
+  EXPECT_EQ(again.reward.gait_stance_pose, c.reward.gait_stance_pose);
+  EXPECT_EQ(again.reward.upper_pose, c.reward.upper_pose);
+  expect_error("reward:\n  gait_stance_pose: [0.1, 0.2]\n", {"bad.yaml", "reward.gait_stance_pose", "list of 3 angles"});
+  expect_error("reward:\n  gait_stance_pose: 0.3\n", {"reward.gait_stance_pose", "expected [] or a list of 3"});
+  expect_error("reward:\n  gait_stance_pose: [0.1, knee, 0.2]\n", {"reward.gait_stance_pose", "entry 1", "knee"});
+  expect_error("reward:\n  gait_stance_pose: [0.1, .nan, 0.2]\n", {"reward.gait_stance_pose", "entry 1", "not finite"});
+  expect_error("reward:\n  upper_pose: [0, 0, 0, 0, 0, 0, 9, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n",
+               {"reward.upper_pose", "entry 6 (9) out of range"});
+  expect_error("reward:\n  upper_pose: [0, 0, 0]\n", {"reward.upper_pose", "list of 17 angles"});
+}
+
 TEST(TrainerConfig, OverridesAndRoundTrip) {
   TrainConfig c;
   apply_override(c, "ppo.lr=5e-4");

@@ -53,6 +53,38 @@ TEST(GaitReference, TheConfigsShapeIsTheClockTermsStanceAndLag) {
   EXPECT_EQ(swing_bump(0.55, 0, r), 0.0);  // the left leg is in stance there (0.55 < 0.6)
 }
 
+TEST(GaitReference, AStancePoseReplacesTheDefaultOfBothLegsPitchJointsAndTheSwingBendsFromIt) {
+  RewardConfig reward;
+  const SwingReference def = swing_reference(reward, 0.35);  // empty key: the default pose's stance
+  EXPECT_EQ(def.stance_pose, (std::array<double, 3>{-0.1, 0.3, -0.2}));
+  reward.gait_stance_pose = {-0.37, 0.87, -0.52};  // the authored walks' stance
+  const SwingReference r = swing_reference(reward, 0.35);
+  // φ = 0.775: the left leg at its swing peak (bump 1), the right leg in stance.
+  const auto q = leg_reference(0.775, r);
+  EXPECT_NEAR(q[0], -0.37 - 0.35, 1e-12);  // by hand: stance − A, + 2A, − A
+  EXPECT_NEAR(q[3], 0.87 + 0.70, 1e-12);
+  EXPECT_NEAR(q[4], -0.52 - 0.35, 1e-12);
+  EXPECT_EQ(q[6], -0.37);  // the right leg stands at the stance pose exactly
+  EXPECT_EQ(q[9], 0.87);
+  EXPECT_EQ(q[10], -0.52);
+  for (int j : {1, 2, 5, 7, 8, 11}) EXPECT_EQ(q[static_cast<std::size_t>(j)], 0.0) << j;  // roll and yaw: default
+  // The offsets (feed-forward, ppo.gait_bc) are the reference minus the default pose: in stance,
+  // the stance pose's own offset; every leg phase differs from the default-stance reference by it.
+  for (int i = 0; i < 100; ++i) {
+    const double phi = i / 100.0;
+    const auto a = leg_offsets(phi, r), b = leg_offsets(phi, def);
+    EXPECT_NEAR(a[3] - b[3], 0.87 - 0.3, 1e-12) << phi;
+    EXPECT_NEAR(a[9] - b[9], 0.87 - 0.3, 1e-12) << phi;
+    EXPECT_NEAR(a[0] - b[0], -0.37 + 0.1, 1e-12) << phi;
+  }
+  EXPECT_EQ(leg_offsets(-1.0, r)[3], 0.0);  // an idle clock: no offset at all
+  // The pay is 1 on this reference, and standing in the default pose is now 0.87 m of knee away.
+  auto at = default_q();
+  for (int j = 0; j < 12; ++j) at[static_cast<std::size_t>(j)] = q[static_cast<std::size_t>(j)];
+  EXPECT_NEAR(joint_reference_pay(at.data(), 29, 0.775, r), 1.0, 1e-12);
+  EXPECT_LT(joint_reference_pay(default_q().data(), 29, 0.775, r), joint_reference_pay(default_q().data(), 29, 0.775, def));
+}
+
 TEST(GaitReference, TheSwingLegBendsWithItsSoleLevelAndItsFootRises) {
   const SwingReference r;
   const auto q = leg_reference(0.775, r);  // left swing peak, right stance

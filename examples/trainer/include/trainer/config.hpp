@@ -250,6 +250,13 @@ struct RewardConfig {
   /// q̄ the default pose (examples/trainer/src/posture_cost.hpp). Gated by α, so a get-up keeps its
   /// arms free. 0 = off (the paper).
   double upper_posture = 0.0;
+  /// The target q̄ of upper_posture for the waist and both arms (17 values, motor indices 12–28)
+  /// [rad]; empty = the default pose (all 0). E.g. the authored walks' mean arm pose.
+  std::vector<double> upper_pose;
+  /// Aid: −upper_velocity · α · min(Σ_j q̇_j², 400) over the waist and both arms (motor indices
+  /// 12–28) [rad²/s²]: the upper body's chatter, which the paper's joint-velocity weight (2.5e-7)
+  /// does not see. Gated by α like upper_posture. 0 = off (the paper).
+  double upper_velocity = 0.0;
   /// Aid: −track_sq · α · min(‖e‖², 16), e Eq. (15)'s normalized tracking error [(v_x − u_x)/0.25,
   /// (v_y − u_y)/0.25, (ω_z − u_ω)/1] in the heading frame (examples/trainer/src/tracking_cost.hpp):
   /// a quadratic tracking cost with a slope where the Gaussian kernels are flat. 0 = off (the paper).
@@ -286,6 +293,10 @@ struct RewardConfig {
   /// (−A, 2A, −A)·sin(π·swing progress) in swing (examples/trainer/src/gait_reference.hpp).
   double gait_joint_ref = 0.0;
   double gait_joint_amp = 0.35;  ///< A [rad] (humanoid-gym: 2 × 0.17 on its hip pitch).
+  /// Aid: the swing reference's stance [hip pitch, knee, ankle pitch] of both legs [rad], for
+  /// gait_joint_ref, env.gait_feedforward and ppo.gait_bc alike; empty = the default pose's
+  /// (−0.1, 0.3, −0.2). The authored walks stand at (−0.37, 0.87, −0.52).
+  std::vector<double> gait_stance_pose;
 };
 
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
