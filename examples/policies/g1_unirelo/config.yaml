@@ -1,16 +1,17 @@
 # g1_unirelo — the recipe of the unified policy (run 11): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 11 against run 10 (run10/recipe.yaml, docs/recipe.md): the aids agree with the gait
-# discriminator's references, the upper body's chatter has a cost, and the walk gets back its share.
+# Run 11 against run 10 (run10/recipe.yaml, docs/recipe.md): the arms are held where the gait
+# discriminator's references hold them, the upper body's chatter has a cost, and the walk gets back its share.
 # - Run 10 (get-up starts in half the episodes from step 0, the gait pull weighted by α) learnt to
 #   stand still, not to walk: at 19.7 M its deterministic actor took no step in three Protocol B
 #   trials (CTE 1.03). Here standing starts are 0.75 of the episodes until 16 M, 0.5 to 26 M, 0.3
 #   after, and ppo.gait_bc pulls every sample as in runs 7c and 9 (gait_bc_alpha off), which walked
 #   by 11.6-12.2 M.
-# - reward.gait_stance_pose [-0.37, 0.87, -0.52]: the swing reference (gait_joint_ref, gait_bc) stands
-#   where the authored walks stand. The aids held the default pose's knee 0.3 against the walks' 0.87,
-#   and the gait branch told the sides apart by the pelvis height (run 9: AUC 0.964) and never left -0.99.
+# - Not reward.gait_stance_pose (the walks' bent knees, 0.87 rad): a first start with it (run11a/, stopped
+#   at 3.0 M) dropped into the crouch at once and fell within 0.6 s, α <= 0.08 throughout: its knee error
+#   (0.6-1.4 rad², the flat interval being [0.1, 0.6] rad) was half of the recovery energy. The walks'
+#   stance is not a viable one under the method's own viability terms.
 # - reward.upper_pose (the walks' arms: elbows 1.2, shoulder pitch 0.2, roll +-0.2): the target of
 #   upper_posture. Held at the default 0, the elbows alone separated the gait branch (AUC 1.000).
 # - reward.upper_velocity 0.01: -0.01 α min(Σ q̇², 400) over the waist and arms. Run 9's walk at 12 M moved
@@ -83,7 +84,6 @@ reward:
   gait_joint_ref: 4.0          # aid (humanoid-gym's joint_pos, 1.6 against its tracking 1.2; here 0.77 of
   gait_joint_amp: 0.35         #   the linear 5.2): legs near the stance pose, hip/knee/ankle pitch
                                #   bent (-A, 2A, -A) over the swing (docs/parameters.md)
-  gait_stance_pose: [-0.37, 0.87, -0.52]   # aid: the swing reference's stance = the authored walks'
   foot_slip: 0.2               # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide
 tpp:
   success: kept_up             # a rise that falls again is not a success of the sampler's cell
@@ -128,7 +128,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.25          # the command is active from the first step, through the recovery
 run:
-  seed: 41                     # runs 3-10: 7, 11, 13, 17, 19, 23, 29, 31, 37
+  seed: 43                     # runs 3-11a: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
