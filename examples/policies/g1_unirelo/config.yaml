@@ -12,11 +12,15 @@
 #   at 3.0 M) dropped into the crouch at once and fell within 0.6 s, α <= 0.08 throughout: its knee error
 #   (0.6-1.4 rad², the flat interval being [0.1, 0.6] rad) was half of the recovery energy. The walks'
 #   stance is not a viable one under the method's own viability terms.
-# - reward.upper_pose (the walks' arms: elbows 1.2, shoulder pitch 0.2, roll +-0.2): the target of
+# - reward.upper_pose (the walks' arms: elbows 1.2, shoulder pitch 0.2, roll +-0.2) from 5 M: the target of
 #   upper_posture. Held at the default 0, the elbows alone separated the gait branch (AUC 1.000).
-# - reward.upper_velocity 0.01: -0.01 α min(Σ q̇², 400) over the waist and arms. Run 9's walk at 12 M moved
-#   them at 68 rad²/s² (legs 26) and its pelvis twisted ±0.6-0.8 rad/s at the stride frequency, against
-#   the waist's yaw (the CTE ~1 that keeps RTSR at 0).
+# - reward.upper_velocity 0.005 from 5 M, 0.01 from 9 M: -w α min(Σ q̇², 400) over the waist and arms. Run 9's
+#   walk at 12 M moved them at 68 rad²/s² (legs 26) and its pelvis twisted ±0.6-0.8 rad/s at the stride
+#   frequency, against the waist's yaw (the CTE ~1 that keeps RTSR at 0).
+# - Both from 5 M, not from step 0: with both from step 0 (run11b/, stopped at 2.8 M) an upright step paid
+#   0-0.9 (run 9: 1-4.4), standing starts stayed up 0.87 -> 0.71 s, and a fall (which ends the episode
+#   unbootstrapped) was the better deal: the bent-arm target costs 3.0 rad² at the default pose and the
+#   chatter of the initial action noise ~170 rad²/s².
 # Kept from run 10: get-up starts from step 0, the own rises as the get-up references, track_sq 0.5, upper_posture 1.0, yaw_scale 2.5, the assist at 300 N;
 # from run 7c: ppo.gait_bc (1 -> 0 by 15 M), retain_rise, the linear tracking term x8, α held over 0.5 s,
 # unitree_rl_gym's G1 command ranges, the clock's contact, unload, swing-height and slip terms, the joint
@@ -72,9 +76,8 @@ reward:
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
   upper_posture: 1.0           # aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
-  upper_pose: [0, 0, 0, 0.2, 0.2, 0, 1.2, 0, 0, 0, 0.2, -0.2, 0, 1.2, 0, 0, 0]
-                               # aid: q_bar = the authored walks' arms (waist 3, left arm 7, right arm 7)
-  upper_velocity: 0.01         # aid: -0.01 α min(sum qd^2, 400) over the waist and arms (run 9 walking: 68)
+  upper_pose: []               # aid: q_bar the default pose; from 5 M the authored walks' arms (schedule)
+  upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 5 M, 0.01 from 9 M
   gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
   gait_offset: 0.5             #   its clock phase, right foot half a cycle behind; gated by alpha
@@ -128,7 +131,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.25          # the command is active from the first step, through the recovery
 run:
-  seed: 43                     # runs 3-11a: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41
+  seed: 47                     # runs 3-11b: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -138,10 +141,11 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
-  - at: 5000000                # the swing reference's loss weight handed over to PPO in steps
-    set: {ppo.gait_bc: 0.5}
+  - at: 5000000                # the swing reference's loss weight handed over to PPO in steps; the arms
+    set: {ppo.gait_bc: 0.5, reward.upper_pose: [0, 0, 0, 0.2, 0.2, 0, 1.2, 0, 0, 0, 0.2, -0.2, 0, 1.2, 0, 0, 0],
+          reward.upper_velocity: 0.005}   # bent as the walks hold them, the upper body's chatter costed
   - at: 9000000
-    set: {ppo.gait_bc: 0.2}
+    set: {ppo.gait_bc: 0.2, reward.upper_velocity: 0.01}
   - at: 12000000
     set: {ppo.gait_bc: 0.1}
   - at: 15000000               # 15 M: PPO alone

@@ -73,12 +73,8 @@ class LibraryReward final : public RewardStage {
     air_pay_.assign(static_cast<std::size_t>(n), 0.0);
     single_weight_ = cfg.reward.single_stance;
     single_pay_.assign(static_cast<std::size_t>(n), 0.0);
-    if (free_joint_weight_ > 0) extra_.push_back(&free_pen_);
-    if (air_weight_ > 0) extra_.push_back(&air_pay_);
-    if (single_weight_ > 0) extra_.push_back(&single_pay_);
     slip_weight_ = cfg.reward.foot_slip;
     slip_pen_.assign(static_cast<std::size_t>(n), 0.0);
-    if (slip_weight_ > 0) extra_.push_back(&slip_pen_);
     clock_.contact = cfg.reward.gait_contact;
     clock_.stance = cfg.reward.gait_stance;
     clock_.offset = cfg.reward.gait_offset;
@@ -93,29 +89,28 @@ class LibraryReward final : public RewardStage {
     unload_pen_.assign(static_cast<std::size_t>(n), 0.0);
     contact_pay_.assign(static_cast<std::size_t>(n), 0.0);
     swing_pen_.assign(static_cast<std::size_t>(n), 0.0);
-    if (clock_.contact > 0) extra_.push_back(&contact_pay_);
-    if (clock_.swing > 0) extra_.push_back(&swing_pen_);
-    if (clock_.unload > 0) extra_.push_back(&unload_pen_);
-    if (joint_ref_weight_ > 0) extra_.push_back(&joint_ref_pay_);
-    if (upper_weight_ > 0) extra_.push_back(&upper_pen_);
-    if (track_sq_weight_ > 0) extra_.push_back(&track_sq_pen_);
-    if (upper_vel_weight_ > 0) extra_.push_back(&upper_vel_pen_);
+    // The aids' log columns, in this order: an aid has one while its weight is > 0, and for the
+    // whole run when the schedule sets its key (a stage may not change the log's columns).
+    const auto aid = [&](const char* name, const char* key, double w, const std::vector<double>* column) {
+      if (w > 0 || schedule_sets(cfg, key)) aids_.push_back({name, column});
+    };
+    aid("free_joint", "reward.free_joint_weight", free_joint_weight_, &free_pen_);
+    aid("feet_air", "reward.feet_air_time", air_weight_, &air_pay_);
+    aid("single_stance", "reward.single_stance", single_weight_, &single_pay_);
+    aid("foot_slip", "reward.foot_slip", slip_weight_, &slip_pen_);
+    aid("gait_contact", "reward.gait_contact", clock_.contact, &contact_pay_);
+    aid("swing_height", "reward.swing_height", clock_.swing, &swing_pen_);
+    aid("swing_unload", "reward.swing_unload", clock_.unload, &unload_pen_);
+    aid("gait_joint_ref", "reward.gait_joint_ref", joint_ref_weight_, &joint_ref_pay_);
+    aid("upper_posture", "reward.upper_posture", upper_weight_, &upper_pen_);
+    aid("track_sq", "reward.track_sq", track_sq_weight_, &track_sq_pen_);
+    aid("upper_velocity", "reward.upper_velocity", upper_vel_weight_, &upper_vel_pen_);
     unirelo::validate(p_);
   }
   std::vector<std::string> term_names() const override {
     std::vector<std::string> v;
     for (const auto& t : kTerms) v.emplace_back(t.name);
-    if (free_joint_weight_ > 0) v.emplace_back("free_joint");
-    if (air_weight_ > 0) v.emplace_back("feet_air");
-    if (single_weight_ > 0) v.emplace_back("single_stance");
-    if (slip_weight_ > 0) v.emplace_back("foot_slip");
-    if (clock_.contact > 0) v.emplace_back("gait_contact");
-    if (clock_.swing > 0) v.emplace_back("swing_height");
-    if (clock_.unload > 0) v.emplace_back("swing_unload");
-    if (joint_ref_weight_ > 0) v.emplace_back("gait_joint_ref");
-    if (upper_weight_ > 0) v.emplace_back("upper_posture");
-    if (track_sq_weight_ > 0) v.emplace_back("track_sq");
-    if (upper_vel_weight_ > 0) v.emplace_back("upper_velocity");
+    for (const auto& a : aids_) v.emplace_back(a.name);
     return v;
   }
   void evaluate(const StepResult& step) override {
@@ -176,7 +171,7 @@ class LibraryReward final : public RewardStage {
   }
   double term(int e, int i) const override {
     if (i >= kNumTerms)  // the aids' columns, in term_names() order
-      return (*extra_[static_cast<std::size_t>(i - kNumTerms)])[static_cast<std::size_t>(e)];
+      return (*aids_[static_cast<std::size_t>(i - kNumTerms)].column)[static_cast<std::size_t>(e)];
     return kTerms[i].row == B::kRowTotal ? total(e) : col(e)[kTerms[i].row];
   }
   void reset_env(int e, const StepResult& start) override {
@@ -353,7 +348,18 @@ class LibraryReward final : public RewardStage {
   double joint_ref_weight_ = 0;       // reward.gait_joint_ref
   SwingReference joint_ref_;          // reward.gait_joint_amp, gait_stance, gait_offset
   std::vector<double> joint_ref_pay_;  // weight · α · joint_reference_pay (gait_reference.hpp)
-  std::vector<const std::vector<double>*> extra_;  // the aids' columns after kTerms, in order
+  struct AidColumn {
+    const char* name;
+    const std::vector<double>* column;
+  };
+  std::vector<AidColumn> aids_;  // the aids' columns after kTerms, in order
+  /// Whether an entry of the config's schedule sets `key`.
+  static bool schedule_sets(const TrainConfig& cfg, const std::string& key) {
+    for (const auto& entry : cfg.schedule)
+      for (const auto& kv : entry.set)
+        if (kv.first == key) return true;
+    return false;
+  }
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;
   std::vector<double> free_pen_;  // −weight · Σ q² (a cost, stored with its sign)

@@ -7,12 +7,17 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "gait_reference.hpp"
 #include "g1sim/g1sim.hpp"
+#include "test_support.hpp"
 #include "trainer/app.hpp"
+#include "trainer/checkpoint.hpp"
 #include "trainer/trainer.hpp"
 #include "unirelo/task.hpp"
 #include "unirelo/terms.hpp"
@@ -95,6 +100,54 @@ TEST(TrainerG1Glue, LoggedTermsAreTheLibrarysOnTheEnvsOwnSignals) {
   (void)t->run_iteration();
   EXPECT_EQ(checked, 4 * 30);
   EXPECT_GT(upright, 0) << "standing starts exercise the command and α > 0 paths";
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+TEST(TrainerG1Glue, AnAidTheScheduleTurnsOnHasItsLogColumnFromTheFirstIteration) {
+  // An aid's column exists while its weight is > 0; a stage that turned one on changed the log's
+  // columns, and the run stopped at that stage, hours in. Now a key the schedule sets keeps its
+  // column for the whole run (0 until the stage).
+  const std::string d = test::fresh_dir("glue_aid_cols");
+  TrainConfig c = small_g1_config();
+  c.run.iterations = 2;
+  c.run.checkpoint_every = 1;
+  c.run.eval_episodes = 0;
+  c.env.standing_fraction = 1.0;  // upright starts: α > 0, so the cost is not gated to 0
+  ScheduleEntry e;
+  e.at_steps = 120;  // 4 envs × 30 steps: after iteration 1
+  e.set = {{"reward.upper_velocity", "0.01"}, {"reward.track_sq", "0.5"}};
+  c.schedule = {e};
+  ASSERT_EQ(run_training(c, d, ""), 0);
+  const std::string log = slurp(d + "/train_log.csv");
+  const std::string header = log.substr(0, log.find('\n'));
+  EXPECT_NE(header.find(",r_track_sq,r_upper_velocity,"), std::string::npos) << header;
+  EXPECT_EQ(header.find("r_upper_posture"), std::string::npos) << "an aid the schedule never names: no column at weight 0";
+  EXPECT_NE(slurp(d + "/resumes.txt").find("schedule stage at 120 env steps | reward.track_sq: 0 -> 0.5 | reward.upper_velocity: 0 -> 0.01"),
+            std::string::npos)
+      << slurp(d + "/resumes.txt");
+  EXPECT_EQ(checkpoint_config(d + "/checkpoint.bin").reward.upper_velocity, 0.01);
+  // Iteration 1 paid no chatter cost (weight 0), iteration 2 did (weight 0.01, upright starts).
+  std::istringstream rows(log);
+  std::string line, cell;
+  std::getline(rows, line);
+  std::size_t col = 0;
+  for (std::istringstream h(header); std::getline(h, cell, ',') && cell != "r_upper_velocity";) ++col;
+  std::vector<double> cost;
+  while (std::getline(rows, line)) {
+    std::istringstream r(line);
+    for (std::size_t k = 0; k <= col && std::getline(r, cell, ','); ++k) {}
+    cost.push_back(std::stod(cell));
+  }
+  ASSERT_EQ(cost.size(), 2u);
+  EXPECT_EQ(cost[0], 0.0);
+  EXPECT_LT(cost[1], 0.0);
+  std::filesystem::remove_all(d);
 }
 
 // The gait clock end to end: the actor and critic get its two rows, the env reports the phase the
