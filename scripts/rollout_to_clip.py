@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 """Turns recorded trials into reference clips (docs/motions.md, "Clips from our own rollouts").
 
-Usage: python3 scripts/rollout_to_clip.py TRIAL.rollout OUT.csv [--from S] [--to S] [--min-speed V]
+Usage: python3 scripts/rollout_to_clip.py TRIAL.rollout OUT.csv [--from S] [--to S] [--min-speed V] [--no-fall]
        python3 scripts/rollout_to_clip.py TRIAL.rollout OUT.csv --getup [--hold S] [--overlap S]
 
 Writes the stretch [from, to] seconds of the trial (default: from 1 s to the fall or the end) as a
 LAFAN1-G1 clip CSV: root position, root quaternion (x, y, z, w), the 29 joint angles in motor order,
 one row per control step. Prints the manifest line to add (`clip OUT.csv locomotion <rate>`). Refuses
 a stretch in which the robot was not upright or moved slower than --min-speed (m/s, default 0), so
-a fall or a robot standing still does not become a "walk".
+a fall or a robot standing still does not become a "walk". --no-fall also refuses a trial that fell
+at any time (without it, the stretch ends at the frame before the fall): a stumble forward before a
+fall is not a walk either.
 
 --getup writes a recorded rise instead: the frames from the start of the trial to --hold seconds
 (default 1) after it stood (the outcome's TTS), and prints two manifest lines, `recovery` for the
@@ -96,6 +98,7 @@ def main(argv):
     ap.add_argument("--from", dest="t0", type=float, default=1.0)
     ap.add_argument("--to", dest="t1", type=float, default=None)
     ap.add_argument("--min-speed", type=float, default=0.0)
+    ap.add_argument("--no-fall", action="store_true")
     ap.add_argument("--getup", action="store_true")
     ap.add_argument("--hold", type=float, default=1.0)
     ap.add_argument("--overlap", type=float, default=0.4)
@@ -109,6 +112,9 @@ def main(argv):
         raise SystemExit(f"{a.rollout}: {len(joints)} joint channels, a G1 clip needs 29")
     n = len(ch["t"])
     fall = _fall_time(header)
+    if a.no_fall and (fall is not None or header["outcome"].get("fell")):
+        raise SystemExit(f"{a.rollout}: the robot fell at {fall:.2f} s (--no-fall)" if fall is not None
+                         else f"{a.rollout}: the robot fell (--no-fall)")
     end = n - 1 if fall is None else min(n - 1, int(round(fall / dt)) - 1)
     if a.t1 is not None:
         end = min(end, int(round(a.t1 / dt)))

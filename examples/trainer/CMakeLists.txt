@@ -96,6 +96,16 @@ endif()
 
 if(UNIRELO_BUILD_TESTS)
   find_package(GTest REQUIRED)
+  # scripts/record_walks.sh (own walks as gait references) on the shipped get-up policy: needs
+  # `unirelo rollout` (the eval part) and Debian's python3 with numpy.
+  find_program(UNIRELO_WALKS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(UNIRELO_WALKS_PYTHON AND "eval" IN_LIST UNIRELO_EXAMPLE_PARTS AND UNIRELO_TRAINER_HAS_G1)
+    add_test(NAME record_walks_script
+             COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/tests/test_record_walks.sh $<TARGET_FILE:unirelo_cli>
+                     ${UNIRELO_WALKS_PYTHON} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/record_walks_test)
+    set_tests_properties(record_walks_script PROPERTIES LABELS "trainer;motion" TIMEOUT 300
+                         PASS_REGULAR_EXPRESSION "all checks passed")
+  endif()
   # Torch-free unit tests (fast to compile) and the torch-linked trainer tests.
   add_executable(trainer_core_test tests/core_test.cpp)
   target_link_libraries(trainer_core_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)

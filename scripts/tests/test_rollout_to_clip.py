@@ -65,6 +65,18 @@ class RolloutToClip(unittest.TestCase):
             rollout_to_clip.main([src, out])
             self.assertEqual(len(rows(out)), 75)  # 1 s up to the frame before the fall at 2.5 s
 
+    def test_no_fall_refuses_a_trial_that_fell_and_keeps_one_that_did_not(self):
+        with tempfile.TemporaryDirectory() as d:
+            src, out = os.path.join(d, "t.rollout"), os.path.join(d, "walk.csv")
+            write_rollout(src, 200, ttf=2.0)  # fell at 2.5 s: without the flag, 1-2.48 s is written
+            with self.assertRaises(SystemExit) as e:
+                rollout_to_clip.main([src, out, "--no-fall"])
+            self.assertIn("fell at 2.50 s (--no-fall)", str(e.exception))
+            self.assertFalse(os.path.exists(out))
+            write_rollout(src, 200)
+            rollout_to_clip.main([src, out, "--no-fall"])
+            self.assertEqual(len(rows(out)), 150)  # 1 s to the last frame (199)
+
     def test_refuses_a_slow_stretch_a_fallen_one_and_a_short_model(self):
         with tempfile.TemporaryDirectory() as d:
             src, out = os.path.join(d, "t.rollout"), os.path.join(d, "walk.csv")
