@@ -5,9 +5,14 @@
 # discriminator's references hold them, the upper body's chatter has a cost, and the walk gets back its share.
 # - Run 10 (get-up starts in half the episodes from step 0, the gait pull weighted by α) learnt to
 #   stand still, not to walk: at 19.7 M its deterministic actor took no step in three Protocol B
-#   trials (CTE 1.03). Here standing starts are 0.75 of the episodes until 16 M, 0.5 to 26 M, 0.3
-#   after, and ppo.gait_bc pulls every sample as in runs 7c and 9 (gait_bc_alpha off), which walked
-#   by 11.6-12.2 M.
+#   trials (CTE 1.03). The starts are a share of the episodes, not of the samples: a standing start
+#   that falls after ~1.3 s gives 65 samples, a get-up start 500, so run 10's half and run 11c's
+#   quarter of get-up starts were ~90 % and ~70 % of the samples, and run 11c's standing starts
+#   stayed up 1.36 s at 7.1 M, as run 10's (run 9, standing starts only: 4.8 s at 8.2 M). Here
+#   standing starts are 0.95 of the episodes until 12 M (~30 % of the samples from get-up starts
+#   while standing lasts 1.3 s, ~6 % once it lasts 8 s), 0.75 to 16 M, 0.5 to 26 M, 0.3 after, and
+#   ppo.gait_bc pulls every sample as in runs 7c and 9 (gait_bc_alpha off), which walked by
+#   11.6-12.2 M.
 # - Not reward.gait_stance_pose (the walks' bent knees, 0.87 rad): a first start with it (run11a/, stopped
 #   at 3.0 M) dropped into the crouch at once and fell within 0.6 s, α <= 0.08 throughout: its knee error
 #   (0.6-1.4 rad², the flat interval being [0.1, 0.6] rad) was half of the recovery energy. The walks'
@@ -39,7 +44,8 @@ env:
   sim_threads: 2
   clips_path: examples/data/motions_own/manifest.txt   # own rises, authored walks (docs/motions.md); the run's
                                                        #   commands are run from the repository root
-  standing_fraction: 0.75      # aid: the episodes that start standing (the walking); 0.5 from 16 M, 0.3 from 26 M
+  standing_fraction: 0.95      # aid: the episodes that start standing (the walking); 0.75 from 12 M, 0.5 from 16 M,
+                               #   0.3 from 26 M
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
@@ -131,7 +137,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.25          # the command is active from the first step, through the recovery
 run:
-  seed: 47                     # runs 3-11b: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43
+  seed: 53                     # runs 3-11c: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -146,8 +152,8 @@ schedule:
           reward.upper_velocity: 0.005}   # bent as the walks hold them, the upper body's chatter costed
   - at: 9000000
     set: {ppo.gait_bc: 0.2, reward.upper_velocity: 0.01}
-  - at: 12000000
-    set: {ppo.gait_bc: 0.1}
+  - at: 12000000               # 12 M: a quarter of the episodes from fallen or get-up starts
+    set: {ppo.gait_bc: 0.1, env.standing_fraction: 0.75}
   - at: 15000000               # 15 M: PPO alone
     set: {ppo.gait_bc: 0.0}
   - at: 16000000               # 16 M: half the episodes from fallen or get-up starts
