@@ -1,32 +1,20 @@
-# g1_unirelo — the recipe of the unified policy (run 11): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 12): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 11 against run 10 (run10/recipe.yaml, docs/recipe.md): the arms are held where the gait
-# discriminator's references hold them, the upper body's chatter has a cost, and the walk gets back its share.
-# - Run 10 (get-up starts in half the episodes from step 0, the gait pull weighted by α) learnt to
-#   stand still, not to walk: at 19.7 M its deterministic actor took no step in three Protocol B
-#   trials (CTE 1.03). The starts are a share of the episodes, not of the samples: a standing start
-#   that falls after ~1.3 s gives 65 samples, a get-up start 500, so run 10's half and run 11c's
-#   quarter of get-up starts were ~90 % and ~70 % of the samples, and run 11c's standing starts
-#   stayed up 1.36 s at 7.1 M, as run 10's (run 9, standing starts only: 4.8 s at 8.2 M). Here
-#   standing starts are 0.95 of the episodes until 12 M (~30 % of the samples from get-up starts
-#   while standing lasts 1.3 s, ~6 % once it lasts 8 s), 0.75 to 16 M, 0.5 to 26 M, 0.3 after, and
-#   ppo.gait_bc pulls every sample as in runs 7c and 9 (gait_bc_alpha off), which walked by
-#   11.6-12.2 M.
-# - Not reward.gait_stance_pose (the walks' bent knees, 0.87 rad): a first start with it (run11a/, stopped
-#   at 3.0 M) dropped into the crouch at once and fell within 0.6 s, α <= 0.08 throughout: its knee error
-#   (0.6-1.4 rad², the flat interval being [0.1, 0.6] rad) was half of the recovery energy. The walks'
-#   stance is not a viable one under the method's own viability terms.
-# - reward.upper_pose (the walks' arms: elbows 1.2, shoulder pitch 0.2, roll +-0.2) from 5 M: the target of
-#   upper_posture. Held at the default 0, the elbows alone separated the gait branch (AUC 1.000).
-# - reward.upper_velocity 0.005 from 5 M, 0.01 from 9 M: -w α min(Σ q̇², 400) over the waist and arms. Run 9's
-#   walk at 12 M moved them at 68 rad²/s² (legs 26) and its pelvis twisted ±0.6-0.8 rad/s at the stride
-#   frequency, against the waist's yaw (the CTE ~1 that keeps RTSR at 0).
-# - Both from 5 M, not from step 0: with both from step 0 (run11b/, stopped at 2.8 M) an upright step paid
-#   0-0.9 (run 9: 1-4.4), standing starts stayed up 0.87 -> 0.71 s, and a fall (which ends the episode
-#   unbootstrapped) was the better deal: the bent-arm target costs 3.0 rad² at the default pose and the
-#   chatter of the initial action noise ~170 rad²/s².
-# Kept from run 10: get-up starts from step 0, the own rises as the get-up references, track_sq 0.5, upper_posture 1.0, yaw_scale 2.5, the assist at 300 N;
+# Run 12 against run 11 (run11/recipe.yaml, docs/recipe.md): the gait discriminator learns from our
+# own walks, at the robot's stance.
+# - env.clips_path examples/data/motions_own/manifest_walks.txt: the 12 own rises (as in runs 9-11) and
+#   7 walks of run 9 at 12.2 M under 7 commands (scripts/record_walks.sh), instead of the authored
+#   walks. Those crouch (pelvis 0.74 m, knees 0.87 rad) where our robot walks at 0.78 m with the knees
+#   at ~0.3: in run 11 at 12 M the gait branch still told the sides apart by the pelvis height first
+#   (AUC 0.93) and sat at D(pol) -0.999 from 3 M on. The walks' stance is not a viable one under the
+#   method's own knee interval (run 11a), so the references come to the robot's stance.
+# - reward.upper_pose back to the default pose: run 9's walks hold the elbows at -0.15 rad, the
+#   authored walks' 1.2 no longer is a reference.
+# Kept from run 11: reward.upper_velocity 0.005 from 5 M, 0.01 from 9 M (run 11 at 12 M: the waist and
+# arms at 40-47 rad²/s² in three deterministic trials, run 9 67-103), standing starts 0.95 of the
+# episodes until 12 M, 0.75 to 16 M, 0.5 to 26 M, 0.3 after (start shares are episode shares: run11c/).
+# From run 10: get-up starts from step 0, the own rises as the get-up references, track_sq 0.5, upper_posture 1.0, yaw_scale 2.5, the assist at 300 N;
 # from run 7c: ppo.gait_bc (1 -> 0 by 15 M), retain_rise, the linear tracking term x8, α held over 0.5 s,
 # unitree_rl_gym's G1 command ranges, the clock's contact, unload, swing-height and slip terms, the joint
 # reference reward.
@@ -42,7 +30,7 @@ env:
   domain_randomization: true   # the evaluator's default DR, from step 0
   pushes: false                # the evaluator applies none
   sim_threads: 2
-  clips_path: examples/data/motions_own/manifest.txt   # own rises, authored walks (docs/motions.md); the run's
+  clips_path: examples/data/motions_own/manifest_walks.txt   # own rises, own walks (docs/motions.md); the run's
                                                        #   commands are run from the repository root
   standing_fraction: 0.95      # aid: the episodes that start standing (the walking); 0.75 from 12 M, 0.5 from 16 M,
                                #   0.3 from 26 M
@@ -82,7 +70,7 @@ reward:
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
   upper_posture: 1.0           # aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
-  upper_pose: []               # aid: q_bar the default pose; from 5 M the authored walks' arms (schedule)
+  upper_pose: []               # aid: q_bar the default pose (run 11: the authored walks' arms from 5 M)
   upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 5 M, 0.01 from 9 M
   gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
@@ -137,7 +125,7 @@ command:
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 0.25          # the command is active from the first step, through the recovery
 run:
-  seed: 53                     # runs 3-11c: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47
+  seed: 59                     # runs 3-11: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -148,8 +136,7 @@ run:
   progress: false
 schedule:
   - at: 5000000                # the swing reference's loss weight handed over to PPO in steps; the arms
-    set: {ppo.gait_bc: 0.5, reward.upper_pose: [0, 0, 0, 0.2, 0.2, 0, 1.2, 0, 0, 0, 0.2, -0.2, 0, 1.2, 0, 0, 0],
-          reward.upper_velocity: 0.005}   # bent as the walks hold them, the upper body's chatter costed
+    set: {ppo.gait_bc: 0.5, reward.upper_velocity: 0.005}   # the upper body's chatter costed
   - at: 9000000
     set: {ppo.gait_bc: 0.2, reward.upper_velocity: 0.01}
   - at: 12000000               # 12 M: a quarter of the episodes from fallen or get-up starts
