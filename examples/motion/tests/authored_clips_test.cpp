@@ -4,7 +4,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "motion/reference_set.hpp"
 #include "motion_test_util.hpp"
@@ -104,6 +108,64 @@ TEST(MotionAuthoredClips, ShippedManifestFeedsEveryBranch) {
   // The gait branch sees locomotion and transitions but no lying frames.
   for (int id : set.segments_for(motion::AmpBranch::kGait))
     EXPECT_NE(set.segments()[static_cast<size_t>(id)].tag, motion::ClipTag::kRecovery);
+}
+
+/// Mean root height and mean knee angle (both knees) over the frames of a clip CSV (root x y z,
+/// quaternion x y z w, 29 joints in motor order; '#' lines are comments), read by hand.
+std::pair<double, double> mean_height_and_knee(const std::string& csv) {
+  std::ifstream f(csv);
+  std::string line;
+  double z = 0, knee = 0;
+  int n = 0;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    if (v.size() != 36) ADD_FAILURE() << csv << ": " << v.size() << " columns";
+    if (v.size() != 36) return {NAN, NAN};
+    z += v[2];
+    knee += 0.5 * (v[7 + 3] + v[7 + 9]);
+    ++n;
+  }
+  EXPECT_GT(n, 0) << csv;
+  return {z / n, knee / n};
+}
+
+TEST(MotionOwnClips, BothOwnManifestsFeedEveryBranchAndTheOwnWalksStandWhereTheRobotStands) {
+  MOTION_REQUIRE_MODEL(kin);
+  const motion::AmpObservation obs(*kin);
+  const std::string own = std::string(UNIRELO_MOTION_DATA_DIR_DEFAULT) + "/../motions_own";
+  for (const char* name : {"manifest.txt", "manifest_walks.txt"}) {
+    const motion::Manifest man = motion::load_manifest(own + "/" + name);
+    const motion::ReferenceMotionSet set(man, obs);
+    for (int b = 0; b < motion::kNumAmpBranches; ++b) {
+      motion::WindowSampler s(set, static_cast<motion::AmpBranch>(b), 5);
+      EXPECT_GT(s.num_windows(), 200) << name << " branch " << b;
+    }
+    for (int id : set.segments_for(motion::AmpBranch::kGait))
+      EXPECT_NE(set.segments()[static_cast<size_t>(id)].tag, motion::ClipTag::kRecovery) << name;
+    int walks = 0;
+    for (const auto& c : man.clips) {
+      if (c.tag != motion::ClipTag::kLocomotion) continue;
+      ++walks;
+      const bool authored = c.file.rfind("../motions/", 0) == 0;
+      EXPECT_EQ(authored, std::string(name) == "manifest.txt") << name << ": " << c.file;
+      // The viability terms' flat knee interval is [0.1, 0.6] rad (unirelo/feasibility.hpp): the
+      // own walks stand inside it, at the robot's pelvis height; the authored ones crouch outside.
+      const auto [z, knee] = mean_height_and_knee(man.dir + "/" + c.file);
+      if (authored) {
+        EXPECT_LT(z, 0.75) << c.file;
+        EXPECT_GT(knee, 0.6) << c.file;
+      } else {
+        EXPECT_GT(z, 0.76) << c.file;
+        EXPECT_LT(z, 0.82) << c.file;
+        EXPECT_GT(knee, 0.1) << c.file;
+        EXPECT_LT(knee, 0.6) << c.file;
+      }
+    }
+    EXPECT_EQ(walks, std::string(name) == "manifest.txt" ? 5 : 7) << name;
+  }
 }
 
 }  // namespace
