@@ -153,5 +153,39 @@ TEST(Recipe, AStageThatChangesTheLogColumnsIsRefused) {
   std::filesystem::remove_all(d);
 }
 
+// The shipped recipe and every recorded run's recipe still load (keys, values, cross-field rules of
+// every stage), and each entry of the shipped schedule changes the config at its mark: an entry
+// that changes nothing is a stage the lab book would describe and the run would not have.
+TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig) {
+  const std::filesystem::path dir = std::filesystem::path(UNIRELO_SOURCE_DIR) / "examples/policies/g1_unirelo";
+  const TrainConfig c = load_config((dir / "config.yaml").string());
+  ASSERT_GE(c.schedule.size(), 2u);
+  for (std::size_t i = 0; i < c.schedule.size(); ++i) {
+    const std::int64_t m = c.schedule[i].at_steps;
+    if (i > 0) {
+      EXPECT_LT(c.schedule[i - 1].at_steps, m) << "entry " << i;
+    }
+    EXPECT_NE(to_yaml(config_at(c, m - 1)), to_yaml(config_at(c, m))) << "entry " << i << " at " << m;
+  }
+  // Run 13's school, by hand from the file: the rise in its sum form, no DR, no fall termination
+  // until the walking stage, which turns all three (and the sampler's kept_up) on at 20 M.
+  EXPECT_EQ(c.reward.rise_form, "sum");
+  EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
+  const TrainConfig walk = config_at(c, 20000000);
+  EXPECT_FALSE(config_at(c, 19999999).env.domain_randomization);
+  EXPECT_TRUE(walk.env.domain_randomization);
+  EXPECT_TRUE(walk.env.fall_termination);
+  EXPECT_EQ(walk.tpp.success, "kept_up");
+  EXPECT_EQ(walk.env.standing_fraction, 0.85);
+  int recipes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::filesystem::path r = e.path() / "recipe.yaml";
+    if (!std::filesystem::exists(r)) continue;
+    EXPECT_NO_THROW((void)load_config(r.string())) << r;
+    ++recipes;
+  }
+  EXPECT_GE(recipes, 10);
+}
+
 }  // namespace
 }  // namespace trainer
