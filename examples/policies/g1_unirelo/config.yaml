@@ -6,13 +6,17 @@
 # - Stage 1, 0-20 M, a get-up school: 0.7 of the episodes from fallen templates or get-up clip frames,
 #   DR off, no fall termination, the sampler counting a rise as a success (tpp.success stood), no
 #   swing pull in the actor (ppo.gait_bc 0) and the rise reward in its sum form until 12 M, the product
-#   form after. The flat get-up run (g1_getup_flat/run/resumes.txt) learnt 31 M env steps under the
+#   form after; every command zero and the clock's rewards off (a standing robot is paid for standing
+#   still). Run 13a (run13a/: the school with run 12's commands and clock rewards) kept its standing
+#   starts up 1.0-1.3 s and no clip start up to 7.2 M, where the flat get-up run's stood by 8 M.
+#   The flat get-up run (g1_getup_flat/run/resumes.txt) learnt 31 M env steps under the
 #   sum form without a fallen start rising, then rose from all three postures within 0.8 M env steps
 #   of the switch to the product form (prone 0.32, supine 0.15, side 0.23 at 33.6 M). Under the
 #   product form from step 0 (runs 9-12) the pelvis lift of a lying robot pays a third of what the sum
 #   pays (1.0 against 2.7 per step at h 0.4 m, o -0.3), and no fallen template of runs 9-12 ever stood.
 # - Stage 2, 20-34 M, the walking school of run 12 shifted by 20 M: standing starts 0.85 of the
-#   episodes, DR on, fall termination, tpp.success kept_up, the swing pull 1 -> 0 weighted by α (the
+#   episodes, the commands and the clock's rewards, DR on, fall termination, tpp.success kept_up, the
+#   swing pull 1 -> 0 weighted by α (the
 #   get-ups keep their own legs), the upper body's chatter costed.
 # - Stage 3 on: the mix, then the terrains (run 12's marks shifted by 10-14 M).
 # From run 12: the own rises and the own walks as the references, track_sq 0.5, upper_posture 1.0,
@@ -75,16 +79,17 @@ reward:
   upper_posture: 1.0           # aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
   upper_pose: []               # aid: q_bar the default pose (run 11: the authored walks' arms from 5 M)
   upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 24 M, 0.01 from 28 M
-  gait_contact: 1.0            # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
+                               # the clock's rewards: 0 in the get-up school, the values in the comments from 20 M
+  gait_contact: 0              # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
   gait_offset: 0.5             #   its clock phase, right foot half a cycle behind; gated by alpha
-  swing_unload: 1.0            # aid: -a x the swing-phase foot's share of the feet's load
-  swing_height: 20.0           # aid (unitree's feet_swing_height, -20): -20 a (dh - 0.08 m)^2 per lifted foot
+  swing_unload: 0              # aid: -a x the swing-phase foot's share of the feet's load
+  swing_height: 0              # aid (unitree's feet_swing_height, -20): -20 a (dh - 0.08 m)^2 per lifted foot
   swing_target: 0.08
-  gait_joint_ref: 4.0          # aid (humanoid-gym's joint_pos, 1.6 against its tracking 1.2; here 0.77 of
+  gait_joint_ref: 0            # aid (humanoid-gym's joint_pos, 1.6 against its tracking 1.2; here 0.77 of
   gait_joint_amp: 0.35         #   the linear 5.2): legs near the stance pose, hip/knee/ankle pitch
                                #   bent (-A, 2A, -A) over the swing (docs/parameters.md)
-  foot_slip: 0.2               # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide
+  foot_slip: 0                 # aid (unitree's contact_no_vel, -0.2 there): feet in contact do not slide
 tpp:
   success: stood               # the school's cells count a rise; from 20 M kept_up (a rise that falls
                                #   again is not a success of the sampler's cell)
@@ -128,7 +133,8 @@ command:
   vx: [-0.4, 1.0]              # unitree_rl_gym's G1 samples ±1 in each; a command that standing
   vy: [-0.4, 0.4]              #   cannot track (r_v = exp(-1.0²/0.25) = 0.02 at 1 m/s) makes the
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
-  zero_fraction: 0.25          # the command is active from the first step, through the recovery
+  zero_fraction: 1.0           # the get-up school: every command zero; 0.25 from 20 M (the command active
+                               #   from the walking school's first step, through the recovery)
 run:
   seed: 61                     # runs 3-12: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59
   iterations: 24500            # 100 M env steps (4,096 per iteration)
@@ -144,7 +150,9 @@ schedule:
     set: {reward.rise_form: product}
   - at: 20000000               # 20 M: the walking school; the evaluator's DR, falls end the episode
     set: {env.standing_fraction: 0.85, env.domain_randomization: true, env.fall_termination: true,
-          tpp.success: kept_up, ppo.gait_bc: 1.0}
+          tpp.success: kept_up, ppo.gait_bc: 1.0, command.zero_fraction: 0.25,
+          reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0,
+          reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2}
   - at: 24000000               # the swing pull handed over to PPO in steps; the upper body's chatter costed
     set: {ppo.gait_bc: 0.5, reward.upper_velocity: 0.005}
   - at: 28000000

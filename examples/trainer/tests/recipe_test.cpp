@@ -177,6 +177,12 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
   EXPECT_TRUE(walk.env.fall_termination);
   EXPECT_EQ(walk.tpp.success, "kept_up");
   EXPECT_EQ(walk.env.standing_fraction, 0.85);
+  // The school's commands are all zero and the clock pays nothing; the walking school turns both on.
+  EXPECT_EQ(c.command.zero_fraction, 1.0);
+  EXPECT_EQ(c.reward.gait_joint_ref, 0.0);
+  EXPECT_EQ(walk.command.zero_fraction, 0.25);
+  EXPECT_EQ(walk.reward.gait_joint_ref, 4.0);
+  EXPECT_EQ(walk.reward.gait_contact, 1.0);
   int recipes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::filesystem::path r = e.path() / "recipe.yaml";
