@@ -4,18 +4,19 @@
 # Run 13 against run 12 (run12/recipe.yaml, docs/recipe.md): the get-up first, in the conditions in
 # which the flat get-up run's fallen starts rose, then the walking.
 # - Stage 1, 0-20 M, a get-up school: 0.7 of the episodes from fallen templates or get-up clip frames,
-#   DR off, no fall termination, the sampler counting a rise as a success (tpp.success stood), no
+#   DR off, the sampler counting a rise as a success (tpp.success stood), no
 #   swing pull in the actor (ppo.gait_bc 0) and the rise reward in its sum form until 12 M, the product
 #   form after; every command zero and the clock's rewards off (a standing robot is paid for standing
 #   still). Run 13a (run13a/: the school with run 12's commands and clock rewards) kept its standing
-#   starts up 1.0-1.3 s and no clip start up to 7.2 M, where the flat get-up run's stood by 8 M.
+#   starts up 1.0-1.3 s and no clip start up to 7.2 M, where the flat get-up run's stood by 8 M;
+#   run 13b (run13b/: no fall termination in the school) sat its standing starts down (0.88 s).
 #   The flat get-up run (g1_getup_flat/run/resumes.txt) learnt 31 M env steps under the
 #   sum form without a fallen start rising, then rose from all three postures within 0.8 M env steps
 #   of the switch to the product form (prone 0.32, supine 0.15, side 0.23 at 33.6 M). Under the
 #   product form from step 0 (runs 9-12) the pelvis lift of a lying robot pays a third of what the sum
 #   pays (1.0 against 2.7 per step at h 0.4 m, o -0.3), and no fallen template of runs 9-12 ever stood.
 # - Stage 2, 20-34 M, the walking school of run 12 shifted by 20 M: standing starts 0.85 of the
-#   episodes, the commands and the clock's rewards, DR on, fall termination, tpp.success kept_up, the
+#   episodes, the commands and the clock's rewards, DR on, tpp.success kept_up, the
 #   swing pull 1 -> 0 weighted by α (the
 #   get-ups keep their own legs), the upper body's chatter costed.
 # - Stage 3 on: the mix, then the terrains (run 12's marks shifted by 10-14 M).
@@ -39,8 +40,8 @@ env:
                                                        #   commands are run from the repository root
   standing_fraction: 0.3       # aid: the episodes that start standing; 0.85 from 20 M (the walking), 0.6 from
                                #   34 M, 0.4 from 40 M
-  fall_termination: false      # from 20 M: a fall after being upright ends the episode, unbootstrapped;
-                               #   in the school a riser that falls tries again (the flat get-up run)
+  fall_termination: true       # a fall after being upright ends the episode, unbootstrapped (run 13b: without
+                               #   it the school's standing starts sat down, 0.88 s up at 6.6 M)
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
   gait_clock: true             # aid (unitree_rl_gym G1): [sin, cos] of a 0.8 s phase after the history
   gait_period: 0.8             #   widens the observation to 482
@@ -149,8 +150,7 @@ schedule:
   - at: 12000000               # 12 M: the rise reward's product form (the flat get-up run: rises within 0.8 M)
     set: {reward.rise_form: product}
   - at: 20000000               # 20 M: the walking school; the evaluator's DR, falls end the episode
-    set: {env.standing_fraction: 0.85, env.domain_randomization: true, env.fall_termination: true,
-          tpp.success: kept_up, ppo.gait_bc: 1.0, command.zero_fraction: 0.25,
+    set: {env.standing_fraction: 0.85, env.domain_randomization: true, tpp.success: kept_up, ppo.gait_bc: 1.0, command.zero_fraction: 0.25,
           reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0,
           reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2}
   - at: 24000000               # the swing pull handed over to PPO in steps; the upper body's chatter costed

@@ -167,13 +167,14 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
     }
     EXPECT_NE(to_yaml(config_at(c, m - 1)), to_yaml(config_at(c, m))) << "entry " << i << " at " << m;
   }
-  // Run 13's school, by hand from the file: the rise in its sum form, no DR, no fall termination
-  // until the walking stage, which turns all three (and the sampler's kept_up) on at 20 M.
+  // Run 13's school, by hand from the file: the rise in its sum form until 12 M, no DR until the
+  // walking stage, which turns it (and the sampler's kept_up) on at 20 M; falls end the episode.
   EXPECT_EQ(c.reward.rise_form, "sum");
   EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
   const TrainConfig walk = config_at(c, 20000000);
   EXPECT_FALSE(config_at(c, 19999999).env.domain_randomization);
   EXPECT_TRUE(walk.env.domain_randomization);
+  EXPECT_TRUE(c.env.fall_termination);
   EXPECT_TRUE(walk.env.fall_termination);
   EXPECT_EQ(walk.tpp.success, "kept_up");
   EXPECT_EQ(walk.env.standing_fraction, 0.85);
