@@ -1,22 +1,25 @@
-# g1_unirelo — the recipe of the unified policy (run 13): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 14): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 13 against run 12 (run12/recipe.yaml, docs/recipe.md): the get-up first, in the conditions in
-# which the flat get-up run's fallen starts rose, then the walking.
+# Run 14 against run 12 (run12/recipe.yaml, docs/recipe.md): the get-up first, in the conditions in
+# which the flat get-up run's fallen starts rose, then the walking; start shares are shares of samples.
 # - Stage 1, 0-20 M, a get-up school: 0.7 of the episodes from fallen templates or get-up clip frames,
 #   DR off, the sampler counting a rise as a success (tpp.success stood), no
 #   swing pull in the actor (ppo.gait_bc 0) and the rise reward in its sum form until 12 M, the product
-#   form after; every command zero and the clock's rewards off (a standing robot is paid for standing
-#   still). Run 13a (run13a/: the school with run 12's commands and clock rewards) kept its standing
+#   form after; every command zero, the clock's rewards and the α-gated upright costs (upper_posture,
+#   track_sq) off: a standing robot is paid for standing still, and being viable costs nothing.
+#   Standing starts 0.3 of the env steps (env.standing_share: samples), not of the episodes. Run 13a (run13a/: the school with run 12's commands and clock rewards) kept its standing
 #   starts up 1.0-1.3 s and no clip start up to 7.2 M, where the flat get-up run's stood by 8 M;
-#   run 13b (run13b/: no fall termination in the school) sat its standing starts down (0.88 s).
+#   run 13b (run13b/: no fall termination in the school) sat its standing starts down (0.88 s);
+#   run 13c (run13c/: the recipe above with the upright costs on) kept its standing starts up 0.41 s
+#   at 5 M and its mean α at 0.017: the costs, -10 per step at α = 1, made a viable state a loss.
 #   The flat get-up run (g1_getup_flat/run/resumes.txt) learnt 31 M env steps under the
 #   sum form without a fallen start rising, then rose from all three postures within 0.8 M env steps
 #   of the switch to the product form (prone 0.32, supine 0.15, side 0.23 at 33.6 M). Under the
 #   product form from step 0 (runs 9-12) the pelvis lift of a lying robot pays a third of what the sum
 #   pays (1.0 against 2.7 per step at h 0.4 m, o -0.3), and no fallen template of runs 9-12 ever stood.
 # - Stage 2, 20-34 M, the walking school of run 12 shifted by 20 M: standing starts 0.85 of the
-#   episodes, the commands and the clock's rewards, DR on, tpp.success kept_up, the
+#   env steps, the commands, the clock's rewards and the upright costs, DR on, tpp.success kept_up, the
 #   swing pull 1 -> 0 weighted by α (the
 #   get-ups keep their own legs), the upper body's chatter costed.
 # - Stage 3 on: the mix, then the terrains (run 12's marks shifted by 10-14 M).
@@ -38,8 +41,10 @@ env:
   sim_threads: 2
   clips_path: examples/data/motions_own/manifest_walks.txt   # own rises, own walks (docs/motions.md); the run's
                                                        #   commands are run from the repository root
-  standing_fraction: 0.3       # aid: the episodes that start standing; 0.85 from 20 M (the walking), 0.6 from
-                               #   34 M, 0.4 from 40 M
+  standing_fraction: 0.3       # aid: the env steps from standing starts; 0.85 from 20 M (the walking), 0.6
+                               #   from 34 M, 0.4 from 40 M
+  standing_share: samples      # aid: standing_fraction is a share of the samples, not of the episodes (a
+                               #   standing start that falls at 1 s gives 50 steps, a get-up start 500)
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped (run 13b: without
                                #   it the school's standing starts sat down, 0.88 s up at 6.6 M)
   action_scale: 0.5            # aid: the get-up poses need |a| ~ 8 at 0.25 (docs/parameters.md)
@@ -73,11 +78,11 @@ reward:
   lin_scale: 8.0               # aid: ... with the linear one x8 (5.2): walking instead of standing still
                                #   gains ~3.4 per step on the commands below, ~40 % of standing's value
   yaw_scale: 2.5               # aid: ... and the yaw one x2.5 (2.5, half the linear; unitree_rl_gym's G1 0.5:1)
-  track_sq: 0.5                # aid: -0.5 α min(|e|^2, 16), e Eq. (15)'s normalized error (slope where the kernels are flat)
+  track_sq: 0                  # 0.5 from 20 M; aid: -0.5 α min(|e|^2, 16), e Eq. (15)'s normalized error (slope where the kernels are flat)
   alpha_hold: 0.5              # aid: α gates with its largest value of the last 0.5 s (run 6a, run6a/: a
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
-  upper_posture: 1.0           # aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
+  upper_posture: 0             # 1.0 from 20 M; aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
   upper_pose: []               # aid: q_bar the default pose (run 11: the authored walks' arms from 5 M)
   upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 24 M, 0.01 from 28 M
                                # the clock's rewards: 0 in the get-up school, the values in the comments from 20 M
@@ -137,7 +142,7 @@ command:
   zero_fraction: 1.0           # the get-up school: every command zero; 0.25 from 20 M (the command active
                                #   from the walking school's first step, through the recovery)
 run:
-  seed: 61                     # runs 3-12: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59
+  seed: 67                     # runs 3-13: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -152,7 +157,7 @@ schedule:
   - at: 20000000               # 20 M: the walking school; the evaluator's DR, falls end the episode
     set: {env.standing_fraction: 0.85, env.domain_randomization: true, tpp.success: kept_up, ppo.gait_bc: 1.0, command.zero_fraction: 0.25,
           reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0,
-          reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2}
+          reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2, reward.track_sq: 0.5, reward.upper_posture: 1.0}
   - at: 24000000               # the swing pull handed over to PPO in steps; the upper body's chatter costed
     set: {ppo.gait_bc: 0.5, reward.upper_velocity: 0.005}
   - at: 28000000

@@ -287,6 +287,7 @@ void add_env_keys(Registry& r) {
   };
   reg_int(r, "env.num_envs", [](TrainConfig& c) -> auto& { return c.env.num_envs; }, 1, 1 << 16);
   reg_double(r, "env.standing_fraction", [](TrainConfig& c) -> auto& { return c.env.standing_fraction; }, 0, 1);
+  reg_string(r, "env.standing_share", [](TrainConfig& c) -> auto& { return c.env.standing_share; }, {"episodes", "samples"});
   reg_double(r, "env.episode_seconds", [](TrainConfig& c) -> auto& { return c.env.episode_seconds; }, 0.02, 3600);
   reg_name_list(r, "env.terrains", [](TrainConfig& c) -> auto& { return c.env.terrains; }, false,
                 "expected a non-empty list", [](const std::string& s, const std::vector<std::string>&) {

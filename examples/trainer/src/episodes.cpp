@@ -97,7 +97,7 @@ void Trainer::Impl::finish_episodes(std::size_t off, RolloutSums& sums) {
 }
 
 void Trainer::Impl::apply_outcome(const EpisodeOutcome& o, RolloutSums& sums) {
-  starts->report(o.start, o.stood, o.kept_up, o.ret);
+  starts->report(o.start, o.stood, o.kept_up, o.ret, o.len);
   // The pull is for rising from lying: only fallen-template starts decide when it shrinks
   // (clip starts near standing succeed without it and would switch it off too early).
   if (o.start.kind == StartKind::kTemplate) assist.report(o.kept_up);

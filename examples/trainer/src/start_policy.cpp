@@ -2,6 +2,7 @@
 #include "start_policy.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,7 +50,7 @@ EpisodeStart StartPolicy::draw(Rng& rng, std::uint64_t seed_word) {
   s.cell = sampler_->sample_at(rng.uniform01<double>());
   s.request.template_index = s.cell.template_index;
   s.request.terrain = terrains_[static_cast<std::size_t>(s.cell.terrain_index)];
-  if (cfg_.env.standing_fraction > 0 && rng.uniform01<double>() < cfg_.env.standing_fraction) {
+  if (cfg_.env.standing_fraction > 0 && rng.uniform01<double>() < standing_probability()) {
     s.kind = StartKind::kStanding;
     s.request.template_index = -1;
   } else if (cfg_.start.clip_fraction > 0 && rng.uniform01<double>() < cfg_.start.clip_fraction) {
@@ -72,7 +73,7 @@ EpisodeStart StartPolicy::draw_evaluation(Rng& rng) const {
   EpisodeStart s;
   s.request.template_index = static_cast<int>(rng_below(rng, static_cast<std::uint64_t>(num_templates_)));
   s.request.terrain = terrains_[rng_below(rng, terrains_.size())];
-  if (cfg_.env.standing_fraction > 0 && rng.uniform01<double>() < cfg_.env.standing_fraction) {
+  if (cfg_.env.standing_fraction > 0 && rng.uniform01<double>() < standing_probability()) {
     s.kind = StartKind::kStanding;
     s.request.template_index = -1;
   }
@@ -81,7 +82,16 @@ EpisodeStart StartPolicy::draw_evaluation(Rng& rng) const {
   return s;
 }
 
-void StartPolicy::report(const EpisodeStart& s, bool stood, bool kept_up, double episode_return) {
+double StartPolicy::standing_probability() const noexcept {
+  const double f = cfg_.env.standing_fraction;
+  if (cfg_.env.standing_share != "samples" || !(f > 0 && f < 1) || !(len_standing_ > 0 && len_other_ > 0)) return f;
+  return f * len_other_ / (f * len_other_ + (1 - f) * len_standing_);
+}
+
+void StartPolicy::report(const EpisodeStart& s, bool stood, bool kept_up, double episode_return, int length) {
+  double& mean = s.kind == StartKind::kStanding ? len_standing_ : len_other_;
+  const double len = static_cast<double>(std::max(length, 1));
+  mean = mean > 0 ? mean + kLengthRate * (len - mean) : len;
   if (s.kind == StartKind::kTemplate) {
     sampler_->update(s.cell, cfg_.tpp.success == "kept_up" ? kept_up : stood, episode_return);
     return;
@@ -116,6 +126,8 @@ std::string StartPolicy::save() const {
   w.pod(phase_min_);
   w.pod(window_n_);
   w.pod(window_success_);
+  w.pod(len_standing_);
+  w.pod(len_other_);
   return w.take();
 }
 
@@ -124,8 +136,15 @@ void StartPolicy::load(const std::string& bytes, const std::string& what, bool n
   std::istringstream is(r.str());
   const double pm = r.pod<double>();
   const int wn = r.pod<int>(), ws = r.pod<int>();
+  // The mean episode lengths came later: a checkpoint without them starts them afresh.
+  double ls = 0, lo = 0;
+  if (!r.done()) {
+    ls = r.pod<double>();
+    lo = r.pod<double>();
+  }
   if (!r.done()) r.fail("trailing bytes");
   if (!(pm >= 0 && pm <= 1) || wn < 0 || ws < 0 || ws > wn) r.fail("curriculum state out of range");
+  if (!(ls >= 0 && lo >= 0 && std::isfinite(ls) && std::isfinite(lo))) r.fail("mean episode lengths out of range");
   try {
     auto loaded = unirelo::TppSampler<double>::load(is);
     if (loaded.num_templates() != sampler_->num_templates() ||
@@ -138,6 +157,8 @@ void StartPolicy::load(const std::string& bytes, const std::string& what, bool n
   phase_min_ = pm;
   window_n_ = wn;
   window_success_ = ws;
+  len_standing_ = ls;
+  len_other_ = lo;
 }
 
 }  // namespace trainer

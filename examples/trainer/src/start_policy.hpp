@@ -41,7 +41,20 @@ class StartPolicy {
   /// that falls again is no success); clip starts feed the phase curriculum with `kept_up`
   /// (stood and did not fall again before the episode ended — a start next to standing reaches
   /// the hold at once, so reaching it alone would promote a policy that then falls).
-  void report(const EpisodeStart& start, bool stood, bool kept_up, double episode_return);
+  /// `length` (env steps) feeds the running mean lengths of standing and other episodes that
+  /// env.standing_share = samples turns into the standing draw's probability.
+  void report(const EpisodeStart& start, bool stood, bool kept_up, double episode_return, int length);
+
+  /// The probability that a reset starts standing: env.standing_fraction under
+  /// env.standing_share = episodes; under samples, p = s L_o / (s L_o + (1 − s) L_s), which makes
+  /// the standing starts' expected share of the env steps p L_s / (p L_s + (1 − p) L_o) equal s
+  /// (s itself until both kinds have finished an episode, and for s = 0 or 1).
+  [[nodiscard]] double standing_probability() const noexcept;
+  /// Running mean lengths [env steps] of finished standing and other episodes (0 before the first);
+  /// an exponential mean over ~100 episodes (kLengthRate).
+  [[nodiscard]] double mean_length_standing() const noexcept { return len_standing_; }
+  [[nodiscard]] double mean_length_other() const noexcept { return len_other_; }
+  static constexpr double kLengthRate = 0.01;
 
   /// Report label of a start: "standing", the template's posture ("prone", ...), "clip", or
   /// "clip_low" (below the floor; a label only when start.below_floor > 0).
@@ -67,6 +80,7 @@ class StartPolicy {
   std::unique_ptr<unirelo::TppSampler<double>> sampler_;
   double phase_min_ = 1.0;
   int window_n_ = 0, window_success_ = 0;
+  double len_standing_ = 0, len_other_ = 0;
 };
 
 /// Parses a terrain name of the config ("flat", "gravel", "slope10", "slope15").

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -142,9 +143,9 @@ TEST(StartPolicy, BelowFloorStartsCoverTheUnreachedPhasesAndLeaveTheCurriculumAl
   // Below-floor outcomes, however good or bad, do not move the floor.
   EpisodeStart below;
   below.kind = StartKind::kClipBelow;
-  for (int k = 0; k < 64; ++k) p.report(below, false, false, 0.0);
+  for (int k = 0; k < 64; ++k) p.report(below, false, false, 0.0, 500);
   EXPECT_DOUBLE_EQ(p.phase_min(), 0.6);
-  for (int k = 0; k < 64; ++k) p.report(below, true, true, 0.0);
+  for (int k = 0; k < 64; ++k) p.report(below, true, true, 0.0, 500);
   EXPECT_DOUBLE_EQ(p.phase_min(), 0.6);
   // Off (the default): no "clip_low" label, so the log columns stay those of the paper setting.
   cfg.start.below_floor = 0;
@@ -166,7 +167,7 @@ TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
   EpisodeStart clip;
   clip.kind = StartKind::kClip;
   auto window = [&](int successes) {
-    for (int k = 0; k < 4; ++k) p.report(clip, true, k < successes, 0.0);
+    for (int k = 0; k < 4; ++k) p.report(clip, true, k < successes, 0.0, 500);
   };
   window(3);  // 75 % >= promote: one step down
   EXPECT_NEAR(p.phase_min(), 0.80, 1e-12);
@@ -180,7 +181,7 @@ TEST(StartPolicy, PhaseCurriculumFollowsSuccessWithinItsBounds) {
   EXPECT_NEAR(p.phase_min(), 0.85, 1e-12);  // never above the start
   // template outcomes feed TPP, not the curriculum
   EpisodeStart tmpl;
-  for (int k = 0; k < 40; ++k) p.report(tmpl, true, true, 1.0);
+  for (int k = 0; k < 40; ++k) p.report(tmpl, true, true, 1.0, 500);
   EXPECT_NEAR(p.phase_min(), 0.85, 1e-12);
   EXPECT_GT(p.sampler().visits(0, 0), 0);
   // state round trip
@@ -1022,6 +1023,78 @@ TEST(LibraryReward, CollisionAfterUprightFollowsTheFallRuleAtItsThresholds) {
 }
 #endif
 
+// env.standing_share = samples: by hand, p = s L_o / (s L_o + (1 − s) L_s); then a brute-force
+// run of the start process (envs that draw a start, live its length, report, draw again) must give
+// the standing starts s of the env steps, where the episode share gives them far less.
+TEST(StartPolicy, StandingShareOfSamplesDrawsStandingSoThatItsStepsAreThatShare) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  cfg.env.standing_fraction = 0.6;
+  cfg.env.standing_share = "samples";
+  StartPolicy p(cfg, env);
+  EXPECT_DOUBLE_EQ(p.standing_probability(), 0.6);  // no lengths yet: the fraction itself
+  EpisodeStart standing, other;
+  standing.kind = StartKind::kStanding;
+  p.report(standing, false, false, 0.0, 50);
+  EXPECT_DOUBLE_EQ(p.standing_probability(), 0.6);  // one kind only
+  p.report(other, false, false, 0.0, 500);
+  EXPECT_DOUBLE_EQ(p.mean_length_standing(), 50.0);  // the first length is taken as it is
+  EXPECT_DOUBLE_EQ(p.mean_length_other(), 500.0);
+  EXPECT_NEAR(p.standing_probability(), 0.6 * 500 / (0.6 * 500 + 0.4 * 50), 1e-12);  // 0.9375
+  p.report(standing, false, false, 0.0, 150);  // exponential mean: 50 + 0.01 (150 − 50)
+  EXPECT_NEAR(p.mean_length_standing(), 51.0, 1e-12);
+  // The lengths (and so p) survive a checkpoint; a checkpoint from before them loads as none.
+  StartPolicy q(cfg, env);
+  q.load(p.save(), "test");
+  EXPECT_DOUBLE_EQ(q.standing_probability(), p.standing_probability());
+  std::string old = p.save();
+  old.resize(old.size() - 2 * sizeof(double));
+  StartPolicy o(cfg, env);
+  o.load(old, "old");
+  EXPECT_DOUBLE_EQ(o.standing_probability(), 0.6);
+  std::string bad = p.save();
+  const double neg = -1;
+  std::memcpy(bad.data() + bad.size() - sizeof(double), &neg, sizeof(double));
+  EXPECT_THROW(o.load(bad, "bad"), std::runtime_error);
+
+  // Brute force: 64 envs, standing episodes last 40 steps, the others 400.
+  auto steps_share = [&](const std::string& mode) {
+    auto c = cfg;
+    c.env.standing_share = mode;
+    StartPolicy sp(c, env);
+    Rng r(3);
+    std::vector<EpisodeStart> live(64);
+    std::vector<int> left(64);
+    auto start = [&](std::size_t e) {
+      live[e] = sp.draw(r, r.next());
+      left[e] = live[e].kind == StartKind::kStanding ? 40 : 400;
+    };
+    for (std::size_t e = 0; e < live.size(); ++e) start(e);
+    double st = 0, all = 0;
+    for (int t = 0; t < 60000; ++t)
+      for (std::size_t e = 0; e < live.size(); ++e) {
+        if (t >= 20000) {  // after the lengths settled
+          all += 1;
+          st += live[e].kind == StartKind::kStanding ? 1 : 0;
+        }
+        if (--left[e] == 0) {
+          sp.report(live[e], false, false, 0.0, live[e].kind == StartKind::kStanding ? 40 : 400);
+          start(e);
+        }
+      }
+    return st / all;
+  };
+  EXPECT_NEAR(steps_share("samples"), 0.6, 0.02);
+  // The episode share: 0.6 · 40 / (0.6 · 40 + 0.4 · 400) = 0.13 of the steps.
+  EXPECT_NEAR(steps_share("episodes"), 0.6 * 40 / (0.6 * 40 + 0.4 * 400), 0.02);
+  // Off, or all standing: the fraction as it is.
+  cfg.env.standing_fraction = 1.0;
+  StartPolicy all(cfg, env);
+  all.report(standing, false, false, 0.0, 10);
+  all.report(other, false, false, 0.0, 500);
+  EXPECT_DOUBLE_EQ(all.standing_probability(), 1.0);
+}
+
 TEST(StartPolicy, TppSuccessRuleDecidesWhatTheSamplerCountsForARiseThatFellAgain) {
   FakeEnv env(2, 3, 1);
   auto p_hat_after = [&](const std::string& rule) {
@@ -1032,7 +1105,7 @@ TEST(StartPolicy, TppSuccessRuleDecidesWhatTheSamplerCountsForARiseThatFellAgain
     EpisodeStart s;
     do s = p.draw(r, r.next());
     while (s.kind != StartKind::kTemplate);
-    for (int k = 0; k < 50; ++k) p.report(s, /*stood=*/true, /*kept_up=*/false, 1.0);
+    for (int k = 0; k < 50; ++k) p.report(s, /*stood=*/true, /*kept_up=*/false, 1.0, 500);
     return p.sampler().success_probability(s.cell.template_index, s.cell.terrain_index);
   };
   const double stood = p_hat_after("stood"), kept = p_hat_after("kept_up");

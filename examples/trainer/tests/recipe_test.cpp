@@ -167,7 +167,7 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
     }
     EXPECT_NE(to_yaml(config_at(c, m - 1)), to_yaml(config_at(c, m))) << "entry " << i << " at " << m;
   }
-  // Run 13's school, by hand from the file: the rise in its sum form until 12 M, no DR until the
+  // The school (runs 13, 14), by hand from the file: the rise in its sum form until 12 M, no DR until the
   // walking stage, which turns it (and the sampler's kept_up) on at 20 M; falls end the episode.
   EXPECT_EQ(c.reward.rise_form, "sum");
   EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
@@ -184,6 +184,12 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
   EXPECT_EQ(walk.command.zero_fraction, 0.25);
   EXPECT_EQ(walk.reward.gait_joint_ref, 4.0);
   EXPECT_EQ(walk.reward.gait_contact, 1.0);
+  // Run 14: the α-gated upright costs wait for the walking school; start shares count samples.
+  EXPECT_EQ(c.reward.upper_posture, 0.0);
+  EXPECT_EQ(c.reward.track_sq, 0.0);
+  EXPECT_EQ(walk.reward.upper_posture, 1.0);
+  EXPECT_EQ(walk.reward.track_sq, 0.5);
+  EXPECT_EQ(walk.env.standing_share, "samples");
   int recipes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::filesystem::path r = e.path() / "recipe.yaml";

@@ -120,6 +120,13 @@ struct EnvConfig {
   /// Probability that an episode starts from the standing default pose instead of a fallen template
   /// (a curriculum aid; such episodes do not update the TPP sampler). 0 = the paper's setting.
   double standing_fraction = 0.0;
+  /// What standing_fraction is a share of: "episodes" (each reset starts standing with that
+  /// probability) or "samples" (aid: the share of the env steps that come from standing starts; each
+  /// reset starts standing with p = s L_o / (s L_o + (1 − s) L_s), s the fraction and L_s, L_o the
+  /// running mean lengths of standing and other episodes). A standing start that falls after 1 s
+  /// gives ~50 steps, a get-up start 500: at 0.75 of the episodes standing, ~70 % of the samples came
+  /// from get-up starts (g1_unirelo run 11c).
+  std::string standing_share = "episodes";
   /// Curriculum aid for standing starts: once such an episode has fallen (the library's
   /// UprightCondition fall rule: terrain-relative height h < 0.40 m or uprightness o < 0.5) it ends
   /// as a truncation (value-bootstrapped like a time-out) and a new start is drawn, so balance data
