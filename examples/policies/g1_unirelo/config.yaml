@@ -1,7 +1,7 @@
-# g1_unirelo — the recipe of the unified policy (run 14): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 15): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 14 against run 12 (run12/recipe.yaml, docs/recipe.md): the get-up first, in the conditions in
+# Run 15 against run 12 (run12/recipe.yaml, docs/recipe.md): the get-up first, in the conditions in
 # which the flat get-up run's fallen starts rose, then the walking; start shares are shares of samples.
 # - Stage 1, 0-20 M, a get-up school: 0.7 of the episodes from fallen templates or get-up clip frames,
 #   DR off, the sampler counting a rise as a success (tpp.success stood), no
@@ -68,6 +68,9 @@ assist:
   promote: 0.5
   window: 64
   min_scale: 0.02
+  demote: 0.3                  # aid: a window of template rises below 0.3 grows the pull back (1/decay), and
+                               #   min_scale is its floor (run 14: rises 0.6-0.7 with the pull fell to 0
+                               #   within 2 M env steps of its scale passing 0.1, and it never came back)
 reward:
   task_blend: retain_rise      # R_rise + α R_cmd (docs/equations.md: Eq. (11) as written pays a squat)
   rise_form: sum               # Eq. (11) as written; from 12 M the product form (aid: the sum form's
@@ -142,7 +145,7 @@ command:
   zero_fraction: 1.0           # the get-up school: every command zero; 0.25 from 20 M (the command active
                                #   from the walking school's first step, through the recovery)
 run:
-  seed: 67                     # runs 3-13: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61
+  seed: 71                     # runs 3-14: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1

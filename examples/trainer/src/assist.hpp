@@ -2,7 +2,8 @@
 // vertical pull F_z = s · F · w(h) with the curriculum scale s and a height window w that is 1 below
 // full_height and falls linearly to 0 at off_height, so a standing robot is never held up. The scale
 // shrinks geometrically whenever the success rate of the last `window` fallen-template episodes
-// passes `promote`, and is 0 for good once under min_scale. Never applied in evaluation. Torch-free.
+// passes `promote`, and is 0 for good once under min_scale; with `demote` > 0 a rate below it grows
+// the scale back and min_scale is its floor. Never applied in evaluation. Torch-free.
 #pragma once
 
 #include <algorithm>
@@ -52,9 +53,12 @@ class AssistSchedule {
     ++n_;
     ok_ += success ? 1 : 0;
     if (n_ < cfg_.window) return;
-    if (static_cast<double>(ok_) / n_ >= cfg_.promote) {
+    const double rate = static_cast<double>(ok_) / n_;
+    if (rate >= cfg_.promote) {
       scale_ *= cfg_.decay;
-      if (scale_ < cfg_.min_scale) scale_ = 0;
+      if (scale_ < cfg_.min_scale) scale_ = cfg_.demote > 0 ? cfg_.min_scale : 0;
+    } else if (cfg_.demote > 0 && rate < cfg_.demote && cfg_.decay > 0) {
+      scale_ = std::min(1.0, scale_ / cfg_.decay);
     }
     n_ = ok_ = 0;
   }

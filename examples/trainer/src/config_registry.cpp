@@ -334,6 +334,7 @@ void add_assist_keys(Registry& r) {
   reg_double(r, "assist.promote", [](TrainConfig& c) -> auto& { return c.assist.promote; }, 0, 1);
   reg_int(r, "assist.window", [](TrainConfig& c) -> auto& { return c.assist.window; }, 1, 1000000);
   reg_double(r, "assist.min_scale", [](TrainConfig& c) -> auto& { return c.assist.min_scale; }, 0, 1);
+  reg_double(r, "assist.demote", [](TrainConfig& c) -> auto& { return c.assist.demote; }, 0, 1);
   reg_double(r, "assist.rearm", [](TrainConfig& c) -> auto& { return c.assist.rearm; }, 0, 1);
 }
 

@@ -258,6 +258,51 @@ TEST(AssistSchedule, WindowByHandAndGeometricDecay) {
   EXPECT_DOUBLE_EQ(off.wrench(0.1).force_W[2], 0.0);
 }
 
+// assist.demote: a window below it grows the scale back by 1/decay up to 1, a window between
+// demote and promote leaves it, and min_scale is a floor instead of the off switch.
+TEST(AssistSchedule, DemoteGrowsThePullBackAndKeepsItAtTheFloor) {
+  AssistConfig c;
+  c.force = 300;
+  c.decay = 0.5;
+  c.promote = 0.75;
+  c.demote = 0.25;
+  c.window = 4;
+  c.min_scale = 0.2;
+  AssistSchedule a(c);
+  auto window = [&](int ok) {
+    for (int k = 0; k < 4; ++k) a.report(k < ok);
+  };
+  window(0);  // 0 % < demote at full scale: stays 1
+  EXPECT_DOUBLE_EQ(a.scale(), 1.0);
+  window(3);  // 75 %: 0.5
+  EXPECT_DOUBLE_EQ(a.scale(), 0.5);
+  window(3);  // 0.25
+  EXPECT_DOUBLE_EQ(a.scale(), 0.25);
+  window(2);  // 50 %, between demote and promote: unchanged
+  EXPECT_DOUBLE_EQ(a.scale(), 0.25);
+  window(4);  // 0.125 < min_scale: held at the floor, still on
+  EXPECT_TRUE(a.active());
+  EXPECT_DOUBLE_EQ(a.scale(), 0.2);
+  EXPECT_DOUBLE_EQ(a.wrench(0.1).force_W[2], 60.0);
+  window(4);
+  EXPECT_DOUBLE_EQ(a.scale(), 0.2);
+  window(0);  // the rises failed: 0.4
+  EXPECT_DOUBLE_EQ(a.scale(), 0.4);
+  window(1);  // 25 % is not below demote: unchanged
+  EXPECT_DOUBLE_EQ(a.scale(), 0.4);
+  window(0);
+  window(0);  // 0.8, then capped at 1
+  EXPECT_DOUBLE_EQ(a.scale(), 1.0);
+  // The state round trip keeps the grown scale.
+  ByteWriter w;
+  a.save(w);
+  AssistSchedule b(c);
+  const std::string bytes = w.take();
+  ByteReader r(bytes, "assist");
+  b.load(r);
+  EXPECT_DOUBLE_EQ(b.scale(), 1.0);
+}
+
 TEST(EpisodeLog, SuccessPerLabelOverTheLastHundred) {
   EpisodeLog log;
   for (int k = 0; k < 150; ++k) log.push("prone", 1.0, 10, true, k >= 100);  // the last 100: 50 kept up

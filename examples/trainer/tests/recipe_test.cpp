@@ -97,6 +97,9 @@ TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
   EXPECT_EQ(err("schedule:\n  - at: 10\n    set: {start.demote: 0.9}\n"),
             "r.yaml: schedule entry 1 (at 10 env steps): key 'start.demote': must be below start.promote (value '0.9', "
             "promote 0.8)");
+  EXPECT_EQ(err("assist:\n  force: 300\n  promote: 0.5\n  demote: 0.5\n"),
+            "r.yaml: key 'assist.demote': must be below assist.promote (value '0.5', promote 0.5)");
+  EXPECT_EQ(err("assist:\n  demote: 1.5\n"), "r.yaml:2: key 'assist.demote': out of range [0, 1] (value '1.5')");
 }
 
 TrainConfig staged_tiny(int iterations) {

@@ -898,10 +898,18 @@ TEST(TrainerCheckpoint, ResumeOntoAnotherTerrainOfTheSameCountRestartsTheSampler
       << note;
   b->save_checkpoint(dir + "/gravel.bin");
   // the sampler's statistics were not carried over: a fresh gravel trainer's sampler, not the flat one's
+  // (the section's sampler text ends at "end\n"; the curriculum state and the episode lengths after it
+  // are the run's, and carry over)
   auto fresh = make_trainer(gravel);
   fresh->save_checkpoint(dir + "/fresh.bin");
-  EXPECT_EQ(read_checkpoint_file(dir + "/gravel.bin").at("start"), read_checkpoint_file(dir + "/fresh.bin").at("start"));
-  EXPECT_NE(read_checkpoint_file(dir + "/flat.bin").at("start"), read_checkpoint_file(dir + "/fresh.bin").at("start"));
+  auto sampler_of = [&](const std::string& file) {
+    const std::string s = read_checkpoint_file(dir + file).at("start");
+    const auto end = s.find("end\n");
+    EXPECT_NE(end, std::string::npos) << file;
+    return s.substr(0, end + 4);
+  };
+  EXPECT_EQ(sampler_of("/gravel.bin"), sampler_of("/fresh.bin"));
+  EXPECT_NE(sampler_of("/flat.bin"), sampler_of("/fresh.bin"));
   // the same terrain set: no note
   auto c = make_trainer(flat);
   EXPECT_EQ(stderr_of([&] { c->load_checkpoint(dir + "/flat.bin"); }).find("TPP sampler"), std::string::npos);

@@ -193,7 +193,12 @@ struct AssistConfig {
   double decay = 0.8;            ///< scale ← scale · decay on promotion.
   double promote = 0.6;          ///< success rate that triggers a decay.
   int window = 64;               ///< episodes per decision.
-  double min_scale = 0.02;       ///< below this the force switches off for good.
+  double min_scale = 0.02;       ///< below this the force switches off for good (demote = 0).
+  /// Aid: a success rate below this grows the scale back (scale ← min(1, scale / decay)), and the
+  /// scale stays at min_scale instead of switching off: a two-way curriculum like the clip phases'.
+  /// 0 = one-way (HoST's). g1_unirelo run 14's rises, learnt with the pull, fell from 0.6-0.7 to 0
+  /// within 2 M env steps of the scale passing 0.1, and a one-way pull never came back.
+  double demote = 0.0;
   double rearm = 0.0;            ///< one-shot, on resume: set the scale to this (0 = keep the
                                  ///< checkpoint's); cleared once applied, so it is not saved.
 };
