@@ -47,10 +47,8 @@ void Trainer::Impl::fill_row(LogRow& row, const RowFigures& f) const {
   row.put("start_phase_min", starts->phase_min());
   row.put("assist_scale", assist.scale());
   if (cfg.env.standing_share == "samples") {
-    // The standing draw's probability and the standing starts' expected share of the env steps.
-    const double p = starts->standing_probability(), ls = starts->mean_length_standing(), lo = starts->mean_length_other();
-    row.put("standing_p", p);
-    row.put("standing_sample_share", ls > 0 && lo > 0 ? p * ls / (p * ls + (1 - p) * lo) : std::nan(""));
+    row.put("standing_p", starts->standing_probability());
+    row.put("standing_sample_share", starts->standing_sample_share());
   }
 }
 

@@ -88,6 +88,12 @@ double StartPolicy::standing_probability() const noexcept {
   return f * len_other_ / (f * len_other_ + (1 - f) * len_standing_);
 }
 
+double StartPolicy::standing_sample_share() const noexcept {
+  if (!(len_standing_ > 0 && len_other_ > 0)) return std::nan("");
+  const double p = standing_probability();
+  return p * len_standing_ / (p * len_standing_ + (1 - p) * len_other_);
+}
+
 void StartPolicy::report(const EpisodeStart& s, bool stood, bool kept_up, double episode_return, int length) {
   double& mean = s.kind == StartKind::kStanding ? len_standing_ : len_other_;
   const double len = static_cast<double>(std::max(length, 1));

@@ -50,6 +50,9 @@ class StartPolicy {
   /// the standing starts' expected share of the env steps p L_s / (p L_s + (1 − p) L_o) equal s
   /// (s itself until both kinds have finished an episode, and for s = 0 or 1).
   [[nodiscard]] double standing_probability() const noexcept;
+  /// The standing starts' expected share of the env steps at that probability,
+  /// p L_s / (p L_s + (1 − p) L_o); NaN until both kinds have finished an episode.
+  [[nodiscard]] double standing_sample_share() const noexcept;
   /// Running mean lengths [env steps] of finished standing and other episodes (0 before the first);
   /// an exponential mean over ~100 episodes (kLengthRate).
   [[nodiscard]] double mean_length_standing() const noexcept { return len_standing_; }

@@ -1086,6 +1086,7 @@ TEST(StartPolicy, StandingShareOfSamplesDrawsStandingSoThatItsStepsAreThatShare)
   EXPECT_DOUBLE_EQ(p.mean_length_standing(), 50.0);  // the first length is taken as it is
   EXPECT_DOUBLE_EQ(p.mean_length_other(), 500.0);
   EXPECT_NEAR(p.standing_probability(), 0.6 * 500 / (0.6 * 500 + 0.4 * 50), 1e-12);  // 0.9375
+  EXPECT_NEAR(p.standing_sample_share(), 0.6, 1e-12);  // 0.9375 · 50 / (0.9375 · 50 + 0.0625 · 500)
   p.report(standing, false, false, 0.0, 150);  // exponential mean: 50 + 0.01 (150 − 50)
   EXPECT_NEAR(p.mean_length_standing(), 51.0, 1e-12);
   // The lengths (and so p) survive a checkpoint; a checkpoint from before them loads as none.
