@@ -1,32 +1,32 @@
-# g1_unirelo — the recipe of the unified policy (run 15): one G1 policy that gets up from prone,
+# g1_unirelo — the recipe of the unified policy (run 16): one G1 policy that gets up from prone,
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
-# Run 15 against run 12 (run12/recipe.yaml, docs/recipe.md): the get-up first, in the conditions in
-# which the flat get-up run's fallen starts rose, then the walking; start shares are shares of samples.
-# - Stage 1, 0-20 M, a get-up school: 0.7 of the episodes from fallen templates or get-up clip frames,
-#   DR off, the sampler counting a rise as a success (tpp.success stood), no
-#   swing pull in the actor (ppo.gait_bc 0) and the rise reward in its sum form until 12 M, the product
-#   form after; every command zero, the clock's rewards and the α-gated upright costs (upper_posture,
-#   track_sq) off: a standing robot is paid for standing still, and being viable costs nothing.
-#   Standing starts 0.3 of the env steps (env.standing_share: samples), not of the episodes. Run 13a (run13a/: the school with run 12's commands and clock rewards) kept its standing
-#   starts up 1.0-1.3 s and no clip start up to 7.2 M, where the flat get-up run's stood by 8 M;
-#   run 13b (run13b/: no fall termination in the school) sat its standing starts down (0.88 s);
-#   run 13c (run13c/: the recipe above with the upright costs on) kept its standing starts up 0.41 s
-#   at 5 M and its mean α at 0.017: the costs, -10 per step at α = 1, made a viable state a loss.
-#   The flat get-up run (g1_getup_flat/run/resumes.txt) learnt 31 M env steps under the
-#   sum form without a fallen start rising, then rose from all three postures within 0.8 M env steps
-#   of the switch to the product form (prone 0.32, supine 0.15, side 0.23 at 33.6 M). Under the
-#   product form from step 0 (runs 9-12) the pelvis lift of a lying robot pays a third of what the sum
-#   pays (1.0 against 2.7 per step at h 0.4 m, o -0.3), and no fallen template of runs 9-12 ever stood.
-# - Stage 2, 20-34 M, the walking school of run 12 shifted by 20 M: standing starts 0.85 of the
-#   env steps, the commands, the clock's rewards and the upright costs, DR on, tpp.success kept_up, the
-#   swing pull 1 -> 0 weighted by α (the
-#   get-ups keep their own legs), the upper body's chatter costed.
-# - Stage 3 on: the mix, then the terrains (run 12's marks shifted by 10-14 M).
-# From run 12: the own rises and the own walks as the references, track_sq 0.5, upper_posture 1.0,
-# yaw_scale 2.5, the assist at 300 N, retain_rise, the linear tracking term x8, α held over 0.5 s,
-# unitree_rl_gym's G1 command ranges, the clock's contact, unload, swing-height and slip terms, the
-# joint reference reward.
+# Run 16 against run 15 (run15/recipe.yaml, docs/recipe.md): the same get-up school, with PPO's step
+# held to a KL of 0.01 (ppo.schedule: adaptive), and the walking brought in one change per stage.
+# - Run 15's school rose from all three postures (kept up 0.62-0.78 from 11.5 to 16.4 M, with the pull
+#   at its floor) and lost its rises from 17 M on, still in the school, at a KL per update of
+#   0.04-0.05 (fixed lr 3e-4); rsl_rl's and HoST's PPO hold it near 0.01. Its walking school changed
+#   DR, the commands, the clock's rewards, the upright costs and the swing pull at one mark (20 M), and
+#   its standing starts' kept-up rate fell from 0.87 to 0 within 0.5 M env steps: no stage said which.
+# - Stage 1, 0-16 M, the get-up school (runs 14, 15): 0.7 of the env steps from fallen templates or
+#   get-up clip frames, DR off, the sampler counting a rise as a success (tpp.success stood), every
+#   command zero, the clock's rewards, the α-gated upright costs (upper_posture, track_sq) and the
+#   swing pull (ppo.gait_bc) off, the rise reward's sum form until 12 M and its product form after,
+#   falls after being upright end the episode, the two-way 300 N pull (assist.demote).
+#   Run 13a (run13a/: commands and clock rewards in the school): no clip start up by 7.2 M; run 13b
+#   (no fall termination): the standing starts sat down; run 13c (the upright costs on, -10 per step
+#   at α = 1): standing 0.41 s; run 14 (the one-way pull): rises 0.6-0.7 lost when the pull passed 0.1.
+#   The flat get-up run (g1_getup_flat/run/resumes.txt) rose within 0.8 M env steps of the switch from
+#   the sum form to the product form; under the product form from step 0 (runs 9-12) nothing rose.
+# - Stage 2, 16-20 M: the evaluator's DR, alone.
+# - Stage 3, 20 M: the commands (0.25 zero, unitree_rl_gym's G1 ranges), standing starts 0.5 of the
+#   env steps, tpp.success kept_up (a rise that falls again is not a success of its cell).
+# - Stage 4, 24 M: the clock's rewards (contact, unload, swing height, joint reference, slip).
+# - Stage 5, 28 M: the swing pull 0.3 weighted by α (the get-ups keep their own legs), 0.1 at 32 M, 0 at 36 M.
+# - Stage 6, 32 M: the upright costs (track_sq 0.5, upper_posture 1.0); 36 M the upper body's chatter.
+# - Stage 7 on: more fallen starts (40 M), then the terrains (run 15's marks).
+# From run 12: the own rises and the own walks as the references, yaw_scale 2.5, the assist at 300 N,
+# retain_rise, the linear tracking term x8, α held over 0.5 s, the clock's terms.
 # The stages are the `schedule:` at the end; a resume (for time) re-derives its stage from the
 # checkpoint's env steps, so no key is changed by hand. Every training aid is a named key below,
 # off in `unirelo eval`, and listed in docs/recipe.md with its reason.
@@ -36,13 +36,13 @@ env:
   num_envs: 128
   episode_seconds: 10          # Protocol A/B horizon
   terrains: [flat]             # slope 10° from 46 M (3° -> 10° by 52 M), gravel 55 M, slope 15° 58 M
-  domain_randomization: false  # the evaluator's default DR from 20 M (the flat get-up run: off until it rose)
+  domain_randomization: false  # the evaluator's default DR from 16 M, alone (the flat get-up run: off until it rose)
   pushes: false                # the evaluator applies none
   sim_threads: 2
   clips_path: examples/data/motions_own/manifest_walks.txt   # own rises, own walks (docs/motions.md); the run's
                                                        #   commands are run from the repository root
-  standing_fraction: 0.3       # aid: the env steps from standing starts; 0.85 from 20 M (the walking), 0.6
-                               #   from 34 M, 0.4 from 40 M
+  standing_fraction: 0.3       # aid: the env steps from standing starts; 0.5 from 20 M (the commands), 0.4
+                               #   from 40 M
   standing_share: samples      # aid: standing_fraction is a share of the samples, not of the episodes (a
                                #   standing start that falls at 1 s gives 50 steps, a get-up start 500)
   fall_termination: true       # a fall after being upright ends the episode, unbootstrapped (run 13b: without
@@ -81,14 +81,14 @@ reward:
   lin_scale: 8.0               # aid: ... with the linear one x8 (5.2): walking instead of standing still
                                #   gains ~3.4 per step on the commands below, ~40 % of standing's value
   yaw_scale: 2.5               # aid: ... and the yaw one x2.5 (2.5, half the linear; unitree_rl_gym's G1 0.5:1)
-  track_sq: 0                  # 0.5 from 20 M; aid: -0.5 α min(|e|^2, 16), e Eq. (15)'s normalized error (slope where the kernels are flat)
+  track_sq: 0                  # 0.5 from 32 M; aid: -0.5 α min(|e|^2, 16), e Eq. (15)'s normalized error (slope where the kernels are flat)
   alpha_hold: 0.5              # aid: α gates with its largest value of the last 0.5 s (run 6a, run6a/: a
                                #   lifted foot took α 0.9 -> 0.3, and no standing start stepped by 7 M)
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
-  upper_posture: 0             # 1.0 from 20 M; aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
+  upper_posture: 0             # 1.0 from 32 M; aid: -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
   upper_pose: []               # aid: q_bar the default pose (run 11: the authored walks' arms from 5 M)
-  upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 24 M, 0.01 from 28 M
-                               # the clock's rewards: 0 in the get-up school, the values in the comments from 20 M
+  upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 36 M
+                               # the clock's rewards: 0 until 24 M, the values in the comments from 24 M
   gait_contact: 0              # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
   gait_offset: 0.5             #   its clock phase, right foot half a cycle behind; gated by alpha
@@ -117,8 +117,9 @@ ppo:
   entropy_coef: 0.003
   value_coef: 1.0
   max_grad_norm: 1.0
-  schedule: fixed
-  gait_bc: 0.0                 # aid (a loss term): leg means pulled to the clock's swing reference; 1 at 20 M -> 0 by 34 M
+  schedule: adaptive           # lr ÷ 1.5 above 2 × desired_kl, × 1.5 below half (rsl_rl's rule; run 15's
+  desired_kl: 0.01             #   fixed 3e-4 ran at a KL of 0.04-0.05 and lost its rises from 17 M)
+  gait_bc: 0.0                 # aid (a loss term): leg means pulled to the clock's swing reference; 0.3 at 28 M -> 0 by 36 M
   gait_bc_alpha: true          # each sample weighted by its α: the get-ups keep their own legs (run 10: true,
                                #   with 90 % of the samples from get-ups, and no step by 19.7 M)
 amp:
@@ -143,9 +144,9 @@ command:
   vy: [-0.4, 0.4]              #   cannot track (r_v = exp(-1.0²/0.25) = 0.02 at 1 m/s) makes the
   wz: [-0.6, 0.6]              #   steps pay from the first iteration
   zero_fraction: 1.0           # the get-up school: every command zero; 0.25 from 20 M (the command active
-                               #   from the walking school's first step, through the recovery)
+                               #   from then on, through the recovery)
 run:
-  seed: 71                     # runs 3-14: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67
+  seed: 73                     # runs 3-15: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -157,31 +158,32 @@ run:
 schedule:
   - at: 12000000               # 12 M: the rise reward's product form (the flat get-up run: rises within 0.8 M)
     set: {reward.rise_form: product}
-  - at: 20000000               # 20 M: the walking school; the evaluator's DR, falls end the episode
-    set: {env.standing_fraction: 0.85, env.domain_randomization: true, tpp.success: kept_up, ppo.gait_bc: 1.0, command.zero_fraction: 0.25,
-          reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0,
-          reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2, reward.track_sq: 0.5, reward.upper_posture: 1.0}
-  - at: 24000000               # the swing pull handed over to PPO in steps; the upper body's chatter costed
-    set: {ppo.gait_bc: 0.5, reward.upper_velocity: 0.005}
-  - at: 28000000
-    set: {ppo.gait_bc: 0.2, reward.upper_velocity: 0.01}
-  - at: 31000000
-    set: {ppo.gait_bc: 0.1}
-  - at: 34000000               # 34 M: PPO alone; 0.4 of the episodes from fallen or get-up starts
-    set: {ppo.gait_bc: 0.0, env.standing_fraction: 0.6}
+  - at: 16000000               # 16 M: the evaluator's DR, alone
+    set: {env.domain_randomization: true}
+  - at: 20000000               # 20 M: the commands, active through the recovery; a success is a rise kept up
+    set: {command.zero_fraction: 0.25, env.standing_fraction: 0.5, tpp.success: kept_up}
+  - at: 24000000               # 24 M: the clock's rewards
+    set: {reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0,
+          reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2}
+  - at: 28000000               # 28 M: the swing pull, weighted by α
+    set: {ppo.gait_bc: 0.3}
+  - at: 32000000               # 32 M: the upright costs; the pull smaller
+    set: {reward.track_sq: 0.5, reward.upper_posture: 1.0, ppo.gait_bc: 0.1}
+  - at: 36000000               # 36 M: PPO alone; the upper body's chatter costed
+    set: {ppo.gait_bc: 0.0, reward.upper_velocity: 0.005}
   - at: 40000000               # 40 M: more fallen templates (the evaluator's starts)
     set: {env.standing_fraction: 0.4, start.clip_fraction: 0.5}
   - at: 46000000               # 46 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)
-    set: {env.terrains: [flat, slope10], env.slope_scale: 0.3, ppo.lr: 1.5e-4}
+    set: {env.terrains: [flat, slope10], env.slope_scale: 0.3}
   - at: 49000000               # 49 M: 6°
     set: {env.slope_scale: 0.6}
   - at: 52000000               # 52 M: the full 10°
     set: {env.slope_scale: 1.0}
   - at: 55000000               # 55 M: gravel joins
     set: {env.terrains: [flat, gravel, slope10]}
-  - at: 58000000               # 58 M: slope 15° joins, both slopes at 2/3 (6.7° and 10°), finer steps
-    set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67, ppo.lr: 1.0e-4}
+  - at: 58000000               # 58 M: slope 15° joins, both slopes at 2/3 (6.7° and 10°)
+    set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67}
   - at: 62000000               # 62 M: the paper's four terrains
     set: {env.slope_scale: 1.0}
-  - at: 76000000               # 76 M: fewer clip starts, more fallen templates; finer steps
-    set: {start.clip_fraction: 0.25, ppo.lr: 7.0e-5}
+  - at: 76000000               # 76 M: fewer clip starts, more fallen templates
+    set: {start.clip_fraction: 0.25}

@@ -170,29 +170,41 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
     }
     EXPECT_NE(to_yaml(config_at(c, m - 1)), to_yaml(config_at(c, m))) << "entry " << i << " at " << m;
   }
-  // The school (runs 13, 14), by hand from the file: the rise in its sum form until 12 M, no DR until the
-  // walking stage, which turns it (and the sampler's kept_up) on at 20 M; falls end the episode.
+  // The school (runs 13-16), by hand from the file: the rise in its sum form until 12 M, PPO's step
+  // held to a KL of 0.01 throughout, falls ending the episode; then one change per stage (run 16).
   EXPECT_EQ(c.reward.rise_form, "sum");
   EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
-  const TrainConfig walk = config_at(c, 20000000);
-  EXPECT_FALSE(config_at(c, 19999999).env.domain_randomization);
-  EXPECT_TRUE(walk.env.domain_randomization);
+  EXPECT_EQ(c.ppo.schedule, "adaptive");
+  EXPECT_EQ(c.ppo.desired_kl, 0.01);
   EXPECT_TRUE(c.env.fall_termination);
-  EXPECT_TRUE(walk.env.fall_termination);
-  EXPECT_EQ(walk.tpp.success, "kept_up");
-  EXPECT_EQ(walk.env.standing_fraction, 0.85);
-  // The school's commands are all zero and the clock pays nothing; the walking school turns both on.
+  EXPECT_EQ(c.env.standing_share, "samples");
+  // 16 M: the evaluator's DR, alone.
+  EXPECT_FALSE(config_at(c, 15999999).env.domain_randomization);
+  const TrainConfig dr = config_at(c, 16000000);
+  EXPECT_TRUE(dr.env.domain_randomization);
+  EXPECT_EQ(dr.command.zero_fraction, 1.0);
+  EXPECT_EQ(dr.tpp.success, "stood");
+  // 20 M: the commands (active through the recovery), a success is a rise kept up.
+  const TrainConfig cmd = config_at(c, 20000000);
   EXPECT_EQ(c.command.zero_fraction, 1.0);
-  EXPECT_EQ(c.reward.gait_joint_ref, 0.0);
-  EXPECT_EQ(walk.command.zero_fraction, 0.25);
-  EXPECT_EQ(walk.reward.gait_joint_ref, 4.0);
-  EXPECT_EQ(walk.reward.gait_contact, 1.0);
-  // Run 14: the α-gated upright costs wait for the walking school; start shares count samples.
-  EXPECT_EQ(c.reward.upper_posture, 0.0);
-  EXPECT_EQ(c.reward.track_sq, 0.0);
-  EXPECT_EQ(walk.reward.upper_posture, 1.0);
-  EXPECT_EQ(walk.reward.track_sq, 0.5);
-  EXPECT_EQ(walk.env.standing_share, "samples");
+  EXPECT_EQ(cmd.command.zero_fraction, 0.25);
+  EXPECT_EQ(cmd.tpp.success, "kept_up");
+  EXPECT_EQ(cmd.env.standing_fraction, 0.5);
+  EXPECT_EQ(cmd.reward.gait_joint_ref, 0.0);
+  EXPECT_TRUE(cmd.env.fall_termination);
+  // 24 M: the clock's rewards; 28 M the swing pull; 32 M the α-gated upright costs (run 13c: -10 per
+  // step at α = 1 in the school); 36 M PPO alone.
+  const TrainConfig clock = config_at(c, 24000000);
+  EXPECT_EQ(clock.reward.gait_joint_ref, 4.0);
+  EXPECT_EQ(clock.reward.gait_contact, 1.0);
+  EXPECT_EQ(clock.ppo.gait_bc, 0.0);
+  EXPECT_EQ(config_at(c, 28000000).ppo.gait_bc, 0.3);
+  EXPECT_EQ(clock.reward.upper_posture, 0.0);
+  EXPECT_EQ(clock.reward.track_sq, 0.0);
+  const TrainConfig costs = config_at(c, 32000000);
+  EXPECT_EQ(costs.reward.upper_posture, 1.0);
+  EXPECT_EQ(costs.reward.track_sq, 0.5);
+  EXPECT_EQ(config_at(c, 36000000).ppo.gait_bc, 0.0);
   int recipes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::filesystem::path r = e.path() / "recipe.yaml";
