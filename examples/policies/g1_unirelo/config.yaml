@@ -2,17 +2,21 @@
 # supine and side, stays up and walks on command on flat, gravel, 10° and 15° slopes. The whole
 # run, from random weights, is this file: `unirelo train --config examples/policies/g1_unirelo/config.yaml`.
 # Run 16 against run 15 (run15/recipe.yaml, docs/recipe.md): the same get-up school, with PPO's step
-# held to a KL of 0.01 (ppo.schedule: adaptive), and the walking brought in one change per stage.
+# held to a KL of 0.01 (ppo.schedule: adaptive) from 10 M, once the rises have come at run 15's fixed
+# rate, and the walking brought in one change per stage.
 # - Run 15's school rose from all three postures (kept up 0.62-0.78 from 11.5 to 16.4 M, with the pull
 #   at its floor) and lost its rises from 17 M on, still in the school, at a KL per update of
 #   0.04-0.05 (fixed lr 3e-4); rsl_rl's and HoST's PPO hold it near 0.01. Its walking school changed
 #   DR, the commands, the clock's rewards, the upright costs and the swing pull at one mark (20 M), and
 #   its standing starts' kept-up rate fell from 0.87 to 0 within 0.5 M env steps: no stage said which.
+# - Run 16a (run16a/: the adaptive schedule from step 0) learnt at half run 15's pace: standing starts
+#   up 1.55 s at 4.6 M against run 15's 3.84 s, at a learning rate swinging 1e-5 ... 1.1e-4.
 # - Stage 1, 0-16 M, the get-up school (runs 14, 15): 0.7 of the env steps from fallen templates or
 #   get-up clip frames, DR off, the sampler counting a rise as a success (tpp.success stood), every
 #   command zero, the clock's rewards, the α-gated upright costs (upper_posture, track_sq) and the
 #   swing pull (ppo.gait_bc) off, the rise reward's sum form until 12 M and its product form after,
-#   falls after being upright end the episode, the two-way 300 N pull (assist.demote).
+#   falls after being upright end the episode, the two-way 300 N pull (assist.demote); PPO at a fixed
+#   3e-4 until 10 M (run 15: rises 0.74 at 9.9 M), then held to a KL of 0.01.
 #   Run 13a (run13a/: commands and clock rewards in the school): no clip start up by 7.2 M; run 13b
 #   (no fall termination): the standing starts sat down; run 13c (the upright costs on, -10 per step
 #   at α = 1): standing 0.41 s; run 14 (the one-way pull): rises 0.6-0.7 lost when the pull passed 0.1.
@@ -117,8 +121,9 @@ ppo:
   entropy_coef: 0.003
   value_coef: 1.0
   max_grad_norm: 1.0
-  schedule: adaptive           # lr ÷ 1.5 above 2 × desired_kl, × 1.5 below half (rsl_rl's rule; run 15's
-  desired_kl: 0.01             #   fixed 3e-4 ran at a KL of 0.04-0.05 and lost its rises from 17 M)
+  schedule: fixed              # adaptive from 10 M: lr ÷ 1.5 above 2 × desired_kl, × 1.5 below half (rsl_rl's
+  desired_kl: 0.01             #   rule; run 15's fixed 3e-4 ran at a KL of 0.04-0.05 and lost its rises from
+                               #   17 M; run 16a, adaptive from step 0, learnt at half the pace)
   gait_bc: 0.0                 # aid (a loss term): leg means pulled to the clock's swing reference; 0.3 at 28 M -> 0 by 36 M
   gait_bc_alpha: true          # each sample weighted by its α: the get-ups keep their own legs (run 10: true,
                                #   with 90 % of the samples from get-ups, and no step by 19.7 M)
@@ -146,7 +151,7 @@ command:
   zero_fraction: 1.0           # the get-up school: every command zero; 0.25 from 20 M (the command active
                                #   from then on, through the recovery)
 run:
-  seed: 73                     # runs 3-15: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71
+  seed: 79                     # runs 3-16a: 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73
   iterations: 24500            # 100 M env steps (4,096 per iteration)
   steps_per_env: 32
   threads: 1
@@ -156,6 +161,8 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
+  - at: 10000000               # 10 M: PPO's step held to a KL of 0.01 (rsl_rl's adaptive rule)
+    set: {ppo.schedule: adaptive}
   - at: 12000000               # 12 M: the rise reward's product form (the flat get-up run: rises within 0.8 M)
     set: {reward.rise_form: product}
   - at: 16000000               # 16 M: the evaluator's DR, alone

@@ -170,11 +170,14 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
     }
     EXPECT_NE(to_yaml(config_at(c, m - 1)), to_yaml(config_at(c, m))) << "entry " << i << " at " << m;
   }
-  // The school (runs 13-16), by hand from the file: the rise in its sum form until 12 M, PPO's step
-  // held to a KL of 0.01 throughout, falls ending the episode; then one change per stage (run 16).
+  // The school (runs 13-16), by hand from the file: the rise in its sum form until 12 M, PPO at a fixed
+  // rate until 10 M and held to a KL of 0.01 after, falls ending the episode; then one change per
+  // stage (run 16).
   EXPECT_EQ(c.reward.rise_form, "sum");
   EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
-  EXPECT_EQ(c.ppo.schedule, "adaptive");
+  EXPECT_EQ(c.ppo.schedule, "fixed");
+  EXPECT_EQ(config_at(c, 9999999).ppo.schedule, "fixed");
+  EXPECT_EQ(config_at(c, 10000000).ppo.schedule, "adaptive");
   EXPECT_EQ(c.ppo.desired_kl, 0.01);
   EXPECT_TRUE(c.env.fall_termination);
   EXPECT_EQ(c.env.standing_share, "samples");

@@ -62,7 +62,7 @@ ppo.max_grad_norm: 1
 ppo.minibatch_parts: 2
 ppo.minibatches: 4
 ppo.reward_scale: 0.02
-ppo.schedule: "adaptive"
+ppo.schedule: "fixed"
 ppo.value_coef: 1
 reward.air_time_target: 0.4
 reward.alpha_hold: 0.5
@@ -97,7 +97,7 @@ run.eval_episodes: 0
 run.iterations: 24500
 run.log_every: 10
 run.progress: false
-run.seed: 73
+run.seed: 79
 run.steps_per_env: 32
 run.threads: 1
 start.below_floor: 0.5
@@ -114,4 +114,4 @@ tpp.lambda_u: -1
 tpp.lambda_v: -1
 tpp.success: "stood"
 variant: full
-schedule: [{at: 12000000, set: {reward.rise_form: product}}, {at: 16000000, set: {env.domain_randomization: true}}, {at: 20000000, set: {command.zero_fraction: 0.25, env.standing_fraction: 0.5, tpp.success: kept_up}}, {at: 24000000, set: {reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0, reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2}}, {at: 28000000, set: {ppo.gait_bc: 0.3}}, {at: 32000000, set: {reward.track_sq: 0.5, reward.upper_posture: 1.0, ppo.gait_bc: 0.1}}, {at: 36000000, set: {ppo.gait_bc: 0.0, reward.upper_velocity: 0.005}}, {at: 40000000, set: {env.standing_fraction: 0.4, start.clip_fraction: 0.5}}, {at: 46000000, set: {env.terrains: [flat, slope10], env.slope_scale: 0.3}}, {at: 49000000, set: {env.slope_scale: 0.6}}, {at: 52000000, set: {env.slope_scale: 1.0}}, {at: 55000000, set: {env.terrains: [flat, gravel, slope10]}}, {at: 58000000, set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67}}, {at: 62000000, set: {env.slope_scale: 1.0}}, {at: 76000000, set: {start.clip_fraction: 0.25}}]
+schedule: [{at: 10000000, set: {ppo.schedule: adaptive}}, {at: 12000000, set: {reward.rise_form: product}}, {at: 16000000, set: {env.domain_randomization: true}}, {at: 20000000, set: {command.zero_fraction: 0.25, env.standing_fraction: 0.5, tpp.success: kept_up}}, {at: 24000000, set: {reward.gait_contact: 1.0, reward.swing_unload: 1.0, reward.swing_height: 20.0, reward.gait_joint_ref: 4.0, reward.foot_slip: 0.2}}, {at: 28000000, set: {ppo.gait_bc: 0.3}}, {at: 32000000, set: {reward.track_sq: 0.5, reward.upper_posture: 1.0, ppo.gait_bc: 0.1}}, {at: 36000000, set: {ppo.gait_bc: 0.0, reward.upper_velocity: 0.005}}, {at: 40000000, set: {env.standing_fraction: 0.4, start.clip_fraction: 0.5}}, {at: 46000000, set: {env.terrains: [flat, slope10], env.slope_scale: 0.3}}, {at: 49000000, set: {env.slope_scale: 0.6}}, {at: 52000000, set: {env.slope_scale: 1.0}}, {at: 55000000, set: {env.terrains: [flat, gravel, slope10]}}, {at: 58000000, set: {env.terrains: [flat, gravel, slope10, slope15], env.slope_scale: 0.67}}, {at: 62000000, set: {env.slope_scale: 1.0}}, {at: 76000000, set: {start.clip_fraction: 0.25}}]
