@@ -277,6 +277,9 @@ void validate(const TrainConfig& cfg, const std::string& source) {
   if (cfg.assist.force > 0 && !(cfg.assist.off_height > cfg.assist.full_height))
     throw std::runtime_error(source + ": key 'assist.off_height': must exceed assist.full_height (value '" +
                              config_fmt(cfg.assist.off_height) + "', full_height " + config_fmt(cfg.assist.full_height) + ")");
+  if (cfg.method.e_norm <= cfg.method.e_tol)
+    throw std::runtime_error(source + ": key 'method.e_norm': must exceed method.e_tol (value '" +
+                             config_fmt(cfg.method.e_norm) + "', e_tol " + config_fmt(cfg.method.e_tol) + ")");
   if (cfg.assist.demote > 0 && cfg.assist.demote >= cfg.assist.promote)
     throw std::runtime_error(source + ": key 'assist.demote': must be below assist.promote (value '" +
                              config_fmt(cfg.assist.demote) + "', promote " + config_fmt(cfg.assist.promote) + ")");

@@ -4,6 +4,7 @@
 #include "config_registry.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -151,6 +152,32 @@ void reg_pose(Registry& r, const std::string& key, Get field, std::size_t size, 
                      if (v < lo || v > hi)
                        throw BadValue("entry " + std::to_string(i) + " (" + config_fmt(v) + ") out of range [" + config_fmt(lo) + ", " + config_fmt(hi) + "]");
                      out.push_back(v);
+                   }
+                   field(c) = out;
+                 },
+                 [field](const TrainConfig& c) {
+                   std::string s = "[";
+                   for (double v : field(const_cast<TrainConfig&>(c))) s += (s.size() > 1 ? ", " : "") + config_fmt(v);
+                   return s + "]";
+                 }};
+}
+
+/// A list of exactly N finite values in [lo, hi] (`what` names the entries in the error).
+template <std::size_t N, typename Get>
+void reg_array(Registry& r, const std::string& key, Get field, double lo, double hi, std::string what) {
+  r[key] = Entry{[field, lo, hi, what](TrainConfig& c, const YAML::Node& n) {
+                   if (!n.IsSequence() || n.size() != N)
+                     throw BadValue("expected a list of " + std::to_string(N) + " values (" + what + ")");
+                   std::array<double, N> out{};
+                   for (std::size_t i = 0; i < N; ++i) {
+                     try {
+                       out[i] = config_double(n[i]);
+                     } catch (const BadValue& e) {
+                       throw BadValue("entry " + std::to_string(i) + ": " + e.what());
+                     }
+                     if (out[i] < lo || out[i] > hi)
+                       throw BadValue("entry " + std::to_string(i) + " (" + config_fmt(out[i]) + ") out of range [" +
+                                      config_fmt(lo) + ", " + config_fmt(hi) + "]");
                    }
                    field(c) = out;
                  },
@@ -314,6 +341,25 @@ void add_start_keys(Registry& r) {
   reg_double(r, "tpp.lambda_v", [](TrainConfig& c) -> auto& { return c.tpp.lambda_v; }, -1, 1e6);
   reg_double(r, "tpp.lambda_i", [](TrainConfig& c) -> auto& { return c.tpp.lambda_i; }, -1, 1e6);
   reg_double(r, "tpp.lambda_u", [](TrainConfig& c) -> auto& { return c.tpp.lambda_u; }, -1, 1e6);
+  // The method's open numbers (Eqs. 8-10), defaults the library's; see MethodConfig.
+  reg_double(r, "method.w_c", [](TrainConfig& c) -> auto& { return c.method.w_c; }, 0, 1000);
+  reg_double(r, "method.w_m", [](TrainConfig& c) -> auto& { return c.method.w_m; }, 0, 1000);
+  reg_double(r, "method.w_k", [](TrainConfig& c) -> auto& { return c.method.w_k; }, 0, 1000);
+  reg_double(r, "method.w_s", [](TrainConfig& c) -> auto& { return c.method.w_s; }, 0, 1000);
+  reg_double(r, "method.w_d", [](TrainConfig& c) -> auto& { return c.method.w_d; }, 0, 1000);
+  reg_double(r, "method.f_n_min", [](TrainConfig& c) -> auto& { return c.method.f_n_min; }, 0, 10000);
+  reg_double(r, "method.zeta_k_h", [](TrainConfig& c) -> auto& { return c.method.zeta_k_h; }, 1e-3, 1000);
+  reg_double(r, "method.zeta_h_s", [](TrainConfig& c) -> auto& { return c.method.zeta_h_s; }, 0, 2);
+  reg_double(r, "method.zeta_k_o", [](TrainConfig& c) -> auto& { return c.method.zeta_k_o; }, 1e-3, 1000);
+  reg_double(r, "method.zeta_o_s", [](TrainConfig& c) -> auto& { return c.method.zeta_o_s; }, -1, 1);
+  reg_array<6>(r, "method.beta", [](TrainConfig& c) -> auto& { return c.method.beta; }, 0, 10000,
+               "margin, knee, slip, height, upright, downhill");
+  reg_double(r, "method.m_star", [](TrainConfig& c) -> auto& { return c.method.m_star; }, -1, 1);
+  reg_double(r, "method.h_star", [](TrainConfig& c) -> auto& { return c.method.h_star; }, 0, 2);
+  reg_double(r, "method.o_star", [](TrainConfig& c) -> auto& { return c.method.o_star; }, -1, 1);
+  reg_double(r, "method.e_tol", [](TrainConfig& c) -> auto& { return c.method.e_tol; }, 0, 10000);
+  reg_double(r, "method.e_norm", [](TrainConfig& c) -> auto& { return c.method.e_norm; }, 1e-6, 10000);
+  reg_double(r, "method.lambda_pot", [](TrainConfig& c) -> auto& { return c.method.lambda_pot; }, 0, 1000);
   reg_double(r, "start.clip_fraction", [](TrainConfig& c) -> auto& { return c.start.clip_fraction; }, 0, 1);
   reg_double(r, "start.phase_min", [](TrainConfig& c) -> auto& { return c.start.phase_min; }, 0, 1);
   reg_double(r, "start.phase_floor", [](TrainConfig& c) -> auto& { return c.start.phase_floor; }, 0, 1);

@@ -57,6 +57,24 @@ class LibraryReward final : public RewardStage {
     p_.task.w_yaw *= cfg.reward.cmd_scale * cfg.reward.yaw_scale;
     if (cfg.amp.rho >= 0) p_.rho = cfg.amp.rho;
     p_.tcg.gamma = cfg.ppo.gamma;
+    const MethodConfig& m = cfg.method;  // the method's open numbers (Eqs. 8-10)
+    p_.feasibility.w_c = m.w_c;
+    p_.feasibility.w_m = m.w_m;
+    p_.feasibility.w_k = m.w_k;
+    p_.feasibility.w_s = m.w_s;
+    p_.feasibility.w_d = m.w_d;
+    p_.feasibility.f_n_min = m.f_n_min;
+    p_.feasibility.k_h = m.zeta_k_h;
+    p_.feasibility.h_s = m.zeta_h_s;
+    p_.feasibility.k_o = m.zeta_k_o;
+    p_.feasibility.o_s = m.zeta_o_s;
+    for (int i = 0; i < 6; ++i) p_.energy.beta[i] = m.beta[static_cast<std::size_t>(i)];
+    p_.energy.m_star = m.m_star;
+    p_.energy.h_star = m.h_star;
+    p_.energy.o_star = m.o_star;
+    p_.energy.e_tol = m.e_tol;
+    p_.energy.e_norm = m.e_norm;
+    p_.tcg.lambda_pot = m.lambda_pot;
     collision_after_upright_ = cfg.reward.collision_after_upright;
     free_joint_weight_ = cfg.reward.free_joint_weight;
     free_pen_.assign(static_cast<std::size_t>(n), 0.0);

@@ -23,6 +23,9 @@
 #include "trainer/fake_env.hpp"
 #ifdef UNIRELO_TRAINER_HAS_PIPELINE
 #include "trainer/library_reward.hpp"
+#ifdef UNIRELO_TRAINER_HAS_PIPELINE
+#include "unirelo/pipeline.hpp"
+#endif
 #endif
 
 namespace {
@@ -362,6 +365,77 @@ TEST(LibraryReward, TrackingKernelWidthAndScaleReachTheLibrary) {
   // reward.yaw_scale multiplies the yaw term only: k (l 0.65 exp(−0.25²/σ_v) + y 1.0).
   EXPECT_NEAR(cmd_of(0.25, 1.0, 8.0, 2.5), 8.0 * 0.65 * std::exp(-0.0625 / 0.25) + 2.5, 1e-12);
   EXPECT_NEAR(cmd_of(0.25, 2.0, 1.0, 3.0), 2.0 * (0.65 * std::exp(-0.0625 / 0.25) + 3.0), 1e-12);
+}
+
+// The method's open numbers are config keys whose defaults are the library's: a recipe that sets
+// none trains with exactly the library's reward.
+TEST(LibraryReward, MethodKeysDefaultToTheLibrarysParameters) {
+  const MethodConfig m;
+  const unirelo::FeasibilityParams<double> f;
+  const unirelo::EnergyParams<double> e;
+  const unirelo::TcgParams<double> t;
+  EXPECT_EQ(m.w_c, f.w_c);
+  EXPECT_EQ(m.w_m, f.w_m);
+  EXPECT_EQ(m.w_k, f.w_k);
+  EXPECT_EQ(m.w_s, f.w_s);
+  EXPECT_EQ(m.w_d, f.w_d);
+  EXPECT_EQ(m.f_n_min, f.f_n_min);
+  EXPECT_EQ(m.zeta_k_h, f.k_h);
+  EXPECT_EQ(m.zeta_h_s, f.h_s);
+  EXPECT_EQ(m.zeta_k_o, f.k_o);
+  EXPECT_EQ(m.zeta_o_s, f.o_s);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(m.beta[static_cast<std::size_t>(i)], e.beta[i]) << "beta " << i;
+  EXPECT_EQ(m.m_star, e.m_star);
+  EXPECT_EQ(m.h_star, e.h_star);
+  EXPECT_EQ(m.o_star, e.o_star);
+  EXPECT_EQ(m.e_tol, e.e_tol);
+  EXPECT_EQ(m.e_norm, e.e_norm);
+  EXPECT_EQ(m.lambda_pot, t.lambda_pot);
+}
+
+// method.w_c and method.lambda_pot reach R^feas and the potential term: a robot lying on its back
+// with four loaded sites, stepped twice, under two values of each key. By hand from the logged ζ
+// and n^c: R^feas(a) − R^feas(b) = (1 − ζ)(a − b) log(1 + n^c) (Eq. 8, the support terms of a
+// robot without foot corners are the same under both), and the potential term is linear in λ_pot.
+TEST(LibraryReward, MethodKeysReachTheFeasibilityRewardAndThePotential) {
+  unirelo::StepSignals<double> s;
+  s.h = 0.12;
+  s.o = 0.05;
+  s.num_sites = 4;
+  for (int j = 0; j < 4; ++j) {
+    s.p_WS[static_cast<std::size_t>(j)] = unirelo::Vec3<double>(0.1 * j, 0.0, 0.0);
+    s.f_WS[static_cast<std::size_t>(j)] = unirelo::Vec3<double>(0.0, 0.0, 80.0);
+  }
+  StepResult step;
+  step.num_envs = 1;
+  step.signals.push_back(&s);
+  struct Terms {
+    double feas = 0, pot = 0, zeta = 0, n_c = 0;
+  };
+  auto run = [&](double w_c, double lambda_pot) {
+    auto cfg = base();
+    cfg.method.w_c = w_c;
+    cfg.method.lambda_pot = lambda_pot;
+    auto r = make_library_reward(1, cfg);
+    const auto names = r->term_names();
+    auto col = [&](const char* n) {
+      const auto it = std::find(names.begin(), names.end(), n);
+      EXPECT_NE(it, names.end()) << n;
+      return static_cast<int>(it - names.begin());
+    };
+    r->evaluate(step);
+    s.h = 0.2;  // the second step lifts the pelvis: a change of energy for the potential term
+    r->evaluate(step);
+    s.h = 0.12;
+    return Terms{r->term(0, col("feas")), r->term(0, col("potential")), r->term(0, col("zeta")), r->term(0, col("num_contacts"))};
+  };
+  const Terms a = run(0.5, 2.0), b = run(0.1, 2.0), c = run(0.5, 4.0);
+  EXPECT_EQ(a.n_c, 4.0);
+  EXPECT_GT(1.0 - a.zeta, 0.9);  // lying: ζ ≈ 0
+  EXPECT_NEAR(a.feas - b.feas, (1.0 - a.zeta) * 0.4 * std::log(5.0), 1e-12);
+  EXPECT_NE(a.pot, 0.0);
+  EXPECT_NEAR(c.pot, 2.0 * a.pot, 1e-12);
+  EXPECT_EQ(c.feas, a.feas);
 }
 
 /// One step of the reward stage with one aid's weight set by `set(cfg, w)`: the trained total, the

@@ -128,6 +128,26 @@ TEST(TrainerConfig, PoseListsAreEmptyOrExactlyTheirLengthOfAnglesAndRoundTrip) {
   expect_error("reward:\n  upper_pose: [0, 0, 0]\n", {"reward.upper_pose", "list of 17 angles"});
 }
 
+// The method's open numbers (Eqs. 8-10) are keys like any other: nested or dotted, round-tripped by
+// to_yaml, and a bad value is refused with the key, the entry and the value.
+TEST(TrainerConfig, MethodKeysParseRoundTripAndRefuseBadValues) {
+  const TrainConfig c = parse_config("method:\n  w_c: 0.1\n  beta: [10, 2, 1, 5, 2, 0]\nmethod.e_norm: 3\n", "m.yaml");
+  EXPECT_EQ(c.method.w_c, 0.1);
+  EXPECT_EQ(c.method.beta[5], 0.0);
+  EXPECT_EQ(c.method.beta[0], 10.0);
+  EXPECT_EQ(c.method.e_norm, 3.0);
+  EXPECT_EQ(c.method.w_m, TrainConfig{}.method.w_m);  // unset keys keep their defaults
+  const TrainConfig again = parse_config(to_yaml(c), "again.yaml");
+  EXPECT_EQ(to_yaml(again), to_yaml(c));
+  EXPECT_EQ(again.method.beta, c.method.beta);
+  expect_error("method:\n  w_c: -0.1\n", {"bad.yaml", "method.w_c", "out of range", "-0.1"});
+  expect_error("method:\n  beta: [1, 2, 3]\n", {"method.beta", "list of 6 values", "margin, knee"});
+  expect_error("method:\n  beta: [1, 2, 3, 4, 5, -6]\n", {"method.beta", "entry 5 (-6) out of range"});
+  expect_error("method:\n  beta: [1, 2, x, 4, 5, 6]\n", {"method.beta", "entry 2"});
+  expect_error("method:\n  e_tol: 5\n", {"bad.yaml", "method.e_norm", "must exceed method.e_tol", "5"});
+  expect_error("method:\n  w_q: 1\n", {"method.w_q", "unknown key"});
+}
+
 TEST(TrainerConfig, OverridesAndRoundTrip) {
   TrainConfig c;
   apply_override(c, "ppo.lr=5e-4");

@@ -311,6 +311,33 @@ struct RewardConfig {
   std::vector<double> gait_stance_pose;
 };
 
+/// The open numbers of the method's own equations (Sec. III-C: R^feas of Eq. 8, the recovery energy
+/// and progress of Eqs. 9-10, the potential term of the TCG reward), which the paper leaves to the
+/// implementer. The defaults are the library's (unirelo::FeasibilityParams, EnergyParams, TcgParams;
+/// docs/parameters.md gives each one's reason, and a test keeps the two equal). They shape the
+/// training reward only: `unirelo eval` measures margin, α and viability with the library's defaults,
+/// so every run is judged by one yardstick.
+struct MethodConfig {
+  double w_c = 0.5;       ///< (1 − ζ) w_c log(1 + n^c): the lying robot's redundant-support bonus.
+  double w_m = 5.0;       ///< ζ w_m m^sup [1/m].
+  double w_k = 1.0;       ///< ζ w_k e^knee [1/rad²].
+  double w_s = 1.0;       ///< ζ w_s e_slip [s²/m²].
+  double w_d = 1.0;       ///< ζ χ w_d e^down [s/m].
+  double f_n_min = 20.0;  ///< a site bears load above this normal force [N].
+  double zeta_k_h = 20.0; ///< ζ's slope in height [1/m].
+  double zeta_h_s = 0.5;  ///< ζ's height switch point [m].
+  double zeta_k_o = 8.0;  ///< ζ's slope in uprightness.
+  double zeta_o_s = 0.7;  ///< ζ's uprightness switch point.
+  /// β of Eq. (9): margin, knee, slip, height, upright, downhill.
+  std::array<double, 6> beta{{10.0, 2.0, 1.0, 5.0, 2.0, 2.0}};
+  double m_star = 0.01;   ///< m*: required support margin [m].
+  double h_star = 0.70;   ///< h*: required terrain-relative base height [m].
+  double o_star = 0.90;   ///< o*: required uprightness.
+  double e_tol = 0.10;    ///< E_tol: viable iff E ≤ E_tol.
+  double e_norm = 4.0;    ///< E_norm: the energy at and above which α = 0; must exceed e_tol.
+  double lambda_pot = 2.0;  ///< λ_pot of Eq. (10).
+};
+
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
 /// text, as `--set` takes them). A run's effective configuration at s env steps is its base with
 /// every entry of at_steps ≤ s applied in order (examples/trainer/src/recipe.hpp).
@@ -331,6 +358,7 @@ struct TrainConfig {
   StartConfig start;
   AssistConfig assist;
   RunConfig run;
+  MethodConfig method;
   /// The recipe's stages (empty = one stage). Part of the config: a resume re-derives the stage
   /// from the env-step count, so no key is changed by hand.
   std::vector<ScheduleEntry> schedule;
