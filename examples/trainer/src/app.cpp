@@ -207,11 +207,30 @@ bool enter_recipe_stage(Run& r) {
   const std::string changes = enter_stage(r.tr, r.current, r.path("checkpoint.bin"), r.comm, r.writer);
   if (changes.empty()) return false;
   if (!r.writer) return true;
+  const std::int64_t delay = r.tr->schedule_clock().delay;
   append_line(r.path("resumes.txt"), "iteration " + std::to_string(r.tr->iteration()) + " | schedule stage at " +
-                                         std::to_string(r.tr->env_steps()) + " env steps | " + changes);
+                                         std::to_string(r.tr->env_steps()) + " env steps" +
+                                         (delay > 0 ? " (schedule clock " + std::to_string(r.tr->env_steps() - delay) + ")" : "") +
+                                         " | " + changes);
   std::fprintf(stderr, "[unirelo] stage at %lld env steps: %s\n", static_cast<long long>(r.tr->env_steps()),
                changes.c_str());
   return true;
+}
+
+/// One iteration of the recipe's gates on the iteration's log row (rank 0's decision on every rank);
+/// a gate that opens or times out is written to resumes.txt and stderr.
+void step_recipe_gates(Run& r, const std::vector<double>& row) {
+  ScheduleClock clock = r.tr->schedule_clock();
+  const std::string what = step_schedule_clock(r.current, clock, r.tr->env_steps(), r.tr->log_columns(), row);
+  if (r.comm && r.comm->size() > 1) {  // every rank keeps rank 0's clock
+    std::string text = std::to_string(clock.delay) + " " + std::to_string(clock.gates_passed) + " " + std::to_string(clock.waiting);
+    std::istringstream is(r.comm->broadcast(text, 0));
+    is >> clock.delay >> clock.gates_passed >> clock.waiting;
+  }
+  r.tr->set_schedule_clock(clock);
+  if (what.empty() || !r.writer) return;
+  append_line(r.path("resumes.txt"), "iteration " + std::to_string(r.tr->iteration()) + " | " + what);
+  std::fprintf(stderr, "[unirelo] %s\n", what.c_str());
 }
 
 std::size_t column_index(const std::vector<std::string>& cols, const char* name) {
@@ -239,6 +258,7 @@ void train_loop(Run& r, Curve& curve, ParallelStats& pstats) {
   while (r.tr->iteration() < cfg.run.iterations) {
     if (enter_recipe_stage(r)) r.wall_offset = last_wall;  // a rebuilt trainer's clock starts at 0; the log's goes on
     auto row = r.tr->run_iteration();
+    step_recipe_gates(r, row);
     if (c_wall > 0) row[c_wall] += r.wall_offset;  // wall_s continues the resumed run's clock
     if (c_wall > 0) last_wall = row[c_wall];
     const int it = r.tr->iteration();
@@ -366,8 +386,9 @@ int run_training(const TrainConfig& cfg, const std::string& out_dir, const std::
   }
   // The recipe's stage: a new run starts in the stage of 0 env steps; a resume runs the
   // checkpoint's own config and enter_stage moves it on if its step count says so.
-  r.current = resume_checkpoint.empty() ? config_at(cfg, 0) : cfg;
+  r.current = resume_checkpoint.empty() ? config_at(cfg, 0, ScheduleClock{}) : cfg;
   r.tr = make_trainer(r.current, comm);
+  check_schedule_columns(r.current, r.tr->log_columns());  // a gate's columns, before any training
   if (!resume_checkpoint.empty())
     resume_run(r);
   else if (r.writer)

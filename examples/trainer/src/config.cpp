@@ -9,6 +9,7 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -82,6 +83,45 @@ void apply_entry(TrainConfig& cfg, const ScheduleEntry& e, const std::string& wh
   validate(cfg, where);
 }
 
+/// A schedule entry's gate: `until: {<log column>: <least value>, ...}` with `wait_max: <env steps>`
+/// (both or neither). The columns are checked against the log when the run starts
+/// (check_schedule_columns): which columns a log has depends on the whole config.
+void parse_gate(const YAML::Node& item, ScheduleEntry& e, const std::string& where, const std::string& source) {
+  const YAML::Node until = item["until"], wait = item["wait_max"];
+  if (!until && !wait) return;
+  if (!until || !wait)
+    throw std::runtime_error(where + ": key 'schedule." + std::string(until ? "wait_max" : "until") +
+                             "': a gated entry needs both 'until' and 'wait_max' (value '" + node_text(item) + "')");
+  if (!until.IsMap() || until.size() == 0)
+    throw std::runtime_error(where + ": key 'schedule.until': expected a non-empty mapping of log columns to least values (value '" +
+                             node_text(until) + "')");
+  for (const auto& kv : until) {
+    const std::string col = kv.first.IsScalar() ? kv.first.as<std::string>() : node_text(kv.first);
+    double v = 0;
+    try {
+      v = config_double(kv.second);
+    } catch (const BadValue& b) {
+      throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.until': column '" + col + "': " +
+                               b.what() + " (value '" + node_text(kv.second) + "')");
+    }
+    for (const auto& [c2, v2] : e.until)
+      if (c2 == col)
+        throw std::runtime_error(config_where(source, kv.first.Mark()) + ": key 'schedule.until': column '" + col +
+                                 "' given twice in one entry (value '" + node_text(kv.second) + "')");
+    e.until.emplace_back(col, v);
+  }
+  double w = 0;
+  try {
+    w = config_double(wait);
+  } catch (const BadValue& b) {
+    throw std::runtime_error(where + ": key 'schedule.wait_max': " + b.what() + " (value '" + node_text(wait) + "')");
+  }
+  if (w < 1 || w > 1e15 || w != std::floor(w))
+    throw std::runtime_error(where + ": key 'schedule.wait_max': must be a whole number of env steps in [1, 1e15] (value '" +
+                             node_text(wait) + "')");
+  e.wait_max = static_cast<std::int64_t>(w);
+}
+
 /// `schedule:` — a list of {at: <env steps>, set: {<dotted key>: <value>, ...}}, at non-decreasing.
 /// Every entry is checked here by applying the schedule, in order, to the defaults' copy of each
 /// key, so a bad key or value is reported at load with its line, not hours into a run.
@@ -99,9 +139,9 @@ std::vector<ScheduleEntry> parse_schedule(const YAML::Node& n, const std::string
                                node_text(item) + "')");
     for (const auto& kv : item) {
       const auto k = kv.first.IsScalar() ? kv.first.as<std::string>() : std::string();
-      if (k != "at" && k != "set")
+      if (k != "at" && k != "set" && k != "until" && k != "wait_max")
         throw std::runtime_error(where + ": key 'schedule': unknown entry field '" + node_text(kv.first) +
-                                 "' (an entry has 'at' and 'set')");
+                                 "' (an entry has 'at' and 'set', and a gated one 'until' and 'wait_max')");
     }
     if (!item["at"] || !item["set"])
       throw std::runtime_error(where + ": key 'schedule': an entry needs both 'at' and 'set' (value '" + node_text(item) + "')");
@@ -138,6 +178,7 @@ std::vector<ScheduleEntry> parse_schedule(const YAML::Node& n, const std::string
                                    "' given twice in one entry (value '" + node_text(kv.second) + "')");
       e.set.emplace_back(key, node_text(kv.second));
     }
+    parse_gate(item, e, where, source);
     out.push_back(std::move(e));
   }
   return out;
@@ -150,7 +191,14 @@ std::string schedule_text(const std::vector<ScheduleEntry>& sched) {
     s += (i ? ", " : "") + std::string("{at: ") + std::to_string(sched[i].at_steps) + ", set: {";
     for (std::size_t k = 0; k < sched[i].set.size(); ++k)
       s += (k ? ", " : "") + sched[i].set[k].first + ": " + sched[i].set[k].second;
-    s += "}}";
+    s += "}";
+    if (!sched[i].until.empty()) {
+      s += ", until: {";
+      for (std::size_t k = 0; k < sched[i].until.size(); ++k)
+        s += (k ? ", " : "") + sched[i].until[k].first + ": " + config_fmt(sched[i].until[k].second);
+      s += "}, wait_max: " + std::to_string(sched[i].wait_max);
+    }
+    s += "}";
   }
   return s + "]";
 }
@@ -308,11 +356,77 @@ void validate(const TrainConfig& cfg, const std::string& source) {
 }
 
 TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps) {
+  ScheduleClock on_time;
+  on_time.gates_passed = static_cast<int>(cfg.schedule.size());
+  return config_at(cfg, env_steps, on_time);
+}
+
+TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps, const ScheduleClock& clock) {
   TrainConfig out = cfg;
-  for (std::size_t i = 0; i < cfg.schedule.size() && cfg.schedule[i].at_steps <= env_steps; ++i)
+  const std::int64_t t = env_steps - clock.delay;
+  int gates = 0;
+  for (std::size_t i = 0; i < cfg.schedule.size() && cfg.schedule[i].at_steps <= t; ++i) {
+    if (!cfg.schedule[i].until.empty() && gates++ >= clock.gates_passed) break;  // its gate is still closed
     apply_entry(out, cfg.schedule[i], "schedule entry " + std::to_string(i + 1) + " (at " +
                                           std::to_string(cfg.schedule[i].at_steps) + " env steps)");
+  }
   return out;
+}
+
+namespace {
+/// The index of column `name` in `columns`, or -1.
+long find_column(const std::vector<std::string>& columns, const std::string& name) {
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  return it == columns.end() ? -1 : static_cast<long>(it - columns.begin());
+}
+std::string entry_where(const ScheduleEntry& e, std::size_t i) {
+  return "schedule entry " + std::to_string(i + 1) + " (at " + std::to_string(e.at_steps) + " env steps)";
+}
+}  // namespace
+
+void check_schedule_columns(const TrainConfig& cfg, const std::vector<std::string>& columns) {
+  for (std::size_t i = 0; i < cfg.schedule.size(); ++i)
+    for (const auto& [col, v] : cfg.schedule[i].until)
+      if (find_column(columns, col) < 0) {
+        std::string some;
+        for (const auto& c : columns)
+          if (c.rfind("success_", 0) == 0 || c == "standing_upright_s" || c == "mean_alpha") some += (some.empty() ? "" : ", ") + c;
+        throw std::runtime_error(entry_where(cfg.schedule[i], i) + ": key 'schedule.until': '" + col +
+                                 "' is not a column of this run's log (value '" + config_fmt(v) + "'; e.g. " + some + ")");
+      }
+}
+
+std::string step_schedule_clock(const TrainConfig& cfg, ScheduleClock& clock, std::int64_t env_steps,
+                                const std::vector<std::string>& columns, const std::vector<double>& row) {
+  int gates = 0;
+  for (std::size_t i = 0; i < cfg.schedule.size(); ++i) {
+    const ScheduleEntry& e = cfg.schedule[i];
+    if (e.until.empty() || gates++ < clock.gates_passed) continue;
+    const std::int64_t t = env_steps - clock.delay;
+    if (t < e.at_steps) return {};  // the pending gate's mark is not reached
+    std::string met;
+    bool open = true;
+    for (const auto& [col, least] : e.until) {
+      const long k = find_column(columns, col);
+      if (k < 0 || static_cast<std::size_t>(k) >= row.size())
+        throw std::runtime_error(entry_where(e, i) + ": key 'schedule.until': '" + col + "' is not a column of this run's log");
+      const double v = row[static_cast<std::size_t>(k)];
+      met += (met.empty() ? "" : ", ") + col + " " + config_fmt(v) + (v >= least ? " >= " : " < ") + config_fmt(least);
+      if (!(std::isfinite(v) && v >= least)) open = false;
+    }
+    // The steps past the mark were spent waiting (also in the iteration whose row opens the gate):
+    // the clock stands at the mark.
+    const std::int64_t over = t - e.at_steps;
+    clock.delay += over;
+    clock.waiting += over;
+    if (!open && clock.waiting < e.wait_max) return {};
+    const std::string waited = std::to_string(clock.waiting);
+    ++clock.gates_passed;
+    clock.waiting = 0;
+    return entry_where(e, i) + ": gate " + (open ? "opened" : "timed out") + " after waiting " + waited +
+           " env steps (" + met + "); later marks move by " + std::to_string(clock.delay);
+  }
+  return {};
 }
 
 std::vector<std::string> config_keys() {

@@ -10,7 +10,7 @@ namespace trainer {
 
 std::string enter_stage(std::unique_ptr<Trainer>& tr, TrainConfig& current, const std::string& ckpt, Comm* comm,
                         bool writer) {
-  TrainConfig next = config_at(current, tr->env_steps());
+  TrainConfig next = config_at(current, tr->env_steps(), tr->schedule_clock());
   if (to_yaml(next) == to_yaml(current)) return {};
   const std::string changes = config_changes(current, next);
   const std::vector<std::string> columns = tr->log_columns();

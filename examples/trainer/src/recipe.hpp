@@ -15,7 +15,8 @@
 
 namespace trainer {
 
-/// Moves `tr` to the stage of its env-step count. If config_at(current, tr->env_steps()) equals
+/// Moves `tr` to the stage of its env-step count and schedule clock. If
+/// config_at(current, tr->env_steps(), tr->schedule_clock()) equals
 /// `current` nothing happens and "" is returned. Otherwise: `tr` is saved to `ckpt` (every rank
 /// takes part; rank 0 writes), rebuilt by `make_trainer` under the new config, restored from
 /// `ckpt`, and `current` becomes the new config; returns config_changes(old, new).

@@ -53,6 +53,7 @@ struct Trainer::Impl {
   EpisodeLog log;
   int iter = 0;
   std::int64_t steps = 0;
+  ScheduleClock schedule_clock;  ///< the recipe's gates (config.hpp); checkpointed as 'schedule_clock'
   double wall = 0;
   long blowups_seen = 0;
   long nonfinite = 0;

@@ -210,6 +210,11 @@ Sections Trainer::Impl::make_sections() const {
   s["env_state_valid"] = env->save_state(&env_state) ? "1" : "0";
   s["env_state"] = env_state;
   s["metadata"] = env->policy_metadata_json();
+  ByteWriter sc;
+  sc.pod(schedule_clock.delay);
+  sc.pod(schedule_clock.gates_passed);
+  sc.pod(schedule_clock.waiting);
+  s["schedule_clock"] = sc.take();
   return s;
 }
 
@@ -296,6 +301,18 @@ void Trainer::Impl::load_sections(const Sections& s, const std::string& path) {
     std::fprintf(stderr, "[unirelo] note: the checkpoint was written with %d envs per process, this run has %d; every "
                          "env starts a new episode (learning state is restored exactly)\n", saved_envs, num_envs);
   load_state_bytes(section(s, "state", path), path, env_ok, saved_envs);
+  schedule_clock = ScheduleClock{};  // checkpoints written before the recipe's gates have none: no wait
+  if (const auto it = s.find("schedule_clock"); it != s.end()) {
+    ByteReader r(it->second, "checkpoint " + path + " section 'schedule_clock'");
+    schedule_clock.delay = r.pod<std::int64_t>();
+    schedule_clock.gates_passed = r.pod<int>();
+    schedule_clock.waiting = r.pod<std::int64_t>();
+    if (!r.done() || schedule_clock.delay < 0 || schedule_clock.gates_passed < 0 || schedule_clock.waiting < 0 ||
+        schedule_clock.delay > steps || schedule_clock.waiting > schedule_clock.delay)
+      r.fail("out of range (delay " + std::to_string(schedule_clock.delay) + ", gates " +
+             std::to_string(schedule_clock.gates_passed) + ", waiting " + std::to_string(schedule_clock.waiting) +
+             ", env steps " + std::to_string(steps) + ")");
+  }
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -316,6 +333,8 @@ Trainer::~Trainer() = default;
 const TrainConfig& Trainer::config() const { return impl_->cfg; }
 int Trainer::iteration() const { return impl_->iter; }
 std::int64_t Trainer::env_steps() const { return impl_->steps; }
+const ScheduleClock& Trainer::schedule_clock() const { return impl_->schedule_clock; }
+void Trainer::set_schedule_clock(const ScheduleClock& clock) { impl_->schedule_clock = clock; }
 TrainEnv& Trainer::env() { return *impl_->env; }
 const std::vector<std::string>& Trainer::log_columns() const { return impl_->columns; }
 std::vector<double> Trainer::run_iteration() { return impl_->iterate(); }

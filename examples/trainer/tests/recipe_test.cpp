@@ -2,6 +2,7 @@
 // run_training (logged, checkpointed, and re-derived on resume, bit for bit).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -75,7 +76,8 @@ TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
             "r.yaml:2: key 'schedule.at': must be a whole number of env steps in [0, 1e15] (value '-3')");
   EXPECT_EQ(err("schedule:\n  - at: 10\n"), "r.yaml:2: key 'schedule': an entry needs both 'at' and 'set' (value '{at: 10}')");
   EXPECT_EQ(err("schedule:\n  - at: 10\n    when: 3\n    set: {ppo.lr: 1.0e-4}\n"),
-            "r.yaml:2: key 'schedule': unknown entry field 'when' (an entry has 'at' and 'set')");
+            "r.yaml:2: key 'schedule': unknown entry field 'when' (an entry has 'at' and 'set', and a gated one "
+            "'until' and 'wait_max')");
   EXPECT_EQ(err("schedule: 3\n"),
             "r.yaml:1: key 'schedule': expected a list of {at: <env steps>, set: {key: value}} (value '3')");
   // the gait clock sizes the observation: no stage can switch it, and its rewards need it
@@ -100,6 +102,79 @@ TEST(Recipe, BadEntriesAreRefusedAtLoadWithTheirLine) {
   EXPECT_EQ(err("assist:\n  force: 300\n  promote: 0.5\n  demote: 0.5\n"),
             "r.yaml: key 'assist.demote': must be below assist.promote (value '0.5', promote 0.5)");
   EXPECT_EQ(err("assist:\n  demote: 1.5\n"), "r.yaml:2: key 'assist.demote': out of range [0, 1] (value '1.5')");
+}
+
+// A gated entry: `until` (log column → least value) with `wait_max`, both or neither; round-trips.
+TEST(Recipe, GatedEntriesParseRoundTripAndAreRefusedWhenIncomplete) {
+  const TrainConfig c = parse_config(
+      "schedule:\n  - at: 100\n    until: {success_prone: 0.5, success_side: 0.4}\n    wait_max: 1000\n    set: {ppo.lr: 1.0e-4}\n"
+      "  - at: 200\n    set: {ppo.lr: 5.0e-5}\n",
+      "g.yaml");
+  ASSERT_EQ(c.schedule.size(), 2u);
+  EXPECT_EQ(c.schedule[0].until, (std::vector<std::pair<std::string, double>>{{"success_prone", 0.5}, {"success_side", 0.4}}));
+  EXPECT_EQ(c.schedule[0].wait_max, 1000);
+  EXPECT_TRUE(c.schedule[1].until.empty());
+  const std::string y = to_yaml(c);
+  EXPECT_NE(y.find("{at: 100, set: {ppo.lr: 1.0e-4}, until: {success_prone: 0.5, success_side: 0.4}, wait_max: 1000}"),
+            std::string::npos) << y;
+  EXPECT_EQ(to_yaml(parse_config(y, "back.yaml")), y);
+  auto err = [](const std::string& text) { return error_of([&] { (void)parse_config(text, "r.yaml"); }); };
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    until: {success_prone: 0.5}\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:2: key 'schedule.wait_max': a gated entry needs both 'until' and 'wait_max' (value '{at: 10, until: "
+            "{success_prone: 0.5}, set: {ppo.lr: 1.0e-4}}')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    wait_max: 5\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:2: key 'schedule.until': a gated entry needs both 'until' and 'wait_max' (value '{at: 10, wait_max: 5, "
+            "set: {ppo.lr: 1.0e-4}}')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    until: {success_prone: high}\n    wait_max: 5\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:3: key 'schedule.until': column 'success_prone': wrong type (value 'high')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    until: [success_prone]\n    wait_max: 5\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:2: key 'schedule.until': expected a non-empty mapping of log columns to least values (value "
+            "'[success_prone]')");
+  EXPECT_EQ(err("schedule:\n  - at: 10\n    until: {a: 1}\n    wait_max: 0\n    set: {ppo.lr: 1.0e-4}\n"),
+            "r.yaml:2: key 'schedule.wait_max': must be a whole number of env steps in [1, 1e15] (value '0')");
+}
+
+// The schedule's clock by hand: columns {a, b}; a gate at 100 on a ≥ 0.5 and b ≥ 1 (wait_max 150),
+// then a plain entry at 150. Rows arrive every 40 env steps.
+TEST(Recipe, TheClockStandsAtAClosedGateAndLaterMarksMoveByTheWait) {
+  const TrainConfig c = parse_config(
+      "schedule:\n  - at: 100\n    until: {a: 0.5, b: 1}\n    wait_max: 150\n    set: {ppo.lr: 1.0e-4}\n"
+      "  - at: 150\n    set: {ppo.entropy_coef: 0.02}\n",
+      "g.yaml");
+  const std::vector<std::string> cols{"a", "b"};
+  ScheduleClock k;
+  EXPECT_EQ(step_schedule_clock(c, k, 80, cols, {0.9, 2.0}), "");  // before the mark: nothing, even if met
+  EXPECT_EQ(k.delay, 0);
+  EXPECT_EQ(step_schedule_clock(c, k, 120, cols, {0.4, 2.0}), "");  // a < 0.5: held at 100
+  EXPECT_EQ(k.delay, 20);
+  EXPECT_EQ(k.waiting, 20);
+  EXPECT_EQ(config_at(c, 120, k).ppo.lr, 3e-4);  // the gated entry is not applied while closed
+  EXPECT_EQ(step_schedule_clock(c, k, 160, cols, {std::nan(""), 2.0}), "");  // a NaN column is not met
+  EXPECT_EQ(k.delay, 60);
+  EXPECT_EQ(config_at(c, 160, k).ppo.entropy_coef, TrainConfig{}.ppo.entropy_coef);  // 150 not reached on the clock
+  EXPECT_EQ(step_schedule_clock(c, k, 200, cols, {0.5, 1.0}),
+            "schedule entry 1 (at 100 env steps): gate opened after waiting 100 env steps (a 0.5 >= 0.5, b 1 >= 1); later "
+            "marks move by 100");
+  EXPECT_EQ(k.delay, 100);
+  EXPECT_EQ(k.gates_passed, 1);
+  EXPECT_EQ(k.waiting, 0);
+  EXPECT_EQ(config_at(c, 200, k).ppo.lr, 1e-4);
+  EXPECT_EQ(config_at(c, 249, k).ppo.entropy_coef, TrainConfig{}.ppo.entropy_coef);  // 150 + 100 = 250
+  EXPECT_EQ(config_at(c, 250, k).ppo.entropy_coef, 0.02);
+  EXPECT_EQ(step_schedule_clock(c, k, 240, cols, {0.0, 0.0}), "");  // no gate left: the clock runs
+  EXPECT_EQ(k.delay, 100);
+  // The same gate never met: it times out once it has waited 150 env steps.
+  ScheduleClock t;
+  EXPECT_EQ(step_schedule_clock(c, t, 140, cols, {0.0, 0.0}), "");
+  EXPECT_EQ(step_schedule_clock(c, t, 240, cols, {0.0, 0.0}), "");  // waited 140
+  EXPECT_EQ(step_schedule_clock(c, t, 280, cols, {0.1, 3.0}),
+            "schedule entry 1 (at 100 env steps): gate timed out after waiting 180 env steps (a 0.1 < 0.5, b 3 >= 1); "
+            "later marks move by 180");
+  EXPECT_EQ(config_at(c, 280, t).ppo.lr, 1e-4);
+  // The plain config_at counts every gate as opened on time.
+  EXPECT_EQ(config_at(c, 150).ppo.entropy_coef, 0.02);
+  EXPECT_NE(error_of([&] { ScheduleClock z; (void)step_schedule_clock(c, z, 100, {"a"}, {1.0}); }).find("'b' is not a column"),
+            std::string::npos);
 }
 
 TrainConfig staged_tiny(int iterations) {
@@ -143,6 +218,59 @@ TEST(Recipe, RunTrainingEntersTheStageLogsItAndAResumeReDerivesIt) {
   EXPECT_EQ(sep, slurp(b + "/amp_separation.csv"));
   std::filesystem::remove_all(a);
   std::filesystem::remove_all(b);
+}
+
+// A gate on the log's iteration column (4 envs × 8 steps = 32 env steps per iteration): at 64 env
+// steps, until iteration ≥ 5; a plain entry 32 steps after it. The gate holds the clock at 64 from
+// iteration 2 to 5 (96 env steps), so the plain entry enters at 192 env steps, not 96; the wait is
+// checkpointed, so a run stopped while the gate waits resumes to the same bytes.
+TrainConfig gated_tiny(int iterations, double until_iteration) {
+  TrainConfig c = tiny_config();
+  c.run.iterations = iterations;
+  c.run.checkpoint_every = 2;
+  c.run.eval_episodes = 0;
+  ScheduleEntry g;
+  g.at_steps = 64;
+  g.set = {{"ppo.entropy_coef", "0.02"}};
+  g.until = {{"iteration", until_iteration}};
+  g.wait_max = 96;
+  ScheduleEntry e;
+  e.at_steps = 96;
+  e.set = {{"amp.disc_lr", "5.0e-05"}};
+  c.schedule = {g, e};
+  return c;
+}
+
+TEST(Recipe, AGateHoldsTheLaterStagesLogsItsWaitAndSurvivesAResume) {
+  const std::string a = fresh_dir("recipe_gate_a"), b = fresh_dir("recipe_gate_b"), t = fresh_dir("recipe_gate_t");
+  ASSERT_EQ(run_training(gated_tiny(8, 5), a, ""), 0);
+  EXPECT_EQ(slurp(a + "/resumes.txt"),
+            "iteration 5 | schedule entry 1 (at 64 env steps): gate opened after waiting 96 env steps (iteration 5 >= 5); "
+            "later marks move by 96\n"
+            "iteration 5 | schedule stage at 160 env steps (schedule clock 64) | ppo.entropy_coef: 0.005 -> 0.02\n"
+            "iteration 6 | schedule stage at 192 env steps (schedule clock 96) | amp.disc_lr: 0.0001 -> 5e-05\n");
+  // Stopped at iteration 4, while the gate waits, and resumed with the checkpoint's own config.
+  ASSERT_EQ(run_training(gated_tiny(4, 5), b, ""), 0);
+  TrainConfig cont = checkpoint_config(b + "/checkpoint.bin");
+  EXPECT_EQ(cont.ppo.entropy_coef, 0.005);
+  cont.run.iterations = 8;
+  ASSERT_EQ(run_training(cont, b, b + "/checkpoint.bin"), 0);
+  EXPECT_EQ(slurp(a + "/checkpoint.bin"), slurp(b + "/checkpoint.bin")) << "one sitting and two give the same bytes";
+  // A gate that is never met times out after wait_max (96) env steps, and the run goes on.
+  ASSERT_EQ(run_training(gated_tiny(8, 1000), t, ""), 0);
+  EXPECT_EQ(slurp(t + "/resumes.txt"),
+            "iteration 5 | schedule entry 1 (at 64 env steps): gate timed out after waiting 96 env steps (iteration 5 < "
+            "1000); later marks move by 96\n"
+            "iteration 5 | schedule stage at 160 env steps (schedule clock 64) | ppo.entropy_coef: 0.005 -> 0.02\n"
+            "iteration 6 | schedule stage at 192 env steps (schedule clock 96) | amp.disc_lr: 0.0001 -> 5e-05\n");
+  // A gate on a column the log does not have is refused before any training.
+  TrainConfig bad = gated_tiny(8, 5);
+  bad.schedule[0].until = {{"success_walking", 0.5}};
+  const std::string msg = error_of([&] { (void)run_training(bad, fresh_dir("recipe_gate_bad"), ""); });
+  EXPECT_NE(msg.find("schedule entry 1 (at 64 env steps): key 'schedule.until': 'success_walking' is not a column of this "
+                     "run's log (value '0.5'; e.g. "),
+            std::string::npos) << msg;
+  for (const auto& d : {a, b, t}) std::filesystem::remove_all(d);
 }
 
 TEST(Recipe, AStageThatChangesTheLogColumnsIsRefused) {

@@ -341,9 +341,25 @@ struct MethodConfig {
 /// One step of a recipe: at `at_steps` env steps, the keys of `set` take their values (YAML flow
 /// text, as `--set` takes them). A run's effective configuration at s env steps is its base with
 /// every entry of at_steps ≤ s applied in order (examples/trainer/src/recipe.hpp).
+///
+/// A gated entry (`until`, with `wait_max`) also waits until every named log column is at least its
+/// value on one iteration's row, and at most `wait_max` env steps past its mark. While it waits
+/// the schedule's clock stands still: every later mark moves by the wait, so a stage that needs
+/// the previous one's result (the get-up before the walking) gets it whatever the seed's pace.
 struct ScheduleEntry {
   std::int64_t at_steps = 0;
   std::vector<std::pair<std::string, std::string>> set;
+  std::vector<std::pair<std::string, double>> until;  ///< log column → least value (empty: no gate).
+  std::int64_t wait_max = 0;                          ///< a gate's longest wait [env steps]; > 0 iff `until`.
+};
+
+/// Where a run is in its schedule: the env steps its gates have held the clock (the schedule's
+/// clock is env_steps − delay), how many gated entries have opened, and how long the pending gate
+/// has waited. Saved in the trainer's checkpoint, so a resume re-derives the stage exactly.
+struct ScheduleClock {
+  std::int64_t delay = 0;
+  int gates_passed = 0;
+  std::int64_t waiting = 0;
 };
 
 struct TrainConfig {
@@ -382,7 +398,22 @@ void apply_override(TrainConfig& cfg, const std::string& assignment);
 void validate(const TrainConfig& cfg, const std::string& source);
 /// `cfg` with every schedule entry of at_steps ≤ env_steps applied in order (idempotent: applying it
 /// to its own result changes nothing). @throws std::runtime_error naming the entry on a bad value.
+/// Gates count as opened on time (no delay): the config a run whose gates never waited has.
 [[nodiscard]] TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps);
+/// `cfg` with the entries the schedule's clock has reached applied in order: every entry of
+/// at_steps ≤ env_steps − clock.delay, up to (not including) the first gated entry not yet opened
+/// (the first clock.gates_passed gated entries have opened).
+[[nodiscard]] TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps, const ScheduleClock& clock);
+/// One iteration of the schedule's clock. Once the pending gate's mark is reached the clock is held
+/// there (delay and waiting grow by the steps past it, also in the iteration that opens the gate);
+/// the gate opens when every `until` column of `row` (named by `columns`) is finite and at least
+/// its value, or times out once it has waited wait_max env steps. Returns "" or one line saying
+/// which gate opened or timed out, on which values and after how long.
+/// @throws std::runtime_error if a gate names a column `columns` lacks.
+std::string step_schedule_clock(const TrainConfig& cfg, ScheduleClock& clock, std::int64_t env_steps,
+                                const std::vector<std::string>& columns, const std::vector<double>& row);
+/// Checks every gate's columns against a log's `columns`; the error names the entry and the column.
+void check_schedule_columns(const TrainConfig& cfg, const std::vector<std::string>& columns);
 /// All known keys (for `unirelo train --help-keys` and tests).
 [[nodiscard]] std::vector<std::string> config_keys();
 

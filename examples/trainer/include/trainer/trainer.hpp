@@ -65,6 +65,9 @@ class Trainer {
   [[nodiscard]] const TrainConfig& config() const;
   [[nodiscard]] int iteration() const;        ///< completed iterations.
   [[nodiscard]] std::int64_t env_steps() const;
+  /// The recipe's clock (its gates' wait; config.hpp ScheduleClock), saved in the checkpoint.
+  [[nodiscard]] const ScheduleClock& schedule_clock() const;
+  void set_schedule_clock(const ScheduleClock& clock);
   [[nodiscard]] TrainEnv& env();
 
   /// CSV header (column names) and one row per run_iteration().
