@@ -83,8 +83,16 @@ void G1Task::extract() {
   s.num_corners = 8;
   for (int c = 0; c < 8; ++c) {
     const auto uc = static_cast<std::size_t>(c);
-    s.p_WFc[uc] = point(M_.corners[uc]);
-    const double gap = (s.p_WFc[uc].z() - terrain_.height(s.p_WFc[uc].x(), s.p_WFc[uc].y())) * s.n_W.z();
+    const double r = M_.corner_sphere_radius[uc];
+    double gap = 0;
+    if (r > 0) {  // the corner's sphere: its point nearest the terrain, and its clearance
+      const Eigen::Vector3d center = Bs.X_WL[static_cast<std::size_t>(M_.corners[uc].first)] * M_.corner_sphere_center[uc];
+      s.p_WFc[uc] = center - r * s.n_W;
+      gap = (center.z() - terrain_.height(center.x(), center.y())) * s.n_W.z() - r;
+    } else {
+      s.p_WFc[uc] = point(M_.corners[uc]);
+      gap = (s.p_WFc[uc].z() - terrain_.height(s.p_WFc[uc].x(), s.p_WFc[uc].y())) * s.n_W.z();
+    }
     s.corner_active[uc] = gap < 0.004 && contact_[static_cast<std::size_t>(foot_body[c / 4])];
   }
   // Contact forces averaged over the substeps of the control step.

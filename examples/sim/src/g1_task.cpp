@@ -37,6 +37,18 @@ TaskModel::TaskModel(const SimConfig& config, const ModelDesc& m) : cfg(config),
   const char* cn[4] = {"heel_left", "heel_right", "toe_left", "toe_right"};
   for (int c = 0; c < 8; ++c)
     corners[static_cast<std::size_t>(c)] = frame(std::string("site_") + (c < 4 ? "left" : "right") + "_sole_" + cn[c % 4]);
+  for (int c = 0; c < 8; ++c) {  // the sphere whose bottom (in the link frame) is the corner's site
+    const auto uc = static_cast<std::size_t>(c);
+    const auto& [body, p_L] = corners[uc];
+    for (const ShapeDesc& sh : m.bodies[static_cast<std::size_t>(body)].shapes) {
+      if (sh.kind != ShapeDesc::Kind::kSphere) continue;
+      const Eigen::Vector3d center = sh.X_LS.translation();
+      if ((center - Eigen::Vector3d(0, 0, sh.dims.x()) - p_L).norm() < 1e-6) {
+        corner_sphere_center[uc] = center;
+        corner_sphere_radius[uc] = sh.dims.x();
+      }
+    }
+  }
   auto origin = [&](const char* link) { return std::make_pair(m.body_index(link), Eigen::Vector3d(Eigen::Vector3d::Zero())); };
   keys = {origin("left_ankle_roll_link"), origin("right_ankle_roll_link"), origin("left_wrist_yaw_link"),
           origin("right_wrist_yaw_link"),  origin("left_knee_link"),        origin("right_knee_link"),

@@ -27,6 +27,12 @@ struct TaskModel {
   // Named points: (body, position in the body's link frame L).
   std::array<std::pair<int, Eigen::Vector3d>, kNumSites> sites{};
   std::array<std::pair<int, Eigen::Vector3d>, 8> corners{};
+  // The collision sphere each sole corner is the bottom of (centre in the foot's link frame, radius;
+  // radius 0: no such sphere, the corner is its site). A tilted foot touches the ground with its
+  // spheres' lowest points, not with the corner sites: at 45° the site of a touching sphere is
+  // r (1 − cos 45°) = 4.4 mm above the ground for the G1's 15 mm spheres.
+  std::array<Eigen::Vector3d, 8> corner_sphere_center{};
+  std::array<double, 8> corner_sphere_radius{};
   std::array<std::pair<int, Eigen::Vector3d>, kNumKeyBodies> keys{};
   std::array<int, kNumBodies> site_of_body{};         // -1: belongs to no site group
   std::array<bool, kNumBodies> desired_contact{};     // feet and hands

@@ -75,6 +75,34 @@ TEST(G1Contact, AtRestOnFlatCornersOnGroundAndForcesCarryWeight) {
   EXPECT_NEAR(s.h, s.p_WB.z(), 1e-12);  // flat: h is the pelvis height
 }
 
+// A foot on its edge touches the ground with its collision spheres' lowest points, and those are
+// its support corners. The whole robot, in its default pose, rolled 50° about x and set down: the
+// lower foot rests on its two inner (or outer) spheres. The corner sites, the spheres' bottoms in the
+// foot's frame, are then r (1 − cos 50°) = 5.4 mm above the ground, outside the 4 mm contact band,
+// so a site test would report no support at all. The corners of the touching spheres must be active
+// and on the ground, and on a flat foot (the test above) corner = site.
+TEST(G1Contact, AFootOnItsEdgeKeepsTheCornersOfItsTouchingSpheres) {
+  for (const double roll : {0.87, -0.87}) {
+    VecEnv env(test::nominal_config());
+    RobotState x;
+    x.p_WB = Eigen::Vector3d(0, 0, 1.0);
+    x.quat_WB = Eigen::Quaterniond(Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+    x.q = default_pose();
+    env.reset_to_state(0, ResetSpec{}, x, true);
+    std::vector<float> a(kNumJoints, 0.0f);
+    env.step(a.data());
+    const auto& s = env.signals(0);
+    int active = 0;
+    for (int c = 0; c < 8; ++c) {
+      if (!s.corner_active[static_cast<std::size_t>(c)]) continue;
+      ++active;
+      EXPECT_NEAR(s.p_WFc[static_cast<std::size_t>(c)].z(), 0.0, 0.004) << "roll " << roll << " corner " << c;
+    }
+    EXPECT_GE(active, 2) << "roll " << roll;
+    EXPECT_GT(s.lib.f_WS[0].z() + s.lib.f_WS[1].z(), 0.0) << "roll " << roll << ": a foot carries load";
+  }
+}
+
 TEST(G1Contact, OnSlopeFrictionHoldsTheRobot) {
   // Standing on the 10° slope the total contact force (normal + friction) balances gravity, so the
   // friction impulses are read back correctly; the normal is the slope normal.

@@ -147,10 +147,12 @@ Hashes run_golden(bool analytic_gravel) {
 TEST(G1Golden, TrajectoryHashUnchanged) {
   // Recorded from the code before the task/physics split: state and observations from the code the
   // test was added to, signals from the get-up hooks commit (the first with contact_mask) by the
-  // same hashing compiled against that commit's sources.
+  // same hashing compiled against that commit's sources. The signals hash was recorded again when the
+  // sole corners became their collision spheres' lowest points (a tilted foot's support; states and
+  // observations unchanged).
   constexpr std::uint64_t kStateHash = 0x69ce4038e0219a32ULL;
   constexpr std::uint64_t kObsHash = 0x4d4badb37bb6913bULL;
-  constexpr std::uint64_t kSignalsHash = 0xb7616311b919bb27ULL;
+  constexpr std::uint64_t kSignalsHash = 0xcc9db32089dfb337ULL;
   const Hashes h = run_golden(false);
   std::printf("state hash 0x%016llx, observation hash 0x%016llx, signals hash 0x%016llx, blow-ups %d\n",
               static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs),
@@ -162,10 +164,11 @@ TEST(G1Golden, TrajectoryHashUnchanged) {
 
 TEST(G1Golden, AnalyticGravelTrajectoryHash) {
   // Recorded when the analytic gravel contacts became the default (the flat and slope envs are the
-  // same as above; the gravel envs follow the analytic contacts).
+  // same as above; the gravel envs follow the analytic contacts). Signals recorded again with the
+  // sphere corners.
   constexpr std::uint64_t kStateHash = 0x8e17ba4243acc9c0ULL;
   constexpr std::uint64_t kObsHash = 0x658c72c8b4fa83f5ULL;
-  constexpr std::uint64_t kSignalsHash = 0xcbba39c1aebc1fa3ULL;
+  constexpr std::uint64_t kSignalsHash = 0x8af1a068127496c7ULL;
   const Hashes h = run_golden(true);
   std::printf("analytic gravel: state hash 0x%016llx, observation hash 0x%016llx, signals hash 0x%016llx, blow-ups %d\n",
               static_cast<unsigned long long>(h.state), static_cast<unsigned long long>(h.obs),
