@@ -1,6 +1,7 @@
 // app.cpp — training driver: backend selection, CSV log, progress bar, checkpoints, summary.
 #include "trainer/app.hpp"
 
+#include "config_registry.hpp"
 #include "recipe.hpp"
 #include "run_log.hpp"
 
@@ -176,10 +177,33 @@ void append_line(const std::string& path, const std::string& line) {
   if (!rl) throw std::runtime_error(path + ": write failed");
 }
 
+/// A key changed on resume (`--set`) that a schedule entry already reached also sets would be set
+/// back by the stage's re-derivation before the first iteration: refused, naming the key, the
+/// entry and both values, instead of a change that silently does nothing.
+void refuse_overrides_the_schedule_undoes(const TrainConfig& saved, const TrainConfig& asked, std::int64_t env_steps,
+                                          const ScheduleClock& clock) {
+  const TrainConfig staged = config_at(asked, env_steps, clock);
+  for (const auto& [key, entry] : config_registry()) {
+    const std::string want = entry.get(asked);
+    if (want == entry.get(saved) || entry.get(staged) == want) continue;
+    std::string where;
+    for (std::size_t i = 0; i < asked.schedule.size(); ++i)
+      for (const auto& [k, v] : asked.schedule[i].set)
+        if (k == key && asked.schedule[i].at_steps <= env_steps - clock.delay)
+          where = "schedule entry " + std::to_string(i + 1) + " (at " + std::to_string(asked.schedule[i].at_steps) +
+                  " env steps) sets it to " + v;
+    throw std::runtime_error("resume --set: key '" + key + "': " + where + ", and a resume at " +
+                             std::to_string(env_steps) + " env steps re-applies the schedule, so the value '" + want +
+                             "' would be undone (change the schedule instead, e.g. --set schedule=[...])");
+  }
+}
+
 /// Loads the checkpoint; the writer truncates the log to it and records the resume.
 void resume_run(Run& r) {
-  const std::string changes = config_changes(checkpoint_config(r.resume_checkpoint), r.cfg);
+  const TrainConfig saved = checkpoint_config(r.resume_checkpoint);
+  const std::string changes = config_changes(saved, r.cfg);
   r.tr->load_checkpoint(r.resume_checkpoint);
+  refuse_overrides_the_schedule_undoes(saved, r.cfg, r.tr->env_steps(), r.tr->schedule_clock());
   if (r.writer) {
     r.wall_offset = truncate_log_to_iteration(r.path("train_log.csv"), r.tr->iteration(), r.tr->log_columns());
     truncate_log_to_iteration(r.path("amp_separation.csv"), r.tr->iteration(), amp_separation_columns());

@@ -310,6 +310,13 @@ void apply_override(TrainConfig& cfg, const std::string& assignment) {
   } catch (const BadValue& e) {
     throw std::runtime_error("--set: key '" + key + "': " + e.what() + " (value '" + text + "')");
   }
+  if (key == "schedule") {  // the whole schedule by hand (an experiment's branch: `--set schedule=[]`)
+    cfg.schedule = parse_schedule(v, "--set");
+    TrainConfig staged = cfg;  // every entry applied once, as a file's schedule is at load
+    for (std::size_t i = 0; i < cfg.schedule.size(); ++i)
+      apply_entry(staged, cfg.schedule[i], "--set: schedule entry " + std::to_string(i + 1));
+    return;
+  }
   set_key(cfg, key, v, "--set", text);
   validate(cfg, "--set " + assignment);
 }

@@ -273,6 +273,38 @@ TEST(Recipe, AGateHoldsTheLaterStagesLogsItsWaitAndSurvivesAResume) {
   for (const auto& d : {a, b, t}) std::filesystem::remove_all(d);
 }
 
+// A resume that changes by hand a key the schedule has already set would see it set back by the
+// stage's re-derivation: refused with the key, the entry and the value. Replacing the schedule
+// itself (`--set schedule=[]`, an experiment's branch) makes the same change stick.
+TEST(Recipe, AResumeOverrideThatTheScheduleWouldUndoIsRefused) {
+  const std::string d = fresh_dir("recipe_override");
+  ASSERT_EQ(run_training(staged_tiny(3), d, ""), 0);  // past the stage at 64 env steps
+  TrainConfig cont = checkpoint_config(d + "/checkpoint.bin");
+  cont.run.iterations = 4;
+  TrainConfig bad = cont;
+  apply_override(bad, "ppo.entropy_coef=0.05");
+  EXPECT_EQ(error_of([&] { (void)run_training(bad, d, d + "/checkpoint.bin"); }),
+            "resume --set: key 'ppo.entropy_coef': schedule entry 1 (at 64 env steps) sets it to 0.02, and a resume at 96 "
+            "env steps re-applies the schedule, so the value '0.05' would be undone (change the schedule instead, e.g. "
+            "--set schedule=[...])");
+  TrainConfig branch = cont;
+  apply_override(branch, "schedule=[]");
+  apply_override(branch, "ppo.entropy_coef=0.05");
+  EXPECT_TRUE(branch.schedule.empty());
+  ASSERT_EQ(run_training(branch, d, d + "/checkpoint.bin"), 0);
+  EXPECT_EQ(checkpoint_config(d + "/checkpoint.bin").ppo.entropy_coef, 0.05);
+  // A key the schedule does not set changes as before; a bad schedule by hand is refused by entry.
+  TrainConfig other = checkpoint_config(d + "/checkpoint.bin");
+  other.run.iterations = 5;
+  apply_override(other, "ppo.lr=1.0e-4");
+  ASSERT_EQ(run_training(other, d, d + "/checkpoint.bin"), 0);
+  EXPECT_EQ(checkpoint_config(d + "/checkpoint.bin").ppo.lr, 1e-4);
+  TrainConfig c;
+  EXPECT_EQ(error_of([&] { apply_override(c, "schedule=[{at: 10, set: {ppo.lr: 5}}]"); }),
+            "--set: schedule entry 1: key 'ppo.lr': out of range [1e-08, 1] (value '5')");
+  std::filesystem::remove_all(d);
+}
+
 TEST(Recipe, AStageThatChangesTheLogColumnsIsRefused) {
   const std::string d = fresh_dir("recipe_cols");
   TrainConfig c = staged_tiny(4);
