@@ -133,6 +133,8 @@ std::string config_changes(const TrainConfig& before, const TrainConfig& after) 
     const std::string old = it == a.end() ? "(absent)" : it->second;
     if (old != v) out += (out.empty() ? "" : " | ") + key + ": " + old + " -> " + v;
   }
+  for (const auto& [key, v] : a)  // a line the new config no longer has (a schedule replaced by [])
+    if (b.count(key) == 0) out += (out.empty() ? "" : " | ") + key + ": " + v + " -> (absent)";
   return out;
 }
 

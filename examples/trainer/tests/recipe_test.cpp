@@ -293,6 +293,10 @@ TEST(Recipe, AResumeOverrideThatTheScheduleWouldUndoIsRefused) {
   EXPECT_TRUE(branch.schedule.empty());
   ASSERT_EQ(run_training(branch, d, d + "/checkpoint.bin"), 0);
   EXPECT_EQ(checkpoint_config(d + "/checkpoint.bin").ppo.entropy_coef, 0.05);
+  const std::string log = slurp(d + "/resumes.txt");  // the dropped schedule is on record too
+  EXPECT_NE(log.find("iteration 3 | checkpoint " + d + "/checkpoint.bin | ppo.entropy_coef: 0.02 -> 0.05 | run.iterations: 3 -> 4 | schedule: [{at: 64"),
+            std::string::npos) << log;
+  EXPECT_NE(log.find("}}] -> (absent)\n"), std::string::npos) << log;
   // A key the schedule does not set changes as before; a bad schedule by hand is refused by entry.
   TrainConfig other = checkpoint_config(d + "/checkpoint.bin");
   other.run.iterations = 5;
