@@ -244,9 +244,14 @@ bool enter_recipe_stage(Run& r) {
 /// One iteration of the recipe's gates on the iteration's log row (rank 0's decision on every rank);
 /// a gate that opens or times out is written to resumes.txt and stderr.
 void step_recipe_gates(Run& r, const std::vector<double>& row) {
-  ScheduleClock clock = r.tr->schedule_clock();
+  const ScheduleClock before = r.tr->schedule_clock();
+  ScheduleClock clock = before;
   const std::string what = step_schedule_clock(r.current, clock, r.tr->env_steps(), r.tr->log_columns(), row);
-  if (r.comm && r.comm->size() > 1) {  // every rank keeps rank 0's clock
+  // Data parallel: the log row is the job's (merged), so every rank decides alike; while a gate is
+  // deciding (its clock moved), every rank still takes rank 0's clock. No collective otherwise, so
+  // a schedule without gates costs nothing per iteration.
+  const bool deciding = clock.delay != before.delay || clock.gates_passed != before.gates_passed;
+  if (r.comm && r.comm->size() > 1 && deciding) {
     std::string text = std::to_string(clock.delay) + " " + std::to_string(clock.gates_passed) + " " + std::to_string(clock.waiting);
     std::istringstream is(r.comm->broadcast(text, 0));
     is >> clock.delay >> clock.gates_passed >> clock.waiting;

@@ -319,6 +319,26 @@ TEST(MpiTwoRanks, ResumeAtTheSameRankCountContinuesEveryRanksEpisodes) {
   expect_same_sections(learning_sections(dir + "/whole/checkpoint.bin"), learning_sections(dir + "/split/checkpoint.bin"));
 }
 
+TEST(MpiTwoRanks, AGateHoldsAndOpensOnEveryRankAlike) {
+  // A gate from the first iteration until the log's iteration column reaches 3: both ranks hold the
+  // clock, open the gate on the same iteration and enter the stage together (a rank that decided
+  // alone would leave the other in a collective, which the watchdog would end).
+  const std::string dir = test_dir("gate");
+  const auto r = run(cat(mpirun(2), train(tiny_config(dir), dir + "/run",
+                                          {"run.iterations=5",
+                                           "schedule=[{at: 0, set: {ppo.entropy_coef: 0.02}, until: {iteration: 3}, "
+                                           "wait_max: 100000}]"})),
+                     300);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream f(dir + "/run/resumes.txt");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string log = ss.str();
+  EXPECT_NE(log.find("iteration 3 | schedule entry 1 (at 0 env steps): gate opened after waiting "), std::string::npos) << log;
+  EXPECT_NE(log.find("iteration 3 | schedule stage at "), std::string::npos) << log;
+  EXPECT_NE(log.find("(schedule clock 0) | ppo.entropy_coef: "), std::string::npos) << log;
+}
+
 /// parallel.json's value of `key` (a number), NaN when absent.
 double parallel_figure(const std::string& dir, const std::string& key) {
   std::ifstream pj(dir + "/parallel.json");
