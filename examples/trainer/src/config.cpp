@@ -68,6 +68,11 @@ std::string node_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+/// "schedule entry N (at S env steps)": how errors and resumes.txt name entry i.
+std::string entry_where(const ScheduleEntry& e, std::size_t i) {
+  return "schedule entry " + std::to_string(i + 1) + " (at " + std::to_string(e.at_steps) + " env steps)";
+}
+
 /// Applies one schedule entry's assignments to `cfg` (each through the key registry, then the
 /// cross-field checks); `where` names the entry in errors.
 void apply_entry(TrainConfig& cfg, const ScheduleEntry& e, const std::string& where) {
@@ -81,6 +86,13 @@ void apply_entry(TrainConfig& cfg, const ScheduleEntry& e, const std::string& wh
     set_key(cfg, key, v, where, text);
   }
   validate(cfg, where);
+}
+
+/// Every stage of `base`'s schedule applied in order to a copy: a bad stage (key, value, cross-field
+/// rule) fails when the config is read, not when the run reaches it. `prefix` names the source.
+void check_stages(const TrainConfig& base, const std::string& prefix) {
+  TrainConfig staged = base;
+  for (std::size_t i = 0; i < base.schedule.size(); ++i) apply_entry(staged, base.schedule[i], prefix + entry_where(base.schedule[i], i));
 }
 
 /// A schedule entry's gate: `until: {<log column>: <least value>, ...}` with `wait_max: <env steps>`
@@ -286,11 +298,7 @@ TrainConfig parse_config(const std::string& yaml_text, const std::string& source
   std::map<std::string, int> seen;
   walk(base, root, "", source, seen);
   validate(base, source);
-  // Every stage must be a valid config too (a bad stage fails at load, not when it is reached).
-  TrainConfig staged = base;
-  for (std::size_t i = 0; i < base.schedule.size(); ++i)
-    apply_entry(staged, base.schedule[i], source + ": schedule entry " + std::to_string(i + 1) + " (at " +
-                                              std::to_string(base.schedule[i].at_steps) + " env steps)");
+  check_stages(base, source + ": ");
   return base;
 }
 
@@ -312,9 +320,7 @@ void apply_override(TrainConfig& cfg, const std::string& assignment) {
   }
   if (key == "schedule") {  // the whole schedule by hand (an experiment's branch: `--set schedule=[]`)
     cfg.schedule = parse_schedule(v, "--set");
-    TrainConfig staged = cfg;  // every entry applied once, as a file's schedule is at load
-    for (std::size_t i = 0; i < cfg.schedule.size(); ++i)
-      apply_entry(staged, cfg.schedule[i], "--set: schedule entry " + std::to_string(i + 1));
+    check_stages(cfg, "--set: ");
     return;
   }
   set_key(cfg, key, v, "--set", text);
@@ -374,8 +380,7 @@ TrainConfig config_at(const TrainConfig& cfg, std::int64_t env_steps, const Sche
   int gates = 0;
   for (std::size_t i = 0; i < cfg.schedule.size() && cfg.schedule[i].at_steps <= t; ++i) {
     if (!cfg.schedule[i].until.empty() && gates++ >= clock.gates_passed) break;  // its gate is still closed
-    apply_entry(out, cfg.schedule[i], "schedule entry " + std::to_string(i + 1) + " (at " +
-                                          std::to_string(cfg.schedule[i].at_steps) + " env steps)");
+    apply_entry(out, cfg.schedule[i], entry_where(cfg.schedule[i], i));
   }
   return out;
 }
@@ -385,9 +390,6 @@ namespace {
 long find_column(const std::vector<std::string>& columns, const std::string& name) {
   const auto it = std::find(columns.begin(), columns.end(), name);
   return it == columns.end() ? -1 : static_cast<long>(it - columns.begin());
-}
-std::string entry_where(const ScheduleEntry& e, std::size_t i) {
-  return "schedule entry " + std::to_string(i + 1) + " (at " + std::to_string(e.at_steps) + " env steps)";
 }
 }  // namespace
 

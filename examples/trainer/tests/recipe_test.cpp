@@ -305,7 +305,7 @@ TEST(Recipe, AResumeOverrideThatTheScheduleWouldUndoIsRefused) {
   EXPECT_EQ(checkpoint_config(d + "/checkpoint.bin").ppo.lr, 1e-4);
   TrainConfig c;
   EXPECT_EQ(error_of([&] { apply_override(c, "schedule=[{at: 10, set: {ppo.lr: 5}}]"); }),
-            "--set: schedule entry 1: key 'ppo.lr': out of range [1e-08, 1] (value '5')");
+            "--set: schedule entry 1 (at 10 env steps): key 'ppo.lr': out of range [1e-08, 1] (value '5')");
   std::filesystem::remove_all(d);
 }
 
