@@ -307,6 +307,7 @@ void add_reward_keys(Registry& r) {
 /// The environments: backend, count, terrains, episodes, randomization.
 void add_env_keys(Registry& r) {
   reg_bool(r, "env.fall_termination", [](TrainConfig& c) -> auto& { return c.env.fall_termination; });
+  reg_string(r, "env.walking_starts", [](TrainConfig& c) -> auto& { return c.env.walking_starts; }, {"all", "standing"});
   reg_string(r, "env.backend", [](TrainConfig& c) -> auto& { return c.env.backend; }, {"bullet", "g1", "mujoco", "fake"});
   r["env.backend"].set = [set = r["env.backend"].set](TrainConfig& c, const YAML::Node& n) {
     set(c, n);

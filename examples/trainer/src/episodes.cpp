@@ -11,6 +11,7 @@ namespace trainer {
 void Trainer::Impl::start_episode(int e, const EpisodeStart& s) {
   const auto& res = env->reset(e, s.request);
   reward->reset_env(e, res);
+  reward->set_walking(e, starts->walks(s.kind));
   amp->reset_env(e, res.amp(e));
   auto& ep = episodes[static_cast<std::size_t>(e)];
   ep = Episode{};

@@ -90,4 +90,13 @@ inline double joint_reference_pay(const double* q, int num_joints, double phase,
   return std::exp(-2.0 * d) - 0.2 * std::min(d, 0.5);
 }
 
+/// The weight of one sample in ppo.gait_bc's term: its α clamped to [0, 1] under ppo.gait_bc_alpha
+/// (a non-finite α weighs 0), else 1; and 0 for an episode that gets no walking aids
+/// (env.walking_starts = standing and a fallen or clip start).
+inline double swing_pull_weight(double alpha, bool alpha_weighted, bool walking) {
+  if (!walking) return 0.0;
+  if (!alpha_weighted) return 1.0;
+  return std::isfinite(alpha) ? std::clamp(alpha, 0.0, 1.0) : 0.0;
+}
+
 }  // namespace trainer

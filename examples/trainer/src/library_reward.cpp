@@ -107,6 +107,7 @@ class LibraryReward final : public RewardStage {
     unload_pen_.assign(static_cast<std::size_t>(n), 0.0);
     contact_pay_.assign(static_cast<std::size_t>(n), 0.0);
     swing_pen_.assign(static_cast<std::size_t>(n), 0.0);
+    walk_.assign(static_cast<std::size_t>(n), 1.0);
     // The aids' log columns, in this order: an aid has one while its weight is > 0, and for the
     // whole run when the schedule sets its key (a stage may not change the log's columns).
     const auto aid = [&](const char* name, const char* key, double w, const std::vector<double>* column) {
@@ -172,6 +173,9 @@ class LibraryReward final : public RewardStage {
                                                         joint_reference_pay(s.q, s.num_joints, step.gait_phase[k], joint_ref_)
                                                   : 0.0;
       }
+      if (walk_[k] == 0.0)  // env.walking_starts: this episode gets none of the walking aids
+        air_pay_[k] = single_pay_[k] = slip_pen_[k] = contact_pay_[k] = swing_pen_[k] = unload_pen_[k] =
+            joint_ref_pay_[k] = upper_pen_[k] = track_sq_pen_[k] = upper_vel_pen_[k] = 0.0;
     }
     if (hold_len_ > 1) pos_ = (pos_ + 1) % hold_len_;
   }
@@ -192,6 +196,7 @@ class LibraryReward final : public RewardStage {
       return (*aids_[static_cast<std::size_t>(i - kNumTerms)].column)[static_cast<std::size_t>(e)];
     return kTerms[i].row == B::kRowTotal ? total(e) : col(e)[kTerms[i].row];
   }
+  void set_walking(int e, bool on) override { walk_.at(static_cast<std::size_t>(e)) = on ? 1.0 : 0.0; }
   void reset_env(int e, const StepResult& start) override {
     tracker_.reset(e);
     B scratch;  // steps the tracker on the start state: its E_0 becomes the previous energy
@@ -381,6 +386,7 @@ class LibraryReward final : public RewardStage {
   bool collision_after_upright_ = false;
   double free_joint_weight_ = 0;
   std::vector<double> free_pen_;  // −weight · Σ q² (a cost, stored with its sign)
+  std::vector<double> walk_;      // 1 while env's episode gets the walking aids (env.walking_starts), else 0
   double upper_weight_ = 0;       // reward.upper_posture
   UpperPose upper_pose_ = default_upper_pose();  // reward.upper_pose (q̄)
   std::vector<double> upper_pen_;  // −weight · α · Σ (q − q̄)² over the waist and arms (posture_cost.hpp)

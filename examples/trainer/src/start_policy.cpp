@@ -64,7 +64,8 @@ EpisodeStart StartPolicy::draw(Rng& rng, std::uint64_t seed_word) {
       s.request.phase = rng_uniform(rng, phase_min_, std::min(1.0, phase_min_ + cfg_.start.phase_band));
     }
   }
-  s.request.command = draw_command(rng);
+  // env.walking_starts = standing: a start that does not walk draws no command (u = 0).
+  if (walks(s.kind)) s.request.command = draw_command(rng);
   s.request.seed = seed_word;
   return s;
 }
@@ -77,7 +78,7 @@ EpisodeStart StartPolicy::draw_evaluation(Rng& rng) const {
     s.kind = StartKind::kStanding;
     s.request.template_index = -1;
   }
-  s.request.command = draw_command(rng);
+  if (walks(s.kind)) s.request.command = draw_command(rng);
   s.request.seed = rng.next();
   return s;
 }

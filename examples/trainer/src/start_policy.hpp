@@ -59,6 +59,12 @@ class StartPolicy {
   [[nodiscard]] double mean_length_other() const noexcept { return len_other_; }
   static constexpr double kLengthRate = 0.01;
 
+  /// Whether an episode of this start kind gets the walking terms and a drawn command
+  /// (env.walking_starts: every kind under "all", standing starts only under "standing").
+  [[nodiscard]] bool walks(StartKind kind) const noexcept {
+    return cfg_.env.walking_starts != "standing" || kind == StartKind::kStanding;
+  }
+
   /// Report label of a start: "standing", the template's posture ("prone", ...), "clip", or
   /// "clip_low" (below the floor; a label only when start.below_floor > 0).
   [[nodiscard]] std::string label(const EpisodeStart& s) const;

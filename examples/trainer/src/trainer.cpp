@@ -89,7 +89,7 @@ void Trainer::Impl::init() {
   rng = Rng(cfg.run.seed * unirelo::kSplitMix64Gamma + 17);
   storage = RolloutStorage(steps_per_env, num_envs, obs_dim, privileged ? critic_dim : 0, action_dim);
   if (cfg.ppo.gait_bc > 0) storage.enable_reference();
-  if (cfg.ppo.gait_bc > 0 && cfg.ppo.gait_bc_alpha) storage.enable_reference_weight();
+  if (cfg.ppo.gait_bc > 0 && (cfg.ppo.gait_bc_alpha || cfg.env.walking_starts == "standing")) storage.enable_reference_weight();
   episodes.assign(static_cast<std::size_t>(num_envs), Episode{});
   tracker.clear();
   for (int e = 0; e < num_envs; ++e) tracker.emplace_back(env->control_dt());
@@ -232,9 +232,9 @@ void Trainer::Impl::store_reference(int step_index) {
     const auto d = leg_offsets(phase.at(static_cast<std::size_t>(e)), shape);
     float* r = storage.reference.data() + storage.at(step_index, e) * RolloutStorage::kReferenceDims;
     for (int j = 0; j < kLegJoints; ++j) r[j] = static_cast<float>(d[static_cast<std::size_t>(j)] / cfg.env.action_scale);
-    if (!storage.reference_weight.empty())  // ppo.gait_bc_alpha: the α of this state, clamped to [0, 1]
-      storage.reference_weight[storage.at(step_index, e)] =
-          static_cast<float>(std::isfinite(alpha_buf[static_cast<std::size_t>(e)]) ? std::clamp(alpha_buf[static_cast<std::size_t>(e)], 0.0, 1.0) : 0.0);
+    if (!storage.reference_weight.empty())  // ppo.gait_bc_alpha and env.walking_starts
+      storage.reference_weight[storage.at(step_index, e)] = static_cast<float>(swing_pull_weight(
+          alpha_buf[static_cast<std::size_t>(e)], cfg.ppo.gait_bc_alpha, starts->walks(episodes[static_cast<std::size_t>(e)].start.kind)));
   }
 }
 

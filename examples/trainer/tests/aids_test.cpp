@@ -1050,6 +1050,75 @@ TEST(LibraryReward, TrackSqCostsAlphaTimesTheSquaredNormalizedTrackingErrorInThe
   EXPECT_NEAR(off.total - on.total, 0.5 * on.alpha * sq, 1e-12);
 }
 
+// env.walking_starts: two envs in the same state, one of them set not to walk. Its walking aids'
+// columns are 0 and its total is the walking env's total less exactly those columns; every other
+// term is the same. set_walking(.., true) gives it them back.
+TEST(LibraryReward, AnEpisodeThatDoesNotWalkGetsNoneOfTheWalkingAids) {
+  auto s = upright_on_two_feet();
+  for (int c = 0; c < 4; ++c) s.corner_active[static_cast<std::size_t>(c)] = true;  // left foot down
+  std::array<double, 29> q{}, qd{};
+  for (int j = 0; j < 29; ++j) q[static_cast<std::size_t>(j)] = g1_common::kDefaultAngles[static_cast<std::size_t>(j)] + 0.1;
+  qd[12] = 1.5;
+  qd[3] = 2.0;
+  s.num_joints = 29;
+  s.q = q.data();
+  s.qd = qd.data();
+  s.command = {0.5, 0.0, 0.2};
+  s.v_WR = Eigen::Vector3d(0.1, 0.05, 0.0);
+  s.v_WF[0] = {0.2, 0.0, 0.0};  // the standing foot slides
+  StepResult step;
+  step.num_envs = 2;
+  step.signals.push_back(&s);  // (a braced list of two here trips GCC 12's -Wnonnull)
+  step.signals.push_back(&s);
+  step.gait_phase = {0.7, 0.7};
+  auto cfg = base();
+  cfg.env.gait_clock = true;
+  cfg.reward.gait_contact = 1.0;
+  cfg.reward.swing_unload = 1.0;
+  cfg.reward.swing_height = 20.0;
+  cfg.reward.gait_joint_ref = 4.0;
+  cfg.reward.foot_slip = 0.2;
+  cfg.reward.upper_posture = 1.0;
+  cfg.reward.track_sq = 0.5;
+  cfg.reward.upper_velocity = 0.01;
+  cfg.reward.feet_air_time = 1.0;
+  cfg.reward.single_stance = 0.5;
+  cfg.reward.free_joint_weight = 0.1;  // not a walking aid: both envs pay it
+  auto r = make_library_reward(2, cfg, 0.02);
+  const float phi[6] = {0.1f, 0.2f, 0.3f, 0.1f, 0.2f, 0.3f};
+  const auto names = r->term_names();
+  const std::vector<std::string> walking = {"feet_air",      "single_stance",  "foot_slip", "gait_contact",
+                                            "swing_height",  "swing_unload",   "gait_joint_ref",
+                                            "upper_posture", "track_sq",       "upper_velocity"};
+  const auto step_both = [&] {
+    r->evaluate(step);
+    r->apply_style(phi);
+  };
+  r->set_walking(1, false);
+  step_both();
+  double aid_sum = 0;
+  int nonzero = 0;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const bool is_walking = std::find(walking.begin(), walking.end(), names[i]) != walking.end();
+    const double w = r->term(0, static_cast<int>(i)), f = r->term(1, static_cast<int>(i));
+    if (names[i] == "total") continue;
+    if (is_walking) {
+      EXPECT_EQ(f, 0.0) << names[i];
+      aid_sum += w;
+      nonzero += w != 0.0;
+    } else {
+      EXPECT_EQ(f, w) << names[i];
+    }
+  }
+  EXPECT_GE(nonzero, 7);  // the state makes most of the aids pay or cost something
+  EXPECT_NEAR(r->total(0) - r->total(1), aid_sum, 1e-12);
+  // Back to walking: the same step pays both envs alike (the per-env clocks stepped alike).
+  r->set_walking(1, true);
+  step_both();
+  EXPECT_EQ(r->total(1), r->total(0));
+  EXPECT_THROW(r->set_walking(2, true), std::out_of_range);
+}
+
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
   auto s = upright_on_two_feet();
   s.command = {0.4, 0.0, 0.0};
@@ -1213,6 +1282,45 @@ TEST(StartPolicy, StandingShareOfSamplesDrawsStandingSoThatItsStepsAreThatShare)
   all.report(standing, false, false, 0.0, 10);
   all.report(other, false, false, 0.0, 500);
   EXPECT_DOUBLE_EQ(all.standing_probability(), 1.0);
+}
+
+// env.walking_starts = standing: the standing starts draw their commands as under "all" (same
+// generator stream for them), every other start gets u = 0 and draws no command at all.
+TEST(StartPolicy, WalkingStartsStandingGivesOnlyTheStandingStartsACommand) {
+  FakeEnv env(2, 3, 1);
+  auto cfg = base();
+  cfg.env.standing_fraction = 0.5;
+  cfg.start.clip_fraction = 0.0;
+  cfg.command.zero_fraction = 0.0;
+  cfg.command.vx = {0.2, 1.0};  // every drawn command has v_x >= 0.2
+  StartPolicy all(cfg, env);
+  cfg.env.walking_starts = "standing";
+  StartPolicy standing(cfg, env);
+  EXPECT_TRUE(all.walks(StartKind::kTemplate));
+  EXPECT_TRUE(all.walks(StartKind::kClip));
+  EXPECT_TRUE(standing.walks(StartKind::kStanding));
+  EXPECT_FALSE(standing.walks(StartKind::kTemplate));
+  EXPECT_FALSE(standing.walks(StartKind::kClip));
+  EXPECT_FALSE(standing.walks(StartKind::kClipBelow));
+  Rng ra(5), rs(5);
+  int n_standing = 0, n_fallen = 0;
+  for (int k = 0; k < 400; ++k) {
+    const auto a = all.draw(ra, ra.next());
+    EXPECT_GE(a.request.command[0], 0.2);  // under "all" every start walks
+    const auto s = standing.draw(rs, rs.next());
+    if (s.kind == StartKind::kStanding) {
+      ++n_standing;
+      EXPECT_GE(s.request.command[0], 0.2);
+      EXPECT_LE(s.request.command[0], 1.0);
+    } else {
+      ++n_fallen;
+      EXPECT_EQ(s.request.command, (std::array<double, 3>{0.0, 0.0, 0.0}));
+    }
+  }
+  EXPECT_GT(n_standing, 100);
+  EXPECT_GT(n_fallen, 100);
+  // A fallen start skips the command's draws: the two streams part at the first one.
+  EXPECT_NE(ra.state(), rs.state());
 }
 
 TEST(StartPolicy, TppSuccessRuleDecidesWhatTheSamplerCountsForARiseThatFellAgain) {

@@ -193,3 +193,22 @@ TEST(GaitReference, TheRewardStagePaysTheWeightTimesAlphaTimesThePay) {
 }
 
 }  // namespace
+
+namespace trainer {
+namespace {
+
+// ppo.gait_bc's sample weight by hand: α clamped under gait_bc_alpha, 1 without, 0 when the episode
+// does not walk (env.walking_starts = standing and a fallen start), whatever α is.
+TEST(GaitReference, TheSwingPullWeightIsAlphaOrOneAndZeroForAnEpisodeThatDoesNotWalk) {
+  EXPECT_EQ(swing_pull_weight(0.3, true, true), 0.3);
+  EXPECT_EQ(swing_pull_weight(1.7, true, true), 1.0);
+  EXPECT_EQ(swing_pull_weight(-0.2, true, true), 0.0);
+  EXPECT_EQ(swing_pull_weight(std::nan(""), true, true), 0.0);
+  EXPECT_EQ(swing_pull_weight(0.3, false, true), 1.0);
+  EXPECT_EQ(swing_pull_weight(std::nan(""), false, true), 1.0);
+  for (const double a : {0.0, 0.3, 1.0, 5.0})
+    for (const bool weighted : {false, true}) EXPECT_EQ(swing_pull_weight(a, weighted, false), 0.0);
+}
+
+}  // namespace
+}  // namespace trainer

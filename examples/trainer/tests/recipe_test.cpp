@@ -334,44 +334,47 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
     }
     EXPECT_NE(to_yaml(config_at(c, m - 1)), to_yaml(config_at(c, m))) << "entry " << i << " at " << m;
   }
-  // The school (runs 13-16), by hand from the file: the rise in its sum form until 12 M, PPO at a fixed
-  // rate until 10 M and held to a KL of 0.01 after, falls ending the episode; then one change per
-  // stage (run 16).
+  // Run 17, by hand from the file: two schools split by the start from step 0 (the get-up school of
+  // runs 13-16 for the fallen and clip starts, run 12's walking school for the standing starts, half
+  // the env steps), the rise in its sum form until 12 M, PPO at a fixed rate until 10 M and held to a
+  // KL of 0.01 after, falls ending the episode.
+  EXPECT_EQ(c.env.walking_starts, "standing");
+  EXPECT_EQ(c.env.standing_fraction, 0.5);
+  EXPECT_EQ(c.env.standing_share, "samples");
+  EXPECT_TRUE(c.env.fall_termination);
+  EXPECT_EQ(c.command.zero_fraction, 0.25);
+  EXPECT_EQ(c.reward.gait_contact, 1.0);
+  EXPECT_EQ(c.reward.gait_joint_ref, 4.0);
+  EXPECT_EQ(c.reward.track_sq, 0.5);
+  EXPECT_EQ(c.reward.upper_posture, 0.0);  // run 16 at 32 M and run 13c: it broke the get-up
+  EXPECT_EQ(c.ppo.gait_bc, 1.0);
+  EXPECT_FALSE(c.ppo.gait_bc_alpha);
+  EXPECT_EQ(config_at(c, 5000000).ppo.gait_bc, 0.5);
+  EXPECT_EQ(config_at(c, 15000000).ppo.gait_bc, 0.0);
   EXPECT_EQ(c.reward.rise_form, "sum");
   EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
   EXPECT_EQ(c.ppo.schedule, "fixed");
   EXPECT_EQ(config_at(c, 9999999).ppo.schedule, "fixed");
   EXPECT_EQ(config_at(c, 10000000).ppo.schedule, "adaptive");
   EXPECT_EQ(c.ppo.desired_kl, 0.01);
-  EXPECT_TRUE(c.env.fall_termination);
-  EXPECT_EQ(c.env.standing_share, "samples");
-  // 16 M: the evaluator's DR, alone.
+  EXPECT_EQ(c.tpp.success, "stood");
+  // 16 M: the evaluator's DR, once each posture is kept up half the time; 20 M on the schedule's
+  // clock: the walking terms for every start, once the rises hold under DR.
   EXPECT_FALSE(config_at(c, 15999999).env.domain_randomization);
   const TrainConfig dr = config_at(c, 16000000);
   EXPECT_TRUE(dr.env.domain_randomization);
-  EXPECT_EQ(dr.command.zero_fraction, 1.0);
-  EXPECT_EQ(dr.tpp.success, "stood");
-  // 20 M: the commands (active through the recovery), a success is a rise kept up.
-  const TrainConfig cmd = config_at(c, 20000000);
-  EXPECT_EQ(c.command.zero_fraction, 1.0);
-  EXPECT_EQ(cmd.command.zero_fraction, 0.25);
-  EXPECT_EQ(cmd.tpp.success, "kept_up");
-  EXPECT_EQ(cmd.env.standing_fraction, 0.5);
-  EXPECT_EQ(cmd.reward.gait_joint_ref, 0.0);
-  EXPECT_TRUE(cmd.env.fall_termination);
-  // 24 M: the clock's rewards; 28 M the swing pull; 32 M the α-gated upright costs (run 13c: -10 per
-  // step at α = 1 in the school); 36 M PPO alone.
-  const TrainConfig clock = config_at(c, 24000000);
-  EXPECT_EQ(clock.reward.gait_joint_ref, 4.0);
-  EXPECT_EQ(clock.reward.gait_contact, 1.0);
-  EXPECT_EQ(clock.ppo.gait_bc, 0.0);
-  EXPECT_EQ(config_at(c, 28000000).ppo.gait_bc, 0.3);
-  EXPECT_EQ(clock.reward.upper_posture, 0.0);
-  EXPECT_EQ(clock.reward.track_sq, 0.0);
-  const TrainConfig costs = config_at(c, 32000000);
-  EXPECT_EQ(costs.reward.upper_posture, 1.0);
-  EXPECT_EQ(costs.reward.track_sq, 0.5);
-  EXPECT_EQ(config_at(c, 36000000).ppo.gait_bc, 0.0);
+  EXPECT_EQ(dr.env.walking_starts, "standing");
+  const TrainConfig all = config_at(c, 20000000);
+  EXPECT_EQ(all.env.walking_starts, "all");
+  EXPECT_EQ(all.tpp.success, "kept_up");
+  EXPECT_EQ(all.reward.track_sq, 0.0);  // the fallen starts never get the upright costs
+  for (const std::size_t gated : {std::size_t{5}, std::size_t{6}}) {
+    ASSERT_LT(gated, c.schedule.size());
+    EXPECT_EQ(c.schedule[gated].until.size(), 3u) << "entry " << gated;
+    EXPECT_GT(c.schedule[gated].wait_max, 0) << "entry " << gated;
+  }
+  EXPECT_EQ(c.schedule[5].at_steps, 16000000);
+  EXPECT_EQ(c.schedule[6].at_steps, 20000000);
   int recipes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::filesystem::path r = e.path() / "recipe.yaml";

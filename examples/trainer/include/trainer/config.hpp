@@ -138,6 +138,14 @@ struct EnvConfig {
   /// everything after the fall is lost. Takes precedence over standing_fall_reset. Off = the robot
   /// lies on until the time-out.
   bool fall_termination = false;
+  /// Who the walking terms are for (aid; "all" = the paper's setting): "standing" gives only the
+  /// episodes that start standing a command drawn from `command` and the walking terms (the clock's
+  /// rewards reward.gait_contact / swing_unload / swing_height / gait_joint_ref / foot_slip, the
+  /// upright costs reward.upper_posture / track_sq / upper_velocity, the swing pull ppo.gait_bc);
+  /// fallen-template and clip starts get u = 0 and none of those terms. A get-up school and a walking
+  /// school can then share the samples from the first step (g1_unirelo run 17: runs 13a and 16 put
+  /// walking on every start, and either the school or the walk failed).
+  std::string walking_starts = "all";
   /// q* = q_default + action_scale · a (unitree_rl_gym's 0.25). The get-up poses need |a| ≈ 8 at
   /// knees and hip pitch at 0.25 (docs/parameters.md); a larger scale is an action-space aid.
   double action_scale = 0.25;

@@ -135,6 +135,9 @@ class RewardStage {
   /// first step of the episode pays λ(E_0 − γE_1) like every other step (with an unknown E_0 the
   /// first step paid nothing, and a policy learnt to raise E_1 at no cost: docs/trainer.md).
   virtual void reset_env(int env, const StepResult& start) = 0;
+  /// Whether env's episode gets the walking aids (env.walking_starts; called after reset_env at each
+  /// episode start). A stage without walking aids may ignore it.
+  virtual void set_walking(int /*env*/, bool /*on*/) {}
   /// Optional internal state (per-env previous energies) for resume.
   [[nodiscard]] virtual std::string save_state() const { return {}; }
   virtual void load_state(const std::string& /*state*/) {}
