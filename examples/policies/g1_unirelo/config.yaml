@@ -17,7 +17,8 @@
 #   300 N pull on fallen starts; DR off; the sampler counts a rise (tpp.success stood).
 # - Stage 2, from 16 M once each posture's starts are kept up half the time (at most 10 M later):
 #   the evaluator's DR.
-# - Stage 3, 20 M on the schedule's clock, once the rises hold under DR (at most 8 M later): the
+# - Stage 3, 20 M on the schedule's clock, once the rises hold under DR and the standing starts (the
+#   walkers) are kept up 0.6 of the time (at most 12 M later): the
 #   walking terms for every start (env.walking_starts: all; the command active through the
 #   recovery, tracking gated by α as in Eq. (11)), a success is a rise kept up.
 # - Stage 4, 24 M: more fallen templates (the evaluator's starts); 28 M on: the terrains.
@@ -167,11 +168,12 @@ schedule:
     until: {success_prone: 0.5, success_supine: 0.5, success_side: 0.5}
     wait_max: 10000000
     set: {env.domain_randomization: true}
-  # 20 M: the walking terms for every start, once the rises hold under DR; the tracking cost's slope
-  # ends there (runs 13c, 16: the α-gated upright costs broke the get-up)
+  # 20 M: the walking terms for every start, once the rises hold under DR and the walkers stay up
+  # (a riser given a command it cannot walk falls: run 13a); the tracking cost's slope ends there
+  # (runs 13c, 16: the α-gated upright costs broke the get-up)
   - at: 20000000
-    until: {success_prone: 0.5, success_supine: 0.5, success_side: 0.5}
-    wait_max: 8000000
+    until: {success_prone: 0.5, success_supine: 0.5, success_side: 0.5, success_standing: 0.6}
+    wait_max: 12000000
     set: {env.walking_starts: all, tpp.success: kept_up, reward.track_sq: 0.0}
   - at: 24000000               # 24 M: more fallen templates (the evaluator's starts)
     set: {env.standing_fraction: 0.4, start.clip_fraction: 0.5}

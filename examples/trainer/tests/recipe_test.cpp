@@ -370,7 +370,7 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
   EXPECT_EQ(all.reward.track_sq, 0.0);  // the fallen starts never get the upright costs
   for (const std::size_t gated : {std::size_t{5}, std::size_t{6}}) {
     ASSERT_LT(gated, c.schedule.size());
-    EXPECT_EQ(c.schedule[gated].until.size(), 3u) << "entry " << gated;
+    EXPECT_EQ(c.schedule[gated].until.size(), gated == 5 ? 3u : 4u) << "entry " << gated;
     EXPECT_GT(c.schedule[gated].wait_max, 0) << "entry " << gated;
   }
   EXPECT_EQ(c.schedule[5].at_steps, 16000000);
