@@ -106,6 +106,15 @@ if(UNIRELO_BUILD_TESTS)
     set_tests_properties(record_walks_script PROPERTIES LABELS "trainer;motion" TIMEOUT 300
                          PASS_REGULAR_EXPRESSION "all checks passed")
   endif()
+  # scripts/ship_policy.sh (a checkpoint to a shipped policy directory) on the flat get-up run's
+  # checkpoint, 1 seed x 1 trial: needs the export and `unirelo eval`, and MuJoCo for sim2sim.
+  if("eval" IN_LIST UNIRELO_EXAMPLE_PARTS AND UNIRELO_TRAINER_HAS_G1 AND G1SIM_MUJOCO_LIBRARY)
+    add_test(NAME ship_policy_script
+             COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/tests/test_ship_policy.sh $<TARGET_FILE:unirelo_cli>
+                     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ship_policy_test)
+    set_tests_properties(ship_policy_script PROPERTIES LABELS "trainer;eval" TIMEOUT 600
+                         PASS_REGULAR_EXPRESSION "all checks passed")
+  endif()
   # Torch-free unit tests (fast to compile) and the torch-linked trainer tests.
   add_executable(trainer_core_test tests/core_test.cpp)
   target_link_libraries(trainer_core_test PRIVATE unirelo_rl GTest::gtest_main unirelo_warnings_relaxed)
