@@ -5,7 +5,7 @@
 # step, split by the start (env.walking_starts: standing). The fallen and clip starts keep run 16's
 # get-up school (u = 0, no clock rewards, no swing pull, no upright costs); the standing starts, half
 # the env steps, get run 12's walking school (the commands, the clock's rewards, the swing pull
-# 1.0 -> 0 by 15 M, the slope of the tracking cost until 20 M).
+# 1.0 -> 0 on run 12's marks per walking sample, the slope of the tracking cost until 20 M).
 # - Run 16's school rose from all three postures by 14.8 M and kept its rises through DR, the
 #   commands, the clock's rewards and the swing pull brought one per stage from 16 M, but no stage
 #   made it step: a mature stand-still policy shuffled at most (experiment x7: the pull at 1.0 for
@@ -85,7 +85,7 @@ reward:
   free_joint_weight: 0.1       # aid: -0.1 sum q^2 over the joints the clips hold at 0 (wrists, ...)
   upper_posture: 0             # aid (off in run 17): -α sum (q - q_bar)^2 over the waist and arms (run 7c: 6.0 rad^2 walking)
   upper_pose: []               # aid: q_bar the default pose (run 11: the authored walks' arms from 5 M)
-  upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 5 M, 0.01 from 9 M (run 12)
+  upper_velocity: 0            # aid: -w α min(sum qd^2, 400) over the waist and arms; 0.005 from 10 M, 0.01 from 18 M
                                # the clock's rewards (run 12's weights), standing starts only until 20 M:
   gait_contact: 1.0              # aid (unitree_rl_gym's contact, 0.18 of its tracking 1.0; here 0.19
   gait_stance: 0.55            #   of the linear tracking 5.2): a per foot whose contact matches
@@ -119,8 +119,8 @@ ppo:
   desired_kl: 0.01             #   rule; run 15's fixed 3e-4 ran at a KL of 0.04-0.05 and lost its rises from
                                #   17 M; run 16a, adaptive from step 0, learnt at half the pace)
   gait_bc: 1.0                 # aid (a loss term): standing starts' leg means pulled to the clock's swing
-                               #   reference; 0.5 at 5 M, 0.2 at 9 M, 0.1 at 12 M, 0 at 15 M (run 12)
-  gait_bc_alpha: false         # every walking sample alike (run 12; the fallen starts have none)
+                               #   reference; 0.5 at 10 M, 0.2 at 18 M, 0.1 at 24 M, 0 at 26 M (run 12's per walking sample)
+  gait_bc_alpha: false         # every walking sample alike (run 12; the fallen starts have none); α-weighted from 20 M
 amp:
   disc_hidden: [128, 64]
   disc_lr: 5.0e-5
@@ -154,29 +154,32 @@ run:
   eval_episodes: 0
   progress: false
 schedule:
-  - at: 5000000                # 5 M: the swing pull halved, the upper body's chatter costed (run 12)
-    set: {ppo.gait_bc: 0.5, reward.upper_velocity: 0.005}
-  - at: 9000000                # 9 M
-    set: {ppo.gait_bc: 0.2, reward.upper_velocity: 0.01}
-  - at: 10000000               # 10 M: PPO's step held to a KL of 0.01 (rsl_rl's adaptive rule)
-    set: {ppo.schedule: adaptive}
+  # The swing pull and the chatter cost on run 12's schedule per walking sample: the standing starts
+  # are half of the env steps here (run 12: 0.95), so each mark is twice run 12's (run 17a, a first
+  # attempt on run 12's marks: at 12.6 M the standing starts stood still under 0.25 m/s and fell
+  # within 1.1 s at 0.6 m/s, where run 12 walked from 8.6 M)
+  - at: 10000000               # 10 M: the pull halved, the chatter costed; PPO's step held to a KL of 0.01
+    set: {ppo.gait_bc: 0.5, reward.upper_velocity: 0.005, ppo.schedule: adaptive}
   - at: 12000000               # 12 M: the rise reward's product form (the flat get-up run: rises within 0.8 M)
-    set: {reward.rise_form: product, ppo.gait_bc: 0.1}
-  - at: 15000000               # 15 M: PPO alone
-    set: {ppo.gait_bc: 0.0}
+    set: {reward.rise_form: product}
   - at: 16000000               # 16 M: the evaluator's DR, once each posture is kept up half the time
     until: {success_prone: 0.5, success_supine: 0.5, success_side: 0.5}
     wait_max: 10000000
     set: {env.domain_randomization: true}
+  - at: 18000000               # 18 M: the pull 0.2, the chatter cost 0.01
+    set: {ppo.gait_bc: 0.2, reward.upper_velocity: 0.01}
   # 20 M: the walking terms for every start, once the rises hold under DR and the walkers stay up
   # (a riser given a command it cannot walk falls: run 13a); the tracking cost's slope ends there
   # (runs 13c, 16: the α-gated upright costs broke the get-up)
+  # (the pull, 0.2 by then, weighted by α from here: a rise keeps its own legs)
   - at: 20000000
     until: {success_prone: 0.5, success_supine: 0.5, success_side: 0.5, success_standing: 0.6}
     wait_max: 12000000
-    set: {env.walking_starts: all, tpp.success: kept_up, reward.track_sq: 0.0}
-  - at: 24000000               # 24 M: more fallen templates (the evaluator's starts)
-    set: {env.standing_fraction: 0.4, start.clip_fraction: 0.5}
+    set: {env.walking_starts: all, tpp.success: kept_up, reward.track_sq: 0.0, ppo.gait_bc_alpha: true}
+  - at: 24000000               # 24 M: more fallen templates (the evaluator's starts); the pull 0.1
+    set: {env.standing_fraction: 0.4, start.clip_fraction: 0.5, ppo.gait_bc: 0.1}
+  - at: 26000000               # 26 M: PPO alone
+    set: {ppo.gait_bc: 0.0}
   - at: 28000000               # 28 M: slope 10° joins (half the episodes) built at 3° (curriculum aid)
     set: {env.terrains: [flat, slope10], env.slope_scale: 0.3}
   - at: 31000000               # 31 M: 6°

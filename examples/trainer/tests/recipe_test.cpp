@@ -349,8 +349,11 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
   EXPECT_EQ(c.reward.upper_posture, 0.0);  // run 16 at 32 M and run 13c: it broke the get-up
   EXPECT_EQ(c.ppo.gait_bc, 1.0);
   EXPECT_FALSE(c.ppo.gait_bc_alpha);
-  EXPECT_EQ(config_at(c, 5000000).ppo.gait_bc, 0.5);
-  EXPECT_EQ(config_at(c, 15000000).ppo.gait_bc, 0.0);
+  // The pull on run 12's marks per walking sample (twice run 12's env steps at half the samples).
+  EXPECT_EQ(config_at(c, 9999999).ppo.gait_bc, 1.0);
+  EXPECT_EQ(config_at(c, 10000000).ppo.gait_bc, 0.5);
+  EXPECT_EQ(config_at(c, 18000000).ppo.gait_bc, 0.2);
+  EXPECT_EQ(config_at(c, 26000000).ppo.gait_bc, 0.0);
   EXPECT_EQ(c.reward.rise_form, "sum");
   EXPECT_EQ(config_at(c, 12000000).reward.rise_form, "product");
   EXPECT_EQ(c.ppo.schedule, "fixed");
@@ -368,13 +371,14 @@ TEST(Recipe, TheShippedRecipeAndTheRunsRecipesLoadAndEveryStageChangesTheConfig)
   EXPECT_EQ(all.env.walking_starts, "all");
   EXPECT_EQ(all.tpp.success, "kept_up");
   EXPECT_EQ(all.reward.track_sq, 0.0);  // the fallen starts never get the upright costs
-  for (const std::size_t gated : {std::size_t{5}, std::size_t{6}}) {
+  EXPECT_TRUE(all.ppo.gait_bc_alpha);   // the pull left (0.2) weighs each sample by its α
+  for (const std::size_t gated : {std::size_t{2}, std::size_t{4}}) {
     ASSERT_LT(gated, c.schedule.size());
-    EXPECT_EQ(c.schedule[gated].until.size(), gated == 5 ? 3u : 4u) << "entry " << gated;
+    EXPECT_EQ(c.schedule[gated].until.size(), gated == 2 ? 3u : 4u) << "entry " << gated;
     EXPECT_GT(c.schedule[gated].wait_max, 0) << "entry " << gated;
   }
-  EXPECT_EQ(c.schedule[5].at_steps, 16000000);
-  EXPECT_EQ(c.schedule[6].at_steps, 20000000);
+  EXPECT_EQ(c.schedule[2].at_steps, 16000000);
+  EXPECT_EQ(c.schedule[4].at_steps, 20000000);
   int recipes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::filesystem::path r = e.path() / "recipe.yaml";
