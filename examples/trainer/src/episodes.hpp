@@ -39,6 +39,9 @@ struct RolloutSums {
   std::array<double, 3> gates{0, 0, 0};
   int finished = 0;
   double finished_success = 0;
+  /// The walking probe's sums over the steps of standing starts with a planar command
+  /// (tracking_cost.hpp: walk_probe): Σ ‖v − u‖, Σ ‖u‖ and Σ v·u/‖u‖.
+  double walk_err = 0, walk_cmd = 0, walk_along = 0;
 };
 
 }  // namespace trainer

@@ -18,6 +18,10 @@ void Trainer::Impl::fill_row(LogRow& row, const RowFigures& f) const {
   row.put("mean_step_reward", f.sums.reward * inv);
   row.put("mean_alpha", f.sums.alpha * inv);
   row.put("standing_upright_s", log.mean_upright());
+  // The walking probe (tracking_cost.hpp): standing starts under a planar command, this iteration.
+  const double wc = f.sums.walk_cmd;
+  row.put("walk_cte", wc > 0 ? f.sums.walk_err / wc : std::nan(""));
+  row.put("walk_speed_ratio", wc > 0 ? f.sums.walk_along / wc : std::nan(""));
   for (std::size_t k = 0; k < terms.size(); ++k) row.put("r_" + terms[k], f.sums.terms[k] * inv);
   const char* branches[] = {"frame", "seq", "gait"};
   const char* disc_figures[kDiscStats] = {"_ref", "_pol", "_loss", "_gp", "_pol_gated"};

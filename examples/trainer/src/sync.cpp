@@ -105,6 +105,7 @@ void Trainer::Impl::merge_row_figures(RowFigures& f) {
   std::vector<double> sums = {s.reward, s.alpha, s.gates[0], s.gates[1], s.gates[2],
                               static_cast<double>(f.blowups), static_cast<double>(f.nonfinite)};
   sums.insert(sums.end(), s.terms.begin(), s.terms.end());
+  sums.insert(sums.end(), {s.walk_err, s.walk_cmd, s.walk_along});
   for (std::size_t k = 0; k < 4; ++k) sums.push_back(f.ppo[k]);
   for (double d : f.disc) {
     sums.push_back(std::isfinite(d) ? d : 0.0);
@@ -118,6 +119,9 @@ void Trainer::Impl::merge_row_figures(RowFigures& f) {
   f.blowups = std::lround(sums[at++]);
   f.nonfinite = std::lround(sums[at++]);
   for (auto& t : s.terms) t = sums[at++];
+  s.walk_err = sums[at++];
+  s.walk_cmd = sums[at++];
+  s.walk_along = sums[at++];
   for (std::size_t k = 0; k < 4; ++k) f.ppo[k] = sums[at++] / ranks;
   for (auto& d : f.disc) {
     const double v = sums[at++], c = sums[at++];

@@ -32,4 +32,24 @@ inline double tracking_error_sq(const unirelo::StepSignals<double>& s,
   return std::isfinite(e2) ? std::min(e2, kTrackSqCap) : 0.0;
 }
 
+/// The walking probe of one step (the log's walk_cte and walk_speed_ratio, over the steps of
+/// standing starts with a planar command): the planar command u = (u_x, u_y) and the base's planar
+/// velocity v in the heading frame H give err = ‖v − u‖, cmd = ‖u‖ and along = v · u / ‖u‖, the
+/// speed along the command. Over many steps Σ err / Σ cmd is a per-step CTE of the linear command
+/// (1 = standing still, 0 = on command) and Σ along / Σ cmd the share of the commanded speed made
+/// good (1 = on command, 0 = standing still). All 0 without a planar command or for non-finite
+/// signals.
+struct WalkProbe {
+  double err = 0, cmd = 0, along = 0;
+};
+inline WalkProbe walk_probe(const unirelo::StepSignals<double>& s) {
+  const double ux = s.command[0], uy = s.command[1];
+  const double n = std::hypot(ux, uy);
+  if (!(n > 0) || !std::isfinite(n)) return {};
+  const Eigen::Vector3d v = unirelo::heading_velocities(unirelo::heading_frame(s.n_W, s.R_WB), s.v_WR, s.w_WR);
+  const double err = std::hypot(v[0] - ux, v[1] - uy), along = (v[0] * ux + v[1] * uy) / n;
+  if (!std::isfinite(err) || !std::isfinite(along)) return {};
+  return {err, n, along};
+}
+
 }  // namespace trainer

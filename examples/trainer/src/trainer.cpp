@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "gait_reference.hpp"
+#include "tracking_cost.hpp"
 #include "runner.hpp"
 #include "unirelo/gates.hpp"
 
@@ -266,6 +267,12 @@ void Trainer::Impl::record_rewards(RolloutSums& sums) {
       if (std::isfinite(v)) sums.terms[k] += v;
     }
     amp->record(e, alpha);
+    if (episodes[ue].start.kind == StartKind::kStanding && !res.blew_up[ue]) {
+      const WalkProbe p = walk_probe(res.sig(e));
+      sums.walk_err += p.err;
+      sums.walk_cmd += p.cmd;
+      sums.walk_along += p.along;
+    }
   }
 }
 

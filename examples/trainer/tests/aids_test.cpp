@@ -1119,6 +1119,37 @@ TEST(LibraryReward, AnEpisodeThatDoesNotWalkGetsNoneOfTheWalkingAids) {
   EXPECT_THROW(r->set_walking(2, true), std::out_of_range);
 }
 
+// The walking probe by hand: heading 0.6 rad, the base at (0.5, 0.1) m/s in H under a command of
+// (0.3, 0.4): err = ‖(0.2, −0.3)‖, cmd = 0.5, along = (0.15 + 0.04) / 0.5. Standing still gives
+// err = cmd (a per-step CTE of 1) and along 0; no planar command or a NaN gives nothing.
+TEST(TrackingCost, TheWalkingProbeIsTheErrorTheCommandAndTheSpeedAlongItInTheHeadingFrame) {
+  auto s = upright_on_two_feet();
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.R_WB = yaw;
+  s.v_WR = yaw * Eigen::Vector3d(0.5, 0.1, 0.3);
+  s.w_WR = Eigen::Vector3d(0.0, 0.0, 0.7);  // yaw rate: not part of the linear probe
+  s.command = {0.3, 0.4, 0.2};
+  const WalkProbe p = walk_probe(s);
+  EXPECT_NEAR(p.err, std::sqrt(0.04 + 0.09), 1e-12);
+  EXPECT_NEAR(p.cmd, 0.5, 1e-12);
+  EXPECT_NEAR(p.along, (0.5 * 0.3 + 0.1 * 0.4) / 0.5, 1e-12);
+  auto still = s;
+  still.v_WR.setZero();
+  const WalkProbe q = walk_probe(still);
+  EXPECT_NEAR(q.err, q.cmd, 1e-12);
+  EXPECT_EQ(q.along, 0.0);
+  auto on = s;
+  on.v_WR = yaw * Eigen::Vector3d(0.3, 0.4, 0.0);  // exactly on command
+  EXPECT_NEAR(walk_probe(on).err, 0.0, 1e-12);
+  EXPECT_NEAR(walk_probe(on).along, walk_probe(on).cmd, 1e-12);
+  auto turn_only = s;
+  turn_only.command = {0.0, 0.0, 0.5};
+  EXPECT_EQ(walk_probe(turn_only).cmd, 0.0);
+  auto bad = s;
+  bad.v_WR.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(walk_probe(bad).cmd, 0.0);
+}
+
 TEST(LibraryReward, FeetAirClocksSurviveSaveAndLoadAndResetWithTheEnv) {
   auto s = upright_on_two_feet();
   s.command = {0.4, 0.0, 0.0};

@@ -118,7 +118,7 @@ TEST(TrainerLog, ColumnsAreTheLogFormatAndEachValueSitsUnderItsName) {
   std::string header;
   for (std::size_t i = 0; i < cols.size(); ++i) header += (i ? "," : "") + cols[i];
   EXPECT_EQ(header,
-            "iteration,env_steps,wall_s,steps_per_s,mean_return,mean_episode_length,mean_step_reward,mean_alpha,standing_upright_s,r_task,r_style,r_reg,d_frame_ref,d_frame_pol,d_frame_loss,d_frame_gp,d_frame_pol_gated,d_seq_ref,d_seq_pol,d_seq_loss,d_seq_gp,d_seq_pol_gated,d_gait_ref,d_gait_pol,d_gait_loss,d_gait_gp,d_gait_pol_gated,gate_frame,gate_seq,gate_gait,loss_policy,loss_value,entropy,kl,lr,action_std,tpp_success_rate,tpp_episodes,tpp_max_prob,tpp_mean_plasticity,blowups,nonfinite,t_sim,t_inference,t_ppo,t_disc,success_standing,success_prone,success_supine,success_side,success_clip,start_phase_min,assist_scale");
+            "iteration,env_steps,wall_s,steps_per_s,mean_return,mean_episode_length,mean_step_reward,mean_alpha,standing_upright_s,walk_cte,walk_speed_ratio,r_task,r_style,r_reg,d_frame_ref,d_frame_pol,d_frame_loss,d_frame_gp,d_frame_pol_gated,d_seq_ref,d_seq_pol,d_seq_loss,d_seq_gp,d_seq_pol_gated,d_gait_ref,d_gait_pol,d_gait_loss,d_gait_gp,d_gait_pol_gated,gate_frame,gate_seq,gate_gait,loss_policy,loss_value,entropy,kl,lr,action_std,tpp_success_rate,tpp_episodes,tpp_max_prob,tpp_mean_plasticity,blowups,nonfinite,t_sim,t_inference,t_ppo,t_disc,success_standing,success_prone,success_supine,success_side,success_clip,start_phase_min,assist_scale");
   const auto row = t->run_iteration();
   ASSERT_EQ(row.size(), cols.size());
   auto at = [&](const char* name) {
@@ -358,6 +358,7 @@ TEST(TrainerVariants, AllRunAndLogFiniteCoreColumns) {
       // branch's gate yet (d_<branch>_pol_gated: hard gating puts no weight on gait at α < 0.7).
       const bool gated = cols[i].size() > 10 && cols[i].compare(cols[i].size() - 10, 10, "_pol_gated") == 0;
       if (cols[i] == "tpp_success_rate" || cols[i] == "standing_upright_s" || cols[i].rfind("success_", 0) == 0 ||
+          cols[i].rfind("walk_", 0) == 0 ||
           unused_slot || (gated && v == Variant::kHardGated))
         continue;
       EXPECT_TRUE(std::isfinite(row[i])) << variant_name(v) << " " << cols[i];
