@@ -18,6 +18,7 @@ unirelo::Terrain terrain_of(const std::string& s) {
 StartPolicy::StartPolicy(const TrainConfig& cfg, const TrainEnv& env)
     : cfg_(cfg), num_templates_(env.num_templates()), num_clips_(env.num_start_clips()),
       phase_min_(cfg.start.phase_min) {
+  standing_walk_only_ = cfg.env.walking_starts == "standing";
   UNIRELO_THROW_UNLESS(num_templates_ >= 1, "num_templates =", num_templates_);
   if (cfg.start.clip_fraction > 0 && num_clips_ == 0)
     throw std::runtime_error("start.clip_fraction is " + std::to_string(cfg.start.clip_fraction) +

@@ -61,9 +61,7 @@ class StartPolicy {
 
   /// Whether an episode of this start kind gets the walking terms and a drawn command
   /// (env.walking_starts: every kind under "all", standing starts only under "standing").
-  [[nodiscard]] bool walks(StartKind kind) const noexcept {
-    return cfg_.env.walking_starts != "standing" || kind == StartKind::kStanding;
-  }
+  [[nodiscard]] bool walks(StartKind kind) const noexcept { return !standing_walk_only_ || kind == StartKind::kStanding; }
 
   /// Report label of a start: "standing", the template's posture ("prone", ...), "clip", or
   /// "clip_low" (below the floor; a label only when start.below_floor > 0).
@@ -83,6 +81,7 @@ class StartPolicy {
  private:
   [[nodiscard]] std::array<double, 3> draw_command(Rng& rng) const;
   TrainConfig cfg_;
+  bool standing_walk_only_ = false;  // env.walking_starts == "standing" (read per env step: kept as a flag)
   std::vector<unirelo::Terrain> terrains_;
   std::vector<std::string> postures_, labels_;
   int num_templates_ = 0, num_clips_ = 0;
